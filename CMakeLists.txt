@@ -1,0 +1,38 @@
+cmake_minimum_required(VERSION 3.25)
+project(inspectmap VERSION 0.1.0 LANGUAGES CXX)
+
+# C++20 everywhere, no compiler extensions.
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(INSPECTMAP_BUILD_TESTS "Build the unit tests" ON)
+option(INSPECTMAP_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+# ccache when present (the setup script installs it).
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(InspectmapDependencies)
+include(InspectmapHelpers)
+
+# Where the shared real-data slices live (tests skip cleanly when absent).
+set(INSPECTMAP_SHARED_DATA "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
+    "Folder holding the shared real data slices (../shared/data)")
+
+if(INSPECTMAP_BUILD_TESTS)
+  enable_testing()
+endif()
+
+add_subdirectory(lib)
+add_subdirectory(tools)
+if(INSPECTMAP_BUILD_TESTS)
+  add_subdirectory(test)
+endif()

@@ -1,0 +1,25 @@
+# inspectmap_module(NAME SOURCES ... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
+# Defines the library target inspectmap_<NAME> (alias inspectmap::<NAME>) for lib/<NAME>.
+function(inspectmap_module name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(inspectmap_${name} ${ARG_SOURCES})
+  add_library(inspectmap::${name} ALIAS inspectmap_${name})
+  target_include_directories(inspectmap_${name} PUBLIC
+      "$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/lib>")
+  target_link_libraries(inspectmap_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  target_compile_options(inspectmap_${name} PRIVATE -Wall -Wextra -Wpedantic)
+endfunction()
+
+# inspectmap_test(MODULE NAME SOURCES ... [DEPS ...])
+# A GoogleTest program registered with ctest as <MODULE>/<NAME>.
+function(inspectmap_test module name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  set(target test_${module}_${name})
+  add_executable(${target} ${ARG_SOURCES})
+  target_link_libraries(${target} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main
+                        inspectmap_test_support)
+  target_compile_options(${target} PRIVATE -Wall -Wextra)
+  add_test(NAME ${module}/${name} COMMAND ${target})
+  set_tests_properties(${module}/${name} PROPERTIES
+      ENVIRONMENT "INSPECTMAP_SHARED_DATA=${INSPECTMAP_SHARED_DATA}" TIMEOUT 300)
+endfunction()

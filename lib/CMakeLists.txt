@@ -1,0 +1,6 @@
+# Modules in layer order: a module links only modules listed above it.
+# See docs/architecture.md.
+add_subdirectory(util)
+add_subdirectory(geometry)
+add_subdirectory(sensors)
+add_subdirectory(io)

@@ -1,0 +1,1 @@
+#include "geometry/se3.h"

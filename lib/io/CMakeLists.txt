@@ -1,0 +1,4 @@
+inspectmap_module(io
+  SOURCES io.cc
+  PUBLIC_DEPS inspectmap::sensors
+  PRIVATE_DEPS yaml-cpp opencv_core opencv_imgcodecs)

@@ -1,0 +1,5 @@
+#include "commands.h"
+
+namespace inspectmap::tools {
+int RunInfo(int, char**) { return kExitOk; }
+}  // namespace inspectmap::tools

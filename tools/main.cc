@@ -1,0 +1,68 @@
+// inspectmap: one binary, many subcommands (`inspectmap help`).
+#include <cstring>
+#include <exception>
+#include <iostream>
+#include <string>
+
+#include "commands.h"
+#include "util/error.h"
+
+namespace inspectmap::tools {
+
+const std::vector<Command>& Commands() {
+  static const std::vector<Command> commands = {
+      {"info", "detect a data set and summarise its sensors, rates, gaps and ground truth",
+       &RunInfo},
+  };
+  return commands;
+}
+
+namespace {
+
+void PrintHelp(std::ostream& out) {
+  out << "inspectmap — trajectories, maps and evaluation reports from recorded robot runs\n\n"
+         "Usage: inspectmap <command> [options]\n       inspectmap <command> --help\n\n"
+         "Commands:\n";
+  for (const Command& c : Commands()) {
+    std::string name = c.name;
+    name.resize(12, ' ');
+    out << "  " << name << c.summary << "\n";
+  }
+  out << "  help        show this list\n\nExit codes: 0 success, 1 failure while running, "
+         "2 bad usage or bad input.\n";
+}
+
+}  // namespace
+}  // namespace inspectmap::tools
+
+int main(int argc, char** argv) {
+  using namespace inspectmap::tools;
+  if (argc < 2 || !std::strcmp(argv[1], "help") || !std::strcmp(argv[1], "--help") ||
+      !std::strcmp(argv[1], "-h")) {
+    PrintHelp(argc < 2 ? std::cerr : std::cout);
+    return argc < 2 ? kExitBadInput : kExitOk;
+  }
+  if (!std::strcmp(argv[1], "--version")) {
+    std::cout << "inspectmap 0.1.0\n";
+    return kExitOk;
+  }
+  for (const Command& c : Commands()) {
+    if (std::strcmp(argv[1], c.name) != 0) continue;
+    std::string prog = std::string("inspectmap ") + c.name;
+    argv[1] = prog.data();
+    try {
+      return c.run(argc - 1, argv + 1);
+    } catch (const inspectmap::InputError& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return kExitBadInput;
+    } catch (const inspectmap::UsageError& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return kExitBadInput;
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return kExitFailure;
+    }
+  }
+  std::cerr << "error: unknown command '" << argv[1] << "' (see `inspectmap help`)\n";
+  return kExitBadInput;
+}
