@@ -1,4 +1,4 @@
 inspectmap_module(io
-  SOURCES io.cc
+  SOURCES trajectory.cc
   PUBLIC_DEPS inspectmap::sensors
   PRIVATE_DEPS yaml-cpp opencv_core opencv_imgcodecs)

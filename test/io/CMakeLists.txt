@@ -1,1 +1,1 @@
-# tests of lib/io
+inspectmap_test(io trajectory SOURCES trajectory_test.cc DEPS inspectmap::io)

@@ -1,0 +1,3 @@
+#pragma once
+#include "geometry/se3.h"
+#include "util/time.h"

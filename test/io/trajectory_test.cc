@@ -1,0 +1,3 @@
+#include <gtest/gtest.h>
+#include "io/trajectory.h"
+TEST(Trajectory, Placeholder) {}
