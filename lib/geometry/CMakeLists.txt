@@ -1,3 +1,3 @@
 inspectmap_module(geometry
-  SOURCES geometry.cc
+  SOURCES align.cc triangulation.cc
   PUBLIC_DEPS Eigen3::Eigen inspectmap::util)

@@ -4,9 +4,15 @@
 // Tangent vectors are ordered xi = [rho; phi] (translation part first, then the
 // rotation vector), Exp(xi) = [Exp(phi), Jl(phi) rho; 0, 1]. Written for inspectmap
 // because Sophus is not in Debian 12.
+//
+// The 6x6 Jacobians follow the SO3 conventions:
+//   Exp(xi + dxi) ~= Exp(xi) Exp(Jr(xi) dxi) ~= Exp(Jl(xi) dxi) Exp(xi),
+// with Jl(xi) = [Jl(phi), Q(rho, phi); 0, Jl(phi)] (Barfoot, "State Estimation for
+// Robotics", eq. 7.86 in the [rho; phi] ordering) and Jr(xi) = Jl(-xi).
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 
 #include "geometry/so3.h"
 
@@ -22,7 +28,7 @@ class SE3 {
       : rotation_(rotation), translation_(translation) {}
   SE3(const Eigen::Quaterniond& q, const Eigen::Vector3d& translation)
       : rotation_(q), translation_(translation) {}
-  // From a 4x4 or the top 3x4 of a homogeneous matrix.
+  // From a 4x4 homogeneous matrix (the rotation block is re-orthonormalised).
   explicit SE3(const Eigen::Matrix4d& T)
       : rotation_(Eigen::Matrix3d(T.topLeftCorner<3, 3>())), translation_(T.topRightCorner<3, 1>()) {}
 
@@ -76,6 +82,53 @@ class SE3 {
     A.bottomRightCorner<3, 3>() = R;
     return A;
   }
+
+  // Off-diagonal block Q(rho, phi) of the left Jacobian Jl(xi). Uses a Taylor
+  // series of the coefficients below |phi| = 0.1 where the closed form cancels.
+  static Eigen::Matrix3d LeftJacobianQ(const Eigen::Vector3d& rho, const Eigen::Vector3d& phi) {
+    const double theta2 = phi.squaredNorm();
+    double c1, c2, c3;
+    if (theta2 < 1e-2) {
+      const double theta4 = theta2 * theta2;
+      c1 = 1.0 / 6.0 - theta2 / 120.0 + theta4 / 5040.0;
+      c2 = 1.0 / 24.0 - theta2 / 720.0 + theta4 / 40320.0;
+      c3 = 1.0 / 120.0 - theta2 / 2520.0 + theta4 / 120960.0;
+    } else {
+      const double theta = std::sqrt(theta2);
+      const double s = std::sin(theta), c = std::cos(theta);
+      c1 = (theta - s) / (theta2 * theta);
+      c2 = (theta2 + 2.0 * c - 2.0) / (2.0 * theta2 * theta2);
+      c3 = (2.0 * theta - 3.0 * s + theta * c) / (2.0 * theta2 * theta2 * theta);
+    }
+    const Eigen::Matrix3d P = Hat(phi);
+    const Eigen::Matrix3d V = Hat(rho);
+    const Eigen::Matrix3d PV = P * V, VP = V * P, PVP = P * V * P;
+    return 0.5 * V + c1 * (PV + VP + PVP) + c2 * (P * PV + VP * P - 3.0 * PVP) +
+           c3 * (PVP * P + P * PVP);
+  }
+
+  // Left Jacobian Jl(xi) and its inverse
+  // Jl^-1 = [Jl^-1(phi), -Jl^-1(phi) Q Jl^-1(phi); 0, Jl^-1(phi)].
+  static Matrix6d LeftJacobian(const Tangent& xi) {
+    const Eigen::Vector3d rho = xi.head<3>();
+    const Eigen::Vector3d phi = xi.tail<3>();
+    Matrix6d J = Matrix6d::Zero();
+    J.topLeftCorner<3, 3>() = J.bottomRightCorner<3, 3>() = SO3::LeftJacobian(phi);
+    J.topRightCorner<3, 3>() = LeftJacobianQ(rho, phi);
+    return J;
+  }
+  static Matrix6d LeftJacobianInverse(const Tangent& xi) {
+    const Eigen::Vector3d rho = xi.head<3>();
+    const Eigen::Vector3d phi = xi.tail<3>();
+    const Eigen::Matrix3d Jl_inv = SO3::LeftJacobianInverse(phi);
+    Matrix6d J = Matrix6d::Zero();
+    J.topLeftCorner<3, 3>() = J.bottomRightCorner<3, 3>() = Jl_inv;
+    J.topRightCorner<3, 3>() = -Jl_inv * LeftJacobianQ(rho, phi) * Jl_inv;
+    return J;
+  }
+  // Right Jacobian Jr(xi) = Jl(-xi) and its inverse.
+  static Matrix6d RightJacobian(const Tangent& xi) { return LeftJacobian(-xi); }
+  static Matrix6d RightJacobianInverse(const Tangent& xi) { return LeftJacobianInverse(-xi); }
 
  private:
   SO3 rotation_;

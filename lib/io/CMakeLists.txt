@@ -1,4 +1,9 @@
 inspectmap_module(io
-  SOURCES trajectory.cc
+  SOURCES trajectory.cc dataset.cc euroc_reader.cc tum_reader.cc kitti_reader.cc image_io.cc
+          dataset_summary.cc
   PUBLIC_DEPS inspectmap::sensors
-  PRIVATE_DEPS yaml-cpp opencv_core opencv_imgcodecs)
+  PRIVATE_DEPS opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json)
+# Presets (TUM camera calibrations, ...) are read from the source tree's configs/
+# unless INSPECTMAP_CONFIG_DIR is set at run time.
+target_compile_definitions(inspectmap_io PRIVATE
+    INSPECTMAP_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")

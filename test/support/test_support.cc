@@ -11,7 +11,12 @@ namespace inspectmap::test {
 std::filesystem::path SharedDataDir() {
   const char* env = std::getenv("INSPECTMAP_SHARED_DATA");
   if (env && *env) return env;
-  return std::filesystem::path("..") / "shared" / "data";
+  return INSPECTMAP_SHARED_DATA_DEFAULT;
+}
+
+bool SharedDataRequired() {
+  const char* env = std::getenv("INSPECTMAP_REQUIRE_SHARED_DATA");
+  return env && std::string(env) == "1";
 }
 
 TempDir::TempDir() {

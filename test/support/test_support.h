@@ -14,11 +14,18 @@ namespace inspectmap::test {
 // ../shared/data as configured at build time (INSPECTMAP_SHARED_DATA).
 std::filesystem::path SharedDataDir();
 
-// Skips the current test (GTEST_SKIP) when a shared data path is absent.
-#define IM_REQUIRE_SHARED_DATA(rel_path)                                          \
-  do {                                                                            \
-    if (!std::filesystem::exists(::inspectmap::test::SharedDataDir() / rel_path)) \
-      GTEST_SKIP() << "shared data not found: " << rel_path;                      \
+// True if INSPECTMAP_REQUIRE_SHARED_DATA=1 (set by .ci/run): absent data fails.
+bool SharedDataRequired();
+
+// Skips the current test (GTEST_SKIP) when a shared data path is absent, or fails
+// it when the environment requires the shared data (CI).
+#define IM_REQUIRE_SHARED_DATA(rel_path)                                             \
+  do {                                                                               \
+    if (!std::filesystem::exists(::inspectmap::test::SharedDataDir() / rel_path)) {  \
+      if (::inspectmap::test::SharedDataRequired())                                  \
+        FAIL() << "shared data required but not found: " << rel_path;                \
+      GTEST_SKIP() << "shared data not found: " << rel_path;                         \
+    }                                                                                \
   } while (false)
 
 // A fresh, empty temporary folder removed when the object goes out of scope.

@@ -1,1 +1,4 @@
-# tests of lib/tools
+# End-to-end tests of the inspectmap binary: exit codes, one-line errors, summaries.
+inspectmap_test(tools cli SOURCES cli_test.cc DEPS inspectmap::util)
+target_compile_definitions(test_tools_cli PRIVATE INSPECTMAP_BINARY="$<TARGET_FILE:inspectmap>")
+add_dependencies(test_tools_cli inspectmap)

@@ -1,1 +1,0 @@
-#include "geometry/se3.h"

@@ -1,0 +1,81 @@
+#include "io/image_io.h"
+
+#include <fstream>
+#include <iterator>
+#include <opencv2/imgcodecs.hpp>
+#include <vector>
+
+#include "util/error.h"
+
+namespace inspectmap {
+
+namespace {
+
+std::vector<uchar> ReadBytes(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw InputError(path.string(), 0, "image file does not exist");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path.string(), 0, "cannot open image file");
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// A PNG must end with an IEND chunk; libpng decodes a truncated file silently
+// into a partly black image on some versions, so check the trailer ourselves.
+bool PngComplete(const std::vector<uchar>& bytes) {
+  static const uchar kIend[] = {'I', 'E', 'N', 'D', 0xAE, 0x42, 0x60, 0x82};
+  if (bytes.size() < 8 + 12) return false;
+  return std::equal(std::begin(kIend), std::end(kIend), bytes.end() - 8);
+}
+
+bool IsPng(const std::vector<uchar>& bytes) {
+  static const uchar kSig[] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+  return bytes.size() >= 8 && std::equal(std::begin(kSig), std::end(kSig), bytes.begin());
+}
+
+}  // namespace
+
+cv::Mat LoadImage(const std::filesystem::path& path, ImageLoadMode mode) {
+  const std::vector<uchar> bytes = ReadBytes(path);
+  if (bytes.empty()) throw InputError(path.string(), 0, "image file is empty");
+  if (IsPng(bytes) && !PngComplete(bytes))
+    throw InputError(path.string(), 0, "truncated PNG (no IEND chunk at the end)");
+  const int flags = mode == ImageLoadMode::kGray    ? cv::IMREAD_GRAYSCALE
+                    : mode == ImageLoadMode::kColor ? cv::IMREAD_COLOR
+                                                    : cv::IMREAD_UNCHANGED;
+  cv::Mat image;
+  try {
+    image = cv::imdecode(bytes, flags);
+  } catch (const cv::Exception& e) {
+    throw InputError(path.string(), 0, std::string("cannot decode image: ") + e.what());
+  }
+  if (image.empty()) throw InputError(path.string(), 0, "unreadable or corrupt image");
+  return image;
+}
+
+cv::Mat LoadDepthMetres(const std::filesystem::path& path, double depth_factor) {
+  cv::Mat raw = LoadImage(path, ImageLoadMode::kUnchanged);
+  if (raw.type() != CV_16UC1)
+    throw InputError(path.string(), 0, "depth image must be 16-bit single channel");
+  cv::Mat metres;
+  raw.convertTo(metres, CV_32F, 1.0 / depth_factor);
+  return metres;
+}
+
+std::pair<int, int> ReadImageSize(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path.string(), 0, "cannot open image file");
+  unsigned char header[24] = {};
+  in.read(reinterpret_cast<char*>(header), sizeof(header));
+  const std::vector<uchar> head(header, header + (in.gcount() > 0 ? in.gcount() : 0));
+  if (head.size() == 24 && IsPng(head)) {
+    const auto be32 = [&](int o) {
+      return (header[o] << 24) | (header[o + 1] << 16) | (header[o + 2] << 8) | header[o + 3];
+    };
+    return {be32(16), be32(20)};
+  }
+  const cv::Mat image = LoadImage(path, ImageLoadMode::kUnchanged);
+  return {image.cols, image.rows};
+}
+
+}  // namespace inspectmap

@@ -1,0 +1,115 @@
+// Runs the real `inspectmap` binary and checks exit codes and what it prints.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <string>
+
+#include "support/test_support.h"
+
+namespace inspectmap {
+namespace {
+
+struct Result {
+  int code = -1;
+  std::string out;  // stdout and stderr, merged
+};
+
+Result RunCli(const std::string& args) {
+  const std::string cmd = std::string(INSPECTMAP_BINARY) + " " + args + " 2>&1";
+  Result r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return r;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.out.append(buf.data(), n);
+  const int status = pclose(pipe);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+size_t Lines(const std::string& s) {
+  size_t n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+std::string Shared(const std::string& rel) { return (test::SharedDataDir() / rel).string(); }
+
+TEST(Cli, HelpListsCommands) {
+  const Result r = RunCli("help");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("info"), std::string::npos);
+  EXPECT_EQ(RunCli("info --help").code, 0);
+}
+
+TEST(Cli, UnknownCommandAndMissingArgumentAreUsageErrors) {
+  EXPECT_EQ(RunCli("frobnicate").code, 2);
+  EXPECT_EQ(RunCli("").code, 2);
+  EXPECT_EQ(RunCli("info").code, 2);
+  EXPECT_EQ(RunCli("info /tmp --no-such-flag").code, 2);
+}
+
+TEST(Cli, BadInputIsOneLineAndExitTwo) {
+  const Result r = RunCli("info /nonexistent/run");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(Lines(r.out), 1u) << r.out;
+  EXPECT_EQ(r.out, "error: /nonexistent/run: data set folder does not exist\n");
+
+  test::TempDir dir;
+  test::WriteText(dir / "mav0" / "imu0" / "data.csv", "#t\n1000,0,0,0,0,0,9.8\n900,0,0,0,0,0,9.8\n");
+  const Result u = RunCli("info " + dir.path().string());
+  EXPECT_EQ(u.code, 2);
+  EXPECT_EQ(Lines(u.out), 1u) << u.out;
+  EXPECT_NE(u.out.find("imu0/data.csv:3: timestamps not sorted"), std::string::npos) << u.out;
+}
+
+TEST(Cli, BadConfigKeyNamesFileAndLine) {
+  IM_REQUIRE_SHARED_DATA("tum/rgbd_dataset_freiburg1_xyz");
+  test::TempDir dir;
+  test::WriteText(dir / "c.yaml", "dataset:\n  rgbd_max_gap_s: 0.03\n  max_gapp: 1\n");
+  const Result r =
+      RunCli("info " + Shared("tum/rgbd_dataset_freiburg1_xyz") + " --config " + (dir / "c.yaml").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("c.yaml:3: unknown option 'max_gapp'"), std::string::npos) << r.out;
+}
+
+TEST(Cli, InfoSummarisesTumSlice) {
+  IM_REQUIRE_SHARED_DATA("tum/rgbd_dataset_freiburg1_xyz");
+  test::TempDir dir;
+  const Result r = RunCli("info " + Shared("tum/rgbd_dataset_freiburg1_xyz") + " --json " +
+                       (dir / "info.json").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("type       tum"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("RGB-D pairs 32"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("3000 poses"), std::string::npos) << r.out;
+  EXPECT_TRUE(std::filesystem::exists(dir / "info.json"));
+}
+
+TEST(Cli, InfoSummarisesEurocSliceWithMissingImages) {
+  IM_REQUIRE_SHARED_DATA("euroc/V1_01_easy_first95");
+  const Result r = RunCli("info " + Shared("euroc/V1_01_easy_first95") + " --ground-truth " +
+                       Shared("euroc/groundtruth/V1_01_easy.txt"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("type       euroc"), std::string::npos);
+  // cam1 lists 99 images, 4 missing; rate 20 Hz; IMU 200 Hz.
+  EXPECT_NE(r.out.find("cam1       camera       99        4      20.00"), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("imu0       imu       29120        0     200.00"), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("(74 frames inside)"), std::string::npos) << r.out;
+}
+
+TEST(Cli, InfoSummarisesKittiSlice) {
+  IM_REQUIRE_SHARED_DATA("kitti/07_first160");
+  const Result r = RunCli("info " + Shared("kitti/07_first160") + " --ground-truth " +
+                       Shared("kitti/07_first160/poses_07_first160_from_egusa.txt"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("type       kitti"), std::string::npos);
+  EXPECT_NE(r.out.find("image_0    camera      160"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("using the first 160 frames"), std::string::npos) << r.out;
+}
+
+}  // namespace
+}  // namespace inspectmap
