@@ -23,3 +23,18 @@ function(inspectmap_test module name)
   set_tests_properties(${module}/${name} PROPERTIES
       ENVIRONMENT "INSPECTMAP_SHARED_DATA=${INSPECTMAP_SHARED_DATA}" TIMEOUT 300)
 endfunction()
+
+# inspectmap_benchmark(MODULE NAME SOURCES ... [DEPS ...])
+# A Google Benchmark program bench_<MODULE>_<NAME>. Not part of the default ctest
+# run; scripts/bench.sh runs every benchmark and writes reports/benchmarks/.
+function(inspectmap_benchmark module name)
+  if(NOT INSPECTMAP_BUILD_BENCHMARKS)
+    return()
+  endif()
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  set(target bench_${module}_${name})
+  add_executable(${target} ${ARG_SOURCES})
+  target_link_libraries(${target} PRIVATE ${ARG_DEPS} benchmark::benchmark benchmark::benchmark_main)
+  target_compile_options(${target} PRIVATE -Wall -Wextra)
+  set_property(GLOBAL APPEND PROPERTY INSPECTMAP_BENCHMARKS ${target})
+endfunction()
