@@ -17,12 +17,30 @@ int RunInfo(int argc, char** argv) {
   std::string path;
   std::string json_out;
   DatasetOptions options;
-  app.add_option("path", path, "data set folder (EuRoC, TUM RGB-D, KITTI, inspection run)")
+  app.add_option("path", path,
+                 "data set folder (EuRoC, TUM RGB-D, KITTI, inspection run) or trajectory file "
+                 "(TUM, EuRoC csv, KITTI, ORB-SLAM3 outputs)")
       ->required();
+  std::string traj_format = "auto", time_unit = "auto", kitti_times;
+  app.add_option("--traj-format", traj_format,
+                 "trajectory file format: auto, tum, euroc, kitti, kitti-timed")
+      ->capture_default_str();
+  app.add_option("--time-unit", time_unit, "trajectory time unit: auto, s, ns")->capture_default_str();
+  app.add_option("--kitti-times", kitti_times, "times.txt for an untimed KITTI pose file");
   AddDatasetOptions(app, &options);
   app.add_option("--json", json_out, "also write the summary as JSON to this file");
   if (int code = ParseCli(app, argc, argv); code >= 0) return code;
 
+  if (std::filesystem::is_regular_file(path)) {
+    TrajectoryReadOptions ro;
+    ro.format = TrajectoryFormatFromString(traj_format);
+    ro.time_unit = TimeUnitFromString(time_unit);
+    ro.kitti_times_file = kitti_times;
+    TrajectoryReadInfo info;
+    const Trajectory trajectory = ReadTrajectory(path, ro, &info);
+    std::cout << FormatTrajectorySummary(path, trajectory, info);
+    return kExitOk;
+  }
   auto dataset = OpenDataset(path, options);
   const DatasetSummary summary = Summarize(*dataset, options.rgbd_max_gap_s);
   std::cout << FormatSummary(summary);

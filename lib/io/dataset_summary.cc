@@ -80,7 +80,8 @@ DatasetSummary Summarize(const Dataset& dataset, double rgbd_max_gap_s) {
     s.ground_truth_length_m = gt->path_length_m();
     // Coverage of the image span (or of the whole run if it has no images).
     TimeNs a = s.start_ns, b = s.end_ns;
-    if (!dataset.cameras().empty() && !dataset.cameras()[0].records.empty()) {
+    s.has_images = !dataset.cameras().empty() && !dataset.cameras()[0].records.empty();
+    if (s.has_images) {
       a = dataset.cameras()[0].records.front().t_ns;
       b = dataset.cameras()[0].records.back().t_ns;
       for (const auto& r : dataset.cameras()[0].records)
@@ -121,8 +122,11 @@ std::string FormatSummary(const DatasetSummary& s) {
     out << s.ground_truth_source << "\n  " << s.ground_truth_poses << " poses, "
         << FormatSeconds(s.ground_truth_start_ns, 6) << " .. " << FormatSeconds(s.ground_truth_end_ns, 6)
         << " s, " << s.ground_truth_rate_hz << " Hz, path " << s.ground_truth_length_m << " m\n"
-        << "  covers " << 100.0 * s.ground_truth_coverage << " % of the image span ("
-        << s.frames_with_ground_truth << " frames inside)\n";
+        << "  covers " << 100.0 * s.ground_truth_coverage << " % of the "
+        << (s.has_images ? "image span (" + std::to_string(s.frames_with_ground_truth) +
+                               " frames inside)"
+                         : std::string("sensor span"))
+        << "\n";
   }
   out << "\ncalibration\n" << s.rig;
   if (!s.rig.empty() && s.rig.back() != '\n') out << "\n";
@@ -130,6 +134,26 @@ std::string FormatSummary(const DatasetSummary& s) {
     out << "\nwarnings\n";
     for (const auto& w : s.warnings) out << "  " << w << "\n";
   }
+  return out.str();
+}
+
+std::string FormatTrajectorySummary(const std::string& path, const Trajectory& t,
+                                    const TrajectoryReadInfo& info) {
+  std::ostringstream out;
+  out.setf(std::ios::fixed);
+  out.precision(3);
+  out << "trajectory " << path << "\n";
+  out << "detected   " << info.description << "\n";
+  if (!info.producer.empty()) out << "producer   " << info.producer << "\n";
+  double max_step = 0.0;
+  for (size_t i = 1; i < t.poses.size(); ++i)
+    max_step = std::max(max_step, NsToSeconds(t.poses[i].t_ns - t.poses[i - 1].t_ns));
+  out << "span       " << FormatSeconds(t.start_ns(), 6) << " .. " << FormatSeconds(t.end_ns(), 6)
+      << " s  (" << t.duration_s() << " s)\n";
+  out << "poses      " << t.size() << ", mean rate "
+      << (t.size() > 1 ? (t.size() - 1) / std::max(1e-9, t.duration_s()) : 0.0)
+      << " Hz, largest step " << max_step << " s\n";
+  out << "path       " << t.path_length_m() << " m\n";
   return out.str();
 }
 

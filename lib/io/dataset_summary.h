@@ -38,7 +38,8 @@ struct DatasetSummary {
   TimeNs ground_truth_end_ns = 0;
   double ground_truth_rate_hz = 0.0;
   double ground_truth_length_m = 0.0;
-  double ground_truth_coverage = 0.0;  // share of the image time span inside the gt span
+  bool has_images = false;             // coverage refers to the first camera's span if true
+  double ground_truth_coverage = 0.0;  // share of the image (else sensor) time span inside the gt span
   size_t frames_with_ground_truth = 0; // images of the first camera inside the gt span
   std::string rig;                     // SensorRig::Summary()
   std::vector<std::string> warnings;
@@ -49,5 +50,10 @@ DatasetSummary Summarize(const Dataset& dataset, double rgbd_max_gap_s = 0.02);
 std::string FormatSummary(const DatasetSummary& summary);
 // Machine-readable JSON (same fields).
 std::string SummaryToJson(const DatasetSummary& summary);
+
+// Text summary of a trajectory file: what was detected (format, unit, producer),
+// pose count, span, mean rate, path length and the largest time step.
+std::string FormatTrajectorySummary(const std::string& path, const Trajectory& trajectory,
+                                    const TrajectoryReadInfo& info);
 
 }  // namespace inspectmap

@@ -56,9 +56,12 @@ std::unique_ptr<Dataset> ReadEuroc(const fs::path& root, const DatasetOptions& o
     if (!rig_override) {
       if (fs::is_regular_file(mav0 / "imu0" / "sensor.yaml", ec))
         builder.rig().imu = ReadEurocImuYaml(mav0 / "imu0" / "sensor.yaml");
-      else
+      else {
+        builder.rig().imu = ImuCalibration{};
+        builder.rig().imu->name = "imu0";
         builder.Warn((mav0 / "imu0").string() +
                      ": no sensor.yaml, IMU noise defaults (ADIS16448) assumed");
+      }
     }
   }
 

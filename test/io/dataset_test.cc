@@ -224,6 +224,78 @@ std::string ErrorOf(const std::function<void()>& f) {
   return "<no InputError>";
 }
 
+// An inspection run: the EuRoC layout plus wheel0/ and depth0/ (docs/formats.md).
+fs::path MakeInspection(const test::TempDir& dir) {
+  const fs::path root = MakeEuroc(dir, 4);
+  const fs::path mav0 = root / "mav0";
+  std::string wheel = "#timestamp [ns],left [rad/s],right [rad/s]\n";
+  for (int i = 0; i < 20; ++i)
+    wheel += std::to_string(1000000000LL + i * 10000000LL) + "," + std::to_string(2.0 + 0.1 * i) +
+             ",2.5\n";
+  test::WriteText(mav0 / "wheel0" / "data.csv", wheel);
+  test::WriteText(mav0 / "wheel0" / "sensor.yaml",
+                  "sensor_type: wheel\nrate_hz: 100\nradius_left_m: 0.075\nradius_right_m: 0.076\n"
+                  "baseline_m: 0.42\nticks_per_revolution: 0\nspeed_noise_density: 0.02\n");
+  std::string depth = "#timestamp [ns],filename\n";
+  for (int i = 0; i < 4; ++i) {
+    const std::string t = std::to_string(1000000000LL + i * 50000000LL + 1000000LL);
+    depth += t + "," + t + ".png\n";
+    fs::create_directories(mav0 / "depth0" / "data");
+    cv::Mat d(48, 64, CV_16UC1, cv::Scalar(5000 * (i + 1)));  // 1, 2, 3, 4 m
+    cv::imwrite((mav0 / "depth0" / "data" / (t + ".png")).string(), d);
+  }
+  test::WriteText(mav0 / "depth0" / "data.csv", depth);
+  test::WriteText(mav0 / "depth0" / "sensor.yaml", "sensor_type: depth\ndepth_factor: 5000\n");
+  return root;
+}
+
+TEST(InspectionDataset, ReadsWheelAndDepth) {
+  test::TempDir dir;
+  const fs::path root = MakeInspection(dir);
+  EXPECT_EQ(DetectDatasetType(root), DatasetType::kInspection);
+  auto d = OpenDataset(root);
+  EXPECT_EQ(d->type(), DatasetType::kInspection);
+  ASSERT_EQ(d->wheel().size(), 20u);
+  EXPECT_EQ(d->wheel()[3].t_ns, 1030000000);
+  EXPECT_DOUBLE_EQ(d->wheel()[3].left, 2.3);
+  EXPECT_DOUBLE_EQ(d->wheel()[3].right, 2.5);
+  ASSERT_TRUE(d->rig().wheel);
+  EXPECT_DOUBLE_EQ(d->rig().wheel->radius_right_m, 0.076);
+  EXPECT_DOUBLE_EQ(d->rig().wheel->baseline_m, 0.42);
+  ASSERT_TRUE(d->depth());
+  EXPECT_EQ(d->depth()->records.size(), 4u);
+  const auto pairs = d->AssociateRgbd(0.02);
+  ASSERT_EQ(pairs.size(), 4u);
+  EXPECT_EQ(pairs[2].gap_ns, 1000000);
+  cv::Mat m = LoadDepthMetres(d->depth()->records[2].path, d->rig().depth->depth_factor);
+  EXPECT_FLOAT_EQ(m.at<float>(10, 10), 3.0f);
+  const DatasetSummary s = Summarize(*d);
+  ASSERT_EQ(s.streams.size(), 4u);  // cam0, depth0, imu0, wheel0
+  EXPECT_EQ(s.streams[3].name, "wheel0");
+  EXPECT_NEAR(s.streams[3].rate_hz, 100.0, 1e-9);
+}
+
+TEST(InspectionDataset, MissingWheelCalibrationAndBadWheelLine) {
+  test::TempDir dir;
+  const fs::path root = MakeInspection(dir);
+  fs::remove(root / "mav0" / "wheel0" / "sensor.yaml");
+  EXPECT_NE(ErrorOf([&] { OpenDataset(root); }).find("missing wheel calibration"),
+            std::string::npos);
+  test::WriteText(root / "mav0" / "wheel0" / "sensor.yaml",
+                  "sensor_type: wheel\nradius_left_m: 0.1\nradius_right_m: 0.1\nbaseline_m: -1\n");
+  EXPECT_NE(ErrorOf([&] { OpenDataset(root); }).find("baseline_m"), std::string::npos);
+  test::WriteText(root / "mav0" / "wheel0" / "sensor.yaml",
+                  "sensor_type: wheel\nradius_left_m: 0.1\nradius_right_m: 0.1\nbaseline_m: 0.5\n"
+                  "wheel_base: 3\n");
+  EXPECT_NE(ErrorOf([&] { OpenDataset(root); }).find("unknown key 'wheel_base'"),
+            std::string::npos);
+  test::WriteText(root / "mav0" / "wheel0" / "sensor.yaml",
+                  "sensor_type: wheel\nradius_left_m: 0.1\nradius_right_m: 0.1\nbaseline_m: 0.5\n");
+  test::WriteText(root / "mav0" / "wheel0" / "data.csv", "#t,l,r\n1000000000,1.0,inf\n");
+  const std::string e = ErrorOf([&] { OpenDataset(root); });
+  EXPECT_NE(e.find("wheel0/data.csv:2: column 3"), std::string::npos) << e;
+}
+
 TEST(DatasetBadInput, SyntheticEurocOpens) {
   test::TempDir dir;
   auto d = OpenDataset(MakeEuroc(dir));
