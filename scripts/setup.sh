@@ -40,6 +40,8 @@ install_packages() {
 
 build() {
   export CCACHE_DIR="${CCACHE_DIR:-$HOME/.cache/ccache}"
+  # Relative paths in the cache key, so a fresh clone elsewhere reuses the cache.
+  export CCACHE_BASEDIR="$here" CCACHE_NOHASHDIR=1
   ccache --max-size=5G >/dev/null 2>&1 || true
   local tests=ON
   cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release \

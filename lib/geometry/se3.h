@@ -90,14 +90,16 @@ class SE3 {
     double c1, c2, c3;
     if (theta2 < 1e-2) {
       const double theta4 = theta2 * theta2;
-      c1 = 1.0 / 6.0 - theta2 / 120.0 + theta4 / 5040.0;
-      c2 = 1.0 / 24.0 - theta2 / 720.0 + theta4 / 40320.0;
-      c3 = 1.0 / 120.0 - theta2 / 2520.0 + theta4 / 120960.0;
+      const double theta6 = theta4 * theta2;
+      c1 = 1.0 / 6.0 - theta2 / 120.0 + theta4 / 5040.0 - theta6 / 362880.0;
+      c2 = 1.0 / 24.0 - theta2 / 720.0 + theta4 / 40320.0 - theta6 / 3628800.0;
+      c3 = 1.0 / 120.0 - theta2 / 2520.0 + theta4 / 120960.0 - theta6 / 9979200.0;
     } else {
       const double theta = std::sqrt(theta2);
-      const double s = std::sin(theta), c = std::cos(theta);
+      const double s = std::sin(theta), c = std::cos(theta), half_s = std::sin(0.5 * theta);
       c1 = (theta - s) / (theta2 * theta);
-      c2 = (theta2 + 2.0 * c - 2.0) / (2.0 * theta2 * theta2);
+      // theta^2 + 2 cos(theta) - 2 = theta^2 - 4 sin^2(theta / 2).
+      c2 = (theta2 - 4.0 * half_s * half_s) / (2.0 * theta2 * theta2);
       c3 = (2.0 * theta - 3.0 * s + theta * c) / (2.0 * theta2 * theta2 * theta);
     }
     const Eigen::Matrix3d P = Hat(phi);

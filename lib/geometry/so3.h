@@ -92,23 +92,39 @@ class SO3 {
   // Rotation angle in [0, pi] rad.
   double angle() const { return Log().norm(); }
 
-  // Right Jacobian Jr(phi) and its inverse.
+  // Right Jacobian Jr(phi) = I - a [phi]x + b [phi]x^2 with
+  // a = (1 - cos t) / t^2 = 2 sin^2(t/2) / t^2 (half-angle form, no cancellation) and
+  // b = (t - sin t) / t^3, t = |phi|; both by Taylor series below t = 1e-2.
   static Eigen::Matrix3d RightJacobian(const Tangent& phi) {
     const double theta2 = phi.squaredNorm();
     const Eigen::Matrix3d W = Hat(phi);
-    if (theta2 < 1e-10) return Eigen::Matrix3d::Identity() - 0.5 * W + W * W / 6.0;
-    const double theta = std::sqrt(theta2);
-    return Eigen::Matrix3d::Identity() - (1.0 - std::cos(theta)) / theta2 * W +
-           (theta - std::sin(theta)) / (theta2 * theta) * W * W;
+    double a, b;
+    if (theta2 < 1e-4) {
+      a = 0.5 - theta2 / 24.0 + theta2 * theta2 / 720.0;
+      b = 1.0 / 6.0 - theta2 / 120.0 + theta2 * theta2 / 5040.0;
+    } else {
+      const double theta = std::sqrt(theta2);
+      const double half_sinc = std::sin(0.5 * theta) / theta;
+      a = 2.0 * half_sinc * half_sinc;
+      b = (theta - std::sin(theta)) / (theta2 * theta);
+    }
+    return Eigen::Matrix3d::Identity() - a * W + b * W * W;
   }
+  // Jr^-1(phi) = I + [phi]x / 2 + c [phi]x^2, c = 1/t^2 - (1 + cos t) / (2 t sin t),
+  // by its Taylor series below t = 1e-2. Valid for t < 2 pi (Log gives t <= pi).
   static Eigen::Matrix3d RightJacobianInverse(const Tangent& phi) {
     const double theta2 = phi.squaredNorm();
     const Eigen::Matrix3d W = Hat(phi);
-    if (theta2 < 1e-10) return Eigen::Matrix3d::Identity() + 0.5 * W + W * W / 12.0;
-    const double theta = std::sqrt(theta2);
-    return Eigen::Matrix3d::Identity() + 0.5 * W +
-           (1.0 / theta2 - (1.0 + std::cos(theta)) / (2.0 * theta * std::sin(theta))) * W * W;
+    double c;
+    if (theta2 < 1e-4) {
+      c = 1.0 / 12.0 + theta2 / 720.0 + theta2 * theta2 / 30240.0;
+    } else {
+      const double theta = std::sqrt(theta2);
+      c = 1.0 / theta2 - (1.0 + std::cos(theta)) / (2.0 * theta * std::sin(theta));
+    }
+    return Eigen::Matrix3d::Identity() + 0.5 * W + c * W * W;
   }
+  // Left Jacobian Jl(phi) = Jr(-phi) = Exp(phi) Jr(phi), and its inverse.
   static Eigen::Matrix3d LeftJacobian(const Tangent& phi) { return RightJacobian(-phi); }
   static Eigen::Matrix3d LeftJacobianInverse(const Tangent& phi) {
     return RightJacobianInverse(-phi);

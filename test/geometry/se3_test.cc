@@ -150,8 +150,10 @@ TEST(SE3, JacobianInversesNumerical) {
 TEST(SE3, QSeriesMatchesClosedFormAtBranch) {
   // The series and closed-form coefficients must agree across |phi| = 0.1.
   const Vec3 rho(1.0, -2.0, 0.5), axis = Vec3(0.3, 0.4, -0.8).normalized();
-  EXPECT_MATRIX_NEAR(SE3::LeftJacobianQ(rho, (0.1 - 1e-12) * axis),
-                     SE3::LeftJacobianQ(rho, (0.1 + 1e-12) * axis), 1e-13);
+  const Vec3 lo = 0.1 * (1.0 - 1e-13) * axis, hi = 0.1 * (1.0 + 1e-13) * axis;
+  ASSERT_LT(lo.squaredNorm(), 1e-2);
+  ASSERT_GE(hi.squaredNorm(), 1e-2);
+  EXPECT_MATRIX_NEAR(SE3::LeftJacobianQ(rho, lo), SE3::LeftJacobianQ(rho, hi), 1e-13);
 }
 
 TEST(SE3, JacobianFirstOrderAccuracy) {

@@ -77,6 +77,21 @@ TEST(Sim3, ExpLogRoundTrip) {
   }
 }
 
+TEST(Sim3, ExpWBranchesAgree) {
+  // Across |phi| = 1e-6 and |sigma| = 1e-3 (the thresholds of ExpW).
+  const Vec3 axis = Vec3(0.3, 0.4, -0.8).normalized();
+  for (double sigma : {0.0, 1e-8, -2e-4, 0.5}) {
+    EXPECT_MATRIX_NEAR(Sim3::ExpW((1e-6 - 1e-15) * axis, sigma),
+                       Sim3::ExpW((1e-6 + 1e-15) * axis, sigma), 4e-15);  // a few ulp
+  }
+  for (double theta : {0.0, 1e-7}) {
+    EXPECT_MATRIX_NEAR(Sim3::ExpW(theta * axis, 1e-3 - 1e-16), Sim3::ExpW(theta * axis, 1e-3),
+                       1e-15);
+    EXPECT_MATRIX_NEAR(Sim3::ExpW(theta * axis, 1e-12 - 1e-25), Sim3::ExpW(theta * axis, 1e-12),
+                       1e-15);
+  }
+}
+
 TEST(Sim3, ZeroSigmaMatchesSE3) {
   std::mt19937 rng(23);
   std::normal_distribution<double> n01;

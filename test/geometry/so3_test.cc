@@ -154,6 +154,16 @@ TEST(SO3, JacobianInversesNumerical) {
   }
 }
 
+TEST(SO3, JacobianSeriesMatchesClosedFormAtBranch) {
+  // The Taylor and closed-form branches must agree across |phi| = 1e-2.
+  const Vec3 axis = Vec3(0.3, 0.4, -0.8).normalized();
+  const Vec3 lo = 1e-2 * (1.0 - 1e-13) * axis, hi = 1e-2 * (1.0 + 1e-13) * axis;
+  ASSERT_LT(lo.squaredNorm(), 1e-4);
+  ASSERT_GE(hi.squaredNorm(), 1e-4);
+  EXPECT_MATRIX_NEAR(SO3::RightJacobian(lo), SO3::RightJacobian(hi), 1e-15);
+  EXPECT_MATRIX_NEAR(SO3::RightJacobianInverse(lo), SO3::RightJacobianInverse(hi), 1e-15);
+}
+
 TEST(SO3, JacobianFirstOrderAccuracy) {
   // Exp(phi + d) vs Exp(phi) Exp(Jr d): the residual is O(|d|^2).
   const Vec3 d(2e-5, -1e-5, 1.5e-5);
