@@ -1,0 +1,53 @@
+// SE3 pose manifold (see pose_manifold.h).
+#include "optim/pose_manifold.h"
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace inspectmap {
+
+void PoseToParams(const SE3& pose, double* x) {
+  Eigen::Map<Eigen::Vector3d> t(x);
+  Eigen::Map<Eigen::Vector4d> q(x + 3);
+  t = pose.translation();
+  q = pose.quaternion().coeffs();
+}
+
+SE3 PoseFromParams(const double* x) {
+  return SE3(Eigen::Quaterniond(x[6], x[3], x[4], x[5]), Eigen::Vector3d(x[0], x[1], x[2]));
+}
+
+bool SE3Manifold::Plus(const double* x, const double* delta, double* x_plus_delta) const {
+  PoseToParams(PoseFromParams(x) * SE3::Exp(Eigen::Map<const SE3::Tangent>(delta)), x_plus_delta);
+  return true;
+}
+
+bool SE3Manifold::PlusJacobian(const double* /*x*/, double* jacobian) const {
+  Eigen::Map<Eigen::Matrix<double, 7, 6, Eigen::RowMajor>> J(jacobian);
+  J.setZero();
+  J.topRows<6>().setIdentity();
+  return true;
+}
+
+bool SE3Manifold::RightMultiplyByPlusJacobian(const double* /*x*/, int num_rows,
+                                              const double* ambient_matrix,
+                                              double* tangent_matrix) const {
+  for (int r = 0; r < num_rows; ++r)
+    for (int c = 0; c < 6; ++c) tangent_matrix[r * 6 + c] = ambient_matrix[r * 7 + c];
+  return true;
+}
+
+bool SE3Manifold::Minus(const double* y, const double* x, double* y_minus_x) const {
+  Eigen::Map<SE3::Tangent> out(y_minus_x);
+  out = (PoseFromParams(x).inverse() * PoseFromParams(y)).Log();
+  return true;
+}
+
+bool SE3Manifold::MinusJacobian(const double* /*x*/, double* jacobian) const {
+  Eigen::Map<Eigen::Matrix<double, 6, 7, Eigen::RowMajor>> J(jacobian);
+  J.setZero();
+  J.leftCols<6>().setIdentity();
+  return true;
+}
+
+}  // namespace inspectmap

@@ -1,0 +1,50 @@
+// The SE(3) pose parameter block shared by every inspectmap Ceres residual.
+//
+// Written for inspectmap (no Sophus/VINS code). A pose block is 7 doubles
+//   x = [tx, ty, tz, qx, qy, qz, qw]
+// holding target_from_source (usually world_from_body): translation [m], then the
+// unit quaternion in Eigen's coefficient order (x, y, z, w). The tangent is the SE3
+// tangent of geometry/se3.h, delta = [rho; phi] (translation part first), applied as a
+// RIGHT perturbation:
+//   Plus(x, delta) = x * Exp(delta),   Minus(y, x) = Log(x^-1 * y).
+// To first order x * Exp(delta) = (R Exp(phi), t + R rho).
+//
+// Jacobian convention ("lifted" Jacobians): residuals on pose blocks write their
+// Jacobian with respect to the minimal perturbation delta into the first 6 columns of
+// the 7-column ambient Jacobian and zero into the last, and PlusJacobian() returns
+// [I_6; 0]. Ceres multiplies the two (RightMultiplyByPlusJacobian) and so sees exactly
+// the minimal Jacobian. The ambient Jacobian alone is therefore NOT d r / d x:
+// ceres::GradientChecker and numeric differentiation in the ambient space do not apply;
+// the tests differentiate through Plus() instead. Every residual in lib/optim on pose
+// blocks follows this convention and must be used with SE3Manifold.
+#pragma once
+
+#include <ceres/manifold.h>
+
+#include "geometry/se3.h"
+
+namespace inspectmap {
+
+inline constexpr int kPoseSize = 7;         // ambient size of a pose block
+inline constexpr int kPoseTangentSize = 6;  // tangent size of a pose block
+
+// Writes `pose` into the 7 doubles at `x`.
+void PoseToParams(const SE3& pose, double* x);
+// Reads the 7 doubles at `x` (the quaternion is normalised).
+SE3 PoseFromParams(const double* x);
+
+class SE3Manifold final : public ceres::Manifold {
+ public:
+  int AmbientSize() const override { return kPoseSize; }
+  int TangentSize() const override { return kPoseTangentSize; }
+  bool Plus(const double* x, const double* delta, double* x_plus_delta) const override;
+  // Lifted: [I_6; 0] (7x6, row-major).
+  bool PlusJacobian(const double* x, double* jacobian) const override;
+  bool RightMultiplyByPlusJacobian(const double* x, int num_rows, const double* ambient_matrix,
+                                   double* tangent_matrix) const override;
+  bool Minus(const double* y, const double* x, double* y_minus_x) const override;
+  // Lifted: [I_6, 0] (6x7, row-major).
+  bool MinusJacobian(const double* x, double* jacobian) const override;
+};
+
+}  // namespace inspectmap

@@ -1,0 +1,75 @@
+// Ceres residuals of wheel odometry: the preintegrated relative pose of the wheel frame
+// between two body poses, and the planar-motion soft prior, with analytic Jacobians.
+//
+// Written for inspectmap (the W-VSLAM / seed 3 design; no VINS or GTSAM code).
+//
+// Both act on body poses world_from_body (7-double SE3Manifold blocks, lifted Jacobians
+// with respect to the right perturbation [rho; phi], see optim/pose_manifold.h); the
+// wheel frame is world_from_wheel = world_from_body * body_from_wheel. A right
+// perturbation of the body pose is the perturbation Ad(wheel_from_body) [rho; phi] of
+// the wheel frame, which is how the Jacobians are chained.
+#pragma once
+
+#include <ceres/sized_cost_function.h>
+
+#include <Eigen/Core>
+
+#include "geometry/se3.h"
+#include "inertial/wheel_preintegration.h"
+
+namespace inspectmap {
+
+// Relative-pose residual of a PreintegratedWheel. Parameter blocks:
+//   pose_i [7] world_from_body at t0,  pose_j [7] world_from_body at t1,
+//   calib  [3] calibration correction [d r_l, d r_r, d b] [m] relative to the nominal
+//              WheelCalibration (hold it constant unless calibrating online).
+// Residual (6) before whitening, with (R_i, p_i), (R_j, p_j) the wheel frames:
+//   r_phi = Log(delta_R(c)^T R_i^T R_j),  r_p = R_i^T (p_j - p_i) - delta_p(c),
+// whitened by L^-1, L L^T = pim.covariance.
+class WheelResidual final : public ceres::SizedCostFunction<6, 7, 7, 3> {
+ public:
+  struct Jacobians {  // minimal, not whitened
+    Eigen::Matrix<double, 6, 6> pose_i, pose_j;
+    Eigen::Matrix<double, 6, 3> calib;
+  };
+  // Throws InputError if the covariance is not positive definite.
+  WheelResidual(const PreintegratedWheel& pim, const SE3& body_from_wheel);
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override;
+  Eigen::Matrix<double, 6, 1> RawResidual(double const* const* parameters,
+                                          Jacobians* jacobians = nullptr) const;
+  const Matrix6d& sqrt_information() const { return sqrt_information_; }
+
+ private:
+  PreintegratedWheel pim_;
+  SE3 body_from_wheel_;
+  SE3::Matrix6d wheel_from_body_adjoint_;
+  Matrix6d sqrt_information_;
+};
+
+// Planar-motion soft prior between two body poses: the relative motion of the wheel
+// frame wheel_i_from_wheel_j = (R, d) should stay in the wheel plane. Residual (3):
+//   [ d_z / sigma_z_m;  (R e_z)_x / sigma_tilt_rad;  (R e_z)_y / sigma_tilt_rad ]
+// (height change, and the tilt of the z axis: ~pitch and ~-roll for small angles,
+// independent of the yaw). Parameter blocks: pose_i [7], pose_j [7].
+class PlanarMotionResidual final : public ceres::SizedCostFunction<3, 7, 7> {
+ public:
+  struct Jacobians {  // minimal, not whitened
+    Eigen::Matrix<double, 3, 6> pose_i, pose_j;
+  };
+  // sigma_z_m [m] and sigma_tilt_rad [rad] must be finite and > 0 (InputError).
+  PlanarMotionResidual(const SE3& body_from_wheel, double sigma_z_m, double sigma_tilt_rad);
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override;
+  Eigen::Vector3d RawResidual(double const* const* parameters,
+                              Jacobians* jacobians = nullptr) const;
+
+ private:
+  SE3 body_from_wheel_;
+  SE3::Matrix6d wheel_from_body_adjoint_;
+  Eigen::Vector3d inv_sigma_;
+};
+
+}  // namespace inspectmap
