@@ -2,6 +2,14 @@
 # Defines the library target inspectmap_<NAME> (alias inspectmap::<NAME>) for lib/<NAME>.
 function(inspectmap_module name)
   cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  # Layering: a module may only link modules added before it (lib/CMakeLists.txt
+  # lists them in layer order), so a wrong-way dependency fails at configure time.
+  foreach(dep IN LISTS ARG_PUBLIC_DEPS ARG_PRIVATE_DEPS)
+    if(dep MATCHES "^inspectmap::" AND NOT TARGET ${dep})
+      message(FATAL_ERROR "module ${name} links ${dep}, which is not below it in the layer "
+                          "order of lib/CMakeLists.txt (docs/architecture.md)")
+    endif()
+  endforeach()
   add_library(inspectmap_${name} ${ARG_SOURCES})
   add_library(inspectmap::${name} ALIAS inspectmap_${name})
   target_include_directories(inspectmap_${name} PUBLIC
