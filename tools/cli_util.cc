@@ -39,4 +39,61 @@ void AddDatasetOptions(CLI::App& app, DatasetOptions* options) {
       ->trigger_on_parse();
 }
 
+void AddEvalOptions(CLI::App& app, EvalOptions* o) {
+  app.add_option("--align", o->align, "alignment: none, se3, sim3, posyaw (4-DoF)")
+      ->capture_default_str();
+  app.add_option("--max-diff", o->max_diff_s, "largest stamp difference of a pair [s]")
+      ->capture_default_str();
+  app.add_option("--offset", o->offset_s, "added to the estimate's stamps [s]")
+      ->capture_default_str();
+  app.add_flag("--interpolate", o->interpolate_ref,
+               "interpolate the reference at the estimate's stamps");
+  app.add_option("--max-interp-gap", o->max_interp_gap_s,
+                 "largest reference gap to interpolate across [s]")
+      ->capture_default_str();
+  app.add_option("--align-first-n", o->align_first_n,
+                 "fit the alignment on the first N matched poses (0 = all)")
+      ->capture_default_str();
+  app.add_option("--align-first-s", o->align_first_s,
+                 "fit the alignment on the first T seconds (0 = all) [s]")
+      ->capture_default_str();
+  app.add_option_function<std::string>(
+      "--est-body-from-cam",
+      [o](const std::string& v) { o->est_body_from_cam = ParseTransformArgument(v); },
+      "hand-eye body_from_camera: \"tx ty tz qx qy qz qw\" or a file (7 numbers, 3x4 or 4x4)");
+  app.add_option("--rpe-delta", o->rpe_deltas, "RPE deltas (repeat or comma-separate)")
+      ->delimiter(',')
+      ->capture_default_str();
+  app.add_option("--rpe-unit", o->rpe_unit, "RPE delta unit: frames, seconds, metres")
+      ->capture_default_str();
+  app.add_option("--rpe-pairs", o->rpe_pairs, "RPE pairs: all (overlapping) or consecutive")
+      ->capture_default_str();
+  app.add_option("--drift-lengths", o->drift_lengths_m, "KITTI drift segment lengths [m]")
+      ->delimiter(',');
+  app.add_option_function<std::string>(
+      "--config",
+      [o](const std::string& file) { ReadOptionsFile(file, "eval", o); },
+      "YAML file whose `eval:` section sets these options")
+      ->trigger_on_parse();
+}
+
+void AddTrajectoryArgs(CLI::App& app, const std::string& prefix, const std::string& what,
+                       TrajectoryArgs* args) {
+  app.add_option("--" + prefix + "-format", args->format,
+                 what + " format: auto, tum, euroc, kitti, kitti-timed")
+      ->capture_default_str();
+  app.add_option("--" + prefix + "-time-unit", args->time_unit, what + " time unit: auto, s, ns")
+      ->capture_default_str();
+  app.add_option("--" + prefix + "-kitti-times", args->kitti_times,
+                 "times.txt for an untimed KITTI " + what + " file");
+}
+
+TrajectoryReadOptions MakeTrajectoryReadOptions(const TrajectoryArgs& args) {
+  TrajectoryReadOptions ro;
+  ro.format = TrajectoryFormatFromString(args.format);
+  ro.time_unit = TimeUnitFromString(args.time_unit);
+  ro.kitti_times_file = args.kitti_times;
+  return ro;
+}
+
 }  // namespace inspectmap::tools

@@ -19,6 +19,8 @@ struct Command {
 };
 
 int RunInfo(int argc, char** argv);
+int RunEval(int argc, char** argv);
+int RunCompare(int argc, char** argv);
 
 // All subcommands, in the order `inspectmap help` lists them.
 const std::vector<Command>& Commands();

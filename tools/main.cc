@@ -13,6 +13,9 @@ const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
       {"info", "detect a data set and summarise its sensors, rates, gaps and ground truth",
        &RunInfo},
+      {"eval", "evaluate a trajectory against ground truth: ATE, RPE, drift, reports", &RunEval},
+      {"compare", "tables of many systems x sequences (Markdown, CSV, LaTeX, HTML)",
+       &RunCompare},
   };
   return commands;
 }

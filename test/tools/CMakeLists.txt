@@ -2,3 +2,7 @@
 inspectmap_test(tools cli SOURCES cli_test.cc DEPS inspectmap::util)
 target_compile_definitions(test_tools_cli PRIVATE INSPECTMAP_BINARY="$<TARGET_FILE:inspectmap>")
 add_dependencies(test_tools_cli inspectmap)
+# inspectmap eval / compare end to end: exit codes, outputs, the shared baselines.
+inspectmap_test(tools eval_cli SOURCES eval_cli_test.cc DEPS inspectmap::util)
+target_compile_definitions(test_tools_eval_cli PRIVATE INSPECTMAP_BINARY="$<TARGET_FILE:inspectmap>")
+add_dependencies(test_tools_eval_cli inspectmap)

@@ -6,39 +6,18 @@
 #include <cstdio>
 #include <string>
 
-#include "support/test_support.h"
+#include "cli_runner.h"
 
 namespace inspectmap {
 namespace {
 
-struct Result {
-  int code = -1;
-  std::string out;  // stdout and stderr, merged
-};
-
-Result RunCli(const std::string& args) {
-  const std::string cmd = std::string(INSPECTMAP_BINARY) + " " + args + " 2>&1";
-  Result r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-size_t Lines(const std::string& s) {
-  size_t n = 0;
-  for (char c : s) n += c == '\n';
-  return n;
-}
-
-std::string Shared(const std::string& rel) { return (test::SharedDataDir() / rel).string(); }
+using test::CliResult;
+using test::Lines;
+using test::RunCli;
+using test::Shared;
 
 TEST(Cli, HelpListsCommands) {
-  const Result r = RunCli("help");
+  const CliResult r = RunCli("help");
   EXPECT_EQ(r.code, 0);
   EXPECT_NE(r.out.find("info"), std::string::npos);
   EXPECT_EQ(RunCli("info --help").code, 0);
@@ -52,14 +31,14 @@ TEST(Cli, UnknownCommandAndMissingArgumentAreUsageErrors) {
 }
 
 TEST(Cli, BadInputIsOneLineAndExitTwo) {
-  const Result r = RunCli("info /nonexistent/run");
+  const CliResult r = RunCli("info /nonexistent/run");
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(Lines(r.out), 1u) << r.out;
   EXPECT_EQ(r.out, "error: /nonexistent/run: data set folder does not exist\n");
 
   test::TempDir dir;
   test::WriteText(dir / "mav0" / "imu0" / "data.csv", "#t\n1000,0,0,0,0,0,9.8\n900,0,0,0,0,0,9.8\n");
-  const Result u = RunCli("info " + dir.path().string());
+  const CliResult u = RunCli("info " + dir.path().string());
   EXPECT_EQ(u.code, 2);
   EXPECT_EQ(Lines(u.out), 1u) << u.out;
   EXPECT_NE(u.out.find("imu0/data.csv:3: timestamps not sorted"), std::string::npos) << u.out;
@@ -69,7 +48,7 @@ TEST(Cli, BadConfigKeyNamesFileAndLine) {
   IM_REQUIRE_SHARED_DATA("tum/rgbd_dataset_freiburg1_xyz");
   test::TempDir dir;
   test::WriteText(dir / "c.yaml", "dataset:\n  rgbd_max_gap_s: 0.03\n  max_gapp: 1\n");
-  const Result r =
+  const CliResult r =
       RunCli("info " + Shared("tum/rgbd_dataset_freiburg1_xyz") + " --config " + (dir / "c.yaml").string());
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.out.find("c.yaml:3: unknown option 'max_gapp'"), std::string::npos) << r.out;
@@ -78,7 +57,7 @@ TEST(Cli, BadConfigKeyNamesFileAndLine) {
 TEST(Cli, InfoSummarisesTumSlice) {
   IM_REQUIRE_SHARED_DATA("tum/rgbd_dataset_freiburg1_xyz");
   test::TempDir dir;
-  const Result r = RunCli("info " + Shared("tum/rgbd_dataset_freiburg1_xyz") + " --json " +
+  const CliResult r = RunCli("info " + Shared("tum/rgbd_dataset_freiburg1_xyz") + " --json " +
                        (dir / "info.json").string());
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("type       tum"), std::string::npos) << r.out;
@@ -89,7 +68,7 @@ TEST(Cli, InfoSummarisesTumSlice) {
 
 TEST(Cli, InfoSummarisesEurocSliceWithMissingImages) {
   IM_REQUIRE_SHARED_DATA("euroc/V1_01_easy_first95");
-  const Result r = RunCli("info " + Shared("euroc/V1_01_easy_first95") + " --ground-truth " +
+  const CliResult r = RunCli("info " + Shared("euroc/V1_01_easy_first95") + " --ground-truth " +
                        Shared("euroc/groundtruth/V1_01_easy.txt"));
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("type       euroc"), std::string::npos);
@@ -103,7 +82,7 @@ TEST(Cli, InfoSummarisesEurocSliceWithMissingImages) {
 
 TEST(Cli, InfoSummarisesKittiSlice) {
   IM_REQUIRE_SHARED_DATA("kitti/07_first160");
-  const Result r = RunCli("info " + Shared("kitti/07_first160") + " --ground-truth " +
+  const CliResult r = RunCli("info " + Shared("kitti/07_first160") + " --ground-truth " +
                        Shared("kitti/07_first160/poses_07_first160_from_egusa.txt"));
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("type       kitti"), std::string::npos);
