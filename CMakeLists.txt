@@ -24,7 +24,13 @@ include(InspectmapDependencies)
 include(InspectmapHelpers)
 
 # Where the shared real-data slices live (tests skip cleanly when absent).
-set(INSPECTMAP_SHARED_DATA "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
+# Default: $INSPECTMAP_SHARED_DATA at configure time, else ../shared/data.
+if(DEFINED ENV{INSPECTMAP_SHARED_DATA})
+  set(_shared_default "$ENV{INSPECTMAP_SHARED_DATA}")
+else()
+  set(_shared_default "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data")
+endif()
+set(INSPECTMAP_SHARED_DATA "${_shared_default}" CACHE PATH
     "Folder holding the shared real data slices (../shared/data)")
 
 if(INSPECTMAP_BUILD_TESTS)

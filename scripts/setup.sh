@@ -54,7 +54,7 @@ build
 case "$mode" in
   build) ;;
   demo)
-    data="${INSPECTMAP_DEMO_DATA:-$here/../shared/data/tum/rgbd_dataset_freiburg1_xyz}"
+    data="${INSPECTMAP_DEMO_DATA:-${INSPECTMAP_SHARED_DATA:-$here/../shared/data}/tum/rgbd_dataset_freiburg1_xyz}"
     echo
     echo "setup: running  inspectmap info $data"
     "$build_dir/tools/inspectmap" info "$data"
