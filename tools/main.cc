@@ -16,6 +16,8 @@ const std::vector<Command>& Commands() {
       {"eval", "evaluate a trajectory against ground truth: ATE, RPE, drift, reports", &RunEval},
       {"compare", "tables of many systems x sequences (Markdown, CSV, LaTeX, HTML)",
        &RunCompare},
+      {"simulate", "synthetic runs with exact ground truth (EuRoC, inspection, TUM, KITTI)",
+       &RunSimulate},
   };
   return commands;
 }

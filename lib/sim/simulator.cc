@@ -1,0 +1,555 @@
+#include "sim/simulator.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+
+#include "io/trajectory.h"
+#include "sim/random.h"
+#include "sim/world.h"
+#include "util/atomic_file.h"
+#include "util/error.h"
+
+namespace inspectmap::sim {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr double kGravity = 9.81;
+
+std::string Num(double v) {
+  std::ostringstream s;
+  s << std::setprecision(17) << v;
+  return s.str();
+}
+std::string List(const std::vector<double>& v) {
+  std::string s = "[";
+  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + Num(v[i]);
+  return s + "]";
+}
+std::string TbsYaml(const SE3& T) {
+  std::vector<double> d;
+  const Eigen::Matrix4d m = T.matrix();
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) d.push_back(m(r, c));
+  return "T_BS:\n  cols: 4\n  rows: 4\n  data: " + List(d) + "\n";
+}
+void WritePng(const fs::path& path, const cv::Mat& image) {
+  std::vector<uint8_t> buf;
+  if (!cv::imencode(".png", image, buf)) throw RuntimeError("cannot encode " + path.string());
+  AtomicFileWriter w(path, true);
+  w.stream().write(reinterpret_cast<const char*>(buf.data()),
+                   static_cast<std::streamsize>(buf.size()));
+  w.Commit();
+}
+cv::Mat GrayMat(const Frame& f) {
+  cv::Mat m(f.height, f.width, CV_8UC1);
+  for (int y = 0; y < f.height; ++y)
+    for (int x = 0; x < f.width; ++x) m.at<uint8_t>(y, x) = f.Gray(x, y);
+  return m;
+}
+cv::Mat BgrMat(const Frame& f) {
+  cv::Mat m(f.height, f.width, CV_8UC3);
+  for (int y = 0; y < f.height; ++y)
+    for (int x = 0; x < f.width; ++x) {
+      const uint8_t* p = &f.rgb[3 * (static_cast<size_t>(y) * f.width + x)];
+      m.at<cv::Vec3b>(y, x) = cv::Vec3b(p[2], p[1], p[0]);
+    }
+  return m;
+}
+// Kinect-like depth: noise ~ z^2, holes at depth edges, out of range and at random,
+// quantised to 1 / depth_factor m (16-bit PNG).
+cv::Mat DepthMat(const Frame& f, const DepthSimOptions& o, bool noise, uint64_t key) {
+  cv::Mat m(f.height, f.width, CV_16UC1, cv::Scalar(0));
+  auto z_at = [&](int x, int y) { return f.depth_m[static_cast<size_t>(y) * f.width + x]; };
+  for (int y = 0; y < f.height; ++y)
+    for (int x = 0; x < f.width; ++x) {
+      double z = z_at(x, y);
+      if (z < o.min_depth_m || z > o.max_depth_m) continue;
+      bool edge = false;
+      for (auto [dx, dy] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+        const int u = x + dx, v = y + dy;
+        if (u < 0 || v < 0 || u >= f.width || v >= f.height) continue;
+        if (std::abs(z_at(u, v) - z) > o.edge_threshold * z) edge = true;
+      }
+      if (edge) continue;
+      const uint64_t pix = static_cast<uint64_t>(y) * f.width + x;
+      if (noise) {
+        if (HashToUniform(HashKeys(key, pix, 7)) < o.dropout) continue;
+        z += o.noise_coefficient * z * z * HashToNormal(HashKeys(key, pix, 8));
+      }
+      const long raw = std::lround(z * o.depth_factor);
+      if (raw <= 0 || raw > 65535) continue;
+      m.at<uint16_t>(y, x) = static_cast<uint16_t>(raw);
+    }
+  return m;
+}
+std::string Stamp(TimeNs t) { return std::to_string(t); }
+
+}  // namespace
+
+TimeNs FramePeriodNs(double rate_hz) { return std::llround(1e6 / rate_hz) * 1000; }
+
+void CameraSimOptions::Visit(OptionVisitor& v) {
+  v.Field("model", &model, "pinhole | radtan | equidistant");
+  v.Field("width", &width, "[px]");
+  v.Field("height", &height, "[px]");
+  v.Field("intrinsics", &intrinsics, "fx fy cx cy [px]");
+  v.Field("distortion", &distortion, "radtan k1 k2 p1 p2 [k3] | equidistant k1..k4");
+  v.Field("rate_hz", &rate_hz, "frame rate [Hz]");
+  v.Field("stereo", &stereo, "add cam1 at baseline_m along cam0 x");
+  v.Field("baseline_m", &baseline_m, "stereo baseline [m]");
+  v.Field("body_from_camera", &body_from_camera, "16 row-major numbers; empty = forward mount");
+  v.Field("mount_xyz", &mount_xyz, "forward mount position in the body [m]");
+  v.Field("mount_pitch_deg", &mount_pitch_deg, "forward mount tilted down [deg]");
+}
+void CameraSimOptions::Check() const {
+  CheckOption(width > 0 && height > 0 && width <= 8192 && height <= 8192, "camera.width",
+              "and height must be in 1..8192");
+  CheckOption(intrinsics.size() == 4, "camera.intrinsics", "must be fx fy cx cy");
+  CheckOption(rate_hz > 0 && rate_hz <= 1000, "camera.rate_hz", "must be in (0, 1000]");
+  CheckOption(baseline_m > 0, "camera.baseline_m", "must be > 0");
+  CheckOption(body_from_camera.empty() || body_from_camera.size() == 16, "camera.body_from_camera",
+              "must be empty or 16 numbers");
+  CheckOption(mount_xyz.size() == 3, "camera.mount_xyz", "must be 3 numbers");
+  MakeCameraModel(CameraModelTypeFromString(model), width, height, intrinsics[0], intrinsics[1],
+                  intrinsics[2], intrinsics[3], distortion);
+}
+void DepthSimOptions::Visit(OptionVisitor& v) {
+  v.Field("enabled", &enabled, "render depth registered to cam0");
+  v.Field("depth_factor", &depth_factor, "PNG units per metre");
+  v.Field("min_depth_m", &min_depth_m, "nearer is a hole [m]");
+  v.Field("max_depth_m", &max_depth_m, "farther is a hole [m]");
+  v.Field("noise_coefficient", &noise_coefficient, "std = coefficient * z^2 [1/m]");
+  v.Field("edge_threshold", &edge_threshold, "hole where a neighbour differs by > threshold * z");
+  v.Field("dropout", &dropout, "random missing-pixel fraction");
+}
+void DepthSimOptions::Check() const {
+  CheckOption(depth_factor > 0 && max_depth_m * depth_factor <= 65535, "depth.depth_factor",
+              "must be > 0 with max_depth_m * depth_factor <= 65535");
+  CheckOption(min_depth_m >= 0 && max_depth_m > min_depth_m, "depth.max_depth_m",
+              "must exceed min_depth_m >= 0");
+  CheckOption(noise_coefficient >= 0 && edge_threshold > 0, "depth.noise_coefficient",
+              "must be >= 0 (edge_threshold > 0)");
+  CheckOption(dropout >= 0 && dropout < 1, "depth.dropout", "must be in [0, 1)");
+}
+void ImuSimOptions::Visit(OptionVisitor& v) {
+  v.Field("enabled", &enabled, "write imu0");
+  v.Field("rate_hz", &rate_hz, "[Hz]");
+  v.Section("noise", &noise);
+  v.Field("initial_gyro_bias", &initial_gyro_bias, "[rad/s]");
+  v.Field("initial_accel_bias", &initial_accel_bias, "[m/s^2]");
+}
+void ImuSimOptions::Check() const {
+  CheckOption(rate_hz > 0 && rate_hz <= 100000, "imu.rate_hz", "must be in (0, 100000]");
+  noise.Check();
+  CheckOption(initial_gyro_bias.size() == 3 && initial_accel_bias.size() == 3,
+              "imu.initial_gyro_bias", "and initial_accel_bias must be 3 numbers");
+}
+void WheelSimOptions::Visit(OptionVisitor& v) {
+  v.Field("enabled", &enabled, "write wheel0 (inspection layout)");
+  v.Field("rate_hz", &rate_hz, "[Hz]");
+  v.Field("radius_m", &radius_m, "nominal wheel radius [m]");
+  v.Field("baseline_m", &baseline_m, "nominal baseline [m]");
+  v.Field("radius_error_left", &radius_error_left, "true/nominal - 1");
+  v.Field("radius_error_right", &radius_error_right, "true/nominal - 1");
+  v.Field("baseline_error", &baseline_error, "true/nominal - 1");
+  v.Field("speed_noise_density", &speed_noise_density, "[m/s/sqrt(Hz)]");
+  v.Field("speed_quantum_rad_s", &speed_quantum_rad_s, "output quantisation [rad/s]");
+  v.Field("ticks_per_revolution", &ticks_per_revolution, "> 0: cumulative ticks");
+  v.Field("slip_rate_per_min", &slip_rate_per_min, "mean slip episodes per minute");
+  v.Field("slip_duration_s", &slip_duration_s, "[s]");
+  v.Field("slip_factor", &slip_factor, "slipping wheel reads (1 + factor) x true speed");
+}
+void WheelSimOptions::Check() const {
+  CheckOption(rate_hz > 0 && radius_m > 0 && baseline_m > 0, "wheel.rate_hz",
+              "radius_m and baseline_m must be > 0");
+  CheckOption(std::abs(radius_error_left) < 0.5 && std::abs(radius_error_right) < 0.5 &&
+                  std::abs(baseline_error) < 0.5,
+              "wheel.radius_error_left", "(and right, baseline_error) must be within +-0.5");
+  CheckOption(speed_noise_density > 0, "wheel.speed_noise_density", "must be > 0");
+  CheckOption(speed_quantum_rad_s >= 0 && ticks_per_revolution >= 0, "wheel.speed_quantum_rad_s",
+              "and ticks_per_revolution must be >= 0");
+  CheckOption(slip_rate_per_min >= 0 && slip_duration_s > 0, "wheel.slip_rate_per_min",
+              "must be >= 0 (duration > 0)");
+}
+void ScenarioOptions::Visit(OptionVisitor& v) {
+  v.Field("world", &world, "world YAML (relative to the scenario)");
+  v.Field("format", &format, "euroc | inspection | tum | kitti");
+  v.Field("duration_s", &duration_s, "0 = the whole trajectory [s]");
+  v.Field("seed", &seed, "noise realisation");
+  v.Field("noise_free", &noise_free, "no noise, biases, slip or calibration errors");
+  v.Field("start_time_ns", &start_time_ns, "stamp of t = 0 [ns]");
+  v.Field("ground_truth_rate_hz", &ground_truth_rate_hz, "[Hz]");
+  v.Section("trajectory", &trajectory);
+  v.Section("camera", &camera);
+  v.Section("render", &render);
+  v.Section("depth", &depth);
+  v.Section("imu", &imu);
+  v.Section("wheel", &wheel);
+}
+void ScenarioOptions::Check() const {
+  CheckOption(format == "euroc" || format == "inspection" || format == "tum" || format == "kitti",
+              "format", "must be euroc, inspection, tum or kitti");
+  CheckOption(duration_s >= 0, "duration_s", "must be >= 0");
+  CheckOption(start_time_ns >= 0 && ground_truth_rate_hz > 0, "start_time_ns",
+              "must be >= 0 (ground_truth_rate_hz > 0)");
+  trajectory.Check();
+  camera.Check();
+  render.Check();
+  depth.Check();
+  imu.Check();
+  wheel.Check();
+  if (format == "kitti")
+    CheckOption(camera.model == "pinhole" && camera.body_from_camera.empty(), "camera.model",
+                "must be pinhole with the default mount for the (rectified) KITTI layout");
+}
+
+ScenarioOptions LoadScenario(const fs::path& path) {
+  ScenarioOptions o;
+  ReadOptionsFile(path, "", &o);
+  const fs::path dir = fs::absolute(path).parent_path();
+  if (fs::path(o.world).is_relative()) o.world = (dir / o.world).lexically_normal().string();
+  if (!o.trajectory.replay_file.empty() && fs::path(o.trajectory.replay_file).is_relative())
+    o.trajectory.replay_file = (dir / o.trajectory.replay_file).lexically_normal().string();
+  return o;
+}
+
+SensorRig MakeSimRig(const ScenarioOptions& o) {
+  SensorRig rig;
+  const CameraSimOptions& c = o.camera;
+  SE3 body_from_cam0;
+  if (c.body_from_camera.empty()) {
+    Eigen::Matrix3d r;
+    r.col(0) = -Eigen::Vector3d::UnitY();  // camera x = body -y (right)
+    r.col(1) = -Eigen::Vector3d::UnitZ();  // camera y = body -z (down)
+    r.col(2) = Eigen::Vector3d::UnitX();   // camera z = body x (forward)
+    // Tilt down: rotate about the body y axis (positive pitch lowers the optical axis).
+    r = Eigen::AngleAxisd(c.mount_pitch_deg * M_PI / 180, Eigen::Vector3d::UnitY())
+            .toRotationMatrix() *
+        r;
+    body_from_cam0 = SE3(SO3(r), Eigen::Vector3d(c.mount_xyz[0], c.mount_xyz[1], c.mount_xyz[2]));
+  } else {
+    body_from_cam0 = SE3(
+        Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(c.body_from_camera.data())
+            .eval());
+  }
+  const int n = c.stereo ? 2 : 1;
+  for (int i = 0; i < n; ++i) {
+    CameraCalibration cal;
+    cal.name = "cam" + std::to_string(i);
+    cal.camera =
+        MakeCameraModel(CameraModelTypeFromString(c.model), c.width, c.height, c.intrinsics[0],
+                        c.intrinsics[1], c.intrinsics[2], c.intrinsics[3], c.distortion);
+    cal.body_from_camera = body_from_cam0 * SE3(SO3(), Eigen::Vector3d(i * c.baseline_m, 0, 0));
+    cal.rate_hz = c.rate_hz;
+    rig.cameras.push_back(cal);
+  }
+  if (o.imu.enabled) {
+    ImuCalibration imu;
+    imu.name = "imu0";
+    imu.noise = o.imu.noise;
+    imu.rate_hz = o.imu.rate_hz;
+    rig.imu = imu;
+  }
+  if (o.wheel.enabled) {
+    WheelCalibration w;
+    w.radius_left_m = w.radius_right_m = o.wheel.radius_m;
+    w.baseline_m = o.wheel.baseline_m;
+    w.ticks_per_revolution = o.wheel.ticks_per_revolution;
+    w.speed_noise_density = o.wheel.speed_noise_density;
+    w.rate_hz = o.wheel.rate_hz;
+    rig.wheel = w;
+  }
+  if (o.depth.enabled) rig.depth = DepthCalibration{o.depth.depth_factor, o.depth.max_depth_m};
+  return rig;
+}
+
+SimulationReport Simulate(const ScenarioOptions& o, const fs::path& out) {
+  o.Check();
+  const World world = LoadWorld(o.world);
+  const std::unique_ptr<Motion> motion =
+      MakeMotion(o.trajectory, o.duration_s, static_cast<uint64_t>(o.seed));
+  const double duration =
+      o.duration_s > 0 ? std::min(o.duration_s, motion->duration()) : motion->duration();
+  const bool noise = !o.noise_free;
+  const uint64_t seed = static_cast<uint64_t>(o.seed);
+  const SensorRig rig = MakeSimRig(o);
+  const TimeNs t0 = o.start_time_ns;
+  const auto seconds = [&](TimeNs t) { return static_cast<double>(t - t0) * 1e-9; };
+  const TimeNs end = t0 + static_cast<TimeNs>(std::floor(duration * 1e9));
+  const bool euroc = o.format == "euroc" || o.format == "inspection";
+  const bool want_depth = o.depth.enabled && (o.format == "inspection" || o.format == "tum");
+  SimulationReport report;
+  report.duration_s = duration;
+  fs::create_directories(out);
+  const fs::path mav0 = out / "mav0";
+
+  // ---- IMU and ground truth (body = IMU frame) ----
+  const TimeNs imu_dt = std::llround(1e9 / o.imu.rate_hz);
+  std::vector<TimeNs> imu_t;
+  std::vector<Eigen::Vector3d> gyro_bias, accel_bias;
+  {
+    Rng rng(HashKeys(seed, 1));
+    Eigen::Vector3d bg(o.imu.initial_gyro_bias.data()), ba(o.imu.initial_accel_bias.data());
+    if (!noise) bg.setZero(), ba.setZero();
+    const double dt = static_cast<double>(imu_dt) * 1e-9;
+    const ImuNoise& n = o.imu.noise;
+    std::ostringstream csv;
+    csv << "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],"
+           "a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]\n";
+    csv << std::setprecision(17);
+    for (TimeNs t = t0; t <= end; t += imu_dt) {
+      const MotionState s = motion->At(seconds(t));
+      Eigen::Vector3d w = s.omega_body + bg;
+      Eigen::Vector3d a = s.world_from_body.rotation().inverse() *
+                              (s.accel_world + Eigen::Vector3d(0, 0, kGravity)) +
+                          ba;
+      imu_t.push_back(t);
+      gyro_bias.push_back(bg);
+      accel_bias.push_back(ba);
+      if (noise) {
+        for (int i = 0; i < 3; ++i) w[i] += n.gyro_noise_density / std::sqrt(dt) * rng.Normal();
+        for (int i = 0; i < 3; ++i) a[i] += n.accel_noise_density / std::sqrt(dt) * rng.Normal();
+        for (int i = 0; i < 3; ++i) bg[i] += n.gyro_random_walk * std::sqrt(dt) * rng.Normal();
+        for (int i = 0; i < 3; ++i) ba[i] += n.accel_random_walk * std::sqrt(dt) * rng.Normal();
+      }
+      csv << t << "," << w.x() << "," << w.y() << "," << w.z() << "," << a.x() << "," << a.y()
+          << "," << a.z() << "\n";
+    }
+    if (euroc && o.imu.enabled) {
+      report.imu_samples = static_cast<int64_t>(imu_t.size());
+      WriteFileAtomic(mav0 / "imu0" / "data.csv", csv.str());
+      WriteFileAtomic(mav0 / "imu0" / "sensor.yaml",
+                      "sensor_type: imu\ncomment: simulated by inspectmap (body = IMU frame)\n" +
+                          TbsYaml(SE3()) + "rate_hz: " + Num(o.imu.rate_hz) +
+                          "\ngyroscope_noise_density: " + Num(n.gyro_noise_density) +
+                          "\ngyroscope_random_walk: " + Num(n.gyro_random_walk) +
+                          "\naccelerometer_noise_density: " + Num(n.accel_noise_density) +
+                          "\naccelerometer_random_walk: " + Num(n.accel_random_walk) + "\n");
+      report.files.push_back((mav0 / "imu0" / "data.csv").string());
+    }
+  }
+  const TimeNs gt_dt = std::llround(1e9 / o.ground_truth_rate_hz);
+  Trajectory gt;
+  for (TimeNs t = t0; t <= end; t += gt_dt) {
+    const MotionState s = motion->At(seconds(t));
+    TrajectoryPose p;
+    p.t_ns = t;
+    p.world_from_body = s.world_from_body;
+    p.velocity_in_world = s.velocity_world;
+    const size_t k = std::min(imu_t.size() - 1, static_cast<size_t>((t - t0) / imu_dt));
+    p.gyro_bias = gyro_bias[k];
+    p.accel_bias = accel_bias[k];
+    gt.poses.push_back(p);
+  }
+  report.ground_truth_poses = static_cast<int64_t>(gt.size());
+
+  // ---- Wheels ----
+  if (o.format == "inspection" && o.wheel.enabled) {
+    const WheelSimOptions& w = o.wheel;
+    Rng rng(HashKeys(seed, 2));
+    const double rl = w.radius_m * (1 + (noise ? w.radius_error_left : 0));
+    const double rr = w.radius_m * (1 + (noise ? w.radius_error_right : 0));
+    const double b = w.baseline_m * (1 + (noise ? w.baseline_error : 0));
+    const TimeNs dt_ns = std::llround(1e9 / w.rate_hz);
+    const double dt = static_cast<double>(dt_ns) * 1e-9;
+    const double sigma = w.speed_noise_density * std::sqrt(w.rate_hz);
+    double slip_until = -1, ticks_l = 0, ticks_r = 0;
+    int slip_side = 0;
+    std::ostringstream csv;
+    csv << (w.ticks_per_revolution > 0 ? "#timestamp [ns],left [ticks],right [ticks]\n"
+                                       : "#timestamp [ns],left [rad s^-1],right [rad s^-1]\n")
+        << std::setprecision(17);
+    for (TimeNs t = t0; t <= end; t += dt_ns) {
+      const double ts = seconds(t);
+      double v, om;
+      motion->Unicycle(ts, &v, &om);
+      double left = (v - om * b / 2) / rl, right = (v + om * b / 2) / rr;
+      if (noise) {
+        if (ts > slip_until && rng.Uniform() < w.slip_rate_per_min / 60.0 * dt) {
+          slip_until = ts + w.slip_duration_s;
+          slip_side = rng.Uniform() < 0.5 ? 0 : 1;
+        }
+        if (ts <= slip_until) (slip_side ? right : left) *= 1 + w.slip_factor;
+        left += sigma / w.radius_m * rng.Normal();
+        right += sigma / w.radius_m * rng.Normal();
+      }
+      if (w.ticks_per_revolution > 0) {
+        ticks_l += left * dt * w.ticks_per_revolution / (2 * M_PI);
+        ticks_r += right * dt * w.ticks_per_revolution / (2 * M_PI);
+        csv << t << "," << std::floor(ticks_l) << "," << std::floor(ticks_r) << "\n";
+      } else {
+        if (w.speed_quantum_rad_s > 0) {
+          left = std::round(left / w.speed_quantum_rad_s) * w.speed_quantum_rad_s;
+          right = std::round(right / w.speed_quantum_rad_s) * w.speed_quantum_rad_s;
+        }
+        csv << t << "," << left << "," << right << "\n";
+      }
+      ++report.wheel_samples;
+    }
+    WriteFileAtomic(mav0 / "wheel0" / "data.csv", csv.str());
+    WriteFileAtomic(mav0 / "wheel0" / "sensor.yaml",
+                    "sensor_type: wheel\n" + TbsYaml(SE3()) + "rate_hz: " + Num(w.rate_hz) +
+                        "\nradius_left_m: " + Num(w.radius_m) + "\nradius_right_m: " +
+                        Num(w.radius_m) + "\nbaseline_m: " + Num(w.baseline_m) +
+                        "\nticks_per_revolution: " + std::to_string(w.ticks_per_revolution) +
+                        "\nspeed_noise_density: " + Num(w.speed_noise_density) + "\n");
+    report.files.push_back((mav0 / "wheel0" / "data.csv").string());
+  }
+
+  // ---- Cameras (and depth from cam0) ----
+  const TimeNs period = FramePeriodNs(o.camera.rate_hz);
+  const CameraRays rays = MakeCameraRays(*rig.cameras[0].camera, o.render);
+  std::vector<TimeNs> frame_t;
+  for (TimeNs t = t0; t <= end; t += period) frame_t.push_back(t);
+  report.frames = static_cast<int64_t>(frame_t.size());
+  const int ncam = static_cast<int>(rig.cameras.size());
+  std::vector<std::ostringstream> index(ncam);
+  std::ostringstream depth_index, times_txt;
+  double render_s = 0;
+  Trajectory cam_gt;  // TUM / KITTI ground truth: world_from_cam0
+  for (size_t k = 0; k < frame_t.size(); ++k) {
+    const TimeNs t = frame_t[k];
+    const SE3 world_from_body = motion->At(seconds(t)).world_from_body;
+    const double gain = o.render.GainAt(seconds(t));
+    for (int c = 0; c < ncam; ++c) {
+      const SE3 world_from_cam = world_from_body * rig.cameras[c].body_from_camera;
+      const bool depth_here = want_depth && c == 0;
+      Frame frame;
+      const auto start = std::chrono::steady_clock::now();
+      RenderFrame(world, rays, world_from_cam, gain, o.render, noise,
+                  HashKeys(seed, 3, static_cast<uint64_t>(c), k), depth_here, &frame);
+      render_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const std::string name = Stamp(t) + ".png";
+      if (euroc) {
+        WritePng(mav0 / rig.cameras[c].name / "data" / name, GrayMat(frame));
+        index[c] << t << "," << name << "\n";
+      } else if (o.format == "tum") {
+        WritePng(out / "rgb" / (FormatSeconds(t, 6) + ".png"), BgrMat(frame));
+        index[c] << FormatSeconds(t, 6) << " rgb/" << FormatSeconds(t, 6) << ".png\n";
+      } else {
+        std::ostringstream n;
+        n << std::setw(6) << std::setfill('0') << k << ".png";
+        WritePng(out / ("image_" + std::to_string(c)) / n.str(), GrayMat(frame));
+      }
+      if (depth_here) {
+        const cv::Mat d = DepthMat(frame, o.depth, noise, HashKeys(seed, 4, k));
+        if (euroc) {
+          WritePng(mav0 / "depth0" / "data" / name, d);
+          depth_index << t << "," << name << "\n";
+        } else {
+          WritePng(out / "depth" / (FormatSeconds(t, 6) + ".png"), d);
+          depth_index << FormatSeconds(t, 6) << " depth/" << FormatSeconds(t, 6) << ".png\n";
+        }
+      }
+      if (c == 0) {
+        TrajectoryPose p;
+        p.t_ns = t;
+        p.world_from_body = world_from_cam;
+        cam_gt.poses.push_back(p);
+      }
+    }
+    times_txt << FormatSeconds(t - t0, 9) << "\n";
+  }
+  report.render_ms_per_frame = frame_t.empty() ? 0 : 1e3 * render_s / (frame_t.size() * ncam);
+
+  // ---- Indices, calibration, ground truth ----
+  if (euroc) {
+    for (int c = 0; c < ncam; ++c) {
+      const CameraCalibration& cal = rig.cameras[c];
+      const fs::path dir = mav0 / cal.name;
+      WriteFileAtomic(dir / "data.csv", "#timestamp [ns],filename\n" + index[c].str());
+      const CameraModel& m = *cal.camera;
+      const std::string dist = m.type() == CameraModelType::kRadTan        ? "radial-tangential"
+                               : m.type() == CameraModelType::kEquidistant ? "equidistant"
+                                                                           : "none";
+      WriteFileAtomic(dir / "sensor.yaml",
+                      "sensor_type: camera\ncomment: simulated by inspectmap\n" +
+                          TbsYaml(cal.body_from_camera) + "rate_hz: " + Num(cal.rate_hz) +
+                          "\nresolution: [" + std::to_string(m.width()) + ", " +
+                          std::to_string(m.height()) + "]\ncamera_model: pinhole\nintrinsics: " +
+                          List({m.fx(), m.fy(), m.cx(), m.cy()}) + "\ndistortion_model: " + dist +
+                          "\ndistortion_coefficients: " + List(m.distortion()) + "\n");
+      report.files.push_back((dir / "data.csv").string());
+    }
+    if (want_depth) {
+      WriteFileAtomic(mav0 / "depth0" / "data.csv",
+                      "#timestamp [ns],filename\n" + depth_index.str());
+      WriteFileAtomic(mav0 / "depth0" / "sensor.yaml",
+                      "sensor_type: depth\ndepth_factor: " + Num(o.depth.depth_factor) +
+                          "\nmax_depth_m: " + Num(o.depth.max_depth_m) + "\n");
+      report.files.push_back((mav0 / "depth0" / "data.csv").string());
+    }
+    WriteTrajectory(mav0 / "state_groundtruth_estimate0" / "data.csv", gt,
+                    TrajectoryFormat::kEuroc);
+    report.files.push_back((mav0 / "state_groundtruth_estimate0" / "data.csv").string());
+  } else if (o.format == "tum") {
+    WriteFileAtomic(
+        out / "rgb.txt",
+        "# color images\n# simulated by inspectmap\n# timestamp filename\n" + index[0].str());
+    report.files.push_back((out / "rgb.txt").string());
+    if (want_depth) {
+      WriteFileAtomic(
+          out / "depth.txt",
+          "# depth maps\n# simulated by inspectmap\n# timestamp filename\n" + depth_index.str());
+      report.files.push_back((out / "depth.txt").string());
+    }
+    // TUM: the body is the colour camera; calibration.yaml is our rig YAML.
+    SensorRig tum;
+    CameraCalibration cam = rig.cameras[0];
+    cam.name = "rgb";
+    cam.body_from_camera = SE3();
+    tum.cameras.push_back(cam);
+    tum.depth = DepthCalibration{o.depth.depth_factor, o.depth.max_depth_m};
+    WriteFileAtomic(out / "calibration.yaml", "# simulated rig; read with --calibration " +
+                                                  (out / "calibration.yaml").string() + "\n" +
+                                                  RigToYaml(tum));
+    Trajectory rgb_gt;  // world_from_rgb at the ground-truth rate
+    for (const TrajectoryPose& p : gt.poses) {
+      TrajectoryPose q;
+      q.t_ns = p.t_ns;
+      q.world_from_body = p.world_from_body * rig.cameras[0].body_from_camera;
+      rgb_gt.poses.push_back(q);
+    }
+    WriteTrajectory(out / "groundtruth.txt", rgb_gt, TrajectoryFormat::kTum);
+    report.files.push_back((out / "groundtruth.txt").string());
+  } else {  // kitti
+    WriteFileAtomic(out / "times.txt", times_txt.str());
+    const CameraModel& m = *rig.cameras[0].camera;
+    std::string calib;
+    for (int c = 0; c < ncam; ++c) {
+      const double tx = -m.fx() * c * o.camera.baseline_m;
+      calib += "P" + std::to_string(c) + ": " + Num(m.fx()) + " 0 " + Num(m.cx()) + " " + Num(tx) +
+               " 0 " + Num(m.fy()) + " " + Num(m.cy()) + " 0 0 0 1 0\n";
+    }
+    WriteFileAtomic(out / "calib.txt", calib);
+    Trajectory rel;  // KITTI poses: cam0 relative to the first cam0 pose
+    const SE3 first_inv = cam_gt.poses.front().world_from_body.inverse();
+    for (TrajectoryPose p : cam_gt.poses) {
+      p.world_from_body = first_inv * p.world_from_body;
+      rel.poses.push_back(p);
+    }
+    WriteTrajectory(out / "poses.txt", rel, TrajectoryFormat::kKitti);
+    report.files.push_back((out / "times.txt").string());
+    report.files.push_back((out / "poses.txt").string());
+  }
+  // The effective scenario, reproducible from DIR alone.
+  ScenarioOptions effective = o;
+  {
+    std::ifstream in(o.world);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    WriteFileAtomic(out / "world.yaml", text);
+    effective.world = "world.yaml";
+  }
+  WriteFileAtomic(out / "config.yaml", "# effective scenario written by inspectmap simulate\n" +
+                                           OptionsToYaml(effective));
+  return report;
+}
+
+}  // namespace inspectmap::sim

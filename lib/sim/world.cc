@@ -1,0 +1,444 @@
+#include "sim/world.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iterator>
+#include <set>
+
+#include "util/error.h"
+
+namespace inspectmap::sim {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+bool RayBox(const Aabb& b, const Eigen::Vector3d& o, const Eigen::Vector3d& inv_dir, double t_min,
+            double t_max) {
+  for (int i = 0; i < 3; ++i) {
+    double t0 = (b.min[i] - o[i]) * inv_dir[i];
+    double t1 = (b.max[i] - o[i]) * inv_dir[i];
+    if (t0 > t1) std::swap(t0, t1);
+    t_min = std::max(t_min, t0);
+    t_max = std::min(t_max, t1);
+    if (t_max < t_min) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+bool IntersectPrimitive(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
+                        double t_min, double t_max, Hit* hit, bool details) {
+  switch (p.type) {
+    case PrimitiveType::kQuad: {
+      const Eigen::Vector3d& n = p.normal;
+      const double denom = d.dot(n);
+      if (std::abs(denom) < 1e-12) return false;
+      const double t = (p.origin - o).dot(n) / denom;
+      if (t <= t_min || t >= t_max) return false;
+      const Eigen::Vector3d q = o + t * d - p.origin;
+      const double a = q.dot(p.u) / (p.u_len * p.u_len), b = q.dot(p.v) / (p.v_len * p.v_len);
+      if (a < 0 || a > 1 || b < 0 || b > 1) return false;
+      hit->t = t;
+      if (!details) return true;
+      hit->normal = denom < 0 ? n : Eigen::Vector3d(-n);
+      hit->u = a * p.u_len;
+      hit->v = b * p.v_len;
+      return true;
+    }
+    case PrimitiveType::kBox: {
+      const double c = p.cos_yaw, s = p.sin_yaw;
+      const Eigen::Vector3d r = o - p.origin;
+      // Ray in the box frame (rotation by -yaw about z).
+      const Eigen::Vector3d lo(c * r.x() + s * r.y(), -s * r.x() + c * r.y(), r.z());
+      const Eigen::Vector3d ld(c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z());
+      double t0 = -1e300, t1 = 1e300;
+      int a0 = 0, a1 = 0;
+      for (int i = 0; i < 3; ++i) {
+        if (std::abs(ld[i]) < 1e-15) {
+          if (std::abs(lo[i]) > p.half[i]) return false;
+          continue;
+        }
+        double ta = (-p.half[i] - lo[i]) / ld[i], tb = (p.half[i] - lo[i]) / ld[i];
+        if (ta > tb) std::swap(ta, tb);
+        if (ta > t0) {
+          t0 = ta;
+          a0 = i;
+        }
+        if (tb < t1) {
+          t1 = tb;
+          a1 = i;
+        }
+      }
+      if (t0 > t1) return false;
+      double t;
+      int axis;
+      if (t0 > t_min) {
+        t = t0;
+        axis = a0;
+      } else {
+        t = t1;
+        axis = a1;
+      }  // ray starts inside: the far face (a room's walls)
+      if (t <= t_min || t >= t_max) return false;
+      hit->t = t;
+      if (!details) return true;
+      const Eigen::Vector3d lp = lo + t * ld;
+      Eigen::Vector3d ln = Eigen::Vector3d::Zero();
+      ln[axis] = lp[axis] > 0 ? 1.0 : -1.0;
+      if (ln.dot(ld) > 0) ln = -ln;
+      hit->t = t;
+      hit->normal = Eigen::Vector3d(c * ln.x() - s * ln.y(), s * ln.x() + c * ln.y(), ln.z());
+      const int i1 = axis == 0 ? 1 : 0, i2 = axis == 2 ? 1 : 2;
+      hit->u = lp[i1] + p.half[i1];
+      hit->v = lp[i2] + p.half[i2];
+      return true;
+    }
+    case PrimitiveType::kCylinder: {
+      const Eigen::Vector3d& a = p.u;  // unit axis
+      const Eigen::Vector3d r = o - p.origin;
+      const Eigen::Vector3d dp = d - d.dot(a) * a, rp = r - r.dot(a) * a;
+      const double A = dp.squaredNorm(), B = 2 * dp.dot(rp),
+                   C = rp.squaredNorm() - p.radius * p.radius;
+      if (A < 1e-15) return false;
+      const double disc = B * B - 4 * A * C;
+      if (disc < 0) return false;
+      const double sq = std::sqrt(disc);
+      for (double t : {(-B - sq) / (2 * A), (-B + sq) / (2 * A)}) {
+        if (t <= t_min || t >= t_max) continue;
+        const Eigen::Vector3d q = r + t * d;
+        const double h = q.dot(a);
+        if (h < 0 || h > p.length) continue;
+        hit->t = t;
+        if (!details) return true;
+        Eigen::Vector3d n = (q - h * a) / p.radius;
+        if (n.dot(d) > 0) n = -n;
+        // Arc length from a reference direction perpendicular to the axis.
+        const Eigen::Vector3d ref = std::abs(a.z()) < 0.9
+                                        ? a.cross(Eigen::Vector3d::UnitZ()).normalized()
+                                        : a.cross(Eigen::Vector3d::UnitX()).normalized();
+        const Eigen::Vector3d radial = q - h * a;
+        const double ang = std::atan2(a.cross(ref).dot(radial), ref.dot(radial));
+        hit->t = t;
+        hit->normal = n;
+        hit->u = (ang + kPi) * p.radius;
+        hit->v = h;
+        return true;
+      }
+      return false;
+    }
+  }
+  return false;
+}
+
+void World::Build() {
+  light_direction.normalize();
+  bounds_ = Aabb();
+  for (Primitive& p : primitives_) {
+    p.bounds = Aabb();
+    p.normal = p.u.cross(p.v).normalized();
+    p.u_len = p.u.norm();
+    p.v_len = p.v.norm();
+    p.cos_yaw = std::cos(p.yaw_rad);
+    p.sin_yaw = std::sin(p.yaw_rad);
+    switch (p.type) {
+      case PrimitiveType::kQuad:
+        for (double a : {0.0, 1.0})
+          for (double b : {0.0, 1.0}) p.bounds.Extend(p.origin + a * p.u + b * p.v);
+        break;
+      case PrimitiveType::kBox: {
+        const double c = std::cos(p.yaw_rad), s = std::sin(p.yaw_rad);
+        for (double x : {-1.0, 1.0})
+          for (double y : {-1.0, 1.0})
+            for (double z : {-1.0, 1.0}) {
+              const Eigen::Vector3d l(x * p.half.x(), y * p.half.y(), z * p.half.z());
+              p.bounds.Extend(p.origin +
+                              Eigen::Vector3d(c * l.x() - s * l.y(), s * l.x() + c * l.y(), l.z()));
+            }
+        break;
+      }
+      case PrimitiveType::kCylinder: {
+        const Eigen::Vector3d r = Eigen::Vector3d::Constant(p.radius);
+        p.bounds.Extend(p.origin - r);
+        p.bounds.Extend(p.origin + r);
+        p.bounds.Extend(p.origin + p.length * p.u - r);
+        p.bounds.Extend(p.origin + p.length * p.u + r);
+        break;
+      }
+    }
+    p.bounds.min.array() -= 1e-6;  // flat quads get a non-degenerate box
+    p.bounds.max.array() += 1e-6;
+    bounds_.Extend(p.bounds);
+  }
+  // Walls, floors and long pipes would inflate every BVH node: test them first (they
+  // bound t for the BVH walk) and keep the BVH for the compact clutter.
+  order_.clear();
+  large_.clear();
+  const double diag = (bounds_.max - bounds_.min).norm();
+  for (size_t i = 0; i < primitives_.size(); ++i) {
+    const Aabb& b = primitives_[i].bounds;
+    ((b.max - b.min).norm() > 0.3 * diag ? large_ : order_).push_back(static_cast<int>(i));
+  }
+  nodes_.clear();
+  if (!order_.empty()) BuildNode(0, static_cast<int>(order_.size()));
+}
+
+int World::BuildNode(int first, int count) {
+  const int index = static_cast<int>(nodes_.size());
+  nodes_.emplace_back();
+  Aabb box, centers;
+  for (int i = first; i < first + count; ++i) {
+    box.Extend(primitives_[order_[i]].bounds);
+    centers.Extend(0.5 * (primitives_[order_[i]].bounds.min + primitives_[order_[i]].bounds.max));
+  }
+  nodes_[index].box = box;
+  if (count <= 2) {
+    nodes_[index].first = first;
+    nodes_[index].count = count;
+    return index;
+  }
+  int axis = 0;
+  (centers.max - centers.min).maxCoeff(&axis);
+  const int mid = first + count / 2;
+  std::nth_element(
+      order_.begin() + first, order_.begin() + mid, order_.begin() + first + count,
+      [&](int a, int b) {
+        const double ca = primitives_[a].bounds.min[axis] + primitives_[a].bounds.max[axis];
+        const double cb = primitives_[b].bounds.min[axis] + primitives_[b].bounds.max[axis];
+        return ca < cb || (ca == cb && a < b);
+      });
+  const int left = BuildNode(first, mid - first);
+  const int right = BuildNode(mid, first + count - mid);
+  nodes_[index].left = left;
+  nodes_[index].right = right;
+  nodes_[index].split_axis = axis;
+  return index;
+}
+
+bool World::Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double t_min,
+                      double t_max, Hit* hit) const {
+  int best = -1;
+  const double t_lo = t_min;
+  Hit h;
+  for (int i : large_) {
+    if (IntersectPrimitive(primitives_[i], origin, dir, t_min, t_max, &h, false)) {
+      best = i;
+      t_max = h.t;
+    }
+  }
+  // Surface details (normal, u, v) only for the nearest primitive.
+  auto finish = [&]() {
+    if (best < 0) return false;
+    const double t = t_max;
+    const bool ok = IntersectPrimitive(primitives_[best], origin, dir,
+                                       std::max(t_lo, t - 1e-9 * (1 + t)), t + 1e-9 * (1 + t), hit);
+    hit->primitive = best;
+    return ok;
+  };
+  if (nodes_.empty()) return finish();
+  const Eigen::Vector3d inv(1.0 / dir.x(), 1.0 / dir.y(), 1.0 / dir.z());
+  int stack[64];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const Node& n = nodes_[stack[--top]];
+    if (!RayBox(n.box, origin, inv, t_min, t_max)) continue;
+    if (n.count > 0) {
+      for (int i = n.first; i < n.first + n.count; ++i) {
+        if (IntersectPrimitive(primitives_[order_[i]], origin, dir, t_min, t_max, &h, false)) {
+          best = order_[i];
+          t_max = h.t;
+        }
+      }
+    } else {
+      // Near child last (popped first) so t_max shrinks early.
+      const bool left_first = dir[n.split_axis] >= 0;
+      stack[top++] = left_first ? n.right : n.left;
+      stack[top++] = left_first ? n.left : n.right;
+    }
+  }
+  return finish();
+}
+
+Eigen::Vector3f World::Shade(const Hit& hit) const {
+  const Primitive& p = primitives_[hit.primitive];
+  const float diffuse = static_cast<float>(std::abs(hit.normal.dot(light_direction)));
+  const float a = static_cast<float>(ambient);
+  return p.texture.Evaluate(hit.u, hit.v) * (a + (1.0f - a) * diffuse);
+}
+
+// ---- YAML -------------------------------------------------------------------
+
+namespace {
+
+class Parser {
+ public:
+  explicit Parser(std::string origin) : origin_(std::move(origin)) {}
+  [[noreturn]] void Fail(const YAML::Node& n, const std::string& msg) const {
+    const YAML::Mark m = n.Mark();
+    throw InputError(origin_, m.line >= 0 ? m.line + 1 : 0, msg);
+  }
+  void CheckKeys(const YAML::Node& map, const std::set<std::string>& allowed,
+                 const std::string& where) const {
+    if (!map.IsMap()) Fail(map, where + " must be a mapping");
+    for (const auto& kv : map) {
+      const std::string k = kv.first.as<std::string>();
+      if (!allowed.count(k)) Fail(kv.first, "unknown key '" + k + "' in " + where);
+    }
+  }
+  double Num(const YAML::Node& n, const std::string& key) const {
+    try {
+      const double v = n.as<double>();
+      if (!std::isfinite(v)) Fail(n, "key '" + key + "' must be finite");
+      return v;
+    } catch (const YAML::Exception&) {
+      Fail(n, "key '" + key + "' must be a number");
+    }
+  }
+  Eigen::VectorXd Vec(const YAML::Node& map, const std::string& key, int size, bool required,
+                      const Eigen::VectorXd& fallback = {}) const {
+    const YAML::Node n = map[key];
+    if (!n) {
+      if (required) Fail(map, "missing key '" + key + "'");
+      return fallback;
+    }
+    if (!n.IsSequence() || static_cast<int>(n.size()) != size)
+      Fail(n, "key '" + key + "' must be a list of " + std::to_string(size) + " numbers");
+    Eigen::VectorXd v(size);
+    for (int i = 0; i < size; ++i) v[i] = Num(n[i], key);
+    return v;
+  }
+  double Scalar(const YAML::Node& map, const std::string& key, bool required,
+                double fallback) const {
+    const YAML::Node n = map[key];
+    if (!n) {
+      if (required) Fail(map, "missing key '" + key + "'");
+      return fallback;
+    }
+    return Num(n, key);
+  }
+
+  Texture ParseTexture(const YAML::Node& n) const {
+    Texture t;
+    if (!n) return t;
+    CheckKeys(n, {"type", "scale", "color", "color2", "size", "detail", "seed"}, "texture");
+    if (n["type"]) {
+      try {
+        t.type = TextureTypeFromString(n["type"].as<std::string>());
+      } catch (const InputError& e) {
+        Fail(n["type"], e.message());
+      }
+    }
+    t.scale = Scalar(n, "scale", false, t.scale);
+    if (!(t.scale > 0)) Fail(n["scale"], "key 'scale' must be > 0");
+    t.color = Vec(n, "color", 3, false, t.color.cast<double>()).cast<float>();
+    t.color2 = Vec(n, "color2", 3, false, t.color2.cast<double>()).cast<float>();
+    t.size = Vec(n, "size", 2, false, t.size);
+    t.detail = Scalar(n, "detail", false, t.detail);
+    t.seed = static_cast<uint64_t>(Scalar(n, "seed", false, static_cast<double>(t.seed)));
+    return t;
+  }
+
+  void ParsePrimitive(const YAML::Node& n, uint64_t index, World* world) const {
+    if (!n.IsMap() || !n["type"]) Fail(n, "a primitive needs a 'type' (quad, box, cylinder)");
+    const std::string type = n["type"].as<std::string>();
+    Primitive p;
+    if (type == "quad") {
+      CheckKeys(n, {"type", "origin", "u", "v", "texture", "repeat"}, "quad");
+      p.type = PrimitiveType::kQuad;
+      p.origin = Vec(n, "origin", 3, true);
+      p.u = Vec(n, "u", 3, true);
+      p.v = Vec(n, "v", 3, true);
+      if (p.u.norm() <= 0 || p.v.norm() <= 0 ||
+          std::abs(p.u.normalized().dot(p.v.normalized())) > 1e-6)
+        Fail(n, "quad edges 'u' and 'v' must be non-zero and orthogonal");
+    } else if (type == "box") {
+      CheckKeys(n, {"type", "center", "size", "yaw_deg", "texture", "repeat"}, "box");
+      p.type = PrimitiveType::kBox;
+      p.origin = Vec(n, "center", 3, true);
+      p.half = 0.5 * Vec(n, "size", 3, true);
+      if (p.half.minCoeff() <= 0) Fail(n["size"], "box 'size' must be > 0");
+      p.yaw_rad = Scalar(n, "yaw_deg", false, 0.0) * kPi / 180.0;
+    } else if (type == "cylinder") {
+      CheckKeys(n, {"type", "base", "axis", "radius", "texture", "repeat"}, "cylinder");
+      p.type = PrimitiveType::kCylinder;
+      p.origin = Vec(n, "base", 3, true);
+      const Eigen::Vector3d axis = Vec(n, "axis", 3, true);
+      p.length = axis.norm();
+      if (p.length <= 0) Fail(n["axis"], "cylinder 'axis' must be non-zero");
+      p.u = axis / p.length;
+      p.radius = Scalar(n, "radius", true, 0);
+      if (p.radius <= 0) Fail(n["radius"], "cylinder 'radius' must be > 0");
+    } else {
+      Fail(n["type"], "unknown primitive type '" + type + "' (quad, box, cylinder)");
+    }
+    p.texture = ParseTexture(n["texture"]);
+    if (!n["texture"] || !n["texture"]["seed"]) p.texture.seed = 1000 + index;
+    int count = 1;
+    Eigen::Vector3d step = Eigen::Vector3d::Zero();
+    if (const YAML::Node r = n["repeat"]) {
+      CheckKeys(r, {"count", "step"}, "repeat");
+      count = static_cast<int>(Scalar(r, "count", true, 1));
+      if (count < 1 || count > 100000) Fail(r["count"], "repeat 'count' must be in 1..100000");
+      step = Vec(r, "step", 3, true);
+    }
+    for (int i = 0; i < count; ++i) {
+      Primitive q = p;
+      q.origin += i * step;
+      q.texture.seed = p.texture.seed * 1315423911ull + static_cast<uint64_t>(i);
+      world->Add(q);
+    }
+  }
+
+ private:
+  std::string origin_;
+};
+
+}  // namespace
+
+static World ParseWorldNode(const YAML::Node& root, const std::string& origin);
+
+World ParseWorld(const std::string& yaml, const std::string& origin) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml);
+  } catch (const YAML::ParserException& e) {
+    throw InputError(origin, e.mark.line + 1, "invalid YAML: " + e.msg);
+  }
+  try {
+    return ParseWorldNode(root, origin);
+  } catch (const YAML::Exception& e) {  // e.g. a list where a name was expected
+    throw InputError(origin, e.mark.line + 1, std::string("bad world YAML: ") + e.msg);
+  }
+}
+
+static World ParseWorldNode(const YAML::Node& root, const std::string& origin) {
+  Parser parser(origin);
+  parser.CheckKeys(root, {"name", "light_direction", "ambient", "primitives"}, "world");
+  World world;
+  if (root["name"]) world.name = root["name"].as<std::string>();
+  world.light_direction = parser.Vec(root, "light_direction", 3, false, world.light_direction);
+  world.ambient = parser.Scalar(root, "ambient", false, world.ambient);
+  const YAML::Node prims = root["primitives"];
+  if (!prims || !prims.IsSequence() || prims.size() == 0)
+    parser.Fail(root, "a world needs a non-empty list 'primitives'");
+  uint64_t index = 0;
+  for (const auto& n : prims) parser.ParsePrimitive(n, index++, &world);
+  world.Build();
+  return world;
+}
+
+World LoadWorld(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw InputError(path.string(), 0, "world file does not exist");
+  std::ifstream in(path);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return ParseWorld(text, path.string());
+}
+
+}  // namespace inspectmap::sim

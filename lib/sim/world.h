@@ -1,0 +1,131 @@
+// Simulated worlds: textured primitives (quads, boxes, cylinders) with a BVH for
+// nearest-hit ray casting.
+//
+// World frame: z up [m], gravity -9.81 m/s^2 along z. A world is read from YAML:
+//
+//   name: corridor
+//   light_direction: [0.3, 0.2, 1.0]   # optional; towards the light (world frame)
+//   ambient: 0.55                      # optional; shading = ambient + (1-ambient)|n.l|
+//   primitives:
+//     - type: quad                     # a rectangle: corner + two orthogonal edges
+//       origin: [x, y, z]              # [m]
+//       u: [ux, uy, uz]                # edge 1 (its length is the width) [m]
+//       v: [vx, vy, vz]                # edge 2 [m]
+//       texture: {type: poster, scale: 1, color: [r, g, b], color2: [...],
+//                 size: [w, h], detail: 0.12, seed: 4}
+//       repeat: {count: 10, step: [5, 0, 0]}   # optional: copies shifted by step [m]
+//     - type: box                      # seen from outside, or from inside (a room)
+//       center: [x, y, z]
+//       size: [sx, sy, sz]             # full extents [m]
+//       yaw_deg: 0                     # rotation about z
+//       texture: {...}
+//     - type: cylinder                 # side surface only (pipes, columns)
+//       base: [x, y, z]
+//       axis: [ax, ay, az]             # base -> top [m]
+//       radius: 0.05                   # [m]
+//       texture: {...}
+//
+// Surface coordinates for textures [m]: quad (along u, along v); box faces the two
+// in-face local axes (x-y on top/bottom, x-z on +-y faces, y-z on +-x faces, measured
+// from the face corner); cylinder (arc length, height along the axis).
+#pragma once
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "sim/texture.h"
+
+namespace inspectmap::sim {
+
+enum class PrimitiveType { kQuad, kBox, kCylinder };
+
+struct Aabb {
+  Eigen::Vector3d min = Eigen::Vector3d::Constant(1e300);
+  Eigen::Vector3d max = Eigen::Vector3d::Constant(-1e300);
+  void Extend(const Eigen::Vector3d& p) {
+    min = min.cwiseMin(p);
+    max = max.cwiseMax(p);
+  }
+  void Extend(const Aabb& b) {
+    min = min.cwiseMin(b.min);
+    max = max.cwiseMax(b.max);
+  }
+};
+
+struct Primitive {
+  PrimitiveType type = PrimitiveType::kQuad;
+  // Quad: origin, edge u, edge v. Box: center, half extents, yaw. Cylinder: base,
+  // unit axis, length, radius.
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  Eigen::Vector3d u = Eigen::Vector3d::UnitX();
+  Eigen::Vector3d v = Eigen::Vector3d::UnitY();
+  Eigen::Vector3d half = Eigen::Vector3d::Constant(0.5);
+  double yaw_rad = 0;
+  double length = 1;
+  double radius = 0.05;
+  Texture texture;
+  // Filled by World::Build: world-frame bounds and cached terms of the intersection.
+  Aabb bounds;
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // quad: unit normal of u x v
+  double u_len = 1, v_len = 1;                        // quad: edge lengths [m]
+  double cos_yaw = 1, sin_yaw = 0;                    // box
+};
+
+// Where a ray hits the world.
+struct Hit {
+  double t = 0;                                      // distance along the unit ray [m]
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();  // unit surface normal, facing the ray
+  double u = 0, v = 0;                               // surface coordinates [m]
+  int primitive = -1;                                // index into World::primitives()
+};
+
+class World {
+ public:
+  std::string name;
+  Eigen::Vector3d light_direction{0.3, 0.2, 1.0};  // towards the light (normalised by Build)
+  double ambient = 0.55;                           // shading floor (0..1)
+
+  // Adds a primitive (call Build() after the last one).
+  void Add(const Primitive& p) { primitives_.push_back(p); }
+  // Computes bounds and the BVH. Must be called before Intersect().
+  void Build();
+
+  // Nearest hit of the ray origin + t * dir (dir unit) with t in (t_min, t_max).
+  bool Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double t_min,
+                 double t_max, Hit* hit) const;
+  // Shaded albedo at a hit (linear RGB 0..1): texture x (ambient + diffuse).
+  Eigen::Vector3f Shade(const Hit& hit) const;
+
+  const std::vector<Primitive>& primitives() const { return primitives_; }
+  const Aabb& bounds() const { return bounds_; }
+
+ private:
+  struct Node {
+    Aabb box;
+    int left = -1, right = -1;  // children (inner node)
+    int first = 0, count = 0;   // range in order_ (leaf when count > 0)
+    int split_axis = 0;         // axis of the median split (children ordered along it)
+  };
+  int BuildNode(int first, int count);
+  std::vector<Primitive> primitives_;
+  std::vector<int> order_;  // primitive indices, grouped by leaf
+  std::vector<int> large_;  // primitives spanning much of the world (walls), tested first
+  std::vector<Node> nodes_;
+  Aabb bounds_;
+};
+
+// Ray-primitive intersection (nearest t in (t_min, t_max)); fills hit.t and, when
+// `details`, the normal and u, v.
+bool IntersectPrimitive(const Primitive& p, const Eigen::Vector3d& origin,
+                        const Eigen::Vector3d& dir, double t_min, double t_max, Hit* hit,
+                        bool details = true);
+
+// Reads a world YAML file (format above). Throws InputError naming the file, the line
+// and the bad key.
+World LoadWorld(const std::filesystem::path& path);
+// Parses world YAML text; `origin` names it in errors.
+World ParseWorld(const std::string& yaml, const std::string& origin);
+
+}  // namespace inspectmap::sim
