@@ -54,7 +54,18 @@ build
 case "$mode" in
   build) ;;
   demo)
-    data="${INSPECTMAP_DEMO_DATA:-${INSPECTMAP_SHARED_DATA:-$here/../shared/data}/tum/rgbd_dataset_freiburg1_xyz}"
+    # The built-in default: simulate 8 s of a ground robot inspecting the corridor
+    # (camera, depth, IMU, wheels, ground truth in the inspection-run layout), then
+    # summarise it. INSPECTMAP_DEMO_DATA=PATH summarises a recorded data set instead.
+    if [ -n "${INSPECTMAP_DEMO_DATA:-}" ]; then
+      data="$INSPECTMAP_DEMO_DATA"
+    else
+      data="$here/runs/demo"
+      echo
+      echo "setup: running  inspectmap simulate --scenario configs/sim/corridor_robot.yaml --duration 8 --out $data --force"
+      "$build_dir/tools/inspectmap" simulate --scenario configs/sim/corridor_robot.yaml \
+          --duration 8 --out "$data" --force
+    fi
     echo
     echo "setup: running  inspectmap info $data"
     "$build_dir/tools/inspectmap" info "$data"

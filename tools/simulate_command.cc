@@ -7,6 +7,7 @@
 #include "cli_util.h"
 #include "commands.h"
 #include "sim/simulator.h"
+#include "util/atomic_file.h"
 
 namespace inspectmap::tools {
 
@@ -19,12 +20,14 @@ int RunSimulate(int argc, char** argv) {
   int64_t seed = -1;
   double duration = -1;
   bool noise_free = false;
+  bool force = false;
   app.add_option("--scenario", scenario, "scenario YAML (configs/sim/*.yaml)")->required();
   app.add_option("--out", out, "output folder")->required();
   app.add_option("--format", format, "euroc | inspection | tum | kitti (default: the scenario's)");
   app.add_option("--seed", seed, "noise seed (default: the scenario's)");
   app.add_option("--duration", duration, "seconds to simulate (default: the scenario's)");
   app.add_flag("--noise-free", noise_free, "no noise, biases, slip or calibration errors");
+  app.add_flag("--force", force, "replace an existing, non-empty output folder");
   if (int code = ParseCli(app, argc, argv); code >= 0) return code;
 
   sim::ScenarioOptions options = sim::LoadScenario(scenario);
@@ -32,7 +35,11 @@ int RunSimulate(int argc, char** argv) {
   if (seed >= 0) options.seed = seed;
   if (duration >= 0) options.duration_s = duration;
   if (noise_free) options.noise_free = true;
-  const sim::SimulationReport r = sim::Simulate(options, out);
+  // Written into a temporary folder and renamed when complete: an interrupted run
+  // leaves no folder that looks like a finished recording.
+  AtomicOutputDir out_dir(out, force);
+  const sim::SimulationReport r = sim::Simulate(options, out_dir.temp_path());
+  out_dir.Commit();
   std::printf(
       "simulated %.2f s (%s): %lld frames x %zu camera(s), %lld IMU, %lld wheel, %lld "
       "ground-truth poses; rendering %.1f ms/image\n",

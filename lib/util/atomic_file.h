@@ -33,6 +33,30 @@ class AtomicFileWriter {
   bool committed_ = false;
 };
 
+// An output folder that appears complete or not at all: everything is written into
+// "<path>.tmp-<pid>", which Commit() renames onto `path`. A folder that already
+// exists and is not empty is an InputError unless `replace` is set, in which case
+// Commit() replaces it.
+class AtomicOutputDir {
+ public:
+  AtomicOutputDir(const std::filesystem::path& path, bool replace);
+  // Removes the temporary folder unless Commit() succeeded.
+  ~AtomicOutputDir();
+  AtomicOutputDir(const AtomicOutputDir&) = delete;
+  AtomicOutputDir& operator=(const AtomicOutputDir&) = delete;
+
+  // Where to write now.
+  const std::filesystem::path& temp_path() const { return temp_path_; }
+  const std::filesystem::path& path() const { return path_; }
+  // Renames the temporary folder onto path(). Throws RuntimeError on failure.
+  void Commit();
+
+ private:
+  std::filesystem::path path_;
+  std::filesystem::path temp_path_;
+  bool committed_ = false;
+};
+
 // Writes `content` to `path` atomically.
 void WriteFileAtomic(const std::filesystem::path& path, const std::string& content);
 

@@ -90,5 +90,32 @@ TEST(Cli, InfoSummarisesKittiSlice) {
   EXPECT_NE(r.out.find("using the first 160 frames"), std::string::npos) << r.out;
 }
 
+TEST(Cli, SimulateWritesAReadableRunAndRefusesToOverwrite) {
+  test::TempDir dir;
+  const std::string scenario = std::string(INSPECTMAP_SOURCE_DIR) + "/configs/sim/corridor_robot.yaml";
+  const std::string out = (dir / "run").string();
+  const CliResult r = RunCli("simulate --scenario " + scenario + " --duration 0.5 --out " + out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("8 frames x 1 camera(s)"), std::string::npos) << r.out;
+  const CliResult info = RunCli("info " + out);
+  ASSERT_EQ(info.code, 0) << info.out;
+  EXPECT_NE(info.out.find("type       inspection"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("wheel0     wheel"), std::string::npos) << info.out;
+  // An existing run is never silently overwritten; --force replaces it.
+  const CliResult again = RunCli("simulate --scenario " + scenario + " --duration 0.5 --out " + out);
+  EXPECT_EQ(again.code, 2);
+  EXPECT_EQ(Lines(again.out), 1u) << again.out;
+  EXPECT_NE(again.out.find("output folder exists and is not empty"), std::string::npos);
+  EXPECT_EQ(RunCli("simulate --scenario " + scenario + " --duration 0.5 --force --out " + out).code, 0);
+  // No temporary folder is left behind.
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), {}), 1);
+  // A bad scenario names its file.
+  test::WriteText(dir / "bad.yaml", "world: worlds/corridor.yaml\nformatt: euroc\n");
+  const CliResult bad = RunCli("simulate --scenario " + (dir / "bad.yaml").string() + " --out " +
+                               (dir / "run2").string());
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.out.find("bad.yaml:2"), std::string::npos) << bad.out;
+}
+
 }  // namespace
 }  // namespace inspectmap
