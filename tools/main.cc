@@ -18,6 +18,8 @@ const std::vector<Command>& Commands() {
        &RunCompare},
       {"simulate", "synthetic runs with exact ground truth (EuRoC, inspection, TUM, KITTI)",
        &RunSimulate},
+      {"features", "feature detectors and matching; `features bench` on the Oxford sets",
+       &RunFeatures},
   };
   return commands;
 }

@@ -7,3 +7,7 @@ inspectmap_test(tools eval_cli SOURCES eval_cli_test.cc DEPS inspectmap::util)
 target_compile_definitions(test_tools_eval_cli PRIVATE INSPECTMAP_BINARY="$<TARGET_FILE:inspectmap>")
 add_dependencies(test_tools_eval_cli inspectmap)
 target_compile_definitions(test_tools_cli PRIVATE INSPECTMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# inspectmap features bench end to end on the shared Oxford boat set.
+inspectmap_test(tools features_cli SOURCES features_cli_test.cc DEPS inspectmap::util)
+target_compile_definitions(test_tools_features_cli PRIVATE INSPECTMAP_BINARY="$<TARGET_FILE:inspectmap>")
+add_dependencies(test_tools_features_cli inspectmap)

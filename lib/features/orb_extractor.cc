@@ -1,0 +1,311 @@
+#include "features/orb_extractor.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace inspectmap {
+
+namespace {
+
+constexpr int kPatchSize = 31;      // BRIEF / orientation patch side [px].
+constexpr int kHalfPatchSize = 15;  // Radius of the orientation patch [px].
+constexpr int kFastBorder = 3;      // FAST needs this many pixels around a corner.
+
+struct QuadNode {
+  cv::Point2f ul, br;  // Upper-left and bottom-right corners of the node's region.
+  std::vector<cv::KeyPoint> keys;
+};
+
+// Splits `node` into four children, dropping empty ones.
+void SplitNode(const QuadNode& node, std::vector<QuadNode>* out) {
+  const float mx = 0.5f * (node.ul.x + node.br.x);
+  const float my = 0.5f * (node.ul.y + node.br.y);
+  QuadNode c[4];
+  c[0].ul = node.ul;
+  c[0].br = {mx, my};
+  c[1].ul = {mx, node.ul.y};
+  c[1].br = {node.br.x, my};
+  c[2].ul = {node.ul.x, my};
+  c[2].br = {mx, node.br.y};
+  c[3].ul = {mx, my};
+  c[3].br = node.br;
+  for (auto& child : c) child.keys.reserve(node.keys.size() / 2 + 1);
+  for (const cv::KeyPoint& kp : node.keys) {
+    const int i = (kp.pt.x < mx ? 0 : 1) + (kp.pt.y < my ? 0 : 2);
+    c[i].keys.push_back(kp);
+  }
+  for (auto& child : c)
+    if (!child.keys.empty()) out->push_back(std::move(child));
+}
+
+// A node can be split if it holds more than one keypoint and is not degenerate.
+bool Splittable(const QuadNode& n) {
+  return n.keys.size() > 1 && (n.br.x - n.ul.x) > 1.0f && (n.br.y - n.ul.y) > 1.0f;
+}
+
+// Intensity-centroid orientation [deg] of the circular patch around `pt` (ORB).
+float IcAngle(const cv::Mat& image, cv::Point2f pt, const std::vector<int>& umax) {
+  int m01 = 0, m10 = 0;
+  const uchar* center = &image.at<uchar>(cvRound(pt.y), cvRound(pt.x));
+  for (int u = -kHalfPatchSize; u <= kHalfPatchSize; ++u) m10 += u * center[u];
+  const int step = static_cast<int>(image.step1());
+  for (int v = 1; v <= kHalfPatchSize; ++v) {
+    int v_sum = 0;
+    const int d = umax[v];
+    for (int u = -d; u <= d; ++u) {
+      const int plus = center[u + v * step], minus = center[u - v * step];
+      v_sum += plus - minus;
+      m10 += u * (plus + minus);
+    }
+    m01 += v * v_sum;
+  }
+  return cv::fastAtan2(static_cast<float>(m01), static_cast<float>(m10));
+}
+
+// Harris corner score over a 7x7 block of Sobel-like gradients (as OpenCV's ORB).
+float HarrisScore(const cv::Mat& img, cv::Point2f pt) {
+  constexpr int kBlock = 7, kRadius = kBlock / 2;
+  constexpr float kHarrisK = 0.04f;
+  const int step = static_cast<int>(img.step1());
+  const uchar* p0 = &img.at<uchar>(cvRound(pt.y) - kRadius, cvRound(pt.x) - kRadius);
+  int a = 0, b = 0, c = 0;
+  for (int y = 0; y < kBlock; ++y) {
+    const uchar* p = p0 + y * step;
+    for (int x = 0; x < kBlock; ++x, ++p) {
+      const int dx =
+          (p[1] - p[-1]) * 2 + (p[-step + 1] - p[-step - 1]) + (p[step + 1] - p[step - 1]);
+      const int dy =
+          (p[step] - p[-step]) * 2 + (p[step - 1] - p[-step - 1]) + (p[step + 1] - p[-step + 1]);
+      a += dx * dx;
+      b += dy * dy;
+      c += dx * dy;
+    }
+  }
+  const float scale = 1.0f / (4 * kBlock * 255.0f);
+  const float s4 = scale * scale * scale * scale;
+  const float fa = a, fb = b, fc = c;
+  return (fa * fb - fc * fc - kHarrisK * (fa + fb) * (fa + fb)) * s4;
+}
+
+}  // namespace
+
+void OrbExtractorOptions::Check() const {
+  CheckOption(num_features > 0 && num_features <= 1'000'000, "num_features",
+              "must be in 1..1000000");
+  CheckOption(num_levels >= 1 && num_levels <= 32, "num_levels", "must be in 1..32");
+  CheckOption(scale_factor > 1.0 && scale_factor <= 4.0, "scale_factor", "must be in (1, 4]");
+  CheckOption(initial_fast_threshold >= 1 && initial_fast_threshold <= 254,
+              "initial_fast_threshold", "must be in 1..254");
+  CheckOption(min_fast_threshold >= 1 && min_fast_threshold <= initial_fast_threshold,
+              "min_fast_threshold", "must be in 1..initial_fast_threshold");
+  CheckOption(cell_size_px >= 8 && cell_size_px <= 1000, "cell_size_px", "must be in 8..1000");
+  CheckOption(edge_threshold_px >= kHalfPatchSize + 4 && edge_threshold_px <= 100,
+              "edge_threshold_px", "must be in 19..100 (the 31 px patch must fit)");
+}
+
+OrbExtractor::OrbExtractor(const OrbExtractorOptions& options) : options_(options) {
+  options_.Check();
+  level_targets_.resize(options_.num_levels);
+  const double factor = 1.0 / options_.scale_factor;
+  const double first =
+      options_.num_features * (1.0 - factor) / (1.0 - std::pow(factor, options_.num_levels));
+  int sum = 0;
+  double desired = first;
+  for (int l = 0; l + 1 < options_.num_levels; ++l) {
+    level_targets_[l] =
+        std::min(static_cast<int>(std::lround(desired)), options_.num_features - sum);
+    sum += level_targets_[l];
+    desired *= factor;
+  }
+  level_targets_.back() = std::max(options_.num_features - sum, 0);
+
+  // Half-widths of the circular patch, symmetric in u and v (as ORB / ORB-SLAM).
+  umax_.assign(kHalfPatchSize + 1, 0);
+  const int vmax = static_cast<int>(std::floor(kHalfPatchSize * std::sqrt(2.0) / 2 + 1));
+  const int vmin = static_cast<int>(std::ceil(kHalfPatchSize * std::sqrt(2.0) / 2));
+  const double hp2 = kHalfPatchSize * kHalfPatchSize;
+  for (int v = 0; v <= vmax; ++v) umax_[v] = static_cast<int>(std::lround(std::sqrt(hp2 - v * v)));
+  for (int v = kHalfPatchSize, v0 = 0; v >= vmin; --v) {
+    while (umax_[v0] == umax_[v0 + 1]) ++v0;
+    umax_[v] = v0;
+    ++v0;
+  }
+}
+
+std::vector<int> OrbExtractor::LevelTargets() const { return level_targets_; }
+
+std::vector<cv::KeyPoint> DistributeQuadtree(const std::vector<cv::KeyPoint>& keypoints,
+                                             const cv::Point2f& min, const cv::Point2f& max,
+                                             int target) {
+  std::vector<cv::KeyPoint> result;
+  if (keypoints.empty() || target <= 0) return result;
+  const float width = max.x - min.x, height = max.y - min.y;
+  if (width <= 0 || height <= 0) return result;
+  // Initial nodes: about square, side by side along the longer axis.
+  const int n_ini = std::max(1, static_cast<int>(std::lround(width / height)));
+  const float hx = width / n_ini;
+  std::vector<QuadNode> nodes(n_ini);
+  for (int i = 0; i < n_ini; ++i) {
+    nodes[i].ul = {min.x + hx * i, min.y};
+    nodes[i].br = {min.x + hx * (i + 1), max.y};
+  }
+  for (const cv::KeyPoint& kp : keypoints) {
+    const int i = std::clamp(static_cast<int>((kp.pt.x - min.x) / hx), 0, n_ini - 1);
+    nodes[i].keys.push_back(kp);
+  }
+  std::erase_if(nodes, [](const QuadNode& n) { return n.keys.empty(); });
+
+  const size_t want = static_cast<size_t>(target);
+  while (nodes.size() < want) {
+    std::vector<size_t> expandable;
+    for (size_t i = 0; i < nodes.size(); ++i)
+      if (Splittable(nodes[i])) expandable.push_back(i);
+    if (expandable.empty()) break;
+    std::vector<QuadNode> next;
+    next.reserve(nodes.size() + 3 * expandable.size());
+    if (nodes.size() + 3 * expandable.size() <= want) {
+      // Split every expandable node.
+      for (QuadNode& n : nodes) {
+        if (Splittable(n))
+          SplitNode(n, &next);
+        else
+          next.push_back(std::move(n));
+      }
+      nodes = std::move(next);
+      continue;
+    }
+    // Close to the target: split the most crowded nodes first, stop on reaching it.
+    std::stable_sort(expandable.begin(), expandable.end(), [&](size_t a, size_t b) {
+      return nodes[a].keys.size() > nodes[b].keys.size();
+    });
+    std::vector<char> split(nodes.size(), 0);
+    size_t count = nodes.size();
+    for (size_t i : expandable) {
+      if (count >= want) break;
+      const size_t before = next.size();
+      SplitNode(nodes[i], &next);
+      count += (next.size() - before) - 1;
+      split[i] = 1;
+    }
+    for (size_t i = 0; i < nodes.size(); ++i)
+      if (!split[i]) next.push_back(std::move(nodes[i]));
+    nodes = std::move(next);
+  }
+
+  result.reserve(nodes.size());
+  for (const QuadNode& n : nodes) {
+    const auto best = std::max_element(
+        n.keys.begin(), n.keys.end(),
+        [](const cv::KeyPoint& a, const cv::KeyPoint& b) { return a.response < b.response; });
+    result.push_back(*best);
+  }
+  return result;
+}
+
+std::vector<cv::KeyPoint> OrbExtractor::DetectOnPyramid(const std::vector<cv::Mat>& pyramid) const {
+  std::vector<cv::KeyPoint> all;
+  all.reserve(options_.num_features + 16);
+  const int edge = options_.edge_threshold_px;
+  const int cell = options_.cell_size_px;
+  std::vector<cv::KeyPoint> cell_keys;
+  std::vector<cv::KeyPoint> level_keys;
+  for (int level = 0; level < static_cast<int>(pyramid.size()); ++level) {
+    const cv::Mat& img = pyramid[level];
+    const int min_x = edge - kFastBorder, min_y = edge - kFastBorder;
+    const int max_x = img.cols - edge + kFastBorder, max_y = img.rows - edge + kFastBorder;
+    const int width = max_x - min_x, height = max_y - min_y;
+    if (width <= 2 * kFastBorder + 1 || height <= 2 * kFastBorder + 1) continue;
+    const int n_cols = std::max(1, width / cell), n_rows = std::max(1, height / cell);
+    const int w_cell = (width + n_cols - 1) / n_cols, h_cell = (height + n_rows - 1) / n_rows;
+    level_keys.clear();
+    for (int i = 0; i < n_rows; ++i) {
+      const int ini_y = min_y + i * h_cell;
+      if (ini_y >= max_y - kFastBorder) continue;
+      const int end_y = std::min(ini_y + h_cell + 2 * kFastBorder, max_y);
+      for (int j = 0; j < n_cols; ++j) {
+        const int ini_x = min_x + j * w_cell;
+        if (ini_x >= max_x - kFastBorder) continue;
+        const int end_x = std::min(ini_x + w_cell + 2 * kFastBorder, max_x);
+        const cv::Mat roi = img(cv::Range(ini_y, end_y), cv::Range(ini_x, end_x));
+        cell_keys.clear();
+        cv::FAST(roi, cell_keys, options_.initial_fast_threshold, true);
+        if (cell_keys.empty()) cv::FAST(roi, cell_keys, options_.min_fast_threshold, true);
+        for (cv::KeyPoint& kp : cell_keys) {
+          kp.pt.x += static_cast<float>(ini_x);
+          kp.pt.y += static_cast<float>(ini_y);
+          if (options_.harris_score) kp.response = HarrisScore(img, kp.pt);
+          level_keys.push_back(kp);
+        }
+      }
+    }
+    std::vector<cv::KeyPoint> kept = DistributeQuadtree(
+        level_keys, cv::Point2f(min_x, min_y), cv::Point2f(max_x, max_y), level_targets_[level]);
+    const float scale = static_cast<float>(std::pow(options_.scale_factor, level));
+    for (cv::KeyPoint& kp : kept) {
+      kp.angle = IcAngle(img, kp.pt, umax_);
+      kp.octave = level;
+      kp.size = kPatchSize * scale;
+      kp.pt *= scale;
+      all.push_back(kp);
+    }
+  }
+  return all;
+}
+
+namespace {
+
+cv::Mat ToGray(const cv::Mat& image) {
+  if (image.empty()) return {};
+  cv::Mat gray;
+  if (image.channels() == 3)
+    cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
+  else if (image.channels() == 4)
+    cv::cvtColor(image, gray, cv::COLOR_BGRA2GRAY);
+  else
+    gray = image;
+  if (gray.depth() != CV_8U) gray.convertTo(gray, CV_8U);
+  return gray;
+}
+
+std::vector<cv::Mat> BuildPyramid(const cv::Mat& gray, int levels, double scale_factor) {
+  std::vector<cv::Mat> pyramid;
+  pyramid.reserve(levels);
+  pyramid.push_back(gray);
+  for (int l = 1; l < levels; ++l) {
+    const double s = std::pow(scale_factor, l);
+    const cv::Size size(cvRound(gray.cols / s), cvRound(gray.rows / s));
+    if (size.width < 2 * kPatchSize || size.height < 2 * kPatchSize) break;
+    cv::Mat level;
+    cv::resize(pyramid.back(), level, size, 0, 0, cv::INTER_LINEAR);
+    pyramid.push_back(level);
+  }
+  return pyramid;
+}
+
+}  // namespace
+
+std::vector<cv::KeyPoint> OrbExtractor::Detect(const cv::Mat& image) const {
+  const cv::Mat gray = ToGray(image);
+  if (gray.empty()) return {};
+  return DetectOnPyramid(BuildPyramid(gray, options_.num_levels, options_.scale_factor));
+}
+
+FeatureSet OrbExtractor::Extract(const cv::Mat& image) const {
+  FeatureSet out;
+  const cv::Mat gray = ToGray(image);
+  if (gray.empty()) return out;
+  out.keypoints = DetectOnPyramid(BuildPyramid(gray, options_.num_levels, options_.scale_factor));
+  if (out.keypoints.empty()) return out;
+  // Rotated BRIEF on OpenCV's own (Gaussian-smoothed) pyramid; keeps our angles and
+  // octaves. It may drop keypoints whose patch leaves the image.
+  cv::Ptr<cv::ORB> orb =
+      cv::ORB::create(options_.num_features, static_cast<float>(options_.scale_factor),
+                      options_.num_levels, options_.edge_threshold_px, 0, 2, cv::ORB::HARRIS_SCORE,
+                      kPatchSize, options_.initial_fast_threshold);
+  orb->compute(gray, out.keypoints, out.descriptors);
+  return out;
+}
+
+}  // namespace inspectmap

@@ -1,0 +1,62 @@
+// Homogenised ORB (1000 features, 8 levels) and plain OpenCV ORB on a 752x480 EuRoC
+// image, one thread (issue 5: target <= 10 ms per image for ours).
+#include <benchmark/benchmark.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <opencv2/features2d.hpp>
+
+#include "features/orb_extractor.h"
+#include "io/image_io.h"
+
+namespace inspectmap {
+namespace {
+
+cv::Mat EurocImage() {
+  const char* env = std::getenv("INSPECTMAP_SHARED_DATA");
+  const std::filesystem::path root = env && *env ? env : INSPECTMAP_SHARED_DATA_DEFAULT;
+  const auto p = root / "euroc/V1_01_easy_first95/mav0/cam0/data/1403715273262142976.png";
+  if (!std::filesystem::exists(p)) return {};
+  return LoadImage(p, ImageLoadMode::kGray);
+}
+
+void BM_HomogenisedOrb1000(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const cv::Mat img = EurocImage();
+  if (img.empty()) {
+    state.SkipWithError("shared EuRoC image not found");
+    return;
+  }
+  OrbExtractor ex{OrbExtractorOptions{}};
+  size_t n = 0;
+  for (auto _ : state) {
+    FeatureSet f = ex.Extract(img);
+    n = f.keypoints.size();
+    benchmark::DoNotOptimize(f);
+  }
+  state.counters["keypoints"] = static_cast<double>(n);
+}
+BENCHMARK(BM_HomogenisedOrb1000)->Unit(benchmark::kMillisecond);
+
+void BM_PlainOpenCvOrb1000(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const cv::Mat img = EurocImage();
+  if (img.empty()) {
+    state.SkipWithError("shared EuRoC image not found");
+    return;
+  }
+  cv::Ptr<cv::ORB> orb = cv::ORB::create(1000);
+  size_t n = 0;
+  for (auto _ : state) {
+    std::vector<cv::KeyPoint> kps;
+    cv::Mat desc;
+    orb->detectAndCompute(img, cv::noArray(), kps, desc);
+    n = kps.size();
+    benchmark::DoNotOptimize(desc);
+  }
+  state.counters["keypoints"] = static_cast<double>(n);
+}
+BENCHMARK(BM_PlainOpenCvOrb1000)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace inspectmap
