@@ -3,7 +3,7 @@
 # use them so their headers stay out of widely included headers.
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d
-             line_descriptor video)
+             line_descriptor video rgbd)
 # Debian builds OpenCV contrib without the non-free xfeatures2d (SURF); SIFT is in
 # features2d since 4.4 and GMS in xfeatures2d is therefore unavailable.
 find_package(Ceres 2.1 REQUIRED)
@@ -16,6 +16,11 @@ find_package(TBB REQUIRED)
 find_package(octomap REQUIRED)
 list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
 find_package(GeographicLib 2.1 REQUIRED)
+# Debian's VTK (loaded by PCL) declares VTK::mpi with MPI::MPI_C in its link interface;
+# opencv_rgbd links opencv_viz, which depends on VTK targets, so without MPI's C target
+# the generate step fails. FindMPI needs the C language for that component.
+enable_language(C)
+find_package(MPI QUIET COMPONENTS C)
 # PCL's config is slow and noisy; only its io/common components are needed.
 find_package(PCL 1.13 QUIET REQUIRED COMPONENTS common io)
 if(INSPECTMAP_BUILD_TESTS)

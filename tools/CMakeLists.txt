@@ -5,3 +5,12 @@ add_executable(inspectmap main.cc cli_util.cc info_command.cc eval_command.cc
 target_link_libraries(inspectmap PRIVATE inspectmap::io inspectmap::eval inspectmap::sim inspectmap::features
                       CLI11::CLI11)
 target_compile_options(inspectmap PRIVATE -Wall -Wextra)
+# `inspectmap baseline`: peer systems (docs/baselines.md).
+target_sources(inspectmap PRIVATE baseline_command.cc)
+target_link_libraries(inspectmap PRIVATE inspectmap::baselines)
+# `inspectmap track`: the RGB-D system (lib/rgbd).
+target_sources(inspectmap PRIVATE track_command.cc)
+target_link_libraries(inspectmap PRIVATE inspectmap::rgbd)
+# `inspectmap export`: map exports (lib/export, docs/exports.md).
+target_sources(inspectmap PRIVATE export_command.cc)
+target_link_libraries(inspectmap PRIVATE inspectmap::export)

@@ -19,10 +19,13 @@ struct Command {
 };
 
 int RunInfo(int argc, char** argv);
+int RunTrack(int argc, char** argv);
 int RunEval(int argc, char** argv);
 int RunCompare(int argc, char** argv);
 int RunSimulate(int argc, char** argv);
 int RunFeatures(int argc, char** argv);
+int RunExport(int argc, char** argv);
+int RunBaseline(int argc, char** argv);
 
 // All subcommands, in the order `inspectmap help` lists them.
 const std::vector<Command>& Commands();

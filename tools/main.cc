@@ -13,6 +13,8 @@ const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
       {"info", "detect a data set and summarise its sensors, rates, gaps and ground truth",
        &RunInfo},
+      {"track", "RGB-D tracking and mapping: trajectory, keyframe map, point cloud",
+       &RunTrack},
       {"eval", "evaluate a trajectory against ground truth: ATE, RPE, drift, reports", &RunEval},
       {"compare", "tables of many systems x sequences (Markdown, CSV, LaTeX, HTML)",
        &RunCompare},
@@ -20,6 +22,10 @@ const std::vector<Command>& Commands() {
        &RunSimulate},
       {"features", "feature detectors and matching; `features bench` on the Oxford sets",
        &RunFeatures},
+      {"export", "map exports: PLY, PCD, COLMAP, OctoMap, occupancy grid, GeoJSON/KML",
+       &RunExport},
+      {"baseline", "peer systems on the same frames: `baseline opencv-rgbd` (OpenCV RGB-D odometry)",
+       &RunBaseline},
   };
   return commands;
 }

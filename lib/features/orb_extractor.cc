@@ -101,6 +101,10 @@ void OrbExtractorOptions::Check() const {
   CheckOption(min_fast_threshold >= 1 && min_fast_threshold <= initial_fast_threshold,
               "min_fast_threshold", "must be in 1..initial_fast_threshold");
   CheckOption(cell_size_px >= 8 && cell_size_px <= 1000, "cell_size_px", "must be in 8..1000");
+  CheckOption(keypoints_per_node >= 1 && keypoints_per_node <= 100, "keypoints_per_node",
+              "must be in 1..100");
+  CheckOption(distribution == "quadtree" || distribution == "ssc", "distribution",
+              "must be quadtree or ssc");
   CheckOption(edge_threshold_px >= kHalfPatchSize + 4 && edge_threshold_px <= 100,
               "edge_threshold_px", "must be in 19..100 (the 31 px patch must fit)");
 }
@@ -138,9 +142,11 @@ std::vector<int> OrbExtractor::LevelTargets() const { return level_targets_; }
 
 std::vector<cv::KeyPoint> DistributeQuadtree(const std::vector<cv::KeyPoint>& keypoints,
                                              const cv::Point2f& min, const cv::Point2f& max,
-                                             int target) {
+                                             int budget, int per_node) {
   std::vector<cv::KeyPoint> result;
-  if (keypoints.empty() || target <= 0) return result;
+  if (keypoints.empty() || budget <= 0) return result;
+  per_node = std::max(per_node, 1);
+  const int target = (budget + per_node - 1) / per_node;  // Nodes.
   const float width = max.x - min.x, height = max.y - min.y;
   if (width <= 0 || height <= 0) return result;
   // Initial nodes: about square, side by side along the longer axis.
@@ -194,14 +200,79 @@ std::vector<cv::KeyPoint> DistributeQuadtree(const std::vector<cv::KeyPoint>& ke
     nodes = std::move(next);
   }
 
-  result.reserve(nodes.size());
-  for (const QuadNode& n : nodes) {
-    const auto best = std::max_element(
-        n.keys.begin(), n.keys.end(),
-        [](const cv::KeyPoint& a, const cv::KeyPoint& b) { return a.response < b.response; });
-    result.push_back(*best);
+  auto stronger = [](const cv::KeyPoint& a, const cv::KeyPoint& b) {
+    return a.response > b.response;
+  };
+  if (per_node <= 1) {
+    result.reserve(nodes.size());
+    for (const QuadNode& n : nodes)
+      result.push_back(*std::min_element(n.keys.begin(), n.keys.end(), stronger));
+    return result;
+  }
+  // Up to per_node strongest of each node; over the budget, the weakest go.
+  for (QuadNode& n : nodes) {
+    const size_t k = std::min(n.keys.size(), static_cast<size_t>(per_node));
+    std::partial_sort(n.keys.begin(), n.keys.begin() + k, n.keys.end(), stronger);
+    result.insert(result.end(), n.keys.begin(), n.keys.begin() + k);
+  }
+  if (result.size() > static_cast<size_t>(budget)) {
+    std::stable_sort(result.begin(), result.end(), stronger);
+    result.resize(budget);
   }
   return result;
+}
+
+std::vector<cv::KeyPoint> DistributeGreedySpacing(std::vector<cv::KeyPoint> keypoints, int target) {
+  if (target <= 0) return {};
+  if (static_cast<int>(keypoints.size()) <= target) return keypoints;
+  std::stable_sort(
+      keypoints.begin(), keypoints.end(),
+      [](const cv::KeyPoint& a, const cv::KeyPoint& b) { return a.response > b.response; });
+  float x1 = 0, y1 = 0;
+  for (const cv::KeyPoint& k : keypoints) {
+    x1 = std::max(x1, k.pt.x);
+    y1 = std::max(y1, k.pt.y);
+  }
+  // Greedy selection at spacing r; stops once more than `target` are kept.
+  std::vector<int> kept;
+  auto select = [&](float r) {
+    kept.clear();
+    const float cell = std::max(r, 1.0f);
+    const int cols = static_cast<int>(x1 / cell) + 2, rows = static_cast<int>(y1 / cell) + 2;
+    std::vector<std::vector<int>> grid(static_cast<size_t>(cols) * rows);
+    const float r2 = r * r;
+    for (int i = 0; i < static_cast<int>(keypoints.size()); ++i) {
+      const cv::Point2f p = keypoints[i].pt;
+      const int cx = std::max(0, static_cast<int>(p.x / cell)),
+                cy = std::max(0, static_cast<int>(p.y / cell));
+      bool free = true;
+      for (int y = std::max(0, cy - 1); free && y <= std::min(rows - 1, cy + 1); ++y)
+        for (int x = std::max(0, cx - 1); free && x <= std::min(cols - 1, cx + 1); ++x)
+          for (int j : grid[static_cast<size_t>(y) * cols + x]) {
+            const cv::Point2f d = keypoints[j].pt - p;
+            if (d.dot(d) < r2) {
+              free = false;
+              break;
+            }
+          }
+      if (!free) continue;
+      grid[static_cast<size_t>(cy) * cols + cx].push_back(i);
+      kept.push_back(i);
+      if (static_cast<int>(kept.size()) > target) return;
+    }
+  };
+  float lo = 0.0f, hi = std::max(x1, y1);  // select(lo) keeps > target, select(hi) <= target
+  while (hi - lo > 0.5f) {
+    const float mid = 0.5f * (lo + hi);
+    select(mid);
+    (static_cast<int>(kept.size()) > target ? lo : hi) = mid;
+  }
+  select(lo);
+  std::vector<cv::KeyPoint> out;
+  out.reserve(target);
+  for (int i = 0; i < target && i < static_cast<int>(kept.size()); ++i)
+    out.push_back(keypoints[kept[i]]);
+  return out;
 }
 
 std::vector<cv::KeyPoint> OrbExtractor::DetectOnPyramid(const std::vector<cv::Mat>& pyramid) const {
@@ -240,14 +311,22 @@ std::vector<cv::KeyPoint> OrbExtractor::DetectOnPyramid(const std::vector<cv::Ma
         }
       }
     }
-    std::vector<cv::KeyPoint> kept = DistributeQuadtree(
-        level_keys, cv::Point2f(min_x, min_y), cv::Point2f(max_x, max_y), level_targets_[level]);
+    std::vector<cv::KeyPoint> kept =
+        options_.distribution == "ssc"
+            ? DistributeGreedySpacing(std::move(level_keys), level_targets_[level])
+            : DistributeQuadtree(level_keys, cv::Point2f(min_x, min_y), cv::Point2f(max_x, max_y),
+                                 level_targets_[level], options_.keypoints_per_node);
     const float scale = static_cast<float>(std::pow(options_.scale_factor, level));
+    // Level pixel centres to level-0 pixel centres: x0 = (x + 0.5) * W0 / W - 0.5 (the
+    // resize maps pixel areas). Multiplying by the scale alone, as OpenCV's ORB and
+    // ORB-SLAM do, shifts level l by 0.5 (s^l - 1) px: 1.3 px per axis at level 7.
+    const float sx = static_cast<float>(pyramid[0].cols) / img.cols;
+    const float sy = static_cast<float>(pyramid[0].rows) / img.rows;
     for (cv::KeyPoint& kp : kept) {
       kp.angle = IcAngle(img, kp.pt, umax_);
       kp.octave = level;
       kp.size = kPatchSize * scale;
-      kp.pt *= scale;
+      kp.pt = {(kp.pt.x + 0.5f) * sx - 0.5f, (kp.pt.y + 0.5f) * sy - 0.5f};
       all.push_back(kp);
     }
   }

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <opencv2/core.hpp>
+#include <string>
 #include <vector>
 
 #include "util/options.h"
@@ -24,6 +25,11 @@ struct OrbExtractorOptions {
   int cell_size_px = 35;            // Side of a FAST detection cell [px of the level].
   int edge_threshold_px = 19;       // Border without keypoints [px of the level].
   bool harris_score = false;        // Rank corners in a node by Harris (else FAST) score.
+  // "quadtree" (ORB-SLAM) or "ssc": the strongest corners first, each at least r from
+  // those kept, r found by bisection so that the level's target remains (suppression
+  // via square covering, Bailo et al. 2018).
+  std::string distribution = "quadtree";
+  int keypoints_per_node = 1;  // Quadtree: strongest corners kept per node [-].
 
   void Visit(OptionVisitor& v) {
     v.Field("num_features", &num_features, "target keypoint count over all levels");
@@ -37,6 +43,9 @@ struct OrbExtractorOptions {
     v.Field("edge_threshold_px", &edge_threshold_px, "border without keypoints [px]");
     v.Field("harris_score", &harris_score,
             "rank corners in a quadtree node by Harris score (else FAST score)");
+    v.Field("distribution", &distribution, "quadtree or ssc (greedy minimum distance)");
+    v.Field("keypoints_per_node", &keypoints_per_node,
+            "quadtree: strongest corners kept per node (nodes = target / this)");
   }
   // Throws InputError naming the first bad option.
   void Check() const;
@@ -75,11 +84,16 @@ class OrbExtractor {
   std::vector<int> umax_;  // Half-widths of the circular orientation patch per row.
 };
 
-// Keeps one keypoint per quadtree node: splits the region [min, max) into four until
-// there are at least `target` nodes or no node holds more than one keypoint, then
-// keeps each node's strongest response. Keypoint coordinates are in the region's frame.
+// Quadtree distribution: splits the region [min, max) into four until there are at
+// least ceil(budget / per_node) nodes or no node holds more than one keypoint, then
+// keeps each node's per_node strongest responses (the weakest beyond `budget` go).
+// Keypoint coordinates are in the region's frame.
 std::vector<cv::KeyPoint> DistributeQuadtree(const std::vector<cv::KeyPoint>& keypoints,
                                              const cv::Point2f& min, const cv::Point2f& max,
-                                             int target);
+                                             int budget, int per_node = 1);
+
+// The strongest `target` keypoints under a common minimum distance: greedy in response
+// order, the distance the largest (to 0.5 px) that still leaves `target` [SSC].
+std::vector<cv::KeyPoint> DistributeGreedySpacing(std::vector<cv::KeyPoint> keypoints, int target);
 
 }  // namespace inspectmap

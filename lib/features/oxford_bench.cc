@@ -8,6 +8,7 @@
 #include <opencv2/features2d.hpp>
 #include <sstream>
 
+#include "features/gms.h"
 #include "features/matching.h"
 #include "features/orb_extractor.h"
 #include "features/uniformity.h"
@@ -39,6 +40,43 @@ namespace {
 
 using Extractor = std::function<FeatureSet(const cv::Mat&)>;
 
+constexpr const char* kMethods =
+    "orb, orb_homogenised[_harris][_ssc][_kN][_minN], sift, akaze; +gms for GMS instead of "
+    "RANSAC";
+
+// orb_homogenised with variant tokens: _harris (Harris ranking), _ssc (greedy spacing
+// instead of the quadtree), _kN (N per quadtree node), _minN (fallback FAST threshold).
+OrbExtractorOptions ParseHomogenisedVariant(const std::string& method) {
+  OrbExtractorOptions o;
+  std::string rest = method.substr(std::string("orb_homogenised").size());
+  while (!rest.empty()) {
+    if (rest[0] != '_')
+      throw InputError("unknown feature method '" + method + "' (" + kMethods + ")");
+    const size_t next = rest.find('_', 1);
+    const std::string token =
+        rest.substr(1, next == std::string::npos ? std::string::npos : next - 1);
+    rest = next == std::string::npos ? "" : rest.substr(next);
+    auto number = [&](size_t skip) {
+      const std::string digits = token.substr(skip);
+      if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos)
+        throw InputError("unknown feature method '" + method + "' (" + kMethods + ")");
+      return std::stoi(digits);
+    };
+    if (token == "harris")
+      o.harris_score = true;
+    else if (token == "ssc")
+      o.distribution = "ssc";
+    else if (token.rfind("min", 0) == 0)
+      o.min_fast_threshold = number(3);
+    else if (token.rfind("k", 0) == 0)
+      o.keypoints_per_node = number(1);
+    else
+      throw InputError("unknown feature method '" + method + "' (" + kMethods + ")");
+  }
+  o.Check();
+  return o;
+}
+
 Extractor MakeExtractor(const std::string& method, int num_features) {
   if (method == "orb") {
     cv::Ptr<cv::ORB> orb = cv::ORB::create(num_features);
@@ -48,9 +86,8 @@ Extractor MakeExtractor(const std::string& method, int num_features) {
       return f;
     };
   }
-  if (method == "orb_homogenised" || method == "orb_homogenised_harris") {
-    OrbExtractorOptions o;
-    o.harris_score = method == "orb_homogenised_harris";
+  if (method.rfind("orb_homogenised", 0) == 0) {
+    OrbExtractorOptions o = ParseHomogenisedVariant(method);
     o.num_features = num_features;
     auto ex = std::make_shared<OrbExtractor>(o);
     return [ex](const cv::Mat& img) { return ex->Extract(img); };
@@ -71,8 +108,7 @@ Extractor MakeExtractor(const std::string& method, int num_features) {
       return f;
     };
   }
-  throw InputError("unknown feature method '" + method +
-                   "' (orb, orb_homogenised, orb_homogenised_harris, sift, akaze)");
+  throw InputError("unknown feature method '" + method + "' (" + kMethods + ")");
 }
 
 // The paper's correct-match rates [%] (../shared/seeds/001: "ORB" and "Our algorithm").
@@ -106,6 +142,9 @@ std::vector<OxfordSetResult> RunOxfordBench(const std::filesystem::path& oxford_
   SingleThreadScope single_thread;
   std::vector<OxfordSetResult> results;
   const MatchOptions match_options;
+  MatchOptions nearest;
+  nearest.ratio = 1.0;
+  nearest.mutual = false;
   HomographyRansacOptions ransac;
   ransac.threshold_px = options.tolerance_px;
   for (const std::string& set : options.sets) {
@@ -117,31 +156,52 @@ std::vector<OxfordSetResult> RunOxfordBench(const std::filesystem::path& oxford_
     std::vector<cv::Matx33d> gt(7);
     for (int i = 2; i <= 6; ++i)
       gt[i] = ReadOxfordHomography(dir / ("H1to" + std::to_string(i) + "p"));
+    // Features per extractor, shared by its "+gms" row.
+    struct Extracted {
+      std::vector<FeatureSet> features;
+      double time_ms = 0, keypoints = 0, occupied_share = 0, entropy = 0;
+    };
+    std::map<std::string, Extracted> cache;
     for (const std::string& method : options.methods) {
-      const Extractor extract = MakeExtractor(method, options.num_features);
-      extract(images[0]);  // Warm-up (allocations, OpenCV initialisation).
+      const size_t plus = method.find('+');
+      const std::string base = method.substr(0, plus);
+      const std::string elimination =
+          plus == std::string::npos ? "magsac" : method.substr(plus + 1);
+      if (elimination != "magsac" && elimination != "gms")
+        throw InputError("unknown mismatch elimination '+" + elimination + "' in '" + method +
+                         "' (+gms, or none for MAGSAC)");
+      if (!cache.count(base)) {
+        const Extractor extract = MakeExtractor(base, options.num_features);
+        extract(images[0]);  // Warm-up (allocations, OpenCV initialisation).
+        Extracted e;
+        for (const cv::Mat& img : images) {
+          const auto t0 = std::chrono::steady_clock::now();
+          e.features.push_back(extract(img));
+          const auto t1 = std::chrono::steady_clock::now();
+          e.time_ms += std::chrono::duration<double, std::milli>(t1 - t0).count();
+          e.keypoints += e.features.back().keypoints.size();
+          const Uniformity u = MeasureUniformity(e.features.back().keypoints, img.cols, img.rows);
+          e.occupied_share += u.occupied_share;
+          e.entropy += u.entropy;
+        }
+        const double n = static_cast<double>(images.size());
+        e.time_ms /= n;
+        e.keypoints /= n;
+        e.occupied_share /= n;
+        e.entropy /= n;
+        cache[base] = std::move(e);
+      }
+      const Extracted& e = cache[base];
       OxfordSetResult r;
       r.set = set;
       r.method = method;
-      std::vector<FeatureSet> features;
-      for (const cv::Mat& img : images) {
-        const auto t0 = std::chrono::steady_clock::now();
-        features.push_back(extract(img));
-        const auto t1 = std::chrono::steady_clock::now();
-        r.time_ms += std::chrono::duration<double, std::milli>(t1 - t0).count();
-        r.keypoints += features.back().keypoints.size();
-        const Uniformity u = MeasureUniformity(features.back().keypoints, img.cols, img.rows);
-        r.occupied_share += u.occupied_share;
-        r.entropy += u.entropy;
-      }
-      const double n = static_cast<double>(images.size());
-      r.time_ms /= n;
-      r.keypoints /= n;
-      r.occupied_share /= n;
-      r.entropy /= n;
+      r.time_ms = e.time_ms;
+      r.keypoints = e.keypoints;
+      r.occupied_share = e.occupied_share;
+      r.entropy = e.entropy;
       for (int i = 2; i <= 6; ++i) {
-        const FeatureSet& f1 = features[0];
-        const FeatureSet& f2 = features[i - 1];
+        const FeatureSet& f1 = e.features[0];
+        const FeatureSet& f2 = e.features[i - 1];
         OxfordPairResult p;
         p.set = set;
         p.method = method;
@@ -150,17 +210,23 @@ std::vector<OxfordSetResult> RunOxfordBench(const std::filesystem::path& oxford_
         p.keypoints2 = static_cast<int>(f2.keypoints.size());
         p.repeatability = HomographyRepeatability(f1.keypoints, f2.keypoints, images[i - 1].size(),
                                                   gt[i], options.tolerance_px);
-        const auto matches = MatchDescriptors(f1.descriptors, f2.descriptors, match_options);
+        // GMS takes all nearest neighbours; RANSAC the ratio-tested mutual ones.
+        const auto matches = MatchDescriptors(f1.descriptors, f2.descriptors,
+                                              elimination == "gms" ? nearest : match_options);
         p.matches = static_cast<int>(matches.size());
         p.accuracy_before =
             HomographyAccuracy(f1.keypoints, f2.keypoints, matches, gt[i], options.tolerance_px);
-        const auto inliers = RejectByHomography(f1.keypoints, f2.keypoints, matches, ransac);
+        const auto inliers = elimination == "gms"
+                                 ? MatchGms(images[0].size(), f1.keypoints, images[i - 1].size(),
+                                            f2.keypoints, matches, GmsOptions{})
+                                 : RejectByHomography(f1.keypoints, f2.keypoints, matches, ransac);
         p.inliers = static_cast<int>(inliers.size());
         p.accuracy_after =
             HomographyAccuracy(f1.keypoints, f2.keypoints, inliers, gt[i], options.tolerance_px);
         r.repeatability += p.repeatability / 5.0;
         r.accuracy_before += p.accuracy_before / 5.0;
         r.accuracy_after += p.accuracy_after / 5.0;
+        r.correct_after += p.accuracy_after * p.inliers / 5.0;
         if (i == 2) r.accuracy_after_12 = p.accuracy_after;
         r.pairs.push_back(p);
       }
@@ -177,9 +243,9 @@ std::string OxfordBenchMarkdown(const std::vector<OxfordSetResult>& results) {
   std::ostringstream out;
   out << std::fixed;
   out << "| set | method | time [ms/image] | keypoints | occupied cells [%] | entropy | "
-         "repeatability [%] | matches 1-N | accuracy before RANSAC [%] | accuracy after RANSAC [%] "
-         "| after, img1-2 [%] | paper [%] |\n"
-         "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+         "repeatability [%] | matches 1-N | accuracy before [%] | accuracy after [%] "
+         "| correct after 1-N | after, img1-2 [%] | paper [%] |\n"
+         "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const OxfordSetResult& r : results) {
     double matches = 0;
     for (const auto& p : r.pairs) matches += p.matches / 5.0;
@@ -189,7 +255,8 @@ std::string OxfordBenchMarkdown(const std::vector<OxfordSetResult>& results) {
         << 100 * r.occupied_share << " | " << std::setprecision(3) << r.entropy << " | "
         << std::setprecision(1) << 100 * r.repeatability << " | " << std::setprecision(0) << matches
         << " | " << std::setprecision(1) << 100 * r.accuracy_before << " | "
-        << 100 * r.accuracy_after << " | " << 100 * r.accuracy_after_12 << " | ";
+        << 100 * r.accuracy_after << " | " << std::setprecision(0) << r.correct_after << " | "
+        << std::setprecision(1) << 100 * r.accuracy_after_12 << " | ";
     if (paper >= 0)
       out << std::setprecision(2) << paper;
     else

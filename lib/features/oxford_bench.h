@@ -1,6 +1,6 @@
 // The Oxford affine-covariant benchmark (Mikolajczyk et al.): per set, img1 is matched
-// against img2..img6 with the ground-truth homographies H1toNp. See docs/features.md
-// for the protocol.
+// against img2..img6 with the ground-truth homographies H1toNp; mismatch elimination by
+// homography MAGSAC or GMS. See docs/features.md for the protocol.
 #pragma once
 
 #include <filesystem>
@@ -24,9 +24,9 @@ struct OxfordPairResult {
   int keypoints1 = 0;            // Keypoints in img1 [-].
   int keypoints2 = 0;            // Keypoints in imgN [-].
   double repeatability = 0.0;    // Share of img1 keypoints re-detected within 3 px [0, 1].
-  int matches = 0;               // After ratio test and mutual check [-].
+  int matches = 0;               // After ratio test and mutual check (GMS: nearest neighbours) [-].
   double accuracy_before = 0.0;  // Share of matches within 3 px of the ground truth [0, 1].
-  int inliers = 0;               // After homography RANSAC [-].
+  int inliers = 0;               // After homography RANSAC (or GMS) [-].
   double accuracy_after = 0.0;   // The same share among the RANSAC inliers [0, 1].
 };
 
@@ -42,12 +42,16 @@ struct OxfordSetResult {
   double accuracy_before = 0.0;    // Mean over pairs [0, 1].
   double accuracy_after = 0.0;     // Mean over pairs [0, 1].
   double accuracy_after_12 = 0.0;  // img1 vs img2 only [0, 1].
+  double correct_after = 0.0;      // Correct matches after elimination, mean over pairs [-].
   std::vector<OxfordPairResult> pairs;
 };
 
 struct OxfordBenchOptions {
   std::vector<std::string> sets = {"bikes", "boat", "graf", "leuven", "bark"};
-  std::vector<std::string> methods = {"orb", "orb_homogenised", "sift", "akaze"};
+  // Extractors; "+gms" replaces ratio test + mutual check + MAGSAC by nearest
+  // neighbours + GMS (gms.h), on the same features.
+  std::vector<std::string> methods = {"orb",   "orb_homogenised", "sift",
+                                      "akaze", "orb+gms",         "orb_homogenised+gms"};
   int num_features = 1000;    // Feature budget of ORB, homogenised ORB and SIFT [-].
   double tolerance_px = 3.0;  // Ground-truth consistency threshold [px].
 };

@@ -25,88 +25,218 @@ ImuSample Lerp(const ImuSample& a, const ImuSample& b, TimeNs t_ns) {
 
 std::string Stamp(TimeNs t_ns) { return FormatSeconds(t_ns) + " s"; }
 
-// SO3::RightJacobian without trigonometry for the small per-sample angles: the series
-// Jr = I - c1 W + c2 W^2 with c1 = (1 - cos t) / t^2, c2 = (t - sin t) / t^3, truncated
-// after t^6 (relative error < 1e-13 below t = 0.1 rad); larger angles use SO3.
-Eigen::Matrix3d RightJacobianSmall(const Eigen::Vector3d& phi) {
+// Exp(phi) as a matrix and the right Jacobian Jr(phi), sharing W = [phi]x and W^2:
+//   Exp = I + a W + b W^2,  Jr = I - b W + c W^2,
+//   a = sin t / t, b = (1 - cos t) / t^2, c = (t - sin t) / t^3, t = |phi|.
+// Below t = 0.1 rad (every per-sample angle of a 200 Hz IMU below 20 rad/s) the
+// coefficients come from their Taylor series to t^8 (relative error < 1e-16), with no
+// trigonometry; this replaces SO3::Exp (quaternion, sincos) in the inner loop.
+struct ExpJr {
+  Eigen::Matrix3d R, Jr;
+};
+ExpJr ExpAndRightJacobian(const Eigen::Vector3d& phi) {
   const double t2 = phi.squaredNorm();
-  if (t2 > 1e-2) return SO3::RightJacobian(phi);
-  const double c1 = 0.5 - t2 * (1.0 / 24.0 - t2 * (1.0 / 720.0 - t2 / 40320.0));
-  const double c2 = 1.0 / 6.0 - t2 * (1.0 / 120.0 - t2 * (1.0 / 5040.0 - t2 / 362880.0));
+  double a, b, c;
+  if (t2 < 1e-2) {
+    a = 1.0 - t2 / 6.0 * (1.0 - t2 / 20.0 * (1.0 - t2 / 42.0 * (1.0 - t2 / 72.0)));
+    b = 0.5 - t2 / 24.0 * (1.0 - t2 / 30.0 * (1.0 - t2 / 56.0 * (1.0 - t2 / 90.0)));
+    c = 1.0 / 6.0 - t2 / 120.0 * (1.0 - t2 / 42.0 * (1.0 - t2 / 72.0 * (1.0 - t2 / 110.0)));
+  } else {
+    const double t = std::sqrt(t2);
+    const double st = std::sin(t), ct = std::cos(t);
+    a = st / t;
+    b = (1.0 - ct) / t2;
+    c = (t - st) / (t2 * t);
+  }
   const Eigen::Matrix3d W = Hat(phi);
-  return Eigen::Matrix3d::Identity() - c1 * W + c2 * (W * W);
+  Eigen::Matrix3d W2 = phi * phi.transpose();  // [phi]x^2 = phi phi^T - |phi|^2 I
+  W2.diagonal().array() -= t2;
+  ExpJr out;
+  out.R = a * W + b * W2;
+  out.R.diagonal().array() += 1.0;
+  out.Jr = c * W2 - b * W;
+  out.Jr.diagonal().array() += 1.0;
+  return out;
 }
 
-// One integration step linearised: the error map x' = A x + B e for the error state
-// x = [phi, v, p] and input error e = [bg, ba], with
-//   A = [dR^T, 0, 0; dt M_phi, I, 0; h M_phi, dt I, I],  h = dt^2 / 2,
-//   B = [-Jr dt, 0; dt M_g, dt M_a; h M_g, h M_a].
-struct StepLinearisation {
-  double dt = 0.0, h = 0.0;
-  Eigen::Matrix3d dR_t, M_phi, M_g, M_a, Jr_dt;
+// Interval length [s] (NsToSeconds, inlined for the sub-second case).
+inline double IntervalSeconds(TimeNs d) {
+  return d < kNsPerSecond ? static_cast<double>(d) * 1e-9 : NsToSeconds(d);
+}
 
-  // A * X, using the block structure of A.
-  template <int N>
-  Eigen::Matrix<double, 9, N> ApplyA(const Eigen::Matrix<double, 9, N>& X) const {
-    Eigen::Matrix<double, 9, N> Y;
-    const Eigen::Matrix<double, 3, N> T = M_phi * X.template topRows<3>();
-    Y.template topRows<3>().noalias() = dR_t * X.template topRows<3>();
-    Y.template middleRows<3>(3) = X.template middleRows<3>(3) + dt * T;
-    Y.template bottomRows<3>() = X.template bottomRows<3>() + dt * X.template middleRows<3>(3) + h * T;
-    return Y;
-  }
-  // A P A^T for a symmetric P, by 3x3 blocks. With a = M_phi phi, T = M_phi P_rr,
-  // U = M_phi P_rv, W = M_phi P_rp, Q = T M_phi^T:
-  //   rr' = D P_rr D^T,  rv' = D (P_rv + dt T^T),  rp' = D (P_rp + dt P_rv + h T^T),
-  //   vv' = P_vv + dt (U + U^T) + dt^2 Q,
-  //   vp' = P_vp + dt P_vv + h U^T + dt W + dt^2 U + dt h Q,
-  //   pp' = P_pp + dt (P_vp + P_vp^T) + dt^2 P_vv + h (W + W^T) + dt h (U + U^T) + h^2 Q.
-  Matrix9d PropagateSymmetric(const Matrix9d& P) const {
+// One integration step linearised in the error state x = [phi_s, v, p], where the
+// rotation error is expressed in the frame at t0 (phi_s = delta_R phi, a left
+// perturbation of delta_R; converted to the right perturbation of the interface at the
+// end of Run). In that frame the rotation block of the step map is the identity and the
+// velocity/position blocks are skew matrices of rotated accelerations:
+//   x' = A x + B e,  A = [I, 0, 0; Nv, I, 0; Np, dt I, I],
+//   B = [Br, 0; Bvg, Bva; Bpg, Bpa]   for the input error e = [bg, ba].
+// Euler and midpoint have Np = (h / dt) Nv, Bpg = (h / dt) Bvg, Bpa = (h / dt) Bva with
+// h = dt^2 / 2 (`proportional`), which saves products.
+// [x]x M for a 3xN M, by cross products (6N multiplications instead of 9N).
+template <int N>
+inline Eigen::Matrix<double, 3, N> SkewTimes(const Eigen::Vector3d& x,
+                                             const Eigen::Matrix<double, 3, N>& M) {
+  Eigen::Matrix<double, 3, N> R;
+  R.row(0) = x.y() * M.row(2) - x.z() * M.row(1);
+  R.row(1) = x.z() * M.row(0) - x.x() * M.row(2);
+  R.row(2) = x.x() * M.row(1) - x.y() * M.row(0);
+  return R;
+}
+
+struct Step {
+  double dt = 0.0, h = 0.0;
+  bool proportional = true;
+  Eigen::Vector3d nv, np;  // Nv = [nv]x, Np = [np]x (skew, see above)
+  Eigen::Matrix3d Br, Bvg, Bva, Bpg, Bpa;
+
+  // P' = A P A^T + G + G^T for a symmetric P, by 3x3 blocks (N = Nv, M = Np):
+  //   rr' = rr,  rv' = rr N^T + rv,  rp' = rr M^T + dt rv + rp,
+  //   vv' = vv + N rv + (N rv)^T + N rr N^T,
+  //   vp' = vp + dt vv + N rp + dt N rv + rv^T M^T + N rr M^T,
+  //   pp' = pp + dt (vp + vp^T) + dt^2 vv + M rp + (M rp)^T + dt (M rv + (M rv)^T) + M rr M^T.
+  // With G given, also adds G + G^T (the noise and cross terms) in the same pass.
+  void PropagateSymmetric(Matrix9d& P, const Matrix9d& G) const {
     const Eigen::Matrix3d Prr = P.block<3, 3>(0, 0), Prv = P.block<3, 3>(0, 3),
                           Prp = P.block<3, 3>(0, 6), Pvv = P.block<3, 3>(3, 3),
                           Pvp = P.block<3, 3>(3, 6), Ppp = P.block<3, 3>(6, 6);
-    const Eigen::Matrix3d T = M_phi * Prr, U = M_phi * Prv, W = M_phi * Prp;
-    const Eigen::Matrix3d Q = T * M_phi.transpose();
-    const Eigen::Matrix3d Ut = U.transpose(), Tt = T.transpose();
-    Matrix9d out;
-    out.block<3, 3>(0, 0) = dR_t * Prr * dR_t.transpose();
-    out.block<3, 3>(0, 3) = dR_t * (Prv + dt * Tt);
-    out.block<3, 3>(0, 6) = dR_t * (Prp + dt * Prv + h * Tt);
-    out.block<3, 3>(3, 3) = Pvv + dt * (U + Ut) + (dt * dt) * Q;
-    out.block<3, 3>(3, 6) = Pvp + dt * Pvv + h * Ut + dt * W + (dt * dt) * U + (dt * h) * Q;
-    out.block<3, 3>(6, 6) = Ppp + dt * (Pvp + Pvp.transpose()) + (dt * dt) * Pvv +
-                            h * (W + W.transpose()) + (dt * h) * (U + Ut) + (h * h) * Q;
-    out.block<3, 3>(3, 0) = out.block<3, 3>(0, 3).transpose();
-    out.block<3, 3>(6, 0) = out.block<3, 3>(0, 6).transpose();
-    out.block<3, 3>(6, 3) = out.block<3, 3>(3, 6).transpose();
-    return out;
+    // N X M^T with skew N, M: (M (N X)^T)^T.
+    Eigen::Matrix3d Tp, Up, Wp, Qvp, Qpp;
+    const Eigen::Matrix3d Tv = SkewTimes<3>(nv, Prr);
+    const Eigen::Matrix3d Uv = SkewTimes<3>(nv, Prv);
+    const Eigen::Matrix3d Wv = SkewTimes<3>(nv, Prp);
+    const Eigen::Matrix3d Qvv = SkewTimes<3>(nv, Eigen::Matrix3d(Tv.transpose())).transpose();
+    if (proportional) {
+      const double k = h / dt;
+      Tp = k * Tv;
+      Up = k * Uv;
+      Wp = k * Wv;
+      Qvp = k * Qvv;
+      Qpp = (k * k) * Qvv;
+    } else {
+      Tp = SkewTimes<3>(np, Prr);
+      Up = SkewTimes<3>(np, Prv);
+      Wp = SkewTimes<3>(np, Prp);
+      Qvp = SkewTimes<3>(np, Eigen::Matrix3d(Tv.transpose())).transpose();
+      Qpp = SkewTimes<3>(np, Eigen::Matrix3d(Tp.transpose())).transpose();
+    }
+    const auto g = [&G](int i, int j) { return G.block<3, 3>(3 * i, 3 * j); };
+    const Eigen::Matrix3d rr = Prr + g(0, 0) + g(0, 0).transpose();
+    const Eigen::Matrix3d rv = Tv.transpose() + Prv + g(0, 1) + g(1, 0).transpose();
+    const Eigen::Matrix3d rp = Tp.transpose() + dt * Prv + Prp + g(0, 2) + g(2, 0).transpose();
+    const Eigen::Matrix3d vv = Pvv + Uv + Uv.transpose() + Qvv + g(1, 1) + g(1, 1).transpose();
+    const Eigen::Matrix3d vp =
+        Pvp + dt * Pvv + Wv + dt * Uv + Up.transpose() + Qvp + g(1, 2) + g(2, 1).transpose();
+    const Eigen::Matrix3d pp = Ppp + dt * (Pvp + Pvp.transpose()) + (dt * dt) * Pvv + Wp +
+                               Wp.transpose() + dt * (Up + Up.transpose()) + Qpp + g(2, 2) +
+                               g(2, 2).transpose();
+    P.block<3, 3>(0, 0) = rr;
+    P.block<3, 3>(0, 3) = rv;
+    P.block<3, 3>(3, 0) = rv.transpose();
+    P.block<3, 3>(0, 6) = rp;
+    P.block<3, 3>(6, 0) = rp.transpose();
+    P.block<3, 3>(3, 3) = vv;
+    P.block<3, 3>(3, 6) = vp;
+    P.block<3, 3>(6, 3) = vp.transpose();
+    P.block<3, 3>(6, 6) = pp;
   }
-  Matrix96d B() const {
-    Matrix96d b;
-    b.block<3, 3>(0, 0) = -Jr_dt;
-    b.block<3, 3>(0, 3).setZero();
-    b.block<3, 3>(3, 0) = dt * M_g;
-    b.block<3, 3>(3, 3) = dt * M_a;
-    b.block<3, 3>(6, 0) = h * M_g;
-    b.block<3, 3>(6, 3) = h * M_a;
-    return b;
+
+  // A X for a 9x6 X whose top-right 3x3 block is zero (bias Jacobians and cross
+  // covariances: the rotation does not depend on the accel bias).
+  Matrix96d ApplyA(const Matrix96d& X) const {
+    Matrix96d Y = X;
+    Y.bottomRows<3>() += dt * X.middleRows<3>(3);
+    const Eigen::Matrix3d Xr = X.block<3, 3>(0, 0);
+    const Eigen::Matrix3d NvXr = SkewTimes<3>(nv, Xr);
+    Y.block<3, 3>(3, 0) += NvXr;
+    if (proportional) {
+      Y.block<3, 3>(6, 0) += (h / dt) * NvXr;
+    } else {
+      Y.block<3, 3>(6, 0) += SkewTimes<3>(np, Xr);
+    }
+    return Y;
+  }
+  // X += B.
+  void AddB(Matrix96d& X) const {
+    X.block<3, 3>(0, 0) += Br;
+    X.block<3, 3>(3, 0) += Bvg;
+    X.block<3, 3>(3, 3) += Bva;
+    X.block<3, 3>(6, 0) += Bpg;
+    X.block<3, 3>(6, 3) += Bpa;
+  }
+  // X += B diag(d).
+  void AddB(Matrix96d& X, const Vector6d& d) const {
+    const auto dg = d.head<3>().asDiagonal();
+    const auto da = d.tail<3>().asDiagonal();
+    X.block<3, 3>(0, 0) += Br * dg;
+    X.block<3, 3>(3, 0) += Bvg * dg;
+    X.block<3, 3>(3, 3) += Bva * da;
+    X.block<3, 3>(6, 0) += Bpg * dg;
+    X.block<3, 3>(6, 3) += Bpa * da;
+  }
+
+  // G = F B^T for a 9x6 F.
+  Matrix9d TimesBTransposed(const Matrix96d& F) const {
+    Matrix9d G;
+    const auto Fg = F.leftCols<3>();
+    const auto Fa = F.rightCols<3>();
+    G.leftCols<3>().noalias() = Fg * Br.transpose();
+    Eigen::Matrix<double, 9, 3> K;
+    K.noalias() = Fg * Bvg.transpose();
+    K.noalias() += Fa * Bva.transpose();
+    G.middleCols<3>(3) = K;
+    if (proportional) {
+      G.rightCols<3>() = (h / dt) * K;
+    } else {
+      G.rightCols<3>().noalias() = Fg * Bpg.transpose();
+      G.rightCols<3>().noalias() += Fa * Bpa.transpose();
+    }
+    return G;
   }
 };
+
+// Values of gyro and accel at time t by Lagrange interpolation over up to four raw
+// samples around t (`raw` sorted, raw[j].t <= t <= raw[j + 1].t): the cubic through
+// j-1..j+2 where both neighbours exist, else the quadratic or the line.
+void InterpolateAt(const std::vector<ImuSample>& raw, size_t j, TimeNs t_ns,
+                   Eigen::Vector3d* gyro, Eigen::Vector3d* accel) {
+  size_t lo = j, hi = j + 1;
+  if (lo > 0) --lo;
+  if (hi + 1 < raw.size()) ++hi;
+  const size_t n = hi - lo + 1;
+  double x[4];
+  for (size_t i = 0; i < n; ++i) x[i] = static_cast<double>(raw[lo + i].t_ns - t_ns) * 1e-9;
+  gyro->setZero();
+  accel->setZero();
+  for (size_t i = 0; i < n; ++i) {
+    double w = 1.0;
+    for (size_t m = 0; m < n; ++m)
+      if (m != i) w *= (0.0 - x[m]) / (x[i] - x[m]);
+    *gyro += w * raw[lo + i].gyro_rad_s;
+    *accel += w * raw[lo + i].accel_m_s2;
+  }
+}
 
 }  // namespace
 
 std::string ToString(ImuIntegration method) {
-  return method == ImuIntegration::kEuler ? "euler" : "midpoint";
+  switch (method) {
+    case ImuIntegration::kEuler: return "euler";
+    case ImuIntegration::kMidpoint: return "midpoint";
+    case ImuIntegration::kRk4: return "rk4";
+  }
+  return "?";
 }
 
 ImuIntegration ImuIntegrationFromString(const std::string& name) {
   if (name == "euler") return ImuIntegration::kEuler;
   if (name == "midpoint") return ImuIntegration::kMidpoint;
-  throw InputError("unknown IMU integration '" + name + "' (expected euler or midpoint)");
+  if (name == "rk4") return ImuIntegration::kRk4;
+  throw InputError("unknown IMU integration '" + name + "' (expected euler, midpoint or rk4)");
 }
 
 void ImuPreintegratorOptions::Visit(OptionVisitor& v) {
-  v.Field("integration", &integration, "euler | midpoint");
+  v.Field("integration", &integration, "euler | midpoint | rk4");
   v.Section("noise", &noise);
   v.Field("propagate_bias_walk", &propagate_bias_walk,
           "joint 15x15 covariance with the in-window bias random walk");
@@ -118,8 +248,8 @@ void ImuPreintegratorOptions::Visit(OptionVisitor& v) {
 }
 
 void ImuPreintegratorOptions::Check() const {
-  CheckOption(integration == "euler" || integration == "midpoint", "integration",
-              "must be euler or midpoint, not '" + integration + "'");
+  CheckOption(integration == "euler" || integration == "midpoint" || integration == "rk4",
+              "integration", "must be euler, midpoint or rk4, not '" + integration + "'");
   noise.Check();
   const auto non_negative = [](double x) { return std::isfinite(x) && x >= 0; };
   CheckOption(non_negative(reintegrate_gyro_bias_rad_s), "reintegrate_gyro_bias_rad_s",
@@ -210,11 +340,35 @@ void ImuPreintegrator::Integrate(std::span<const ImuSample> samples, TimeNs t0_n
 
   samples_.clear();
   samples_.reserve(k1 - k0 + 1);
-  samples_.push_back(samples[k0].t_ns == t0_ns ? samples[k0]
-                                               : Lerp(samples[k0], samples[k0 + 1], t0_ns));
-  for (size_t k = k0 + 1; k < k1; ++k) samples_.push_back(samples[k]);
-  samples_.push_back(samples[k1].t_ns == t1_ns ? samples[k1]
-                                               : Lerp(samples[k1 - 1], samples[k1], t1_ns));
+  raw_.clear();
+  if (method_ == ImuIntegration::kRk4) {
+    // RK4 needs values between samples: keep the raw samples of the window plus one
+    // neighbour on each side (unless it lies across a gap) for cubic interpolation,
+    // and interpolate the boundary samples the same way.
+    size_t lo = k0, hi = k1;
+    if (lo > 0 && (max_gap_ns <= 0 || samples[lo].t_ns - samples[lo - 1].t_ns <= max_gap_ns)) --lo;
+    if (hi + 1 < samples.size() &&
+        (max_gap_ns <= 0 || samples[hi + 1].t_ns - samples[hi].t_ns <= max_gap_ns))
+      ++hi;
+    raw_.assign(samples.begin() + static_cast<std::ptrdiff_t>(lo),
+                samples.begin() + static_cast<std::ptrdiff_t>(hi) + 1);
+    const auto at = [&](size_t k, TimeNs t) {
+      if (samples[k].t_ns == t) return samples[k];
+      ImuSample out;
+      out.t_ns = t;
+      InterpolateAt(raw_, k - lo, t, &out.gyro_rad_s, &out.accel_m_s2);
+      return out;
+    };
+    samples_.push_back(at(k0, t0_ns));
+    for (size_t k = k0 + 1; k < k1; ++k) samples_.push_back(samples[k]);
+    samples_.push_back(samples[k1].t_ns == t1_ns ? samples[k1] : at(k1 - 1, t1_ns));
+  } else {
+    samples_.push_back(samples[k0].t_ns == t0_ns ? samples[k0]
+                                                 : Lerp(samples[k0], samples[k0 + 1], t0_ns));
+    for (size_t k = k0 + 1; k < k1; ++k) samples_.push_back(samples[k]);
+    samples_.push_back(samples[k1].t_ns == t1_ns ? samples[k1]
+                                                 : Lerp(samples[k1 - 1], samples[k1], t1_ns));
+  }
   Run(bias);
 }
 
@@ -248,76 +402,132 @@ void ImuPreintegrator::Run(const ImuBias& bias) {
   const double var_bg = n.gyro_random_walk * n.gyro_random_walk;
   const double var_ba = n.accel_random_walk * n.accel_random_walk;
   const bool midpoint = method_ == ImuIntegration::kMidpoint;
+  const bool rk4 = method_ == ImuIntegration::kRk4;
+  const bool walk = options_.propagate_bias_walk;
 
   // delta_R so far as a matrix (re-orthonormalised through SO3 at the end; the drift
   // of 400 products is ~1e-14).
-  Eigen::Matrix3d R0m = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d Rm = Eigen::Matrix3d::Identity();
   Eigen::Vector3d v = Eigen::Vector3d::Zero(), p = Eigen::Vector3d::Zero();
-  Matrix9d P = Matrix9d::Zero();  // delta covariance
-  // [J | C]: bias Jacobian and cross covariance deltas / bias change, both mapped by A.
-  Eigen::Matrix<double, 9, 12> JC = Eigen::Matrix<double, 9, 12>::Zero();
+  // Delta covariance, bias Jacobian and cross covariance deltas / bias change, all with
+  // the rotation error in the frame at t0 (see Step); converted at the end.
+  Matrix9d P = Matrix9d::Zero();
+  Matrix96d J = Matrix96d::Zero();
+  Matrix96d C = Matrix96d::Zero();
   Vector6d S = Vector6d::Zero();  // bias change variance (diagonal)
-  const bool walk = options_.propagate_bias_walk;
-  StepLinearisation L;
+  Step L;
+  L.proportional = !rk4;
+  size_t j = 0;  // raw_ sample at or before the current mid-interval time (RK4)
   for (size_t k = 0; k + 1 < samples_.size(); ++k) {
     const ImuSample& s0 = samples_[k];
     const ImuSample& s1 = samples_[k + 1];
-    const double dt = NsToSeconds(s1.t_ns - s0.t_ns);
-    const Eigen::Vector3d w =
-        (midpoint ? 0.5 * (s0.gyro_rad_s + s1.gyro_rad_s) : s0.gyro_rad_s) - bias.gyro;
-    const Eigen::Vector3d a0 = s0.accel_m_s2 - bias.accel;
-    const Eigen::Vector3d phi = w * dt;
-    const Eigen::Matrix3d dRm = SO3::Exp(phi).matrix();
-    const Eigen::Matrix3d R1m = R0m * dRm;
+    const double dt = IntervalSeconds(s1.t_ns - s0.t_ns);
     L.dt = dt;
     L.h = 0.5 * dt * dt;
-    L.dR_t = dRm.transpose();
-    L.Jr_dt = RightJacobianSmall(phi) * dt;
-    Eigen::Vector3d acc;
-    if (midpoint) {
-      const Eigen::Vector3d a1 = s1.accel_m_s2 - bias.accel;
-      const Eigen::Matrix3d R1_ha1 = R1m * Hat(a1);
-      acc = 0.5 * (R0m * a0 + R1m * a1);
-      L.M_phi = -0.5 * (R0m * Hat(a0) + R1_ha1 * L.dR_t);
-      L.M_g = 0.5 * R1_ha1 * L.Jr_dt;
-      L.M_a = -0.5 * (R0m + R1m);
+    const Eigen::Vector3d a0 = s0.accel_m_s2 - bias.accel;
+    const Eigen::Vector3d f0 = Rm * a0;  // rotated into the frame at t0
+    Eigen::Matrix3d R1;
+    if (rk4) {
+      // Classic RK4 on dv = R a dt, dp = v dt with the rotation from a fourth-order
+      // Magnus expansion of R' = R [w]x; gyro and accel at the half step are cubic
+      // interpolations of the raw samples. For this system RK4 reduces to Simpson's
+      // rule: v' = v + dt/6 (f0 + 4 fh + f1), p' = p + v dt + dt^2/6 (f0 + 2 fh).
+      const TimeNs tm = s0.t_ns + (s1.t_ns - s0.t_ns) / 2;
+      while (j + 2 < raw_.size() && raw_[j + 1].t_ns <= tm) ++j;
+      Eigen::Vector3d gh, ah_raw;
+      InterpolateAt(raw_, j, tm, &gh, &ah_raw);
+      const Eigen::Vector3d w0 = s0.gyro_rad_s - bias.gyro, w1 = s1.gyro_rad_s - bias.gyro;
+      const Eigen::Vector3d wh = gh - bias.gyro;
+      const Eigen::Vector3d a1 = s1.accel_m_s2 - bias.accel, ah = ah_raw - bias.accel;
+      const Eigen::Vector3d omega =
+          dt / 6.0 * (w0 + 4.0 * wh + w1) + (dt * dt / 12.0) * w0.cross(w1);
+      const Eigen::Vector3d omega_h =
+          dt / 24.0 * (5.0 * w0 + 8.0 * wh - w1) + (dt * dt / 48.0) * w0.cross(wh);
+      const ExpJr E = ExpAndRightJacobian(omega), Eh = ExpAndRightJacobian(omega_h);
+      R1.noalias() = Rm * E.R;
+      const Eigen::Matrix3d Rh = Rm * Eh.R;
+      const Eigen::Vector3d fh = Rh * ah, f1 = R1 * a1;
+      p += v * dt + (dt * dt / 6.0) * (f0 + 2.0 * fh);
+      v += dt / 6.0 * (f0 + 4.0 * fh + f1);
+      // Linearisation: d omega / d bg = -dt I + dt^2/12 [w1 - w0]x, d omega_h / d bg =
+      // -dt/2 I + dt^2/48 [wh - w0]x; the rotation error at t1 (frame t0) gains
+      // Gr = R1 Jr(omega) d omega/d bg, at the half step Gh; df = -[f]x phi - R dba.
+      Eigen::Matrix3d dO = Hat((dt * dt / 12.0) * (w1 - w0));
+      dO.diagonal().array() -= dt;
+      Eigen::Matrix3d dOh = Hat((dt * dt / 48.0) * (wh - w0));
+      dOh.diagonal().array() -= 0.5 * dt;
+      const Eigen::Matrix3d Gr = R1 * (E.Jr * dO);
+      const Eigen::Matrix3d Gh = Rh * (Eh.Jr * dOh);
+      L.nv = (-dt / 6.0) * (f0 + 4.0 * fh + f1);
+      L.np = (-dt * dt / 6.0) * (f0 + 2.0 * fh);
+      L.Br = Gr;
+      const Eigen::Matrix3d HhGh = SkewTimes<3>(fh, Gh);
+      L.Bvg = (-dt / 6.0) * (4.0 * HhGh + SkewTimes<3>(f1, Gr));
+      L.Bpg = (-dt * dt / 3.0) * HhGh;
+      L.Bva = (-dt / 6.0) * (Rm + 4.0 * Rh + R1);
+      L.Bpa = (-dt * dt / 6.0) * (Rm + 2.0 * Rh);
     } else {
-      acc = R0m * a0;
-      L.M_phi = -R0m * Hat(a0);
-      L.M_g.setZero();
-      L.M_a = -R0m;
+      const Eigen::Vector3d w =
+          (midpoint ? 0.5 * (s0.gyro_rad_s + s1.gyro_rad_s) : s0.gyro_rad_s) - bias.gyro;
+      const ExpJr E = ExpAndRightJacobian(w * dt);
+      R1.noalias() = Rm * E.R;
+      // Rotation error at t1 in the frame at t0 from a gyro error: -R1 Jr dt.
+      L.Br.noalias() = R1 * E.Jr;
+      L.Br *= -dt;
+      Eigen::Vector3d acc;
+      if (midpoint) {
+        const Eigen::Vector3d f1 = R1 * (s1.accel_m_s2 - bias.accel);
+        acc = 0.5 * (f0 + f1);
+        // dv/dphi = -dt/2 [f0 + f1]x; dv/dbg = dt/2 [f1]x R1 Jr dt; dv/dba = -dt/2 (R0 + R1).
+        L.nv = -dt * acc;
+        L.Bvg = SkewTimes<3>((-0.5 * dt) * f1, L.Br);
+        L.Bva = (-0.5 * dt) * (Rm + R1);
+      } else {
+        acc = f0;
+        L.nv = -dt * f0;
+        L.Bvg.setZero();
+        L.Bva = -dt * Rm;
+      }
+      const double k_pv = 0.5 * dt;  // h / dt
+      L.np = k_pv * L.nv;
+      L.Bpg = k_pv * L.Bvg;
+      L.Bpa = k_pv * L.Bva;
+      p += v * dt + L.h * acc;
+      v += acc * dt;
     }
-    p += v * dt + L.h * acc;
-    v += acc * dt;
-    R0m = R1m;
+    Rm = R1;
 
     // Covariance: P' = A P A^T + B (Qn + S) B^T + A C B^T + B C^T A^T = A P A^T + G + G^T
     // with G = F B^T, F = A C + B (Qn + S) / 2; C' = A C + B S; S' = S + Qw; J' = A J + B.
-    const Matrix96d B = L.B();
     Vector6d q;
     q << Eigen::Vector3d::Constant(var_g / dt), Eigen::Vector3d::Constant(var_a / dt);
-    const Eigen::Matrix<double, 9, 12> AJC = L.ApplyA<12>(JC);
-    Matrix96d F = B * (0.5 * (walk ? q + S : q)).asDiagonal();
-    if (walk) F += AJC.rightCols<6>();
-    // G = F B^T by blocks: B = [-Jr dt, 0; dt M_g, dt M_a; h M_g, h M_a].
-    Eigen::Matrix<double, 9, 3> K;
-    K.noalias() = F.rightCols<3>() * L.M_a.transpose();
-    if (midpoint) K.noalias() += F.leftCols<3>() * L.M_g.transpose();
-    Matrix9d G;
-    G.leftCols<3>().noalias() = -F.leftCols<3>() * L.Jr_dt.transpose();
-    G.middleCols<3>(3) = dt * K;
-    G.rightCols<3>() = L.h * K;
-    P = L.PropagateSymmetric(P);
-    P += G;
-    P += G.transpose();
-    JC.leftCols<6>() = AJC.leftCols<6>() + B;
-    if (walk) JC.rightCols<6>() = AJC.rightCols<6>() + B * S.asDiagonal();
+    Matrix96d AC;
+    if (walk) {
+      AC = L.ApplyA(C);
+    } else {
+      AC.setZero();
+    }
+    Matrix96d F = AC;
+    L.AddB(F, 0.5 * (walk ? Vector6d(q + S) : q));
+    const Matrix9d G = L.TimesBTransposed(F);
+    L.PropagateSymmetric(P, G);
+    J = L.ApplyA(J);
+    L.AddB(J);
+    if (walk) {
+      C = AC;
+      L.AddB(C, S);
+    }
     S.head<3>().array() += var_bg * dt;
     S.tail<3>().array() += var_ba * dt;
   }
-  const Matrix96d J = JC.leftCols<6>();
-  const Matrix96d C = JC.rightCols<6>();
-  r.delta_R = SO3(R0m);
+  // Rotation errors from the frame at t0 to the right perturbation at t1:
+  // phi = delta_R^T phi_s.
+  const Eigen::Matrix3d Rt = Rm.transpose();
+  P.topRows<3>() = (Rt * P.topRows<3>()).eval();
+  P.leftCols<3>() = (P.leftCols<3>() * Rm).eval();
+  J.topRows<3>() = (Rt * J.topRows<3>()).eval();
+  C.topRows<3>() = (Rt * C.topRows<3>()).eval();
+  r.delta_R = SO3(Rm);
   r.delta_v = v;
   r.delta_p = p;
   r.bias_jacobian = J;

@@ -21,8 +21,8 @@
 //   delta_R(b) = delta_R Exp(dR_dbg db_g),
 //   delta_v(b) = delta_v + dv_dbg db_g + dv_dba db_a,
 //   delta_p(b) = delta_p + dp_dbg db_g + dp_dba db_a.
-// The Jacobians are the exact derivatives of the discrete integration scheme (Euler or
-// midpoint), so the first-order correction error is quadratic in db.
+// The Jacobians are the exact derivatives of the discrete integration scheme (Euler,
+// midpoint or RK4), so the first-order correction error is quadratic in db.
 //
 // Noise: ImuNoise holds continuous-time densities. For a sample interval dt the
 // discrete white-noise standard deviations are sigma / sqrt(dt) and the bias random walk
@@ -70,14 +70,19 @@ struct ImuBias {
 enum class ImuIntegration {
   kEuler,     // zero-order hold of sample k over [t_k, t_k+1]
   kMidpoint,  // mean angular rate, mean of the rotated accelerations at both ends
+  // Classic 4th-order Runge-Kutta on velocity and position (Simpson's rule here) with a
+  // 4th-order Magnus step for the rotation; gyro/accel at the half step and at window
+  // boundaries by cubic interpolation of the raw samples (one extra sample each side
+  // is used when the span passed to Integrate has it).
+  kRk4,
 };
-// "euler", "midpoint".
+// "euler", "midpoint", "rk4".
 std::string ToString(ImuIntegration method);
 // Inverse of ToString; throws InputError listing the accepted names.
 ImuIntegration ImuIntegrationFromString(const std::string& name);
 
 struct ImuPreintegratorOptions {
-  std::string integration = "midpoint";  // euler | midpoint
+  std::string integration = "midpoint";  // euler | midpoint | rk4
   ImuNoise noise;                        // continuous-time densities (section "noise")
   // Propagate the joint 15x15 covariance (deltas + in-window bias random walk). Off:
   // Forster's 9x9 plus an uncorrelated bias random-walk block (a little faster).
@@ -178,6 +183,7 @@ class ImuPreintegrator {
   ImuPreintegratorOptions options_;
   ImuIntegration method_ = ImuIntegration::kMidpoint;
   std::vector<ImuSample> samples_;
+  std::vector<ImuSample> raw_;  // RK4: the raw samples around the window (interpolation)
   PreintegratedImu result_;
 };
 

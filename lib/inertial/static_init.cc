@@ -4,6 +4,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <string>
 
 #include "util/error.h"
@@ -65,6 +66,10 @@ void StaticInitOptions::Visit(OptionVisitor& v) {
           "largest | |mean accel| - gravity | [m/s^2]");
   v.Field("min_still_s", &min_still_s, "shortest still start accepted [s]");
   v.Field("gravity_m_s2", &gravity_m_s2, "local gravity magnitude [m/s^2]");
+  v.Field("accel_bias_prior", &accel_bias_prior,
+          "accelerometer bias prior x y z in the IMU frame [m/s^2] (empty = zero)");
+  v.Field("accel_bias_prior_std_m_s2", &accel_bias_prior_std_m_s2,
+          "1-sigma uncertainty of the bias prior per axis [m/s^2]");
 }
 
 void StaticInitOptions::Check() const {
@@ -78,11 +83,23 @@ void StaticInitOptions::Check() const {
   CheckOption(positive(min_still_s) && min_still_s >= window_s, "min_still_s",
               "must be finite and >= window_s");
   CheckOption(positive(gravity_m_s2), "gravity_m_s2", "must be finite and > 0");
+  CheckOption(accel_bias_prior.empty() || accel_bias_prior.size() == 3, "accel_bias_prior",
+              "must be empty or have 3 entries (x y z)");
+  for (double b : accel_bias_prior)
+    CheckOption(std::isfinite(b), "accel_bias_prior", "entries must be finite");
+  CheckOption(positive(accel_bias_prior_std_m_s2), "accel_bias_prior_std_m_s2",
+              "must be finite and > 0");
+}
+
+Eigen::Vector3d StaticInitOptions::AccelBiasPrior() const {
+  if (accel_bias_prior.size() != 3) return Eigen::Vector3d::Zero();
+  return {accel_bias_prior[0], accel_bias_prior[1], accel_bias_prior[2]};
 }
 
 StaticInitResult EstimateStatic(std::span<const ImuSample> imu, TimeNs t0_ns, TimeNs t1_ns,
-                                const Eigen::Vector3d& accel_bias) {
-  if (!accel_bias.allFinite()) throw InputError("accelerometer bias is not finite");
+                                const StaticInitOptions& options) {
+  options.Check();
+  const Eigen::Vector3d accel_bias = options.AccelBiasPrior();
   CheckSamples(imu);
   const size_t begin = FirstAtOrAfter(imu, t0_ns);
   const size_t end = FirstAtOrAfter(imu, t1_ns + 1);  // one past the last sample <= t1
@@ -103,12 +120,21 @@ StaticInitResult EstimateStatic(std::span<const ImuSample> imu, TimeNs t0_ns, Ti
   r.mean_accel = s.accel_mean;
   r.gyro_std = s.gyro_std;
   r.accel_std = s.accel_std;
+  r.accel_bias_used = accel_bias;
+  // Across gravity: the accel std projected on the plane normal to up, per axis, over
+  // sqrt(N) (standard error of the mean), combined with the prior's std.
+  const Eigen::Matrix3d perp = Eigen::Matrix3d::Identity() - r.up_in_imu * r.up_in_imu.transpose();
+  const double noise_var_perp =
+      (perp * s.accel_std.cwiseAbs2().asDiagonal() * perp).trace() / 2.0 / r.num_samples;
+  const double sigma_perp = std::sqrt(options.accel_bias_prior_std_m_s2 *
+                                          options.accel_bias_prior_std_m_s2 +
+                                      noise_var_perp);
+  r.gravity_direction_std_deg = std::atan2(sigma_perp, f.norm()) * 180.0 / std::numbers::pi;
   return r;
 }
 
 std::optional<StaticInitResult> DetectStaticStart(std::span<const ImuSample> imu,
-                                                  const StaticInitOptions& options,
-                                                  const Eigen::Vector3d& accel_bias) {
+                                                  const StaticInitOptions& options) {
   options.Check();
   CheckSamples(imu);
   if (imu.size() < 2) return std::nullopt;
@@ -131,7 +157,7 @@ std::optional<StaticInitResult> DetectStaticStart(std::span<const ImuSample> imu
     still_end = imu[e - 1].t_ns;
   }
   if (!any || NsToSeconds(still_end - t_start) < options.min_still_s) return std::nullopt;
-  return EstimateStatic(imu, t_start, still_end, accel_bias);
+  return EstimateStatic(imu, t_start, still_end, options);
 }
 
 }  // namespace inspectmap

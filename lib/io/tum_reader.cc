@@ -47,8 +47,12 @@ std::string PresetFromFolder(const fs::path& root) {
 
 std::unique_ptr<Dataset> ReadTum(const fs::path& root, const DatasetOptions& options) {
   DatasetBuilder builder(DatasetType::kTum, root);
+  std::error_code cal_ec;
   if (!options.calibration.empty()) {
     builder.rig() = ReadRigYaml(options.calibration);
+  } else if (fs::is_regular_file(root / "calibration.yaml", cal_ec)) {
+    // A rig file beside rgb.txt (written by `inspectmap simulate --format tum`).
+    builder.rig() = ReadRigYaml(root / "calibration.yaml");
   } else {
     std::string preset = options.tum_preset;
     if (preset == "auto") preset = PresetFromFolder(root);

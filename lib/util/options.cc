@@ -223,4 +223,44 @@ void CheckOption(bool ok, const char* name, const std::string& what) {
   if (!ok) throw InputError(std::string("option '") + name + "' " + what);
 }
 
+std::string OverridesToYaml(const std::vector<std::string>& overrides) {
+  YAML::Node root(YAML::NodeType::Map);
+  for (const std::string& item : overrides) {
+    const size_t eq = item.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw UsageError("--set '" + item + "': expected key=value (e.g. tracking.min_inliers=40)");
+    const std::string key = item.substr(0, eq);
+    std::vector<std::string> parts;
+    for (size_t start = 0;;) {
+      const size_t dot = key.find('.', start);
+      parts.push_back(key.substr(start, dot == std::string::npos ? dot : dot - start));
+      if (dot == std::string::npos) break;
+      start = dot + 1;
+    }
+    YAML::Node value;
+    try {
+      value = YAML::Load(item.substr(eq + 1));
+    } catch (const YAML::Exception& e) {
+      throw UsageError("--set '" + item + "': bad value: " + e.msg);
+    }
+    std::vector<YAML::Node> chain = {root};
+    for (size_t k = 0; k < parts.size(); ++k) {
+      if (parts[k].empty()) throw UsageError("--set '" + item + "': empty key component");
+      if (k + 1 == parts.size()) {
+        chain.back()[parts[k]] = value;
+      } else {
+        YAML::Node child = chain.back()[parts[k]];
+        if (!child.IsMap()) {
+          chain.back()[parts[k]] = YAML::Node(YAML::NodeType::Map);
+          child = chain.back()[parts[k]];
+        }
+        chain.push_back(child);
+      }
+    }
+  }
+  YAML::Emitter out;
+  out << root;
+  return std::string(out.c_str()) + "\n";
+}
+
 }  // namespace inspectmap

@@ -124,6 +124,22 @@ std::string OptionsToYaml(const Options& options) {
   return writer.str();
 }
 
+// `key.sub.key=value` overrides (command-line --set) as nested YAML text; throws
+// UsageError for an item without '=' or with an empty key.
+std::string OverridesToYaml(const std::vector<std::string>& overrides);
+
+// Applies --set overrides to `options` (unknown keys are errors naming `origin`), then
+// runs options->Check().
+template <typename Options>
+void ApplyOverrides(const std::vector<std::string>& overrides, const std::string& origin,
+                    Options* options) {
+  if (overrides.empty()) return;
+  auto reader = YamlOptionReader::FromString(OverridesToYaml(overrides), origin);
+  options->Visit(*reader);
+  reader->Finish();
+  options->Check();
+}
+
 // Helper for Check(): throws InputError("option '<name>' <what>") if !ok.
 void CheckOption(bool ok, const char* name, const std::string& what);
 

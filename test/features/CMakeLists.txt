@@ -10,3 +10,24 @@ if(TARGET bench_features_orb)
   target_compile_definitions(bench_features_orb PRIVATE
       INSPECTMAP_SHARED_DATA_DEFAULT="${INSPECTMAP_SHARED_DATA}")
 endif()
+inspectmap_test(features point_tracker SOURCES point_tracker_test.cc
+                DEPS inspectmap::features opencv_core opencv_imgproc)
+# FAST grid + KLT, 150 tracks between 752x480 frames (issue 5: target <= 3 ms).
+inspectmap_benchmark(features tracking SOURCES tracking_benchmark.cc
+                     DEPS inspectmap::features opencv_core opencv_imgproc)
+if(TARGET bench_features_tracking)
+  target_compile_definitions(bench_features_tracking PRIVATE
+      INSPECTMAP_SHARED_DATA_DEFAULT="${INSPECTMAP_SHARED_DATA}")
+endif()
+inspectmap_test(features line_features SOURCES line_features_test.cc
+                DEPS inspectmap::features opencv_core opencv_imgproc)
+# LSD + LBD on a 752x480 frame (issue 5: target <= 15 ms).
+inspectmap_benchmark(features lines SOURCES lines_benchmark.cc
+                     DEPS inspectmap::features opencv_core opencv_imgproc)
+if(TARGET bench_features_lines)
+  target_compile_definitions(bench_features_lines PRIVATE
+      INSPECTMAP_SHARED_DATA_DEFAULT="${INSPECTMAP_SHARED_DATA}")
+endif()
+inspectmap_test(features robust_matching SOURCES robust_matching_test.cc
+                DEPS inspectmap::features opencv_core opencv_features2d opencv_imgproc
+                     opencv_calib3d)

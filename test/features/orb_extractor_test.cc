@@ -55,6 +55,8 @@ TEST(OrbExtractorTest, CheckRejectsBadValues) {
   expect_bad([](OrbExtractorOptions& o) { o.min_fast_threshold = 30; }, "min_fast_threshold");
   expect_bad([](OrbExtractorOptions& o) { o.cell_size_px = 2; }, "cell_size_px");
   expect_bad([](OrbExtractorOptions& o) { o.edge_threshold_px = 5; }, "edge_threshold_px");
+  expect_bad([](OrbExtractorOptions& o) { o.distribution = "octree"; }, "distribution");
+  expect_bad([](OrbExtractorOptions& o) { o.keypoints_per_node = 0; }, "keypoints_per_node");
 }
 
 TEST(OrbExtractorTest, EmptyBlackAndTinyImagesGiveNoFeatures) {
@@ -94,6 +96,93 @@ TEST(DistributeQuadtreeTest, KeepsAboutTheTargetAndTheStrongestPerNode) {
   const auto one = DistributeQuadtree(same, {0, 0}, {640, 480}, 5);
   ASSERT_EQ(one.size(), 1u);
   EXPECT_EQ(one[0].response, 9.f);
+}
+
+TEST(DistributeQuadtreeTest, SeveralPerNode) {
+  // Left half: dense strong corners; right half: sparse weak ones.
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<float> x(0, 320), y(0, 480), r(0, 1);
+  std::vector<cv::KeyPoint> kps;
+  for (int i = 0; i < 4000; ++i)
+    kps.emplace_back(cv::Point2f(x(rng), y(rng)), 7.f, -1, 50 + 50 * r(rng));
+  for (int i = 0; i < 1000; ++i)
+    kps.emplace_back(cv::Point2f(320 + x(rng), y(rng)), 7.f, -1, 10 * r(rng));
+  const auto one = DistributeQuadtree(kps, {0, 0}, {640, 480}, 300, 1);
+  const auto three = DistributeQuadtree(kps, {0, 0}, {640, 480}, 300, 3);
+  EXPECT_GE(one.size(), 300u);
+  EXPECT_LE(one.size(), 303u);
+  EXPECT_EQ(three.size(), 300u);  // never above the budget
+  auto left = [](const std::vector<cv::KeyPoint>& v) {
+    int n = 0;
+    for (const auto& k : v) n += k.pt.x < 320;
+    return n;
+  };
+  std::printf("per node 1: %d of %zu on the strong half; 3: %d of %zu\n", left(one), one.size(),
+              left(three), three.size());
+  EXPECT_GT(left(three), left(one) + 30);  // three per node: denser where corners are strong
+  EXPECT_GT(300 - left(three), 50);        // but the weak half still gets its share
+}
+
+TEST(DistributeGreedySpacingTest, StrongestUnderACommonMinimumDistance) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> x(0, 640), y(0, 480), r(0, 100);
+  std::vector<cv::KeyPoint> kps;
+  for (int i = 0; i < 4000; ++i) kps.emplace_back(cv::Point2f(x(rng), y(rng)), 7.f, -1, r(rng));
+  for (int i = 0; i < 4000; ++i)  // A dense, strong cluster.
+    kps.emplace_back(cv::Point2f(10 + x(rng) / 32, 10 + y(rng) / 24), 7.f, -1, 100 + r(rng));
+  const auto kept = DistributeGreedySpacing(kps, 400);
+  ASSERT_EQ(kept.size(), 400u);
+  double min_d = 1e9;
+  int in_cluster = 0;
+  for (size_t i = 0; i < kept.size(); ++i) {
+    in_cluster += kept[i].pt.x < 30 && kept[i].pt.y < 30;
+    for (size_t j = 0; j < i; ++j) min_d = std::min(min_d, cv::norm(kept[i].pt - kept[j].pt));
+  }
+  // 400 points over 640 x 480: a spacing of about 15-20 px, so the cluster gets a few.
+  std::printf("greedy spacing: min distance %.1f px, %d in the cluster\n", min_d, in_cluster);
+  EXPECT_GT(min_d, 12.0);
+  EXPECT_LT(in_cluster, 8);
+  EXPECT_GE(in_cluster, 1);  // its strongest one goes first
+  EXPECT_EQ(
+      DistributeGreedySpacing(std::vector<cv::KeyPoint>(kps.begin(), kps.begin() + 10), 400).size(),
+      10u);
+  EXPECT_TRUE(DistributeGreedySpacing(kps, 0).empty());
+}
+
+TEST(OrbExtractorTest, LevelCoordinatesMapPixelCentres) {
+  // x0 = (x + 0.5) * W0 / W - 0.5 for an integer level position x: mapping back must
+  // give integers (pt * scale alone would be off by 0.5 (s - 1)).
+  IM_REQUIRE_SHARED_DATA(kEurocImage);
+  const cv::Mat img = LoadImage(SharedDataDir() / kEurocImage, ImageLoadMode::kGray);
+  OrbExtractor ex{OrbExtractorOptions{}};
+  const auto kps = ex.Detect(img);
+  ASSERT_FALSE(kps.empty());
+  std::set<int> levels;
+  for (const cv::KeyPoint& k : kps) {
+    const double s = std::pow(1.2, k.octave);
+    const int w = cvRound(img.cols / s), h = cvRound(img.rows / s);
+    const double xl = (k.pt.x + 0.5) * w / img.cols - 0.5, yl = (k.pt.y + 0.5) * h / img.rows - 0.5;
+    ASSERT_NEAR(xl, std::round(xl), 1e-3) << "octave " << k.octave;
+    ASSERT_NEAR(yl, std::round(yl), 1e-3) << "octave " << k.octave;
+    levels.insert(k.octave);
+  }
+  EXPECT_EQ(levels.size(), 8u);
+}
+
+TEST(OrbExtractorTest, VariantsExtract) {
+  IM_REQUIRE_SHARED_DATA(kEurocImage);
+  const cv::Mat img = LoadImage(SharedDataDir() / kEurocImage, ImageLoadMode::kGray);
+  OrbExtractorOptions ssc;
+  ssc.distribution = "ssc";
+  const FeatureSet f = OrbExtractor(ssc).Extract(img);
+  EXPECT_GE(f.keypoints.size(), 990u);
+  EXPECT_LE(f.keypoints.size(), 1000u);
+  EXPECT_GT(MeasureUniformity(f.keypoints, img.cols, img.rows).occupied_share, 0.8);
+  OrbExtractorOptions two;
+  two.keypoints_per_node = 2;
+  const FeatureSet g = OrbExtractor(two).Extract(img);
+  EXPECT_GE(g.keypoints.size(), 950u);
+  EXPECT_LE(g.keypoints.size(), 1000u);
 }
 
 // Count, validity and uniformity against plain ORB with the same budget.

@@ -124,7 +124,8 @@ TEST(ImuEuroc, PredictionErrorsAndNeesOverWindows) {
   const double lengths[3] = {0.5, 1.0, 2.0};
   std::printf("| integration, window | windows | pos median / p95 [m] | vel median / p95 [m/s] | "
               "rot median / p95 [deg] | NEES mean / median (9-dim) | NEES, densities x10 |\n");
-  for (const char* integration : {"midpoint", "euler"}) {
+  double rk4_pos_median[3] = {0, 0, 0}, mid_pos_median[3] = {0, 0, 0};
+  for (const char* integration : {"midpoint", "euler", "rk4"}) {
     for (int k = 0; k < 3; ++k) {
       const WindowStats s = Evaluate(*dataset, lengths[k], integration);
       const WindowStats x10 = Evaluate(*dataset, lengths[k], integration, 10.0);
@@ -134,7 +135,9 @@ TEST(ImuEuroc, PredictionErrorsAndNeesOverWindows) {
                   s.vel_p95, s.rot_median_deg, s.rot_p95_deg, s.nees_mean, s.nees_median,
                   x10.nees_mean, x10.nees_median);
       ASSERT_GT(s.windows, 1000);
+      if (std::string(integration) == "rk4") rk4_pos_median[k] = s.pos_median;
       if (std::string(integration) != "midpoint") continue;
+      mid_pos_median[k] = s.pos_median;
       const Limits& l = limits[k];
       EXPECT_LT(s.pos_median, l.pos_median);
       EXPECT_LT(s.pos_p95, l.pos_p95);
@@ -150,6 +153,10 @@ TEST(ImuEuroc, PredictionErrorsAndNeesOverWindows) {
       EXPECT_LT(x10.nees_mean, 20.0);
     }
   }
+  // On real data the sensor error dominates: RK4 changes the errors by a few percent at
+  // most (its integration error is ~1e-10 m against ~1e-2 m of real error).
+  for (int k = 0; k < 3; ++k)
+    EXPECT_NEAR(rk4_pos_median[k], mid_pos_median[k], 0.1 * mid_pos_median[k]) << lengths[k];
 }
 
 }  // namespace

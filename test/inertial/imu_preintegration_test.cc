@@ -68,9 +68,11 @@ TEST(ImuPreintegration, NeesIsConsistentOnSimulatedNoise) {
   const int kWindows = 240;
   const SimImuData data =
       test::SimulateImu(motion, kWindows + 1.0, 200.0, noise, SomeBias(), kGravity, 7);
-  for (bool walk : {true, false}) {
+  for (int variant = 0; variant < 3; ++variant) {
+    const bool walk = variant != 1;
     ImuPreintegratorOptions options;
     options.propagate_bias_walk = walk;
+    if (variant == 2) options.integration = "rk4";
     ImuPreintegrator pre(options);
     double nees = 0.0, nees_rot = 0.0;
     for (int w = 0; w < kWindows; ++w) {
@@ -86,8 +88,8 @@ TEST(ImuPreintegration, NeesIsConsistentOnSimulatedNoise) {
     }
     nees /= kWindows;
     nees_rot /= kWindows;
-    std::printf("propagate_bias_walk=%d: mean NEES %.2f (9-dim), %.2f (rotation, 3-dim) over %d\n",
-                walk, nees, nees_rot, kWindows);
+    std::printf("%s propagate_bias_walk=%d: mean NEES %.2f (9-dim), %.2f (rotation, 3-dim) over %d\n",
+                options.integration.c_str(), walk, nees, nees_rot, kWindows);
     if (walk) {
       // Mean of 240 chi-square(9) draws: std sqrt(18 / 240) = 0.27; allow ~4 sigma.
       EXPECT_GT(nees, 9.0 - 1.1);
@@ -109,7 +111,7 @@ TEST(ImuPreintegration, BiasJacobiansMatchReintegrationToFirstOrder) {
       test::SimulateImu(motion, 4.0, 200.0, ImuNoise{}, SomeBias(), kGravity, 3);
   Vector6d dir;
   dir << 0.02, -0.03, 0.025, 0.2, 0.15, -0.25;
-  for (const char* method : {"euler", "midpoint"}) {
+  for (const char* method : {"euler", "midpoint", "rk4"}) {
     ImuPreintegrator pre(Options(method));
     pre.Integrate(data.samples, 500'000'000, 3'200'000'000, SomeBias());
     const PreintegratedImu base = pre.result();
@@ -137,6 +139,103 @@ TEST(ImuPreintegration, BiasJacobiansMatchReintegrationToFirstOrder) {
       }
     }
   }
+}
+
+// Noiseless errors of one window [t0, t1] predicted from the analytic start state:
+// rotation [rad], velocity [m/s], position [m].
+struct WindowErrors {
+  double rot, vel, pos;
+};
+WindowErrors NoiselessErrors(const std::string& method, double rate_hz, double t0, double t1,
+                             PreintegratedImu* out = nullptr) {
+  const SimImuMotion motion;
+  const SimImuData data =
+      test::SimulateImu(motion, t1 + 1.0, rate_hz, ImuNoise{}, SomeBias(), kGravity, 1, false);
+  ImuPreintegrator pre(Options(method));
+  pre.Integrate(data.samples, SecondsToNs(t0), SecondsToNs(t1), SomeBias());
+  if (out) *out = pre.result();
+  const NavState start = motion.State(t0);
+  const NavState pred = PredictNavState(start, pre.result(), SomeBias(), kGravity);
+  const Vector9d e = NavStateError(start, pred, motion.State(t1));
+  return {e.head<3>().norm(), e.segment<3>(3).norm(), e.tail<3>().norm()};
+}
+
+// RK4 against midpoint: the two agree to the midpoint scheme's own (second-order) error
+// — their difference shrinks ~4x per halving of the sample interval — and RK4 is far
+// closer to the truth, converging at fourth order.
+TEST(ImuPreintegration, Rk4AgreesWithMidpointToFirstOrderAndIsMoreAccurate) {
+  double diff[3][3], err_mid[3][3], err_rk4[3][3];
+  const double rates[3] = {100.0, 200.0, 400.0};
+  for (int i = 0; i < 3; ++i) {
+    PreintegratedImu mid, rk4;
+    const WindowErrors em = NoiselessErrors("midpoint", rates[i], 1.0, 3.0, &mid);
+    const WindowErrors er = NoiselessErrors("rk4", rates[i], 1.0, 3.0, &rk4);
+    diff[i][0] = (mid.delta_R.inverse() * rk4.delta_R).Log().norm();
+    diff[i][1] = (mid.delta_v - rk4.delta_v).norm();
+    diff[i][2] = (mid.delta_p - rk4.delta_p).norm();
+    err_mid[i][0] = em.rot;
+    err_mid[i][1] = em.vel;
+    err_mid[i][2] = em.pos;
+    err_rk4[i][0] = er.rot;
+    err_rk4[i][1] = er.vel;
+    err_rk4[i][2] = er.pos;
+    std::printf("%3.0f Hz, 2 s noiseless: midpoint rot %.2e rad vel %.2e m/s pos %.2e m | rk4 rot "
+                "%.2e vel %.2e pos %.2e | rk4-midpoint rot %.2e vel %.2e pos %.2e\n",
+                rates[i], em.rot, em.vel, em.pos, er.rot, er.vel, er.pos, diff[i][0], diff[i][1],
+                diff[i][2]);
+    // The first-order parts agree: the deltas are within the midpoint error of each other.
+    for (int c = 0; c < 3; ++c) EXPECT_LT(diff[i][c], 1.5 * err_mid[i][c] + 1e-12);
+  }
+  for (int c = 0; c < 3; ++c) {
+    for (int i = 1; i < 3; ++i) {
+      const double ratio = diff[i - 1][c] / diff[i][c];
+      EXPECT_GT(ratio, 3.5) << "component " << c << " at " << rates[i] << " Hz";
+      EXPECT_LT(ratio, 4.5) << "component " << c << " at " << rates[i] << " Hz";
+      // RK4: fourth order (16x per halving; allow for rounding at the finest rate).
+      EXPECT_GT(err_rk4[i - 1][c] / err_rk4[i][c], 10.0) << "component " << c;
+    }
+    // At 200 Hz RK4 is at least 100x closer to the truth than midpoint.
+    EXPECT_LT(err_rk4[1][c], 0.01 * err_mid[1][c]) << "component " << c;
+  }
+}
+
+// Windows whose ends fall between samples: RK4 interpolates the boundary samples with a
+// cubic, so a window split anywhere composes to the whole window's delta to the
+// integration error, unlike linear interpolation.
+TEST(ImuPreintegration, Rk4BoundaryInterpolationComposes) {
+  const SimImuMotion motion;
+  const SimImuData data =
+      test::SimulateImu(motion, 3.0, 200.0, ImuNoise{}, SomeBias(), kGravity, 5, false);
+  const TimeNs t0 = 401'234'567, tm = 1'302'500'001, t1 = 2'207'000'000;
+  ImuPreintegrator pre(Options("rk4"));
+  pre.Integrate(data.samples, t0, t1, SomeBias());
+  const PreintegratedImu all = pre.result();
+  EXPECT_EQ(pre.samples().front().t_ns, t0);
+  EXPECT_EQ(pre.samples().back().t_ns, t1);
+  pre.Integrate(data.samples, t0, tm, SomeBias());
+  const PreintegratedImu a = pre.result();
+  pre.Integrate(data.samples, tm, t1, SomeBias());
+  const PreintegratedImu b = pre.result();
+  const SO3 R = a.delta_R * b.delta_R;
+  const Eigen::Vector3d v = a.delta_v + a.delta_R * b.delta_v;
+  const Eigen::Vector3d p = a.delta_p + a.delta_v * b.dt_s + a.delta_R * b.delta_p;
+  std::printf("rk4 split window: rot %.2e rad, vel %.2e m/s, pos %.2e m\n",
+              (R.inverse() * all.delta_R).Log().norm(), (v - all.delta_v).norm(),
+              (p - all.delta_p).norm());
+  // Measured 3.9e-13 rad, 7.2e-12 m/s, 5.2e-12 m (Euler with linear interpolation:
+  // 1e-4 rad, 2e-3 m/s, 2e-5 m, see the next test).
+  EXPECT_LT((R.inverse() * all.delta_R).Log().norm(), 1e-10);
+  EXPECT_LT((v - all.delta_v).norm(), 1e-9);
+  EXPECT_LT((p - all.delta_p).norm(), 1e-9);
+  // Against the truth, with the boundaries between samples.
+  const NavState start = motion.State(NsToSeconds(t0));
+  const Vector9d e = NavStateError(start, PredictNavState(start, all, SomeBias(), kGravity),
+                                   motion.State(NsToSeconds(t1)));
+  std::printf("rk4 window between samples vs truth: rot %.2e rad, vel %.2e m/s, pos %.2e m\n",
+              e.head<3>().norm(), e.segment<3>(3).norm(), e.tail<3>().norm());
+  EXPECT_LT(e.head<3>().norm(), 1e-9);
+  EXPECT_LT(e.segment<3>(3).norm(), 1e-8);
+  EXPECT_LT(e.tail<3>().norm(), 1e-8);
 }
 
 // Splitting a window at a stamp between samples and composing the two deltas gives
@@ -244,7 +343,7 @@ TEST(ImuPreintegration, OptionsVisitAndCheck) {
   EXPECT_DOUBLE_EQ(o.noise.gyro_noise_density, 1e-3);
   EXPECT_DOUBLE_EQ(o.max_sample_gap_s, 0.02);
   ImuPreintegratorOptions bad;
-  bad.integration = "rk4";
+  bad.integration = "rk5";
   EXPECT_THROW(bad.Check(), InputError);
   EXPECT_THROW(ImuPreintegrator{bad}, InputError);
   bad = {};

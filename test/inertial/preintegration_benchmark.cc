@@ -1,5 +1,6 @@
 // Benchmarks of the preintegration: 1 s of 200 Hz IMU with covariance and bias
-// Jacobians (target < 100 us on one core), and 1 s of 100 Hz wheel speeds.
+// Jacobians (target < 100 us on one core; midpoint, Euler and RK4), and 1 s of 100 Hz
+// wheel speeds.
 #include <benchmark/benchmark.h>
 
 #include "inertial/imu_preintegration.h"
@@ -28,9 +29,11 @@ void Preintegrate(benchmark::State& state, const char* integration, bool bias_wa
 void BM_ImuPreintegrate1s_Midpoint(benchmark::State& s) { Preintegrate(s, "midpoint", true); }
 void BM_ImuPreintegrate1s_Midpoint_NoBiasWalk(benchmark::State& s) { Preintegrate(s, "midpoint", false); }
 void BM_ImuPreintegrate1s_Euler(benchmark::State& s) { Preintegrate(s, "euler", true); }
+void BM_ImuPreintegrate1s_Rk4(benchmark::State& s) { Preintegrate(s, "rk4", true); }
 BENCHMARK(BM_ImuPreintegrate1s_Midpoint)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ImuPreintegrate1s_Midpoint_NoBiasWalk)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ImuPreintegrate1s_Euler)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ImuPreintegrate1s_Rk4)->Unit(benchmark::kMicrosecond);
 
 void BM_WheelPreintegrate1s(benchmark::State& state) {
   const WheelCalibration calib;

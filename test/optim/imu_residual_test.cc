@@ -80,6 +80,33 @@ TEST_F(ImuResidualTest, NearZeroAtTheTruth) {
   EXPECT_LT((info * pim_.covariance - Matrix15d::Identity()).cwiseAbs().maxCoeff(), 1e-6);
 }
 
+// With RK4 preintegration the residual at the noiseless truth drops from the midpoint
+// scheme's integration error (~1e-5) to ~1e-10; Jacobians are unchanged in form.
+TEST_F(ImuResidualTest, Rk4PreintegrationIsNearExactAtTheTruth) {
+  ImuPreintegratorOptions o;
+  o.integration = "rk4";
+  ImuPreintegrator pre(o);
+  pre.Integrate(data_.samples, 500'000'000, 1'700'000'000,
+                ImuBias::FromVector(Eigen::Map<const Vector6d>(truth_.bias_i.data())));
+  const ImuResidual cost(pre.result(), kGravity);
+  const auto p = truth_.All();
+  const double* ptrs[6] = {p[0].data(), p[1].data(), p[2].data(),
+                           p[3].data(), p[4].data(), p[5].data()};
+  const Vector15d raw = cost.RawResidual(ptrs);
+  const Vector15d raw_mid = ImuResidual(pim_, kGravity).RawResidual(ptrs);
+  std::printf("raw residual at the truth: midpoint %.2e, rk4 %.2e\n", raw_mid.head<9>().norm(),
+              raw.head<9>().norm());
+  EXPECT_LT(raw.head<9>().norm(), 1e-8);
+  EXPECT_LT(raw.head<9>().norm(), 1e-3 * raw_mid.head<9>().norm());
+  const SE3Manifold se3;
+  Blocks x = truth_;
+  Perturb(truth_.pose_j, Xi(-0.05, 0.1, 0.2, -0.04, 0.05, 0.02), &x.pose_j);
+  x.bias_i[1] += 0.004;
+  x.bias_i[4] -= 0.03;
+  test::CheckCostFunctionJacobians(cost, x.All(),
+                                   {&se3, nullptr, nullptr, &se3, nullptr, nullptr}, 1e-5);
+}
+
 TEST_F(ImuResidualTest, AnalyticJacobiansMatchNumericThroughManifold) {
   const ImuResidual cost(pim_, kGravity);
   const SE3Manifold se3;

@@ -11,3 +11,8 @@ target_compile_definitions(test_tools_cli PRIVATE INSPECTMAP_SOURCE_DIR="${PROJE
 inspectmap_test(tools features_cli SOURCES features_cli_test.cc DEPS inspectmap::util)
 target_compile_definitions(test_tools_features_cli PRIVATE INSPECTMAP_BINARY="$<TARGET_FILE:inspectmap>")
 add_dependencies(test_tools_features_cli inspectmap)
+# inspectmap export end to end on a simulated room's run folder.
+inspectmap_test(tools export_cli SOURCES export_cli_test.cc
+                DEPS inspectmap::map inspectmap::io inspectmap_test_room)
+target_compile_definitions(test_tools_export_cli PRIVATE INSPECTMAP_BINARY="$<TARGET_FILE:inspectmap>")
+add_dependencies(test_tools_export_cli inspectmap)

@@ -1,0 +1,152 @@
+// Local bundle adjustment (see local_ba.h).
+#include "rgbd/local_ba.h"
+
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "optim/pose_manifold.h"
+#include "optim/rgbd_residual.h"
+
+namespace inspectmap::rgbd {
+namespace {
+
+constexpr double kChi2Depth = 7.815;
+constexpr double kChi2Mono = 5.991;
+
+struct Obs {
+  int64_t lm, kf;
+  int kp;
+};
+
+}  // namespace
+
+LocalBaStats LocalBundleAdjust(const CameraModel& camera, const RgbdOptions& options,
+                               const std::vector<double>& level_scale, int64_t keyframe_id,
+                               WorkingMap* map) {
+  LocalBaStats stats;
+  const RgbdMappingOptions& mo = options.mapping;
+  std::vector<int64_t> local = {keyframe_id};
+  for (int64_t id : map->BestCovisible(keyframe_id, mo.ba_keyframes)) local.push_back(id);
+  const std::set<int64_t> local_set(local.begin(), local.end());
+
+  std::set<int64_t> landmark_set;
+  for (int64_t id : local)
+    for (int64_t lm : map->keyframes.at(id).point_ids)
+      if (lm >= 0 && map->landmarks.count(lm)) landmark_set.insert(lm);
+
+  std::map<int64_t, int> fixed_counts;
+  for (int64_t lm : landmark_set)
+    for (const auto& [kf, kp] : map->landmarks.at(lm).observations)
+      if (!local_set.count(kf)) ++fixed_counts[kf];
+  std::vector<std::pair<int, int64_t>> order;
+  for (const auto& [kf, n] : fixed_counts) order.emplace_back(n, kf);
+  std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) {
+    return a.first != b.first ? a.first > b.first : a.second > b.second;
+  });
+  std::set<int64_t> fixed;
+  for (const auto& [n, kf] : order) {
+    if (static_cast<int>(fixed.size()) >= mo.ba_fixed_keyframes) break;
+    fixed.insert(kf);
+  }
+  const int64_t first_kf = map->keyframes.begin()->first;
+  if (fixed.empty()) fixed.insert(local_set.count(first_kf) ? first_kf : *local_set.begin());
+
+  // Parameter storage.
+  std::map<int64_t, std::array<double, 7>> poses;
+  for (int64_t id : local) PoseToParams(map->keyframes.at(id).T_wc, poses[id].data());
+  for (int64_t id : fixed) PoseToParams(map->keyframes.at(id).T_wc, poses[id].data());
+  std::map<int64_t, std::array<double, 3>> points;
+  for (int64_t lm : landmark_set) {
+    const Eigen::Vector3d& p = map->landmarks.at(lm).p_w;
+    points[lm] = {p.x(), p.y(), p.z()};
+  }
+  std::vector<Obs> obs;
+  for (int64_t lm : landmark_set)
+    for (const auto& [kf, kp] : map->landmarks.at(lm).observations)
+      if (poses.count(kf)) obs.push_back({lm, kf, kp});
+
+  SE3Manifold manifold;
+  auto make_residual = [&](const Obs& o) {
+    const Keyframe& kf = map->keyframes.at(o.kf);
+    const cv::KeyPoint& kp = kf.keypoints[static_cast<size_t>(o.kp)];
+    const int level = std::clamp(kp.octave, 0, static_cast<int>(level_scale.size()) - 1);
+    return new RgbdResidual(&camera, Eigen::Vector2d(kp.pt.x, kp.pt.y), kf.depth[static_cast<size_t>(o.kp)],
+                            options.tracking.sigma_px * level_scale[static_cast<size_t>(level)],
+                            options.depth.sigma_inv_depth);
+  };
+  auto solve = [&](const std::vector<char>& use) {
+    ceres::Problem::Options po;
+    po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    ceres::Problem problem(po);
+    for (auto& [id, p] : poses) {
+      problem.AddParameterBlock(p.data(), 7, &manifold);
+      if (!local_set.count(id) || fixed.count(id)) problem.SetParameterBlockConstant(p.data());
+    }
+    int n = 0;
+    for (size_t k = 0; k < obs.size(); ++k) {
+      if (!use[k]) continue;
+      const Obs& o = obs[k];
+      const bool depth = map->keyframes.at(o.kf).depth[static_cast<size_t>(o.kp)] > 0;
+      problem.AddResidualBlock(make_residual(o),
+                               new ceres::HuberLoss(std::sqrt(depth ? kChi2Depth : kChi2Mono)),
+                               poses[o.kf].data(), points[o.lm].data());
+      ++n;
+    }
+    if (n == 0) return;
+    ceres::Solver::Options so;
+    so.linear_solver_type = ceres::DENSE_SCHUR;
+    so.max_num_iterations = mo.ba_iterations;
+    so.num_threads = 1;
+    so.logging_type = ceres::SILENT;
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, &problem, &summary);
+    if (stats.initial_cost == 0) stats.initial_cost = summary.initial_cost;
+    stats.final_cost = summary.final_cost;
+  };
+
+  std::vector<char> use(obs.size(), 1);
+  solve(use);
+  // Classify observations with the solved values.
+  std::vector<char> bad(obs.size(), 0);
+  for (size_t k = 0; k < obs.size(); ++k) {
+    const Obs& o = obs[k];
+    const bool depth = map->keyframes.at(o.kf).depth[static_cast<size_t>(o.kp)] > 0;
+    std::unique_ptr<RgbdResidual> res(make_residual(o));
+    const double* params[] = {poses[o.kf].data(), points[o.lm].data()};
+    double r[3];
+    const bool ok = res->Evaluate(params, r, nullptr);
+    const double chi2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+    bad[k] = !ok || chi2 > (depth ? kChi2Depth : kChi2Mono);
+  }
+  int n_bad = 0;
+  for (size_t k = 0; k < obs.size(); ++k) {
+    use[k] = !bad[k];
+    n_bad += bad[k];
+  }
+  if (n_bad > 0) solve(use);
+
+  // Write back.
+  for (int64_t id : local)
+    if (!fixed.count(id)) map->keyframes.at(id).T_wc = PoseFromParams(poses[id].data());
+  for (auto& [lm, p] : points) {
+    auto it = map->landmarks.find(lm);
+    if (it != map->landmarks.end()) it->second.p_w = Eigen::Vector3d(p[0], p[1], p[2]);
+  }
+  for (size_t k = 0; k < obs.size(); ++k)
+    if (bad[k]) map->RemoveObservation(obs[k].lm, obs[k].kf);
+  for (int64_t id : local) map->UpdateCovisibility(id);
+
+  stats.keyframes = static_cast<int>(local.size());
+  stats.fixed_keyframes = static_cast<int>(fixed.size());
+  stats.landmarks = static_cast<int>(landmark_set.size());
+  stats.observations = static_cast<int>(obs.size());
+  stats.removed_observations = n_bad;
+  return stats;
+}
+
+}  // namespace inspectmap::rgbd

@@ -1,0 +1,106 @@
+// Working map bookkeeping (see rgbd_map.h).
+#include "rgbd/rgbd_map.h"
+
+#include <algorithm>
+#include <cstring>
+
+namespace inspectmap::rgbd {
+
+void WorkingMap::AddObservation(int64_t lm_id, int64_t kf_id, int kp) {
+  auto lm = landmarks.find(lm_id);
+  auto kf = keyframes.find(kf_id);
+  if (lm == landmarks.end() || kf == keyframes.end()) return;
+  lm->second.observations[kf_id] = kp;
+  kf->second.point_ids[kp] = lm_id;
+}
+
+void WorkingMap::RemoveObservation(int64_t lm_id, int64_t kf_id) {
+  auto lm = landmarks.find(lm_id);
+  if (lm == landmarks.end()) return;
+  auto obs = lm->second.observations.find(kf_id);
+  if (obs == lm->second.observations.end()) return;
+  auto kf = keyframes.find(kf_id);
+  if (kf != keyframes.end()) kf->second.point_ids[obs->second] = -1;
+  lm->second.observations.erase(obs);
+  if (lm->second.observations.empty()) landmarks.erase(lm);
+}
+
+void WorkingMap::RemoveLandmark(int64_t lm_id) {
+  auto lm = landmarks.find(lm_id);
+  if (lm == landmarks.end()) return;
+  for (const auto& [kf_id, kp] : lm->second.observations) {
+    auto kf = keyframes.find(kf_id);
+    if (kf != keyframes.end() && kf->second.point_ids[kp] == lm_id) kf->second.point_ids[kp] = -1;
+  }
+  landmarks.erase(lm);
+}
+
+void WorkingMap::UpdateCovisibility(int64_t kf_id) {
+  auto it = keyframes.find(kf_id);
+  if (it == keyframes.end()) return;
+  Keyframe& kf = it->second;
+  std::map<int64_t, int> counts;
+  for (int64_t lm_id : kf.point_ids) {
+    if (lm_id < 0) continue;
+    auto lm = landmarks.find(lm_id);
+    if (lm == landmarks.end()) continue;
+    for (const auto& [other, kp] : lm->second.observations)
+      if (other != kf_id) ++counts[other];
+  }
+  for (auto& [other, n] : kf.covisible) {
+    auto o = keyframes.find(other);
+    if (o != keyframes.end()) o->second.covisible.erase(kf_id);
+  }
+  kf.covisible.clear();
+  for (const auto& [other, n] : counts) {
+    if (n < 5) continue;  // ORB-SLAM's covisibility threshold (15) suits 2000-point frames
+    kf.covisible[other] = n;
+    keyframes[other].covisible[kf_id] = n;
+  }
+}
+
+std::vector<int64_t> WorkingMap::BestCovisible(int64_t kf_id, int n) const {
+  auto it = keyframes.find(kf_id);
+  if (it == keyframes.end()) return {};
+  std::vector<std::pair<int, int64_t>> order;
+  for (const auto& [other, w] : it->second.covisible) order.emplace_back(w, other);
+  std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) {
+    return a.first != b.first ? a.first > b.first : a.second > b.second;
+  });
+  std::vector<int64_t> out;
+  for (const auto& [w, id] : order) {
+    if (static_cast<int>(out.size()) >= n) break;
+    out.push_back(id);
+  }
+  return out;
+}
+
+void WorkingMap::UpdateDescriptor(int64_t lm_id) {
+  auto it = landmarks.find(lm_id);
+  if (it == landmarks.end()) return;
+  Landmark& lm = it->second;
+  std::vector<const uint8_t*> ds;
+  for (const auto& [kf_id, kp] : lm.observations) {
+    auto kf = keyframes.find(kf_id);
+    if (kf == keyframes.end()) continue;
+    ds.push_back(kf->second.descriptors.ptr<uint8_t>(kp));
+  }
+  if (ds.size() < 3) {
+    if (!ds.empty()) std::memcpy(lm.descriptor.data(), ds.back(), 32);
+    return;
+  }
+  int best = -1, best_median = 1 << 30;
+  for (size_t i = 0; i < ds.size(); ++i) {
+    std::vector<int> d;
+    for (size_t j = 0; j < ds.size(); ++j)
+      if (j != i) d.push_back(Hamming(ds[i], ds[j]));
+    std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+    if (d[d.size() / 2] < best_median) {
+      best_median = d[d.size() / 2];
+      best = static_cast<int>(i);
+    }
+  }
+  std::memcpy(lm.descriptor.data(), ds[best], 32);
+}
+
+}  // namespace inspectmap::rgbd

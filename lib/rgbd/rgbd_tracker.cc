@@ -1,0 +1,723 @@
+// RGB-D tracking and mapping (see rgbd_tracker.h).
+#include "rgbd/rgbd_tracker.h"
+
+#include <ceres/ceres.h>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <set>
+
+#include "features/matching.h"
+#include "optim/pose_manifold.h"
+#include "optim/rgbd_residual.h"
+#include "rgbd/local_ba.h"
+#include "rgbd/rgbd_map.h"
+#include "util/error.h"
+
+namespace inspectmap {
+
+using rgbd::Hamming;
+using rgbd::Keyframe;
+using rgbd::Landmark;
+
+namespace {
+
+constexpr double kChi2Depth = 7.815;  // 95% of chi2 with 3 dof
+constexpr double kChi2Mono = 5.991;   // 95% of chi2 with 2 dof
+
+double MsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Keypoints bucketed in square cells for window queries.
+class KeypointGrid {
+ public:
+  void Build(const std::vector<cv::KeyPoint>& kps, int width, int height) {
+    cols_ = std::max(1, (width + kCell - 1) / kCell);
+    rows_ = std::max(1, (height + kCell - 1) / kCell);
+    cells_.assign(static_cast<size_t>(cols_ * rows_), {});
+    for (size_t i = 0; i < kps.size(); ++i) {
+      const int c = std::clamp(static_cast<int>(kps[i].pt.x) / kCell, 0, cols_ - 1);
+      const int r = std::clamp(static_cast<int>(kps[i].pt.y) / kCell, 0, rows_ - 1);
+      cells_[static_cast<size_t>(r * cols_ + c)].push_back(static_cast<int>(i));
+    }
+  }
+  template <typename F>
+  void Query(double u, double v, double radius, F&& f) const {
+    const int c0 = std::max(0, static_cast<int>(std::floor((u - radius) / kCell)));
+    const int c1 = std::min(cols_ - 1, static_cast<int>(std::floor((u + radius) / kCell)));
+    const int r0 = std::max(0, static_cast<int>(std::floor((v - radius) / kCell)));
+    const int r1 = std::min(rows_ - 1, static_cast<int>(std::floor((v + radius) / kCell)));
+    for (int r = r0; r <= r1; ++r)
+      for (int c = c0; c <= c1; ++c)
+        for (int i : cells_[static_cast<size_t>(r * cols_ + c)]) f(i);
+  }
+
+ private:
+  static constexpr int kCell = 16;
+  int cols_ = 0, rows_ = 0;
+  std::vector<std::vector<int>> cells_;
+};
+
+// True if the 3x3 neighbourhood of (u, v) holds no depth farther than
+// `max_relative_spread` x z from z: corners sit on depth edges, where the registered
+// depth of a pixel may belong to either side. Spread <= 0 disables the check.
+bool DepthConsistent(const cv::Mat& depth, int u, int v, float z, double max_relative_spread) {
+  if (max_relative_spread <= 0) return true;
+  const float tol = static_cast<float>(max_relative_spread) * z;
+  for (int dv = -1; dv <= 1; ++dv)
+    for (int du = -1; du <= 1; ++du) {
+      const int x = u + du, y = v + dv;
+      if (x < 0 || y < 0 || x >= depth.cols || y >= depth.rows) continue;
+      const float n = depth.at<float>(y, x);
+      if (n > 0 && std::abs(n - z) > tol) return false;
+    }
+  return true;
+}
+
+struct Frame {
+  int64_t index = 0;
+  TimeNs t_ns = 0;
+  std::vector<cv::KeyPoint> kps;
+  cv::Mat desc;
+  std::vector<float> depth;
+  std::vector<std::array<uint8_t, 3>> rgb;
+  std::vector<int64_t> point_ids;  // matched landmark per keypoint, -1 if none
+  std::vector<char> outlier;
+  std::set<int64_t> matched;       // landmarks matched in this frame
+  KeypointGrid grid;
+  SE3 T_wc;
+  std::string image_path, depth_path;
+
+  void ClearMatches() {
+    std::fill(point_ids.begin(), point_ids.end(), -1);
+    std::fill(outlier.begin(), outlier.end(), 0);
+    matched.clear();
+  }
+  void SetMatch(int kp, int64_t lm) {
+    if (point_ids[kp] >= 0) matched.erase(point_ids[kp]);
+    point_ids[kp] = lm;
+    outlier[kp] = 0;
+    matched.insert(lm);
+  }
+  void Unmatch(int kp) {
+    if (point_ids[kp] >= 0) matched.erase(point_ids[kp]);
+    point_ids[kp] = -1;
+    outlier[kp] = 0;
+  }
+  int Inliers() const {
+    int n = 0;
+    for (size_t i = 0; i < point_ids.size(); ++i) n += point_ids[i] >= 0 && !outlier[i];
+    return n;
+  }
+};
+
+struct FrameRecord {
+  TimeNs t_ns;
+  int64_t index;
+  int64_t reference_keyframe;
+  SE3 T_kf_c;
+};
+
+}  // namespace
+
+struct RgbdTracker::Impl {
+  const CameraModel& camera;
+  RgbdOptions options;
+  OrbExtractor orb;
+  std::vector<double> level_scale;
+  rgbd::WorkingMap map;
+  RgbdTrackState state = RgbdTrackState::kNotInitialised;
+  Frame last;
+  bool has_velocity = false;
+  SE3 velocity;  // T_wc_{k-1}^-1 T_wc_k
+  int64_t reference_kf = -1;
+  int64_t last_kf_frame = 0;
+  int64_t last_reloc_frame = -1000;
+  std::vector<FrameRecord> records;
+  std::vector<int64_t> recent_landmarks;
+  SE3Manifold manifold;
+
+  Impl(const CameraModel& cam, const RgbdOptions& o) : camera(cam), options(o), orb(o.orb) {
+    for (int l = 0; l < o.orb.num_levels; ++l)
+      level_scale.push_back(std::pow(o.orb.scale_factor, l));
+  }
+
+  int Octave(const cv::KeyPoint& kp) const {
+    return std::clamp(kp.octave, 0, static_cast<int>(level_scale.size()) - 1);
+  }
+
+  Frame Prepare(const RgbdFrameInput& in) const {
+    Frame f;
+    f.index = in.index;
+    f.t_ns = in.t_ns;
+    f.image_path = in.image_path;
+    f.depth_path = in.depth_path;
+    FeatureSet fs = orb.Extract(in.image);
+    f.kps = std::move(fs.keypoints);
+    f.desc = fs.descriptors;
+    const size_t n = f.kps.size();
+    f.depth.assign(n, 0.f);
+    f.rgb.assign(n, {128, 128, 128});
+    f.point_ids.assign(n, -1);
+    f.outlier.assign(n, 0);
+    const RgbdDepthOptions& d = options.depth;
+    for (size_t i = 0; i < n; ++i) {
+      const int u = static_cast<int>(std::lround(f.kps[i].pt.x));
+      const int v = static_cast<int>(std::lround(f.kps[i].pt.y));
+      if (!in.depth_m.empty() && u >= 0 && v >= 0 && u < in.depth_m.cols && v < in.depth_m.rows) {
+        const float z = in.depth_m.at<float>(v, u);
+        if (std::isfinite(z) && z >= d.min_depth_m && z <= d.max_depth_m &&
+            DepthConsistent(in.depth_m, u, v, z, d.max_relative_spread))
+          f.depth[i] = z;
+      }
+      if (u >= 0 && v >= 0 && u < in.image.cols && v < in.image.rows) {
+        if (in.image.channels() == 3) {
+          const cv::Vec3b bgr = in.image.at<cv::Vec3b>(v, u);
+          f.rgb[i] = {bgr[2], bgr[1], bgr[0]};
+        } else if (in.image.channels() == 1) {
+          const uint8_t g = in.image.at<uint8_t>(v, u);
+          f.rgb[i] = {g, g, g};
+        }
+      }
+    }
+    f.grid.Build(f.kps, camera.width(), camera.height());
+    return f;
+  }
+
+  Eigen::Vector3d BackProject(const Frame& f, int i) const {
+    return camera.Unproject(Eigen::Vector2d(f.kps[i].pt.x, f.kps[i].pt.y)) * f.depth[i];
+  }
+
+  double Sigma(const cv::KeyPoint& kp) const {
+    return options.tracking.sigma_px * level_scale[static_cast<size_t>(Octave(kp))];
+  }
+
+  // Squared whitened error of keypoint i against landmark position p_w.
+  double Chi2(const Frame& f, int i, const SE3& T_wc, const Eigen::Vector3d& p_w) const {
+    std::array<double, 7> pose;
+    PoseToParams(T_wc, pose.data());
+    RgbdResidual res(&camera, Eigen::Vector2d(f.kps[i].pt.x, f.kps[i].pt.y), f.depth[i],
+                     Sigma(f.kps[i]), options.depth.sigma_inv_depth);
+    const double* params[] = {pose.data(), p_w.data()};
+    double r[3];
+    if (!res.Evaluate(params, r, nullptr)) return 1e12;
+    return r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+  }
+
+  // Motion-only optimisation of f.T_wc over its matches, with outlier rounds.
+  // Returns the inlier count.
+  int OptimizePose(Frame& f) {
+    const RgbdTrackingOptions& t = options.tracking;
+    std::vector<int> idx;
+    std::vector<Eigen::Vector3d> pts;
+    for (size_t i = 0; i < f.point_ids.size(); ++i) {
+      if (f.point_ids[i] < 0) continue;
+      auto lm = map.landmarks.find(f.point_ids[i]);
+      if (lm == map.landmarks.end()) {
+        f.Unmatch(static_cast<int>(i));
+        continue;
+      }
+      idx.push_back(static_cast<int>(i));
+      pts.push_back(lm->second.p_w);
+      f.outlier[i] = 0;
+    }
+    if (idx.size() < 3) return 0;
+    std::array<double, 7> pose;
+    PoseToParams(f.T_wc, pose.data());
+    for (int round = 0; round < t.optimisation_rounds; ++round) {
+      ceres::Problem::Options po;
+      po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+      po.enable_fast_removal = false;
+      ceres::Problem problem(po);
+      problem.AddParameterBlock(pose.data(), 7, &manifold);
+      int used = 0;
+      for (size_t k = 0; k < idx.size(); ++k) {
+        const int i = idx[k];
+        if (f.outlier[i]) continue;
+        const cv::KeyPoint& kp = f.kps[i];
+        auto* cost = new RgbdResidual(&camera, Eigen::Vector2d(kp.pt.x, kp.pt.y), f.depth[i],
+                                      Sigma(kp), options.depth.sigma_inv_depth);
+        ceres::LossFunction* loss =
+            round + 1 < t.optimisation_rounds
+                ? new ceres::HuberLoss(std::sqrt(f.depth[i] > 0 ? kChi2Depth : kChi2Mono))
+                : nullptr;
+        problem.AddResidualBlock(cost, loss, pose.data(), pts[k].data());
+        problem.SetParameterBlockConstant(pts[k].data());
+        ++used;
+      }
+      if (used < 3) break;
+      ceres::Solver::Options so;
+      so.linear_solver_type = ceres::DENSE_QR;
+      so.max_num_iterations = t.iterations_per_round;
+      so.num_threads = 1;
+      so.logging_type = ceres::SILENT;
+      ceres::Solver::Summary summary;
+      ceres::Solve(so, &problem, &summary);
+      const SE3 T = PoseFromParams(pose.data());
+      for (size_t k = 0; k < idx.size(); ++k) {
+        const int i = idx[k];
+        const double chi2 = Chi2(f, i, T, pts[k]);
+        f.outlier[i] = chi2 > (f.depth[i] > 0 ? kChi2Depth : kChi2Mono);
+      }
+    }
+    f.T_wc = PoseFromParams(pose.data());
+    int inliers = 0;
+    for (int i : idx) inliers += !f.outlier[i];
+    return inliers;
+  }
+
+  // Matches landmarks `ids` (not yet matched in f) around their projection with f.T_wc.
+  int SearchByProjection(Frame& f, const std::vector<int64_t>& ids, double radius_px,
+                         bool count_visible) {
+    const RgbdTrackingOptions& t = options.tracking;
+    const SE3 T_cw = f.T_wc.inverse();
+    const int levels = static_cast<int>(level_scale.size());
+    const double log_scale = std::log(options.orb.scale_factor);
+    std::vector<int> best_dist(f.kps.size(), 1 << 30);
+    for (size_t k = 0; k < f.kps.size(); ++k)
+      if (f.point_ids[k] >= 0) best_dist[k] = -1;  // keep earlier matches
+    int found = 0;
+    for (int64_t id : ids) {
+      if (f.matched.count(id)) continue;
+      auto it = map.landmarks.find(id);
+      if (it == map.landmarks.end()) continue;
+      Landmark& lm = it->second;
+      const Eigen::Vector3d p_c = T_cw * lm.p_w;
+      if (p_c.z() < options.depth.min_depth_m) continue;
+      Eigen::Vector2d uv;
+      if (!camera.Project(p_c, &uv) || !camera.InImage(uv)) continue;
+      const double dist = p_c.norm();
+      if (count_visible) ++lm.visible;
+      int level = lm.reference_octave +
+                  static_cast<int>(std::lround(std::log(lm.reference_distance / dist) / log_scale));
+      level = std::clamp(level, 0, levels - 1);
+      const double r = radius_px * level_scale[static_cast<size_t>(level)];
+      int best = 1 << 30, second = 1 << 30, best_i = -1;
+      f.grid.Query(uv.x(), uv.y(), r, [&](int i) {
+        const cv::KeyPoint& kp = f.kps[i];
+        if (kp.octave < level - 1 || kp.octave > level + 1) return;
+        const double du = kp.pt.x - uv.x(), dv = kp.pt.y - uv.y();
+        if (du * du + dv * dv > r * r) return;
+        if (best_dist[i] < 0) return;  // already matched before this search
+        const int d = Hamming(lm.descriptor.data(), f.desc.ptr<uint8_t>(i));
+        if (d < best) {
+          second = best;
+          best = d;
+          best_i = i;
+        } else if (d < second) {
+          second = d;
+        }
+      });
+      if (best_i < 0 || best > t.max_hamming) continue;
+      if (second < (1 << 30) && best > t.ratio * second) continue;
+      if (best >= best_dist[best_i]) continue;
+      if (f.point_ids[best_i] < 0) ++found;
+      best_dist[best_i] = best;
+      f.SetMatch(best_i, id);
+    }
+    return found;
+  }
+
+  std::vector<int64_t> LastFrameLandmarks() const {
+    std::vector<int64_t> ids;
+    for (size_t i = 0; i < last.point_ids.size(); ++i)
+      if (last.point_ids[i] >= 0 && !last.outlier[i]) ids.push_back(last.point_ids[i]);
+    return ids;
+  }
+
+  // Keyframes observing f's inlier landmarks, by count, plus the reference's neighbours.
+  std::vector<int64_t> LocalKeyframes(const Frame& f, int64_t* reference) const {
+    std::map<int64_t, int> counts;
+    for (size_t i = 0; i < f.point_ids.size(); ++i) {
+      if (f.point_ids[i] < 0 || f.outlier[i]) continue;
+      auto lm = map.landmarks.find(f.point_ids[i]);
+      if (lm == map.landmarks.end()) continue;
+      for (const auto& [kf, kp] : lm->second.observations) ++counts[kf];
+    }
+    std::vector<std::pair<int, int64_t>> order;
+    for (const auto& [kf, n] : counts) order.emplace_back(n, kf);
+    std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) {
+      return a.first != b.first ? a.first > b.first : a.second > b.second;
+    });
+    std::vector<int64_t> local;
+    std::set<int64_t> seen;
+    for (const auto& [n, kf] : order) {
+      if (static_cast<int>(local.size()) >= options.tracking.local_keyframes) break;
+      local.push_back(kf);
+      seen.insert(kf);
+    }
+    *reference = local.empty() ? reference_kf : local.front();
+    if (*reference >= 0) {
+      for (int64_t kf : map.BestCovisible(*reference, 5))
+        if (seen.insert(kf).second) local.push_back(kf);
+    }
+    if (local.empty() && !map.keyframes.empty()) local.push_back(map.keyframes.rbegin()->first);
+    return local;
+  }
+
+  // Projects the local map into f (pose f.T_wc) and re-optimises. Returns inliers.
+  int TrackLocalMap(Frame& f) {
+    int64_t reference = -1;
+    const std::vector<int64_t> local = LocalKeyframes(f, &reference);
+    if (reference >= 0) reference_kf = reference;
+    std::vector<int64_t> ids;
+    std::set<int64_t> seen;
+    for (int64_t kf_id : local) {
+      auto kf = map.keyframes.find(kf_id);
+      if (kf == map.keyframes.end()) continue;
+      for (int64_t lm : kf->second.point_ids)
+        if (lm >= 0 && seen.insert(lm).second) ids.push_back(lm);
+    }
+    // Drop the outliers of the first solve, then search the whole local map.
+    for (size_t i = 0; i < f.point_ids.size(); ++i)
+      if (f.point_ids[i] >= 0 && f.outlier[i]) f.Unmatch(static_cast<int>(i));
+    const bool just_relocalised = f.index - last_reloc_frame < 2;
+    SearchByProjection(f, ids, options.tracking.local_map_radius_px * (just_relocalised ? 2 : 1),
+                       true);
+    const int inliers = OptimizePose(f);
+    for (size_t i = 0; i < f.point_ids.size(); ++i) {
+      if (f.point_ids[i] < 0 || f.outlier[i]) continue;
+      auto lm = map.landmarks.find(f.point_ids[i]);
+      if (lm != map.landmarks.end()) ++lm->second.found;
+    }
+    return inliers;
+  }
+
+  // Pose from landmarks of the recent keyframes: descriptor matching + PnP-RANSAC.
+  bool Relocalise(Frame& f) {
+    std::vector<int64_t> ids;
+    std::set<int64_t> seen;
+    int taken = 0;
+    for (auto it = map.keyframes.rbegin();
+         it != map.keyframes.rend() && taken < options.tracking.relocalisation_keyframes;
+         ++it, ++taken)
+      for (int64_t lm : it->second.point_ids)
+        if (lm >= 0 && map.landmarks.count(lm) && seen.insert(lm).second) ids.push_back(lm);
+    if (ids.size() < 10 || f.kps.size() < 10) return false;
+    cv::Mat train(static_cast<int>(ids.size()), 32, CV_8U);
+    for (size_t k = 0; k < ids.size(); ++k)
+      std::memcpy(train.ptr<uint8_t>(static_cast<int>(k)), map.landmarks.at(ids[k]).descriptor.data(), 32);
+    MatchOptions mo;
+    mo.ratio = 0.8;
+    mo.mutual = true;
+    const std::vector<cv::DMatch> matches = MatchDescriptors(f.desc, train, mo);
+    if (matches.size() < 15) return false;
+    std::vector<cv::Point3f> obj;
+    std::vector<cv::Point2f> img;
+    for (const cv::DMatch& m : matches) {
+      const Eigen::Vector3d& p = map.landmarks.at(ids[m.trainIdx]).p_w;
+      obj.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
+      const Eigen::Vector3d ray =
+          camera.Unproject(Eigen::Vector2d(f.kps[m.queryIdx].pt.x, f.kps[m.queryIdx].pt.y));
+      img.emplace_back(static_cast<float>(ray.x() / ray.z()), static_cast<float>(ray.y() / ray.z()));
+    }
+    cv::Mat rvec, tvec, inliers;
+    const double thr = 4.0 / camera.fx();
+    const bool ok = cv::solvePnPRansac(obj, img, cv::Mat::eye(3, 3, CV_64F), cv::Mat(), rvec, tvec,
+                                       false, 300, static_cast<float>(thr), 0.99, inliers,
+                                       cv::SOLVEPNP_EPNP);
+    if (!ok || inliers.rows < 15) return false;
+    cv::Mat R;
+    cv::Rodrigues(rvec, R);
+    Eigen::Matrix3d R_cw;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) R_cw(r, c) = R.at<double>(r, c);
+    const Eigen::Vector3d t_cw(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2));
+    Eigen::Quaterniond q(R_cw);
+    f.T_wc = SE3(q.normalized(), t_cw).inverse();
+    f.ClearMatches();
+    for (int r = 0; r < inliers.rows; ++r) {
+      const cv::DMatch& m = matches[static_cast<size_t>(inliers.at<int>(r))];
+      f.SetMatch(m.queryIdx, ids[m.trainIdx]);
+    }
+    const int n = OptimizePose(f);
+    if (n < 15) return false;
+    last_reloc_frame = f.index;
+    return true;
+  }
+
+  // Motion-model tracking: the last frame's landmarks around the prediction.
+  bool TrackWithMotionModel(Frame& f, const SE3& prediction) {
+    const std::vector<int64_t> ids = LastFrameLandmarks();
+    for (double factor : {1.0, 2.0}) {
+      f.ClearMatches();
+      f.T_wc = prediction;
+      const int n = SearchByProjection(f, ids, options.tracking.last_frame_radius_px * factor, false);
+      if (n < options.tracking.min_matches) continue;
+      if (OptimizePose(f) >= options.tracking.min_matches) return true;
+    }
+    return false;
+  }
+
+  void Initialise(Frame& f) {
+    f.T_wc = SE3();
+    CreateKeyframe(f);
+    state = RgbdTrackState::kTracking;
+  }
+
+  bool NeedKeyframe(const Frame& f, int inliers) const {
+    const RgbdKeyframeOptions& k = options.keyframes;
+    auto ref = map.keyframes.find(reference_kf);
+    int ref_tracked = 0;
+    if (ref != map.keyframes.end()) {
+      const size_t min_obs = map.keyframes.size() > 2 ? 2 : 1;
+      for (int64_t lm : ref->second.point_ids) {
+        auto it = map.landmarks.find(lm);
+        if (lm >= 0 && it != map.landmarks.end() && it->second.observations.size() >= min_obs)
+          ++ref_tracked;
+      }
+    }
+    int close_tracked = 0, close_untracked = 0;
+    for (size_t i = 0; i < f.kps.size(); ++i) {
+      if (f.depth[i] <= 0 || f.depth[i] > options.depth.max_point_depth_m) continue;
+      if (f.point_ids[i] >= 0 && !f.outlier[i]) ++close_tracked;
+      else ++close_untracked;
+    }
+    const bool need_close = close_tracked < k.min_close_tracked && close_untracked > k.min_close_untracked;
+    const bool weak = inliers < k.min_tracked_ratio * ref_tracked || need_close;
+    const bool old = f.index - last_kf_frame >= k.max_frames;
+    return (weak || old) && inliers > 15;
+  }
+
+  void CreateKeyframe(Frame& f) {
+    Keyframe kf;
+    kf.id = map.next_keyframe_id++;
+    kf.frame_index = f.index;
+    kf.t_ns = f.t_ns;
+    kf.T_wc = f.T_wc;
+    kf.keypoints = f.kps;
+    kf.descriptors = f.desc.clone();
+    kf.depth = f.depth;
+    kf.point_ids.assign(f.kps.size(), -1);
+    kf.image_path = f.image_path;
+    kf.depth_path = f.depth_path;
+    const int64_t kf_id = kf.id;
+    map.keyframes.emplace(kf_id, std::move(kf));
+    for (size_t i = 0; i < f.kps.size(); ++i) {
+      if (f.point_ids[i] < 0 || f.outlier[i]) continue;
+      if (!map.landmarks.count(f.point_ids[i])) continue;
+      map.AddObservation(f.point_ids[i], kf_id, static_cast<int>(i));
+      map.UpdateDescriptor(f.point_ids[i]);
+    }
+    // New landmarks from depth.
+    for (size_t i = 0; i < f.kps.size(); ++i) {
+      if (map.keyframes.at(kf_id).point_ids[i] >= 0) continue;
+      if (f.depth[i] <= 0 || f.depth[i] > options.depth.max_point_depth_m) continue;
+      Landmark lm;
+      lm.id = map.next_landmark_id++;
+      const Eigen::Vector3d p_c = BackProject(f, static_cast<int>(i));
+      lm.p_w = f.T_wc * p_c;
+      std::memcpy(lm.descriptor.data(), f.desc.ptr<uint8_t>(static_cast<int>(i)), 32);
+      lm.rgb = f.rgb[i];
+      lm.first_keyframe = kf_id;
+      lm.reference_keyframe = kf_id;
+      lm.reference_distance = static_cast<float>(p_c.norm());
+      lm.reference_octave = Octave(f.kps[i]);
+      const int64_t lm_id = lm.id;
+      map.landmarks.emplace(lm_id, std::move(lm));
+      map.AddObservation(lm_id, kf_id, static_cast<int>(i));
+      f.SetMatch(static_cast<int>(i), lm_id);
+      recent_landmarks.push_back(lm_id);
+    }
+    map.UpdateCovisibility(kf_id);
+    reference_kf = kf_id;
+    last_kf_frame = f.index;
+  }
+
+  void CullRecentLandmarks(int64_t current_kf) {
+    std::vector<int64_t> keep;
+    for (int64_t id : recent_landmarks) {
+      auto it = map.landmarks.find(id);
+      if (it == map.landmarks.end()) continue;
+      const Landmark& lm = it->second;
+      const int64_t age = current_kf - lm.first_keyframe;
+      if (static_cast<double>(lm.found) < options.mapping.min_found_ratio * lm.visible && age >= 1) {
+        map.RemoveLandmark(id);
+      } else if (age >= 2 && lm.observations.size() <= 1) {
+        map.RemoveLandmark(id);
+      } else if (age < 3) {
+        keep.push_back(id);
+      }
+    }
+    recent_landmarks = std::move(keep);
+  }
+
+  void Map(int64_t kf_id) {
+    CullRecentLandmarks(kf_id);
+    if (options.mapping.local_ba && map.keyframes.size() >= 2) {
+      rgbd::LocalBundleAdjust(camera, options, level_scale, kf_id, &map);
+    }
+  }
+
+  RgbdFrameResult Process(const RgbdFrameInput& in) {
+    RgbdFrameResult res;
+    res.index = in.index;
+    res.t_ns = in.t_ns;
+    auto t0 = std::chrono::steady_clock::now();
+    if (in.image.empty()) {
+      res.note = "empty image";
+      if (state == RgbdTrackState::kTracking) state = RgbdTrackState::kLost;
+      has_velocity = false;
+      return res;
+    }
+    Frame f = Prepare(in);
+    res.ms_features = MsSince(t0);
+    res.features = static_cast<int>(f.kps.size());
+    for (float z : f.depth) res.features_with_depth += z > 0;
+    t0 = std::chrono::steady_clock::now();
+
+    if (state == RgbdTrackState::kNotInitialised) {
+      if (res.features_with_depth < std::max(50, options.tracking.min_inliers)) {
+        res.note = "not initialised: " + std::to_string(res.features_with_depth) +
+                   " keypoints with depth";
+        res.ms_tracking = MsSince(t0);
+        return res;
+      }
+      Initialise(f);
+      res.ms_tracking = MsSince(t0);
+      res.tracked = res.keyframe = res.initialised = true;
+      res.T_wc = f.T_wc;
+      res.inliers = f.Inliers();
+      records.push_back({f.t_ns, f.index, reference_kf, SE3()});
+      last = std::move(f);
+      has_velocity = false;
+      return res;
+    }
+
+    bool ok = false;
+    if (state == RgbdTrackState::kTracking) {
+      const SE3 prediction = has_velocity ? last.T_wc * velocity : last.T_wc;
+      ok = TrackWithMotionModel(f, prediction);
+    }
+    if (!ok) {
+      ok = Relocalise(f);
+      res.relocalised = ok;
+    }
+    int inliers = 0;
+    if (ok) {
+      res.matches = static_cast<int>(f.matched.size());
+      inliers = TrackLocalMap(f);
+      ok = inliers >= options.tracking.min_inliers;
+    }
+    res.inliers = inliers;
+    res.ms_tracking = MsSince(t0);
+    if (!ok) {
+      res.note = f.kps.size() < 10 ? "lost: no features (" + std::to_string(f.kps.size()) + ")"
+                                   : "lost: " + std::to_string(inliers) + " inliers";
+      res.relocalised = false;
+      state = RgbdTrackState::kLost;
+      has_velocity = false;
+      return res;
+    }
+    if (state == RgbdTrackState::kTracking && last.index >= 0)
+      velocity = last.T_wc.inverse() * f.T_wc;
+    has_velocity = state == RgbdTrackState::kTracking;
+    state = RgbdTrackState::kTracking;
+    res.tracked = true;
+
+    t0 = std::chrono::steady_clock::now();
+    if (NeedKeyframe(f, inliers)) {
+      CreateKeyframe(f);
+      const int64_t kf_id = reference_kf;
+      Map(kf_id);
+      f.T_wc = map.keyframes.at(kf_id).T_wc;  // refined by the local BA
+      // The keyframe's current landmarks are the next frame's candidates.
+      const Keyframe& kf = map.keyframes.at(kf_id);
+      f.ClearMatches();
+      for (size_t i = 0; i < kf.point_ids.size(); ++i)
+        if (kf.point_ids[i] >= 0) f.SetMatch(static_cast<int>(i), kf.point_ids[i]);
+      res.keyframe = true;
+    }
+    res.ms_mapping = MsSince(t0);
+    res.T_wc = f.T_wc;
+    auto ref = map.keyframes.find(reference_kf);
+    if (ref == map.keyframes.end()) ref = std::prev(map.keyframes.end());
+    records.push_back({f.t_ns, f.index, ref->first, ref->second.T_wc.inverse() * f.T_wc});
+    last = std::move(f);
+    return res;
+  }
+};
+
+RgbdTracker::RgbdTracker(const CameraModel& camera, const RgbdOptions& options) {
+  options.Check();
+  impl_ = std::make_unique<Impl>(camera, options);
+  impl_->last.index = -1;
+}
+
+RgbdTracker::~RgbdTracker() = default;
+
+RgbdFrameResult RgbdTracker::Process(const RgbdFrameInput& frame) { return impl_->Process(frame); }
+RgbdTrackState RgbdTracker::state() const { return impl_->state; }
+size_t RgbdTracker::num_keyframes() const { return impl_->map.keyframes.size(); }
+size_t RgbdTracker::num_landmarks() const { return impl_->map.landmarks.size(); }
+
+std::vector<StampedPose> RgbdTracker::FrameTrajectory() const {
+  std::vector<StampedPose> out;
+  for (const FrameRecord& r : impl_->records) {
+    auto kf = impl_->map.keyframes.find(r.reference_keyframe);
+    if (kf == impl_->map.keyframes.end()) continue;  // (keyframes are never deleted)
+    out.push_back({r.t_ns, r.index, kf->second.T_wc * r.T_kf_c});
+  }
+  return out;
+}
+
+std::vector<StampedPose> RgbdTracker::KeyframeTrajectory() const {
+  std::vector<StampedPose> out;
+  for (const auto& [id, kf] : impl_->map.keyframes) out.push_back({kf.t_ns, kf.frame_index, kf.T_wc});
+  return out;
+}
+
+Map RgbdTracker::ToMap() const {
+  const CameraModel& cam = impl_->camera;
+  Map m;
+  MapCamera mc;
+  mc.id = 0;
+  mc.model = ToString(cam.type());
+  mc.width = cam.width();
+  mc.height = cam.height();
+  mc.fx = cam.fx();
+  mc.fy = cam.fy();
+  mc.cx = cam.cx();
+  mc.cy = cam.cy();
+  mc.distortion = cam.distortion();
+  m.cameras.push_back(mc);
+  for (const auto& [id, kf] : impl_->map.keyframes) {
+    MapKeyframe mk;
+    mk.id = id;
+    mk.t_ns = kf.t_ns;
+    mk.camera_id = 0;
+    mk.T_world_cam = kf.T_wc;
+    mk.image_path = kf.image_path;
+    mk.depth_path = kf.depth_path;
+    mk.keypoints.reserve(kf.keypoints.size());
+    for (size_t i = 0; i < kf.keypoints.size(); ++i) {
+      MapKeypoint k;
+      k.u = kf.keypoints[i].pt.x;
+      k.v = kf.keypoints[i].pt.y;
+      k.depth_m = kf.depth[i];
+      k.octave = kf.keypoints[i].octave;
+      k.point_id = kf.point_ids[i];
+      mk.keypoints.push_back(k);
+    }
+    m.keyframes.push_back(std::move(mk));
+  }
+  for (const auto& [id, lm] : impl_->map.landmarks) {
+    MapPoint p;
+    p.id = id;
+    p.position = lm.p_w;
+    p.rgb = lm.rgb;
+    p.descriptor = lm.descriptor;
+    p.error_px = lm.error_px;
+    for (const auto& [kf, kp] : lm.observations) p.observations.push_back({kf, kp});
+    m.points.push_back(std::move(p));
+  }
+  return m;
+}
+
+}  // namespace inspectmap

@@ -1,0 +1,1 @@
+inspectmap_test(map map SOURCES map_test.cc DEPS inspectmap::map)
