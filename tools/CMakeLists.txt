@@ -14,3 +14,6 @@ target_link_libraries(inspectmap PRIVATE inspectmap::rgbd)
 # `inspectmap export`: map exports (lib/export, docs/exports.md).
 target_sources(inspectmap PRIVATE export_command.cc)
 target_link_libraries(inspectmap PRIVATE inspectmap::export)
+# `inspectmap run` (pipelines) and `inspectmap report` (lib/pipeline, docs/pipelines.md).
+target_sources(inspectmap PRIVATE run_command.cc report_command.cc)
+target_link_libraries(inspectmap PRIVATE inspectmap::pipeline)

@@ -26,6 +26,8 @@ int RunSimulate(int argc, char** argv);
 int RunFeatures(int argc, char** argv);
 int RunExport(int argc, char** argv);
 int RunBaseline(int argc, char** argv);
+int RunRun(int argc, char** argv);
+int RunReport(int argc, char** argv);
 
 // All subcommands, in the order `inspectmap help` lists them.
 const std::vector<Command>& Commands();

@@ -26,6 +26,10 @@ const std::vector<Command>& Commands() {
        &RunExport},
       {"baseline", "peer systems on the same frames: `baseline opencv-rgbd` (OpenCV RGB-D odometry)",
        &RunBaseline},
+      {"run", "run a pipeline (pipelines/*.yaml): stages in one run folder, unchanged ones skipped",
+       &RunRun},
+      {"report", "one HTML page (and report.md) of a run folder: stages, tracking, metrics, exports",
+       &RunReport},
   };
   return commands;
 }

@@ -29,18 +29,16 @@ int RunTrack(int argc, char** argv) {
       ->required();
   app.add_option("--out", out, "run folder to write")->required();
   AddDatasetOptions(app, &dataset_options);
-  app.add_option_function<std::string>(
-         "--rgbd-config",
-         [&options](const std::string& file) { ReadOptionsFile(file, "rgbd", &options.rgbd); },
-         "YAML file whose `rgbd:` section sets the tracker (configs/rgbd/*.yaml)")
-      ->trigger_on_parse();
-  app.add_option("--set", overrides, "override a tracker option: key.sub=value (repeatable)");
+  app.add_option("--set", overrides, "override a tracker option of the rgbd: section, e.g. tracking.min_inliers=40 (repeatable)");
   app.add_option("--max-frames", options.max_frames, "process at most N RGB-D pairs (0 = all)")
       ->capture_default_str();
   app.add_flag("--force", force, "replace an existing, non-empty run folder");
   app.add_flag("--quiet", quiet, "no progress output");
   if (int code = ParseCli(app, argc, argv); code >= 0) return code;
 
+  // --config FILE: its `dataset:` section (read while parsing) and its `rgbd:` section.
+  if (CLI::Option* config = app.get_option("--config"); config->count() > 0)
+    ReadOptionsFile(config->as<std::string>(), "rgbd", &options.rgbd);
   ApplyOverrides(overrides, "--set", &options.rgbd);
   options.Check();
   const auto dataset = OpenDataset(dataset_path, dataset_options);

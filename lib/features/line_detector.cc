@@ -201,7 +201,7 @@ LineDetector::LineDetector(const LineDetectorOptions& options)
   impl_->lbd = ld::BinaryDescriptor::createBinaryDescriptor();
 }
 
-LineDetector::~LineDetector() { delete impl_; }
+LineDetector::~LineDetector() = default;
 
 cv::Mat LineDetector::Describe(const cv::Mat& gray, const std::vector<LineSegment>& lines) const {
   cv::Mat descriptors;

@@ -6,6 +6,7 @@
 // from code that already uses OpenCV.
 #pragma once
 
+#include <memory>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -77,6 +78,7 @@ struct LineFeatureSet {
   cv::Mat descriptors;             // LBD, CV_8U, 32 bytes a row (empty if not described).
 };
 
+// Not thread-safe: OpenCV's detectors and LBD keep state between calls.
 class LineDetector {
  public:
   // Throws InputError if options.Check() fails.
@@ -97,7 +99,7 @@ class LineDetector {
  private:
   struct Impl;
   LineDetectorOptions options_;
-  Impl* impl_;
+  std::unique_ptr<Impl> impl_;
 };
 
 // Orients `segment` by polarity (see LineSegment) and sets its mean gradient, sampled

@@ -97,6 +97,7 @@ std::vector<cv::DMatch> RejectByEssential(const std::vector<cv::KeyPoint>& query
                                           cv::Mat* essential = nullptr);
 
 // Keypoint indices binned in square cells: the candidates within a radius of a point.
+// Keeps a pointer to `keypoints`, which must outlive the grid.
 class KeypointGrid {
  public:
   KeypointGrid(const std::vector<cv::KeyPoint>& keypoints, float cell_px);

@@ -64,6 +64,17 @@ inline double IntervalSeconds(TimeNs d) {
   return d < kNsPerSecond ? static_cast<double>(d) * 1e-9 : NsToSeconds(d);
 }
 
+// [x]x M for a 3xN M, by cross products (6N multiplications instead of 9N).
+template <int N, typename Derived>
+inline Eigen::Matrix<double, 3, N> SkewTimes(const Eigen::Vector3d& x,
+                                             const Eigen::MatrixBase<Derived>& M) {
+  Eigen::Matrix<double, 3, N> R;
+  R.row(0) = x.y() * M.row(2) - x.z() * M.row(1);
+  R.row(1) = x.z() * M.row(0) - x.x() * M.row(2);
+  R.row(2) = x.x() * M.row(1) - x.y() * M.row(0);
+  return R;
+}
+
 // One integration step linearised in the error state x = [phi_s, v, p], where the
 // rotation error is expressed in the frame at t0 (phi_s = delta_R phi, a left
 // perturbation of delta_R; converted to the right perturbation of the interface at the
@@ -73,17 +84,6 @@ inline double IntervalSeconds(TimeNs d) {
 //   B = [Br, 0; Bvg, Bva; Bpg, Bpa]   for the input error e = [bg, ba].
 // Euler and midpoint have Np = (h / dt) Nv, Bpg = (h / dt) Bvg, Bpa = (h / dt) Bva with
 // h = dt^2 / 2 (`proportional`), which saves products.
-// [x]x M for a 3xN M, by cross products (6N multiplications instead of 9N).
-template <int N>
-inline Eigen::Matrix<double, 3, N> SkewTimes(const Eigen::Vector3d& x,
-                                             const Eigen::Matrix<double, 3, N>& M) {
-  Eigen::Matrix<double, 3, N> R;
-  R.row(0) = x.y() * M.row(2) - x.z() * M.row(1);
-  R.row(1) = x.z() * M.row(0) - x.x() * M.row(2);
-  R.row(2) = x.x() * M.row(1) - x.y() * M.row(0);
-  return R;
-}
-
 struct Step {
   double dt = 0.0, h = 0.0;
   bool proportional = true;
@@ -97,15 +97,17 @@ struct Step {
   //   pp' = pp + dt (vp + vp^T) + dt^2 vv + M rp + (M rp)^T + dt (M rv + (M rv)^T) + M rr M^T.
   // With G given, also adds G + G^T (the noise and cross terms) in the same pass.
   void PropagateSymmetric(Matrix9d& P, const Matrix9d& G) const {
-    const Eigen::Matrix3d Prr = P.block<3, 3>(0, 0), Prv = P.block<3, 3>(0, 3),
-                          Prp = P.block<3, 3>(0, 6), Pvv = P.block<3, 3>(3, 3),
-                          Pvp = P.block<3, 3>(3, 6), Ppp = P.block<3, 3>(6, 6);
+    // In place: the products first (they read rr, rv, rp), then the blocks in the order
+    // pp, vp, vv, rp, rv, rr, each before the blocks it reads are overwritten.
+    const auto Prr = P.block<3, 3>(0, 0);
+    const auto Prv = P.block<3, 3>(0, 3);
+    const auto Prp = P.block<3, 3>(0, 6);
     // N X M^T with skew N, M: (M (N X)^T)^T.
     Eigen::Matrix3d Tp, Up, Wp, Qvp, Qpp;
     const Eigen::Matrix3d Tv = SkewTimes<3>(nv, Prr);
     const Eigen::Matrix3d Uv = SkewTimes<3>(nv, Prv);
     const Eigen::Matrix3d Wv = SkewTimes<3>(nv, Prp);
-    const Eigen::Matrix3d Qvv = SkewTimes<3>(nv, Eigen::Matrix3d(Tv.transpose())).transpose();
+    const Eigen::Matrix3d Qvv = SkewTimes<3>(nv, Tv.transpose()).transpose();
     if (proportional) {
       const double k = h / dt;
       Tp = k * Tv;
@@ -117,44 +119,36 @@ struct Step {
       Tp = SkewTimes<3>(np, Prr);
       Up = SkewTimes<3>(np, Prv);
       Wp = SkewTimes<3>(np, Prp);
-      Qvp = SkewTimes<3>(np, Eigen::Matrix3d(Tv.transpose())).transpose();
-      Qpp = SkewTimes<3>(np, Eigen::Matrix3d(Tp.transpose())).transpose();
+      Qvp = SkewTimes<3>(np, Tv.transpose()).transpose();
+      Qpp = SkewTimes<3>(np, Tp.transpose()).transpose();
     }
     const auto g = [&G](int i, int j) { return G.block<3, 3>(3 * i, 3 * j); };
-    const Eigen::Matrix3d rr = Prr + g(0, 0) + g(0, 0).transpose();
-    const Eigen::Matrix3d rv = Tv.transpose() + Prv + g(0, 1) + g(1, 0).transpose();
-    const Eigen::Matrix3d rp = Tp.transpose() + dt * Prv + Prp + g(0, 2) + g(2, 0).transpose();
-    const Eigen::Matrix3d vv = Pvv + Uv + Uv.transpose() + Qvv + g(1, 1) + g(1, 1).transpose();
-    const Eigen::Matrix3d vp =
-        Pvp + dt * Pvv + Wv + dt * Uv + Up.transpose() + Qvp + g(1, 2) + g(2, 1).transpose();
-    const Eigen::Matrix3d pp = Ppp + dt * (Pvp + Pvp.transpose()) + (dt * dt) * Pvv + Wp +
-                               Wp.transpose() + dt * (Up + Up.transpose()) + Qpp + g(2, 2) +
-                               g(2, 2).transpose();
-    P.block<3, 3>(0, 0) = rr;
-    P.block<3, 3>(0, 3) = rv;
-    P.block<3, 3>(3, 0) = rv.transpose();
-    P.block<3, 3>(0, 6) = rp;
-    P.block<3, 3>(6, 0) = rp.transpose();
-    P.block<3, 3>(3, 3) = vv;
-    P.block<3, 3>(3, 6) = vp;
-    P.block<3, 3>(6, 3) = vp.transpose();
-    P.block<3, 3>(6, 6) = pp;
+    auto Pvv = P.block<3, 3>(3, 3);
+    auto Pvp = P.block<3, 3>(3, 6);
+    auto Ppp = P.block<3, 3>(6, 6);
+    Ppp += dt * (Pvp + Pvp.transpose()) + (dt * dt) * Pvv + Wp + Wp.transpose() +
+           dt * (Up + Up.transpose()) + Qpp + g(2, 2) + g(2, 2).transpose();
+    Pvp += dt * Pvv + Wv + dt * Uv + Up.transpose() + Qvp + g(1, 2) + g(2, 1).transpose();
+    Pvv += Uv + Uv.transpose() + Qvv + g(1, 1) + g(1, 1).transpose();
+    P.block<3, 3>(0, 6) += Tp.transpose() + dt * Prv + g(0, 2) + g(2, 0).transpose();
+    P.block<3, 3>(0, 3) += Tv.transpose() + g(0, 1) + g(1, 0).transpose();
+    P.block<3, 3>(0, 0) += g(0, 0) + g(0, 0).transpose();
+    P.block<3, 3>(3, 0) = P.block<3, 3>(0, 3).transpose();
+    P.block<3, 3>(6, 0) = P.block<3, 3>(0, 6).transpose();
+    P.block<3, 3>(6, 3) = Pvp.transpose();
   }
 
-  // A X for a 9x6 X whose top-right 3x3 block is zero (bias Jacobians and cross
-  // covariances: the rotation does not depend on the accel bias).
-  Matrix96d ApplyA(const Matrix96d& X) const {
-    Matrix96d Y = X;
-    Y.bottomRows<3>() += dt * X.middleRows<3>(3);
-    const Eigen::Matrix3d Xr = X.block<3, 3>(0, 0);
-    const Eigen::Matrix3d NvXr = SkewTimes<3>(nv, Xr);
-    Y.block<3, 3>(3, 0) += NvXr;
+  // X = A X in place, for a 9x6 X whose top-right 3x3 block is zero (bias Jacobians and
+  // cross covariances: the rotation does not depend on the accel bias).
+  void ApplyA(Matrix96d& X) const {
+    const Eigen::Matrix3d NvXr = SkewTimes<3>(nv, X.block<3, 3>(0, 0));
+    X.bottomRows<3>() += dt * X.middleRows<3>(3);  // before the velocity rows change
     if (proportional) {
-      Y.block<3, 3>(6, 0) += (h / dt) * NvXr;
+      X.block<3, 3>(6, 0) += (h / dt) * NvXr;
     } else {
-      Y.block<3, 3>(6, 0) += SkewTimes<3>(np, Xr);
+      X.block<3, 3>(6, 0) += SkewTimes<3>(np, X.block<3, 3>(0, 0));
     }
-    return Y;
+    X.block<3, 3>(3, 0) += NvXr;
   }
   // X += B.
   void AddB(Matrix96d& X) const {
@@ -209,9 +203,13 @@ void InterpolateAt(const std::vector<ImuSample>& raw, size_t j, TimeNs t_ns,
   gyro->setZero();
   accel->setZero();
   for (size_t i = 0; i < n; ++i) {
-    double w = 1.0;
-    for (size_t m = 0; m < n; ++m)
-      if (m != i) w *= (0.0 - x[m]) / (x[i] - x[m]);
+    double num = 1.0, den = 1.0;
+    for (size_t m = 0; m < n; ++m) {
+      if (m == i) continue;
+      num *= -x[m];
+      den *= x[i] - x[m];
+    }
+    const double w = num / den;
     *gyro += w * raw[lo + i].gyro_rad_s;
     *accel += w * raw[lo + i].accel_m_s2;
   }
@@ -501,22 +499,20 @@ void ImuPreintegrator::Run(const ImuBias& bias) {
     // with G = F B^T, F = A C + B (Qn + S) / 2; C' = A C + B S; S' = S + Qw; J' = A J + B.
     Vector6d q;
     q << Eigen::Vector3d::Constant(var_g / dt), Eigen::Vector3d::Constant(var_a / dt);
-    Matrix96d AC;
+    Matrix96d F;
     if (walk) {
-      AC = L.ApplyA(C);
+      L.ApplyA(C);  // C = A C here, + B S below
+      F = C;
+      L.AddB(F, 0.5 * (q + S));
     } else {
-      AC.setZero();
+      F.setZero();
+      L.AddB(F, 0.5 * q);
     }
-    Matrix96d F = AC;
-    L.AddB(F, 0.5 * (walk ? Vector6d(q + S) : q));
     const Matrix9d G = L.TimesBTransposed(F);
     L.PropagateSymmetric(P, G);
-    J = L.ApplyA(J);
+    L.ApplyA(J);
     L.AddB(J);
-    if (walk) {
-      C = AC;
-      L.AddB(C, S);
-    }
+    if (walk) L.AddB(C, S);
     S.head<3>().array() += var_bg * dt;
     S.tail<3>().array() += var_ba * dt;
   }

@@ -4,3 +4,5 @@ inspectmap_module(rgbd
   PUBLIC_DEPS inspectmap::features inspectmap::map inspectmap::io opencv_core
   PRIVATE_DEPS inspectmap::optim opencv_calib3d opencv_imgproc Ceres::ceres fmt::fmt
                nlohmann_json::nlohmann_json)
+target_compile_definitions(inspectmap_rgbd PRIVATE INSPECTMAP_VERSION="${PROJECT_VERSION}"
+                           INSPECTMAP_BUILD_TYPE="${CMAKE_BUILD_TYPE}")

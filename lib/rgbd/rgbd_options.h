@@ -18,7 +18,12 @@ struct RgbdDepthOptions {
   // A keypoint's depth is dropped when a 3x3 neighbour differs by more than this
   // share of it (depth edge); 0 = keep every depth [-].
   double max_relative_spread = 0.0;
+  // Move depth points from the depth image's stamp to the colour image's with the
+  // constant-velocity motion (unsynchronised RGB-D sensors such as TUM fr1's).
+  bool compensate_time_offset = true;
   void Visit(OptionVisitor& v) {
+    v.Field("compensate_time_offset", &compensate_time_offset,
+            "move depth points from the depth stamp to the colour stamp (constant velocity)");
     v.Field("max_relative_spread", &max_relative_spread,
             "drop a keypoint's depth when a 3x3 neighbour differs by more than this share (0 = off)");
     v.Field("min_depth_m", &min_depth_m, "depths below are invalid [m]");
@@ -42,7 +47,10 @@ struct RgbdTrackingOptions {
   int optimisation_rounds = 4;        // Outlier classification rounds of the pose solve [-].
   int iterations_per_round = 10;      // Ceres iterations per round [-].
   int relocalisation_keyframes = 20;  // Recent keyframes matched against when lost [-].
+  bool subpixel_refinement = false;   // cornerSubPix on level-0 keypoints.
   void Visit(OptionVisitor& v) {
+    v.Field("subpixel_refinement", &subpixel_refinement,
+            "refine level-0 keypoints to sub-pixel corner positions");
     v.Field("sigma_px", &sigma_px, "keypoint noise at level 0 [px]");
     v.Field("max_hamming", &max_hamming, "largest ORB descriptor distance of a match [bits]");
     v.Field("ratio", &ratio, "best < ratio * second-best distance in a window");
@@ -85,7 +93,12 @@ struct RgbdMappingOptions {
   int ba_fixed_keyframes = 20; // Largest number of fixed keyframes anchoring it [-].
   int ba_iterations = 10;      // Ceres iterations, before and after outlier removal [-].
   double min_found_ratio = 0.25;  // Cull points found in < ratio of the frames that see them.
+  // At the end, re-solve every non-keyframe pose against the final map (off: on the
+  // simulated desk it raised the 1-frame RPE from 1.4 to 1.6 mm at equal ATE).
+  bool final_pose_refinement = false;
   void Visit(OptionVisitor& v) {
+    v.Field("final_pose_refinement", &final_pose_refinement,
+            "at the end, re-solve every non-keyframe pose against the final landmarks");
     v.Field("local_ba", &local_ba, "run local bundle adjustment after each keyframe");
     v.Field("ba_keyframes", &ba_keyframes, "covisible keyframes optimised with the new one");
     v.Field("ba_fixed_keyframes", &ba_fixed_keyframes,

@@ -67,6 +67,7 @@ RgbdRunResult RunRgbd(const Dataset& dataset, const RgbdRunOptions& options,
     in.image_path = c.path.string();
     in.depth_path = d.path.string();
     in.depth_scale = depth_factor;
+    in.depth_t_ns = d.t_ns;
     RgbdFrameResult r;
     try {
       if (!c.present) throw InputError(c.path.string(), 0, "listed image is missing");
@@ -195,7 +196,23 @@ void WriteRgbdRun(const RgbdRunResult& r, const RgbdRunOptions& options,
                        {"total_median", Percentile(total_ms, 0.5)}, {"total_p95", Percentile(total_ms, 0.95)}};
   j["wall_s"] = r.wall_s;
   WriteFileAtomic(dir / "summary.json", j.dump(2) + "\n");
-  WriteFileAtomic(dir / "config.yaml", OptionsToYaml(options));
+  const std::string config = OptionsToYaml(options);
+  WriteFileAtomic(dir / "config.yaml", config);
+
+  // manifest.json: what produced this run, so it can be reproduced and compared.
+  uint64_t hash = 1469598103934665603ull;  // FNV-1a 64 of the effective config
+  for (unsigned char c : config) hash = (hash ^ c) * 1099511628211ull;
+  nlohmann::json m;
+  m["producer"] = "inspectmap track (rgbd)";
+  m["inspectmap_version"] = INSPECTMAP_VERSION;
+  m["compiler"] = fmt::format("{} {}", __VERSION__, INSPECTMAP_BUILD_TYPE);
+  m["dataset"] = r.map.metadata.count("dataset") ? r.map.metadata.at("dataset") : "";
+  m["config_hash_fnv1a64"] = fmt::format("{:016x}", hash);
+  m["deterministic"] = true;  // single-threaded; no random sampling outside fixed-seed RANSAC
+  m["outputs"] = {"trajectory.txt", "keyframes.txt", "map.bin", "timing.csv", "log.txt",
+                  "summary.json", "config.yaml"};
+  m["wall_s"] = r.wall_s;
+  WriteFileAtomic(dir / "manifest.json", m.dump(2) + "\n");
 }
 
 }  // namespace inspectmap

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <optional>
 #include <set>
 
 #include "features/matching.h"
@@ -117,11 +118,27 @@ struct Frame {
   }
 };
 
+struct PoseObservation {
+  Eigen::Vector2d uv;
+  float depth = 0;
+  int octave = 0;
+  Eigen::Vector3d p_w;
+};
+
+// A tracked frame's inlier match, kept for the final pose refinement.
+struct FrameMatch {
+  float u, v, depth;
+  int octave;
+  int64_t landmark;
+};
+
 struct FrameRecord {
   TimeNs t_ns;
   int64_t index;
   int64_t reference_keyframe;
   SE3 T_kf_c;
+  bool keyframe = false;
+  std::vector<FrameMatch> matches;
 };
 
 }  // namespace
@@ -136,12 +153,13 @@ struct RgbdTracker::Impl {
   Frame last;
   bool has_velocity = false;
   SE3 velocity;  // T_wc_{k-1}^-1 T_wc_k
+  TimeNs velocity_dt_ns = 0;  // t_k - t_{k-1} of that velocity
   int64_t reference_kf = -1;
   int64_t last_kf_frame = 0;
   int64_t last_reloc_frame = -1000;
   std::vector<FrameRecord> records;
   std::vector<int64_t> recent_landmarks;
-  SE3Manifold manifold;
+  mutable SE3Manifold manifold;
 
   Impl(const CameraModel& cam, const RgbdOptions& o) : camera(cam), options(o), orb(o.orb) {
     for (int l = 0; l < o.orb.num_levels; ++l)
@@ -152,6 +170,42 @@ struct RgbdTracker::Impl {
     return std::clamp(kp.octave, 0, static_cast<int>(level_scale.size()) - 1);
   }
 
+  // Camera motion from the colour stamp to the depth stamp, from the constant-velocity
+  // model: unsynchronised sensors (TUM fr1: depth +-15 ms from colour) otherwise put
+  // every depth point where the camera was, not where it is.
+  std::optional<SE3> ColourFromDepthMotion(const RgbdFrameInput& in) const {
+    if (!options.depth.compensate_time_offset || !has_velocity || in.depth_t_ns == 0 ||
+        in.depth_t_ns == in.t_ns || velocity_dt_ns <= 0)
+      return std::nullopt;
+    const double s = static_cast<double>(in.depth_t_ns - in.t_ns) / static_cast<double>(velocity_dt_ns);
+    if (std::abs(s) > 1.0) return std::nullopt;
+    return SE3::Exp(s * velocity.Log());
+  }
+
+  // Sub-pixel corner positions (cv::cornerSubPix) for the finest-level keypoints;
+  // a refinement that moves a corner by more than 1 px is discarded.
+  static void RefineSubpixel(const cv::Mat& image, std::vector<cv::KeyPoint>* kps) {
+    cv::Mat grey;
+    if (image.channels() == 3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+    else grey = image;
+    std::vector<cv::Point2f> pts;
+    std::vector<size_t> idx;
+    for (size_t i = 0; i < kps->size(); ++i)
+      if ((*kps)[i].octave == 0) {
+        pts.push_back((*kps)[i].pt);
+        idx.push_back(i);
+      }
+    if (pts.empty()) return;
+    const std::vector<cv::Point2f> before = pts;
+    cv::cornerSubPix(grey, pts, cv::Size(3, 3), cv::Size(-1, -1),
+                     cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 10, 0.01));
+    for (size_t k = 0; k < pts.size(); ++k) {
+      const cv::Point2f d = pts[k] - before[k];
+      if (d.x * d.x + d.y * d.y <= 1.0f && std::isfinite(pts[k].x) && std::isfinite(pts[k].y))
+        (*kps)[idx[k]].pt = pts[k];
+    }
+  }
+
   Frame Prepare(const RgbdFrameInput& in) const {
     Frame f;
     f.index = in.index;
@@ -160,6 +214,7 @@ struct RgbdTracker::Impl {
     f.depth_path = in.depth_path;
     FeatureSet fs = orb.Extract(in.image);
     f.kps = std::move(fs.keypoints);
+    if (options.tracking.subpixel_refinement && !f.kps.empty()) RefineSubpixel(in.image, &f.kps);
     f.desc = fs.descriptors;
     const size_t n = f.kps.size();
     f.depth.assign(n, 0.f);
@@ -167,15 +222,39 @@ struct RgbdTracker::Impl {
     f.point_ids.assign(n, -1);
     f.outlier.assign(n, 0);
     const RgbdDepthOptions& d = options.depth;
+    const std::optional<SE3> c_from_d = ColourFromDepthMotion(in);
+    const std::optional<SE3> d_from_c = c_from_d ? std::optional<SE3>(c_from_d->inverse()) : std::nullopt;
+    auto depth_at = [&](double uf, double vf) -> float {
+      const int u = static_cast<int>(std::lround(uf));
+      const int v = static_cast<int>(std::lround(vf));
+      if (in.depth_m.empty() || u < 0 || v < 0 || u >= in.depth_m.cols || v >= in.depth_m.rows) return 0.f;
+      const float z = in.depth_m.at<float>(v, u);
+      if (!std::isfinite(z) || z < d.min_depth_m || z > d.max_depth_m) return 0.f;
+      if (!DepthConsistent(in.depth_m, u, v, z, d.max_relative_spread)) return 0.f;
+      return z;
+    };
     for (size_t i = 0; i < n; ++i) {
+      const Eigen::Vector2d uv(f.kps[i].pt.x, f.kps[i].pt.y);
+      float z = depth_at(uv.x(), uv.y());
+      if (z > 0 && c_from_d) {
+        // Where the keypoint's point was in the depth image, and its depth now.
+        const Eigen::Vector3d ray = camera.Unproject(uv);
+        Eigen::Vector2d uv_d;
+        if (camera.Project(*d_from_c * (ray * z), &uv_d)) {
+          const float zd = depth_at(uv_d.x(), uv_d.y());
+          if (zd > 0) {
+            const Eigen::Vector3d p_c = *c_from_d * (camera.Unproject(uv_d) * zd);
+            z = p_c.z() > d.min_depth_m ? static_cast<float>(p_c.z()) : 0.f;
+          } else {
+            z = 0.f;
+          }
+        } else {
+          z = 0.f;
+        }
+      }
+      f.depth[i] = z;
       const int u = static_cast<int>(std::lround(f.kps[i].pt.x));
       const int v = static_cast<int>(std::lround(f.kps[i].pt.y));
-      if (!in.depth_m.empty() && u >= 0 && v >= 0 && u < in.depth_m.cols && v < in.depth_m.rows) {
-        const float z = in.depth_m.at<float>(v, u);
-        if (std::isfinite(z) && z >= d.min_depth_m && z <= d.max_depth_m &&
-            DepthConsistent(in.depth_m, u, v, z, d.max_relative_spread))
-          f.depth[i] = z;
-      }
       if (u >= 0 && v >= 0 && u < in.image.cols && v < in.image.rows) {
         if (in.image.channels() == 3) {
           const cv::Vec3b bgr = in.image.at<cv::Vec3b>(v, u);
@@ -210,44 +289,36 @@ struct RgbdTracker::Impl {
     return r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
   }
 
-  // Motion-only optimisation of f.T_wc over its matches, with outlier rounds.
-  // Returns the inlier count.
-  int OptimizePose(Frame& f) {
+  // Motion-only optimisation of T_wc over observations of fixed world points, with
+  // outlier rounds (robust Huber, then chi-square classification; the last round
+  // without the robust kernel, as ORB-SLAM). `outlier` is in/out (one per observation).
+  SE3 SolvePose(const SE3& initial, const std::vector<PoseObservation>& obs,
+                std::vector<char>* outlier, int rounds) const {
     const RgbdTrackingOptions& t = options.tracking;
-    std::vector<int> idx;
-    std::vector<Eigen::Vector3d> pts;
-    for (size_t i = 0; i < f.point_ids.size(); ++i) {
-      if (f.point_ids[i] < 0) continue;
-      auto lm = map.landmarks.find(f.point_ids[i]);
-      if (lm == map.landmarks.end()) {
-        f.Unmatch(static_cast<int>(i));
-        continue;
-      }
-      idx.push_back(static_cast<int>(i));
-      pts.push_back(lm->second.p_w);
-      f.outlier[i] = 0;
-    }
-    if (idx.size() < 3) return 0;
     std::array<double, 7> pose;
-    PoseToParams(f.T_wc, pose.data());
-    for (int round = 0; round < t.optimisation_rounds; ++round) {
+    PoseToParams(initial, pose.data());
+    std::vector<Eigen::Vector3d> pts(obs.size());
+    for (size_t k = 0; k < obs.size(); ++k) pts[k] = obs[k].p_w;
+    std::vector<std::unique_ptr<RgbdResidual>> residuals;
+    residuals.reserve(obs.size());
+    for (const PoseObservation& o : obs)
+      residuals.push_back(std::make_unique<RgbdResidual>(
+          &camera, o.uv, o.depth, t.sigma_px * level_scale[static_cast<size_t>(o.octave)],
+          options.depth.sigma_inv_depth));
+    for (int round = 0; round < rounds; ++round) {
       ceres::Problem::Options po;
       po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+      po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
       po.enable_fast_removal = false;
       ceres::Problem problem(po);
       problem.AddParameterBlock(pose.data(), 7, &manifold);
       int used = 0;
-      for (size_t k = 0; k < idx.size(); ++k) {
-        const int i = idx[k];
-        if (f.outlier[i]) continue;
-        const cv::KeyPoint& kp = f.kps[i];
-        auto* cost = new RgbdResidual(&camera, Eigen::Vector2d(kp.pt.x, kp.pt.y), f.depth[i],
-                                      Sigma(kp), options.depth.sigma_inv_depth);
+      for (size_t k = 0; k < obs.size(); ++k) {
+        if ((*outlier)[k]) continue;
         ceres::LossFunction* loss =
-            round + 1 < t.optimisation_rounds
-                ? new ceres::HuberLoss(std::sqrt(f.depth[i] > 0 ? kChi2Depth : kChi2Mono))
-                : nullptr;
-        problem.AddResidualBlock(cost, loss, pose.data(), pts[k].data());
+            round + 1 < rounds ? new ceres::HuberLoss(std::sqrt(obs[k].depth > 0 ? kChi2Depth : kChi2Mono))
+                               : nullptr;
+        problem.AddResidualBlock(residuals[k].get(), loss, pose.data(), pts[k].data());
         problem.SetParameterBlockConstant(pts[k].data());
         ++used;
       }
@@ -259,16 +330,41 @@ struct RgbdTracker::Impl {
       so.logging_type = ceres::SILENT;
       ceres::Solver::Summary summary;
       ceres::Solve(so, &problem, &summary);
-      const SE3 T = PoseFromParams(pose.data());
-      for (size_t k = 0; k < idx.size(); ++k) {
-        const int i = idx[k];
-        const double chi2 = Chi2(f, i, T, pts[k]);
-        f.outlier[i] = chi2 > (f.depth[i] > 0 ? kChi2Depth : kChi2Mono);
+      std::array<double, 3> r;
+      for (size_t k = 0; k < obs.size(); ++k) {
+        const double* params[] = {pose.data(), pts[k].data()};
+        const bool ok = residuals[k]->Evaluate(params, r.data(), nullptr);
+        const double chi2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+        (*outlier)[k] = !ok || chi2 > (obs[k].depth > 0 ? kChi2Depth : kChi2Mono);
       }
     }
-    f.T_wc = PoseFromParams(pose.data());
+    return PoseFromParams(pose.data());
+  }
+
+  // Motion-only optimisation of f.T_wc over its matches. Returns the inlier count.
+  int OptimizePose(Frame& f) {
+    std::vector<int> idx;
+    std::vector<PoseObservation> obs;
+    for (size_t i = 0; i < f.point_ids.size(); ++i) {
+      if (f.point_ids[i] < 0) continue;
+      auto lm = map.landmarks.find(f.point_ids[i]);
+      if (lm == map.landmarks.end()) {
+        f.Unmatch(static_cast<int>(i));
+        continue;
+      }
+      idx.push_back(static_cast<int>(i));
+      obs.push_back({Eigen::Vector2d(f.kps[i].pt.x, f.kps[i].pt.y), f.depth[i], Octave(f.kps[i]),
+                     lm->second.p_w});
+      f.outlier[i] = 0;
+    }
+    if (idx.size() < 3) return 0;
+    std::vector<char> outlier(obs.size(), 0);
+    f.T_wc = SolvePose(f.T_wc, obs, &outlier, options.tracking.optimisation_rounds);
     int inliers = 0;
-    for (int i : idx) inliers += !f.outlier[i];
+    for (size_t k = 0; k < idx.size(); ++k) {
+      f.outlier[idx[k]] = outlier[k];
+      inliers += !outlier[k];
+    }
     return inliers;
   }
 
@@ -584,7 +680,7 @@ struct RgbdTracker::Impl {
       res.tracked = res.keyframe = res.initialised = true;
       res.T_wc = f.T_wc;
       res.inliers = f.Inliers();
-      records.push_back({f.t_ns, f.index, reference_kf, SE3()});
+      records.push_back({f.t_ns, f.index, reference_kf, SE3(), true, {}});
       last = std::move(f);
       has_velocity = false;
       return res;
@@ -615,8 +711,10 @@ struct RgbdTracker::Impl {
       has_velocity = false;
       return res;
     }
-    if (state == RgbdTrackState::kTracking && last.index >= 0)
+    if (state == RgbdTrackState::kTracking && last.index >= 0) {
       velocity = last.T_wc.inverse() * f.T_wc;
+      velocity_dt_ns = f.t_ns - last.t_ns;
+    }
     has_velocity = state == RgbdTrackState::kTracking;
     state = RgbdTrackState::kTracking;
     res.tracked = true;
@@ -638,7 +736,13 @@ struct RgbdTracker::Impl {
     res.T_wc = f.T_wc;
     auto ref = map.keyframes.find(reference_kf);
     if (ref == map.keyframes.end()) ref = std::prev(map.keyframes.end());
-    records.push_back({f.t_ns, f.index, ref->first, ref->second.T_wc.inverse() * f.T_wc});
+    FrameRecord rec{f.t_ns, f.index, ref->first, ref->second.T_wc.inverse() * f.T_wc, res.keyframe, {}};
+    if (!res.keyframe && options.mapping.final_pose_refinement) {
+      for (size_t i = 0; i < f.point_ids.size(); ++i)
+        if (f.point_ids[i] >= 0 && !f.outlier[i])
+          rec.matches.push_back({f.kps[i].pt.x, f.kps[i].pt.y, f.depth[i], Octave(f.kps[i]), f.point_ids[i]});
+    }
+    records.push_back(std::move(rec));
     last = std::move(f);
     return res;
   }
@@ -662,7 +766,25 @@ std::vector<StampedPose> RgbdTracker::FrameTrajectory() const {
   for (const FrameRecord& r : impl_->records) {
     auto kf = impl_->map.keyframes.find(r.reference_keyframe);
     if (kf == impl_->map.keyframes.end()) continue;  // (keyframes are never deleted)
-    out.push_back({r.t_ns, r.index, kf->second.T_wc * r.T_kf_c});
+    SE3 T_wc = kf->second.T_wc * r.T_kf_c;
+    if (!r.keyframe && impl_->options.mapping.final_pose_refinement) {
+      // Re-solve the frame against the final landmark positions (the map has been
+      // refined by every later local BA since the frame was tracked).
+      std::vector<PoseObservation> obs;
+      for (const FrameMatch& m : r.matches) {
+        auto lm = impl_->map.landmarks.find(m.landmark);
+        if (lm == impl_->map.landmarks.end()) continue;
+        obs.push_back({Eigen::Vector2d(m.u, m.v), m.depth, m.octave, lm->second.p_w});
+      }
+      if (static_cast<int>(obs.size()) >= impl_->options.tracking.min_inliers) {
+        std::vector<char> outlier(obs.size(), 0);
+        const SE3 refined = impl_->SolvePose(T_wc, obs, &outlier, 2);
+        int inliers = 0;
+        for (char o : outlier) inliers += !o;
+        if (inliers >= impl_->options.tracking.min_inliers) T_wc = refined;
+      }
+    }
+    out.push_back({r.t_ns, r.index, T_wc});
   }
   return out;
 }

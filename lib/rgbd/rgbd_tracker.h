@@ -35,6 +35,7 @@ struct RgbdFrameInput {
   TimeNs t_ns = 0;
   cv::Mat image;             // 8-bit BGR or grey
   cv::Mat depth_m;           // CV_32F metres, 0 = invalid; may be empty (no depth)
+  TimeNs depth_t_ns = 0;     // stamp of the depth image (0: taken with the colour image)
   std::string image_path;    // recorded in keyframes
   std::string depth_path;
   double depth_scale = 5000; // depth PNG units per metre (recorded in the map)

@@ -42,6 +42,13 @@ void RunDetector(benchmark::State& state, const LineDetectorOptions& o) {
 void BM_LsdLbd(benchmark::State& state) { RunDetector(state, LineDetectorOptions{}); }
 BENCHMARK(BM_LsdLbd)->Unit(benchmark::kMillisecond);
 
+void BM_LsdLbdNoRefine(benchmark::State& state) {
+  LineDetectorOptions o;
+  o.lsd_refine = false;
+  RunDetector(state, o);
+}
+BENCHMARK(BM_LsdLbdNoRefine)->Unit(benchmark::kMillisecond);
+
 void BM_LsdLbdScale08(benchmark::State& state) {
   LineDetectorOptions o;
   o.lsd_scale = 0.8;

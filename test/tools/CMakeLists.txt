@@ -16,3 +16,8 @@ inspectmap_test(tools export_cli SOURCES export_cli_test.cc
                 DEPS inspectmap::map inspectmap::io inspectmap_test_room)
 target_compile_definitions(test_tools_export_cli PRIVATE INSPECTMAP_BINARY="$<TARGET_FILE:inspectmap>")
 add_dependencies(test_tools_export_cli inspectmap)
+# inspectmap track end to end on the TUM fr1/xyz slice (issue 6).
+inspectmap_test(tools track_cli SOURCES track_cli_test.cc DEPS inspectmap::util)
+target_compile_definitions(test_tools_track_cli PRIVATE INSPECTMAP_BINARY="$<TARGET_FILE:inspectmap>"
+                           INSPECTMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_tools_track_cli inspectmap)

@@ -1,0 +1,28 @@
+# RGB-D tracking and mapping on TUM freiburg1 (Kinect v1, 640x480, 30 Hz):
+#   inspectmap track --dataset rgbd_dataset_freiburg1_xyz --config configs/rgbd/tum_fr1.yaml --out RUN
+# Every key is optional (the defaults are in lib/rgbd/rgbd_options.h; a run writes all
+# of them, effective, to RUN/config.yaml). The camera comes from the data set
+# (configs/tum/fr1.yaml, chosen by the folder name).
+dataset:
+  tum_preset: fr1
+rgbd:
+  orb:
+    num_features: 1000      # ORB-SLAM's TUM setting
+    num_levels: 8
+    scale_factor: 1.2
+    initial_fast_threshold: 20
+    min_fast_threshold: 7
+  depth:
+    min_depth_m: 0.2
+    max_depth_m: 6.0
+    max_point_depth_m: 4.0  # ORB-SLAM: 40 x baseline(0.08 m) = 3.2 m "close" depth
+    sigma_inv_depth: 0.025  # ORB-SLAM's virtual baseline: 1 px / bf (40 px m)
+  tracking:
+    min_inliers: 30
+    local_keyframes: 12
+  keyframes:
+    min_tracked_ratio: 0.75
+    max_frames: 30          # at least one keyframe per second at 30 Hz
+  mapping:
+    local_ba: true
+    ba_keyframes: 10

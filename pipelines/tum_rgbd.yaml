@@ -1,0 +1,40 @@
+# A TUM RGB-D sequence (a folder with rgb.txt, depth.txt, groundtruth.txt): track it,
+# export the map (PLY, PCD, COLMAP, OctoMap), evaluate against the sequence's ground
+# truth, report.
+#
+#   inspectmap run pipelines/tum_rgbd.yaml --dataset ../shared/data/tum/rgbd_dataset_freiburg1_xyz \
+#       --out runs/fr1_xyz
+#   inspectmap run pipelines/tum_rgbd.yaml --dataset DIR --out RUN --set rgbd_config=my_tracker.yaml
+#
+# The camera comes from the folder name (fr1/fr2/fr3 presets, configs/tum/); the tracker
+# settings from `rgbd_config` (configs/rgbd/tum_fr1.yaml, also for fr2/fr3 as a start).
+name: tum_rgbd
+variables:
+  rgbd_config: "${source_dir}/configs/rgbd/tum_fr1.yaml"
+  align: se3                 # the camera moves in 6 DoF: SE(3) alignment, no scale
+stages:
+  - name: track
+    command: track
+    args:
+      dataset: "${dataset}"
+      rgbd-config: "${rgbd_config}"
+    inputs: ["${dataset}", "${rgbd_config}"]
+  - name: export
+    command: export
+    args:
+      run: "${stage:track}"
+      to: [ply, pcd, colmap, octomap]
+      set:
+        - up_axis=-y         # TUM maps start at the first camera, whose y points down
+  - name: eval
+    command: eval
+    args:
+      ref: "${dataset}/groundtruth.txt"
+      est: "${stage:track}/trajectory.txt"
+      align: "${align}"
+    inputs: ["${dataset}/groundtruth.txt"]
+  - name: report
+    command: report
+    args:
+      run: "${run}"
+    inputs: ["stage:track", "stage:export", "stage:eval"]

@@ -1,0 +1,67 @@
+// inspectmap track end to end on the real TUM fr1/xyz slice, then eval on its output;
+// one-line errors and exit 2 for bad input.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "support/test_support.h"
+#include "tools/cli_runner.h"
+
+namespace inspectmap {
+namespace {
+
+namespace fs = std::filesystem;
+using test::RunCli;
+
+TEST(TrackCli, TracksTheFr1XyzSliceAndEvalReadsTheResult) {
+  IM_REQUIRE_SHARED_DATA("tum/rgbd_dataset_freiburg1_xyz");
+  test::TempDir tmp;
+  const std::string ds = test::Shared("tum/rgbd_dataset_freiburg1_xyz");
+  const std::string run = (tmp / "run").string();
+  const auto r = RunCli("track --quiet --dataset " + ds + " --config " +
+                        std::string(INSPECTMAP_SOURCE_DIR) + "/configs/rgbd/tum_fr1.yaml --out " + run);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("tracked 32 of 32 frames (0 lost"), std::string::npos) << r.out;
+  for (const char* f : {"trajectory.txt", "keyframes.txt", "map.bin", "map.ply", "timing.csv",
+                        "log.txt", "summary.json", "config.yaml", "manifest.json"})
+    EXPECT_TRUE(fs::exists(tmp / "run" / f)) << f;
+  // 32 poses + the header line; 33 timing lines.
+  EXPECT_EQ(test::Lines(test::ReadText(tmp / "run/timing.csv")), 33u);
+  const auto e = RunCli("eval --ref " + ds + "/groundtruth.txt --est " + run + "/trajectory.txt");
+  ASSERT_EQ(e.code, 0) << e.out;
+  EXPECT_NE(e.out.find("matched poses                  32 of 32"), std::string::npos) << e.out;
+
+  // The run folder exists now: a second run needs --force.
+  const auto again = RunCli("track --quiet --dataset " + ds + " --out " + run);
+  EXPECT_EQ(again.code, 2) << again.out;
+}
+
+TEST(TrackCli, BadInputIsOneLineAndExit2) {
+  test::TempDir tmp;
+  const auto missing = RunCli("track --dataset " + (tmp / "nope").string() + " --out " + (tmp / "r").string());
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.out.find("nope"), std::string::npos) << missing.out;
+  EXPECT_EQ(test::Lines(missing.out), 1u) << missing.out;
+  EXPECT_FALSE(fs::exists(tmp / "r"));
+
+  IM_REQUIRE_SHARED_DATA("tum/rgbd_dataset_freiburg1_xyz");
+  const std::string ds = test::Shared("tum/rgbd_dataset_freiburg1_xyz");
+  const auto bad_key = RunCli("track --dataset " + ds + " --out " + (tmp / "r").string() +
+                              " --set tracking.no_such_key=3");
+  EXPECT_EQ(bad_key.code, 2);
+  EXPECT_NE(bad_key.out.find("unknown option 'tracking.no_such_key'"), std::string::npos) << bad_key.out;
+  const auto bad_value = RunCli("track --dataset " + ds + " --out " + (tmp / "r").string() +
+                                " --set depth.sigma_inv_depth=-1");
+  EXPECT_EQ(bad_value.code, 2);
+  EXPECT_NE(bad_value.out.find("depth.sigma_inv_depth"), std::string::npos) << bad_value.out;
+  // An EuRoC run has no depth: a clear error, no run folder.
+  IM_REQUIRE_SHARED_DATA("euroc/V1_01_easy_first95");
+  const auto no_depth = RunCli("track --dataset " + test::Shared("euroc/V1_01_easy_first95") +
+                               " --out " + (tmp / "r").string());
+  EXPECT_EQ(no_depth.code, 2) << no_depth.out;
+  EXPECT_NE(no_depth.out.find("no depth stream"), std::string::npos) << no_depth.out;
+  EXPECT_FALSE(fs::exists(tmp / "r"));
+}
+
+}  // namespace
+}  // namespace inspectmap
