@@ -6,8 +6,8 @@
 #       --out runs/fr1_xyz
 #   inspectmap run pipelines/tum_rgbd.yaml --dataset DIR --out RUN --set rgbd_config=my_tracker.yaml
 #
-# The camera comes from the folder name (fr1/fr2/fr3 presets, configs/tum/); the tracker
-# settings from `rgbd_config` (configs/rgbd/tum_fr1.yaml, also for fr2/fr3 as a start).
+# The camera comes from the folder name (fr1/fr2/fr3 presets, configs/tum/); the data set
+# and tracker settings from `rgbd_config` (`track --config`: configs/rgbd/tum_fr1.yaml).
 name: tum_rgbd
 variables:
   rgbd_config: "${source_dir}/configs/rgbd/tum_fr1.yaml"
@@ -17,7 +17,7 @@ stages:
     command: track
     args:
       dataset: "${dataset}"
-      rgbd-config: "${rgbd_config}"
+      config: "${rgbd_config}"  # its dataset: and rgbd: sections
     inputs: ["${dataset}", "${rgbd_config}"]
   - name: export
     command: export

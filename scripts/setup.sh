@@ -54,21 +54,21 @@ build
 case "$mode" in
   build) ;;
   demo)
-    # The built-in default: simulate 8 s of a ground robot inspecting the corridor
-    # (camera, depth, IMU, wheels, ground truth in the inspection-run layout), then
-    # summarise it. INSPECTMAP_DEMO_DATA=PATH summarises a recorded data set instead.
+    # The built-in demo (pipelines/demo.yaml): simulate a ground robot inspecting the
+    # corridor with an RGB-D camera, track it, export the map in every format, evaluate
+    # it against the exact ground truth and write one HTML report, in runs/demo/.
+    # INSPECTMAP_DEMO_DATA=PATH summarises a recorded data set instead.
     if [ -n "${INSPECTMAP_DEMO_DATA:-}" ]; then
-      data="$INSPECTMAP_DEMO_DATA"
-    else
-      data="$here/runs/demo"
       echo
-      echo "setup: running  inspectmap simulate --scenario configs/sim/corridor_robot.yaml --duration 8 --out $data --force"
-      "$build_dir/tools/inspectmap" simulate --scenario configs/sim/corridor_robot.yaml \
-          --duration 8 --out "$data" --force
+      echo "setup: running  inspectmap info $INSPECTMAP_DEMO_DATA"
+      "$build_dir/tools/inspectmap" info "$INSPECTMAP_DEMO_DATA"
+    else
+      echo
+      echo "setup: running  inspectmap run pipelines/demo.yaml --out runs/demo --force"
+      "$build_dir/tools/inspectmap" run pipelines/demo.yaml --out runs/demo --force
+      echo
+      echo "setup: the report is $here/runs/demo/report/index.html (open it in a browser)"
     fi
-    echo
-    echo "setup: running  inspectmap info $data"
-    "$build_dir/tools/inspectmap" info "$data"
     ;;
   test)
     ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" -LE heavy

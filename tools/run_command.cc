@@ -4,6 +4,8 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <iostream>
+#include <optional>
+#include <sstream>
 
 #include "cli_util.h"
 #include "commands.h"
@@ -32,6 +34,33 @@ int RunSubcommand(const std::vector<std::string>& args) {
   return code;
 }
 
+// The options of a subcommand, read from its --help text (the "--name" of every option
+// line); nullopt for commands whose options sit behind a sub-subcommand (baseline).
+std::optional<std::vector<std::string>> ListOptions(const std::string& name) {
+  if (name == "baseline") return std::nullopt;
+  std::ostringstream help;
+  std::streambuf* old = std::cout.rdbuf(help.rdbuf());
+  int code = -1;
+  try {
+    code = RunSubcommand({name, "--help"});
+  } catch (...) {
+  }
+  std::cout.rdbuf(old);
+  if (code != 0) return std::nullopt;
+  std::vector<std::string> options;
+  std::istringstream lines(help.str());
+  for (std::string line; std::getline(lines, line);) {
+    const size_t start = line.find_first_not_of(' ');
+    if (start == std::string::npos || line[start] != '-') continue;
+    std::string first = line.substr(start, line.find(' ', start) - start);
+    std::istringstream names(first);
+    for (std::string n; std::getline(names, n, ',');)
+      if (n.rfind("--", 0) == 0 && n.size() > 2) options.push_back(n.substr(2));
+  }
+  if (options.empty()) return std::nullopt;
+  return options;
+}
+
 }  // namespace
 
 int RunRun(int argc, char** argv) {
@@ -56,6 +85,7 @@ int RunRun(int argc, char** argv) {
   if (int code = ParseCli(app, argc, argv); code >= 0) return code;
 
   const Pipeline pipeline = LoadPipeline(file);
+  CheckStageOptions(pipeline, &ListOptions);
   PipelineSettings settings;
   settings.run_dir = out;
   settings.dataset = dataset;

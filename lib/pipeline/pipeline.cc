@@ -220,15 +220,18 @@ class Parser {
     stage.line = Line(node);
     const std::string where = "stage " + std::to_string(index + 1);
     YAML::Node args, name_node, command_node;
+    bool have_name = false, have_command = false;
     for (const auto& [key, value] : Entries(node, {"name", "command", "args", "inputs", "positional"}, where)) {
       const std::string k = key.Scalar();
       if (k == "name") {
         stage.name = Scalar(value, "stage name");
         stage.line = Line(key);
         name_node = value;
+        have_name = true;
       } else if (k == "command") {
         stage.command = Scalar(value, "stage command");
         command_node = value;
+        have_command = true;
       } else if (k == "args") {
         args = value;
       } else if (k == "inputs") {
@@ -237,12 +240,12 @@ class Parser {
         stage.positional = TextList(value, "positional of " + where);
       }
     }
-    if (!name_node) Fail(node, where + " has no name");
+    if (!have_name) Fail(node, where + " has no name");
     if (!IsIdentifier(stage.name, true))
       Fail(name_node, "stage name '" + stage.name +
                           "' must be letters, digits, '_' and '-' (it names the folder RUN/" +
                           stage.name + ")");
-    if (!command_node) Fail(node, "stage '" + stage.name + "' has no command");
+    if (!have_command) Fail(node, "stage '" + stage.name + "' has no command");
     const auto& commands = PipelineCommands();
     if (std::find(commands.begin(), commands.end(), stage.command) == commands.end())
       Fail(command_node, "stage '" + stage.name + "': unknown command '" + stage.command +
@@ -269,12 +272,14 @@ class Parser {
     Pipeline p;
     p.file = file;
     YAML::Node stages, name_node;
+    bool have_name = false;
     for (const auto& [key, value] :
          Entries(root, {"name", "variables", "dataset", "stages"}, "the pipeline")) {
       const std::string k = key.Scalar();
       if (k == "name") {
         p.name = Scalar(value, "name");
         name_node = value;
+        have_name = true;
       } else if (k == "dataset") {
         if (!value.IsNull()) p.dataset = {Scalar(value, "dataset"), Line(value)};
       } else if (k == "stages") {
@@ -297,7 +302,7 @@ class Parser {
         }
       }
     }
-    if (!name_node) Fail(root, "the pipeline has no name");
+    if (!have_name) Fail(root, "the pipeline has no name");
     if (!IsIdentifier(p.name, true))
       Fail(name_node, "pipeline name '" + p.name + "' must be letters, digits, '_' and '-'");
     if (!stages || stages.IsNull()) Fail(root, "the pipeline has no stages");
@@ -496,6 +501,24 @@ Pipeline LoadPipeline(const fs::path& file) {
   ss << in.rdbuf();
   if (!in && !in.eof()) throw InputError(file.string(), 0, "cannot read the pipeline file");
   return ParsePipeline(ss.str(), file);
+}
+
+void CheckStageOptions(const Pipeline& p, const OptionLister& lister) {
+  std::map<std::string, std::optional<std::vector<std::string>>> known;
+  for (const PipelineStage& s : p.stages) {
+    if (!known.count(s.command)) known[s.command] = lister(s.command);
+    const auto& options = known[s.command];
+    if (!options) continue;
+    for (const PipelineArg& a : s.args) {
+      if (std::find(options->begin(), options->end(), a.name) != options->end()) continue;
+      std::vector<std::string> names;
+      for (const std::string& o : *options)
+        if (o != "out" && o != "help") names.push_back(o);
+      throw InputError(p.file.string(), a.line,
+                       "stage '" + s.name + "': " + s.command + " has no option --" + a.name +
+                           " (its options: " + JoinNames(names) + ")");
+    }
+  }
 }
 
 ResolvedPipeline ResolvePipeline(const Pipeline& p, const PipelineSettings& settings) {

@@ -26,7 +26,9 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -88,6 +90,14 @@ struct Pipeline {
 Pipeline LoadPipeline(const std::filesystem::path& file);
 // The same from YAML text; `file` names it in errors and is ${pipeline_dir}'s base.
 Pipeline ParsePipeline(const std::string& yaml, const std::filesystem::path& file);
+
+// The option names (without "--") that `command` accepts, or nullopt when unknown (no
+// check). Given by the command line tool, which knows the subcommands.
+using OptionLister = std::function<std::optional<std::vector<std::string>>(const std::string& command)>;
+
+// Checks every stage's argument names against its command's options: an unknown one
+// is an InputError at the argument's line, naming the command's options.
+void CheckStageOptions(const Pipeline& pipeline, const OptionLister& lister);
 
 // What one run sets from the command line.
 struct PipelineSettings {

@@ -52,6 +52,15 @@ std::string Int(const json& j) {
   if (!j.is_number()) return "n/a";
   return std::to_string(j.get<long long>());
 }
+// An RPE delta: "1" for whole numbers, else as many decimals as it needs.
+std::string Delta(const json& j) {
+  if (!j.is_number()) return "n/a";
+  const double v = j.get<double>();
+  if (v == std::floor(v) && std::abs(v) < 1e15) return std::to_string(static_cast<long long>(v));
+  std::ostringstream ss;
+  ss << v;
+  return ss.str();
+}
 std::string Str(const json& j) { return j.is_string() ? j.get<std::string>() : ""; }
 // j[a][b]... or null.
 const json& At(const json& j, std::initializer_list<const char*> keys) {
@@ -374,7 +383,7 @@ void EvalSection(Doc& doc, const StageInfo& s, RunReportResult* result) {
   if (rpe.is_array() && !rpe.empty()) {
     std::vector<std::vector<std::string>> rows;
     for (const json& r : rpe)
-      rows.push_back({Num(At(r, {"delta"}), 3) + " " + Str(At(r, {"unit"})), Int(At(r, {"pairs"})),
+      rows.push_back({Delta(At(r, {"delta"})) + " " + Str(At(r, {"unit"})), Int(At(r, {"pairs"})),
                       Num(At(r, {"translation_m", "rmse"})), Num(At(r, {"rotation_deg", "rmse"}), 3)});
     doc.Heading(3, "RPE");
     doc.Table({"delta", "pairs", "translation RMSE [m]", "rotation RMSE [deg]"}, rows);
@@ -385,13 +394,31 @@ void EvalSection(Doc& doc, const StageInfo& s, RunReportResult* result) {
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(s.dir / "plots", ec))
     if (e.path().extension() == ".png") plots.push_back(e.path());
-  std::sort(plots.begin(), plots.end());
+  // The plots of reports/plot_eval.py in its order, with its titles; others after them.
+  static const std::vector<std::pair<std::string, std::string>> kTitles = {
+      {"trajectory_top", "Trajectory, top view (x-y)"},
+      {"trajectory_side", "Trajectory, side view (x-z)"},
+      {"error_colour", "ATE along the path"},
+      {"error_time", "ATE over time"},
+      {"rpe_box", "RPE per delta"},
+  };
+  auto rank = [&](const fs::path& p) {
+    for (size_t i = 0; i < kTitles.size(); ++i)
+      if (kTitles[i].first == p.stem().string()) return i;
+    return kTitles.size();
+  };
+  std::sort(plots.begin(), plots.end(), [&](const fs::path& a, const fs::path& b) {
+    return std::make_pair(rank(a), a.filename()) < std::make_pair(rank(b), b.filename());
+  });
   doc.Heading(3, "Plots");
   if (plots.empty()) {
     doc.Para(s.name + "/plots: not produced", "missing");
     result->not_produced.push_back(s.name + "/plots");
   }
-  for (const fs::path& p : plots) doc.Image(p.stem().string(), p);
+  for (const fs::path& p : plots) {
+    const size_t i = rank(p);
+    doc.Image(i < kTitles.size() ? kTitles[i].second : p.stem().string(), p);
+  }
   const fs::path html = s.dir / "report.html";
   if (IsFile(html)) doc.Table({"full evaluation report"}, {{Doc::Link(html)}});
 }
@@ -507,17 +534,17 @@ RunReportResult WriteRunReport(const fs::path& run_dir, const fs::path& out_dir_
     doc.Para("Tracking: not produced (no track stage in this run)", "missing");
     result.not_produced.push_back("tracking");
   }
-  for (const StageInfo* s : evals) EvalSection(doc, *s, &result);
-  if (evals.empty()) {
-    doc.Heading(2, "Evaluation");
-    doc.Para("Evaluation: not produced (no eval stage in this run)", "missing");
-    result.not_produced.push_back("evaluation");
-  }
   for (const StageInfo* s : exports) ExportSection(doc, *s, &result);
   if (exports.empty()) {
     doc.Heading(2, "Map exports");
     doc.Para("Map exports: not produced (no export stage in this run)", "missing");
     result.not_produced.push_back("map exports");
+  }
+  for (const StageInfo* s : evals) EvalSection(doc, *s, &result);
+  if (evals.empty()) {
+    doc.Heading(2, "Evaluation");
+    doc.Para("Evaluation: not produced (no eval stage in this run)", "missing");
+    result.not_produced.push_back("evaluation");
   }
   doc.Heading(2, "Not produced");
   if (result.not_produced.empty()) doc.Para("Everything listed above was produced.");

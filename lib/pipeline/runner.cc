@@ -302,6 +302,16 @@ class Runner {
     if (!fs::is_directory(run, ec))
       throw InputError(run.string(), 0, "run folder path exists and is not a folder");
     if (fs::is_empty(run, ec)) return;
+    if (o_.force) {
+      // Whatever RUN holds (even unreadable records) is replaced stage by stage; this
+      // pipeline's own state still gives --from/--only the earlier stages' hashes.
+      try {
+        if (std::optional<RunState> state = ReadState(run); state && state->pipeline == p_.name)
+          state_ = *state;
+      } catch (const InputError&) {
+      }
+      return;
+    }
     std::optional<RunState> state = ReadState(run);
     std::string owner = state ? state->pipeline : "";
     const fs::path manifest = run / "manifest.json";
@@ -310,15 +320,15 @@ class Runner {
       if (j.contains("pipeline") && j["pipeline"].is_object())
         owner = j["pipeline"].value("name", "");
     }
-    if (owner.empty() && !o_.force)
+    if (owner.empty())
       throw InputError(run.string(), 0,
                        "run folder exists, is not empty and holds no pipeline run (no "
                        "manifest.json); pass --force to run into it anyway, or choose another --out");
-    if (!owner.empty() && owner != p_.name && !o_.force)
+    if (owner != p_.name)
       throw InputError(manifest.string(), 0,
                        "run folder holds the results of pipeline '" + owner + "', not '" + p_.name +
                            "'; pass --force to replace them, or choose another --out");
-    if (state && owner == p_.name && !o_.force) state_ = *state;
+    if (state) state_ = *state;
   }
 
   // Config hashes of all stages, before anything runs. A stage that will not run uses
@@ -378,6 +388,11 @@ class Runner {
     std::error_code ec;
     fs::remove_all(s.out_dir, ec);
     if (ec) throw RuntimeError("cannot remove the old " + s.out_dir.string() + ": " + ec.message());
+    // Temporary folders of an interrupted earlier attempt (AtomicOutputDir's
+    // "<stage>.tmp-PID"): nothing else names them.
+    const std::string tmp_prefix = s.name + ".tmp-";
+    for (const auto& e : fs::directory_iterator(p_.run_dir, ec))
+      if (e.path().filename().string().rfind(tmp_prefix, 0) == 0) fs::remove_all(e.path(), ec);
 
     log_->Line(tag + ": " + JoinArgv(s.argv));
     const auto t0 = std::chrono::steady_clock::now();

@@ -4,6 +4,8 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include <opencv2/core.hpp>
+
 #include <chrono>
 #include <sstream>
 
@@ -78,9 +80,19 @@ RgbdRunResult RunRgbd(const Dataset& dataset, const RgbdRunOptions& options,
     } catch (const InputError& e) {
       ++out.unreadable;
       out.log.push_back(fmt::format("frame {} ({:.3f} s) skipped: {}", k, NsToSeconds(c.t_ns), e.what()));
+      r = RgbdFrameResult{};
       r.index = k;
       r.t_ns = c.t_ns;
       r.note = std::string("unreadable: ") + e.what();
+    } catch (const cv::Exception& e) {
+      // An OpenCV failure on one frame's data (e.g. a degenerate RANSAC input): that
+      // frame has no pose, the run goes on.
+      out.log.push_back(fmt::format("frame {} ({:.3f} s) not tracked: OpenCV error: {}", k,
+                                    NsToSeconds(c.t_ns), e.what()));
+      r = RgbdFrameResult{};
+      r.index = k;
+      r.t_ns = c.t_ns;
+      r.note = std::string("OpenCV error: ") + e.err;
     }
     if (r.initialised) out.log.push_back(fmt::format("frame {} ({:.3f} s): map initialised, {} keypoints with depth",
                                                      k, NsToSeconds(c.t_ns), r.features_with_depth));

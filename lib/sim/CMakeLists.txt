@@ -1,6 +1,6 @@
 # Simulated worlds, motions and sensors, written in every data set layout (docs/simulation.md).
 inspectmap_module(sim
-  SOURCES texture.cc world.cc render.cc motion.cc simulator.cc
+  SOURCES texture.cc mesh.cc world.cc render.cc motion.cc simulator.cc
   PUBLIC_DEPS inspectmap::io
   PRIVATE_DEPS opencv_core opencv_imgcodecs yaml-cpp)
 # Parallel rendering (rows); output is identical for any thread count.

@@ -10,6 +10,7 @@
 
 #include "sim/random.h"
 #include "sim/texture.h"
+#include "util/error.h"
 
 namespace inspectmap::sim {
 namespace {
@@ -115,6 +116,15 @@ uint8_t Frame::Gray(int x, int y) const {
 void RenderFrame(const World& world, const CameraRays& rays, const SE3& world_from_camera,
                  double gain, const RenderOptions& o, bool noise, uint64_t noise_key,
                  bool want_depth, Frame* out) {
+  RenderFrame(world, rays, std::vector<SE3>{world_from_camera}, gain, o, noise, noise_key,
+              want_depth, out);
+}
+
+void RenderFrame(const World& world, const CameraRays& rays,
+                 const std::vector<SE3>& world_from_camera_samples, double gain,
+                 const RenderOptions& o, bool noise, uint64_t noise_key, bool want_depth,
+                 Frame* out) {
+  if (world_from_camera_samples.empty()) throw UsageError("RenderFrame: no camera pose");
   out->width = rays.width;
   out->height = rays.height;
   out->rgb.assign(3 * static_cast<size_t>(rays.width) * rays.height, 0);
@@ -122,16 +132,23 @@ void RenderFrame(const World& world, const CameraRays& rays, const SE3& world_fr
     out->depth_m.assign(static_cast<size_t>(rays.width) * rays.height, 0.0f);
   else
     out->depth_m.clear();
-  const Eigen::Matrix3d R = world_from_camera.rotation().matrix();
-  const Eigen::Vector3d origin = world_from_camera.translation();
+  const int n_poses = static_cast<int>(world_from_camera_samples.size());
+  const int depth_pose = n_poses / 2;
+  std::vector<Eigen::Matrix3d> Rs;
+  std::vector<Eigen::Vector3d> origins;
+  for (const SE3& p : world_from_camera_samples) {
+    Rs.push_back(p.rotation().matrix());
+    origins.push_back(p.translation());
+  }
   const Eigen::Vector3f background(0.35f, 0.38f, 0.42f);
   const int ss = rays.supersampling, sw = rays.width * ss;
   const float inv_n = 1.0f / static_cast<float>(ss * ss);
   const GammaLut gamma_lut(o.gamma);
 
   const bool quincunx = o.pattern == "quincunx";
-  auto trace = [&](const Eigen::Vector3f& dir_cam, Hit* hit) {
-    return world.Intersect(origin, R * dir_cam.cast<double>(), 1e-4, o.max_range_m, hit);
+  auto trace = [&](int pose, const Eigen::Vector3f& dir_cam, Hit* hit) {
+    return world.Intersect(origins[pose], Rs[pose] * dir_cam.cast<double>(), 1e-4, o.max_range_m,
+                           hit);
   };
   auto for_rows = [&](int rows, const auto& body) {
 #ifdef INSPECTMAP_SIM_TBB
@@ -142,49 +159,60 @@ void RenderFrame(const World& world, const CameraRays& rays, const SE3& world_fr
     for (int y = 0; y < rows; ++y) body(y);
 #endif
   };
-  // Quincunx: the pixel corners, shared by four pixels, traced once.
-  std::vector<Eigen::Vector3f> corners;
+  // Quincunx: the pixel corners, shared by four pixels, traced once (per pose).
+  std::vector<std::vector<Eigen::Vector3f>> corner_sets(quincunx ? n_poses : 0);
   const int cw = rays.width + 1;
-  if (quincunx) {
+  for (int p = 0; p < static_cast<int>(corner_sets.size()); ++p) {
+    std::vector<Eigen::Vector3f>& corners = corner_sets[p];
     corners.resize(static_cast<size_t>(cw) * (rays.height + 1));
     for_rows(rays.height + 1, [&](int y) {
       for (int x = 0; x < cw; ++x) {
         const size_t i = static_cast<size_t>(y) * cw + x;
         Hit hit;
-        corners[i] = trace(rays.corner[i], &hit) ? world.Shade(hit) : background;
+        corners[i] = trace(p, rays.corner[i], &hit) ? world.Shade(hit) : background;
       }
     });
   }
+  // Motion blur: the mean of the linear (pre-gain, pre-gamma) colours over the poses,
+  // summed in double (exact for equal poses: a static camera gives the unblurred image).
+  const double inv_poses = 1.0 / n_poses;
   for_rows(rays.height, [&](int y) {
     for (int x = 0; x < rays.width; ++x) {
       const size_t pix = static_cast<size_t>(y) * rays.width + x;
-      Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+      Eigen::Vector3d total = Eigen::Vector3d::Zero();
       float weight = 1.0f;
-      Hit centre_hit;
-      bool centre_ok = false;
-      if (quincunx || (want_depth && ss > 1) || ss == 1) {
-        centre_ok = trace(rays.centre[pix], &centre_hit);
-        if (want_depth && centre_ok)
-          out->depth_m[pix] = static_cast<float>(centre_hit.t * rays.centre[pix].z());
-      }
-      if (quincunx) {
-        // Centre 1/2, corners 1/8 each.
-        const size_t c0 = static_cast<size_t>(y) * cw + x;
-        sum = 0.5f * (centre_ok ? world.Shade(centre_hit) : background) +
-              0.125f * (corners[c0] + corners[c0 + 1] + corners[c0 + cw] + corners[c0 + cw + 1]);
-      } else if (ss == 1) {
-        sum = centre_ok ? world.Shade(centre_hit) : background;
-      } else {
-        for (int j = 0; j < ss; ++j)
-          for (int i = 0; i < ss; ++i) {
-            Hit hit;
-            sum += trace(rays.sub[static_cast<size_t>(y * ss + j) * sw + x * ss + i], &hit)
-                       ? world.Shade(hit)
-                       : background;
-          }
-        weight = inv_n;
+      for (int p = 0; p < n_poses; ++p) {
+        Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+        Hit centre_hit;
+        bool centre_ok = false;
+        const bool depth_here = want_depth && p == depth_pose;
+        if (quincunx || (depth_here && ss > 1) || ss == 1) {
+          centre_ok = trace(p, rays.centre[pix], &centre_hit);
+          if (depth_here && centre_ok)
+            out->depth_m[pix] = static_cast<float>(centre_hit.t * rays.centre[pix].z());
+        }
+        if (quincunx) {
+          const std::vector<Eigen::Vector3f>& corners = corner_sets[p];
+          // Centre 1/2, corners 1/8 each.
+          const size_t c0 = static_cast<size_t>(y) * cw + x;
+          sum = 0.5f * (centre_ok ? world.Shade(centre_hit) : background) +
+                0.125f * (corners[c0] + corners[c0 + 1] + corners[c0 + cw] + corners[c0 + cw + 1]);
+        } else if (ss == 1) {
+          sum = centre_ok ? world.Shade(centre_hit) : background;
+        } else {
+          for (int j = 0; j < ss; ++j)
+            for (int i = 0; i < ss; ++i) {
+              Hit hit;
+              sum += trace(p, rays.sub[static_cast<size_t>(y * ss + j) * sw + x * ss + i], &hit)
+                         ? world.Shade(hit)
+                         : background;
+            }
+          weight = inv_n;
+        }
+        total += sum.cast<double>();
       }
       const float scale = static_cast<float>(gain * o.brightness) * rays.vignette[pix] * weight;
+      const Eigen::Vector3f sum = (total * inv_poses).cast<float>();
       for (int c = 0; c < 3; ++c) {
         double dn = gamma_lut.Map(sum[c] * scale);
         if (noise) {

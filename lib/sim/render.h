@@ -1,5 +1,6 @@
 // CPU ray casting of a World through a CameraModel: colour with anti-aliasing (quincunx
-// or a sub-pixel grid), exposure/gain changes, vignetting and sensor noise, and depth.
+// or a sub-pixel grid), exposure/gain changes, vignetting and sensor noise, depth, and
+// motion blur (the mean of renders at sub-frame poses across the exposure).
 //
 // Rays: CameraModel::Unproject of each sub-pixel position (so pinhole, radtan and
 // equidistant images are rendered distorted, as a real camera records them),
@@ -68,5 +69,13 @@ struct Frame {
 void RenderFrame(const World& world, const CameraRays& rays, const SE3& world_from_camera,
                  double gain, const RenderOptions& options, bool noise, uint64_t noise_key,
                  bool want_depth, Frame* out);
+// Motion blur: the same, averaging the linear colour (before gain, vignetting, gamma
+// and noise) of one render per pose in `world_from_camera_samples` (sub-frame poses
+// across the exposure; one pose = no blur). Depth comes from the middle pose
+// (index size / 2). Throws UsageError if the list is empty.
+void RenderFrame(const World& world, const CameraRays& rays,
+                 const std::vector<SE3>& world_from_camera_samples, double gain,
+                 const RenderOptions& options, bool noise, uint64_t noise_key, bool want_depth,
+                 Frame* out);
 
 }  // namespace inspectmap::sim

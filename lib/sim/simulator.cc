@@ -107,6 +107,10 @@ void CameraSimOptions::Visit(OptionVisitor& v) {
   v.Field("body_from_camera", &body_from_camera, "16 row-major numbers; empty = forward mount");
   v.Field("mount_xyz", &mount_xyz, "forward mount position in the body [m]");
   v.Field("mount_pitch_deg", &mount_pitch_deg, "forward mount tilted down [deg]");
+  v.Field("motion_blur_samples", &motion_blur_samples,
+          "renders averaged across the exposure (1 = no motion blur)");
+  v.Field("exposure_time_s", &exposure_time_s,
+          "exposure centred on the frame stamp, for motion blur [s]");
 }
 void CameraSimOptions::Check() const {
   CheckOption(width > 0 && height > 0 && width <= 8192 && height <= 8192, "camera.width",
@@ -117,6 +121,10 @@ void CameraSimOptions::Check() const {
   CheckOption(body_from_camera.empty() || body_from_camera.size() == 16, "camera.body_from_camera",
               "must be empty or 16 numbers");
   CheckOption(mount_xyz.size() == 3, "camera.mount_xyz", "must be 3 numbers");
+  CheckOption(motion_blur_samples >= 1 && motion_blur_samples <= 64, "camera.motion_blur_samples",
+              "must be in 1..64");
+  CheckOption(exposure_time_s >= 0 && exposure_time_s < 1.0 / rate_hz, "camera.exposure_time_s",
+              "must be in [0, frame period)");
   MakeCameraModel(CameraModelTypeFromString(model), width, height, intrinsics[0], intrinsics[1],
                   intrinsics[2], intrinsics[3], distortion);
 }
@@ -418,12 +426,25 @@ SimulationReport Simulate(const ScenarioOptions& o, const fs::path& out) {
     const TimeNs t = frame_t[k];
     const SE3 world_from_body = motion->At(seconds(t)).world_from_body;
     const double gain = o.render.GainAt(seconds(t));
+    // Motion blur: sub-frame body poses at the centres of N equal slices of the
+    // exposure (centred on the stamp, clamped to the trajectory).
+    std::vector<SE3> body_samples;
+    const int blur_n = o.camera.exposure_time_s > 0 ? o.camera.motion_blur_samples : 1;
+    for (int i = 0; i < blur_n && blur_n > 1; ++i) {
+      const double ts = seconds(t) + o.camera.exposure_time_s * ((i + 0.5) / blur_n - 0.5);
+      body_samples.push_back(motion->At(std::clamp(ts, 0.0, motion->duration())).world_from_body);
+    }
     for (int c = 0; c < ncam; ++c) {
       const SE3 world_from_cam = world_from_body * rig.cameras[c].body_from_camera;
+      std::vector<SE3> cam_samples{world_from_cam};
+      if (blur_n > 1) {
+        cam_samples.clear();
+        for (const SE3& b : body_samples) cam_samples.push_back(b * rig.cameras[c].body_from_camera);
+      }
       const bool depth_here = want_depth && c == 0;
       Frame frame;
       const auto start = std::chrono::steady_clock::now();
-      RenderFrame(world, rays, world_from_cam, gain, o.render, noise,
+      RenderFrame(world, rays, cam_samples, gain, o.render, noise,
                   HashKeys(seed, 3, static_cast<uint64_t>(c), k), depth_here, &frame);
       render_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       const std::string name = Stamp(t) + ".png";
@@ -546,6 +567,19 @@ SimulationReport Simulate(const ScenarioOptions& o, const fs::path& out) {
     std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     WriteFileAtomic(out / "world.yaml", text);
     effective.world = "world.yaml";
+    // Mesh and image files below the world's folder go along at the same relative path
+    // (absolute paths stay valid; paths with '..' are not copied).
+    for (const auto& [written, resolved] : world.asset_files) {
+      const std::filesystem::path rel(written);
+      if (rel.is_absolute() ||
+          std::find(rel.begin(), rel.end(), std::filesystem::path("..")) != rel.end())
+        continue;
+      std::ifstream mesh_in(resolved, std::ios::binary);
+      const std::string bytes((std::istreambuf_iterator<char>(mesh_in)),
+                              std::istreambuf_iterator<char>());
+      std::filesystem::create_directories((out / rel).parent_path());
+      WriteFileAtomic(out / rel, bytes);
+    }
   }
   WriteFileAtomic(out / "config.yaml", "# effective scenario written by inspectmap simulate\n" +
                                            OptionsToYaml(effective));

@@ -33,6 +33,10 @@ struct CameraSimOptions {
   std::vector<double> body_from_camera;
   std::vector<double> mount_xyz = {0.05, 0.0, 0.0};  // default mount position in body [m]
   double mount_pitch_deg = 0;  // default mount tilted down by this angle [deg]
+  // Motion blur: each image is the mean of motion_blur_samples renders at sub-frame
+  // poses spread evenly over exposure_time_s centred on the stamp (1 = none).
+  int motion_blur_samples = 1;
+  double exposure_time_s = 0.01;  // exposure for motion blur [s], < the frame period
 
   void Visit(OptionVisitor& v);
   void Check() const;

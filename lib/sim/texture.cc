@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "sim/random.h"
 #include "util/error.h"
@@ -10,7 +12,7 @@ namespace inspectmap::sim {
 namespace {
 
 constexpr const char* kNames[] = {"noise", "bricks",  "panels",  "tiles", "poster",
-                                  "door",  "stripes", "checker", "wood"};
+                                  "door",  "stripes", "checker", "wood",  "image"};
 
 float CellRandom(int64_t i, int64_t j, uint64_t seed) {
   // One mix per lattice cell (this is the renderer's inner loop).
@@ -35,10 +37,10 @@ bool InRect(double u, double v, double u0, double v0, double u1, double v1) {
 }  // namespace
 
 TextureType TextureTypeFromString(const std::string& name) {
-  for (int i = 0; i < 9; ++i)
+  for (int i = 0; i < 10; ++i)
     if (name == kNames[i]) return static_cast<TextureType>(i);
   throw InputError("unknown texture type '" + name +
-                   "' (noise, bricks, panels, tiles, poster, door, stripes, checker, wood)");
+                   "' (noise, bricks, panels, tiles, poster, door, stripes, checker, wood, image)");
 }
 std::string ToString(TextureType type) { return kNames[static_cast<int>(type)]; }
 
@@ -167,6 +169,26 @@ Eigen::Vector3f Texture::Evaluate(double u, double v) const {
       c = ((i + j) & 1) ? color2 : color;
       break;
     }
+    case TextureType::kImage: {
+      if (!image || image->width == 0) break;  // no image: flat `color`
+      const TextureImage& im = *image;
+      const double tile_h = s * im.height / im.width;
+      // Pixel centres at integer + 0.5; bilinear with wrap-around (tiling).
+      const double x = u / s * im.width - 0.5;
+      const double y = (1.0 - v / tile_h) * im.height - 0.5;
+      const double fx = std::floor(x), fy = std::floor(y);
+      const float ax = static_cast<float>(x - fx), ay = static_cast<float>(y - fy);
+      const auto wrap = [](int64_t i, int n) { return static_cast<int>(((i % n) + n) % n); };
+      const int x0 = wrap(static_cast<int64_t>(fx), im.width);
+      const int x1 = wrap(static_cast<int64_t>(fx) + 1, im.width);
+      const int y0 = wrap(static_cast<int64_t>(fy), im.height);
+      const int y1 = wrap(static_cast<int64_t>(fy) + 1, im.height);
+      const auto at = [&](int xx, int yy) {
+        return im.linear[static_cast<size_t>(yy) * im.width + xx];
+      };
+      c = Mix(Mix(at(x0, y0), at(x1, y0), ax), Mix(at(x0, y1), at(x1, y1), ax), ay);
+      break;
+    }
     case TextureType::kWood: {
       const float n = FractalNoise(u * 2.0 / s, v * 12.0 / s, seed, 4);
       const double grain = std::sin((v * 40.0 / s) + 6.0 * n);
@@ -181,6 +203,28 @@ Eigen::Vector3f Texture::Evaluate(double u, double v) const {
     c *= static_cast<float>(1.0 - detail + 2.0 * detail * n);
   }
   return c.cwiseMax(0.0f).cwiseMin(1.0f);
+}
+
+std::shared_ptr<const TextureImage> LoadTextureImage(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw InputError(path.string(), 0, "texture image does not exist");
+  const cv::Mat bgr = cv::imread(path.string(), cv::IMREAD_COLOR);
+  if (bgr.empty() || bgr.depth() != CV_8U)
+    throw InputError(path.string(), 0, "cannot read the texture image (8-bit image expected)");
+  auto im = std::make_shared<TextureImage>();
+  im->width = bgr.cols;
+  im->height = bgr.rows;
+  im->linear.resize(static_cast<size_t>(bgr.cols) * bgr.rows);
+  float lut[256];
+  for (int i = 0; i < 256; ++i) lut[i] = static_cast<float>(std::pow(i / 255.0, 2.2));
+  for (int y = 0; y < bgr.rows; ++y)
+    for (int x = 0; x < bgr.cols; ++x) {
+      const cv::Vec3b p = bgr.at<cv::Vec3b>(y, x);
+      im->linear[static_cast<size_t>(y) * bgr.cols + x] =
+          Eigen::Vector3f(lut[p[2]], lut[p[1]], lut[p[0]]);
+    }
+  return im;
 }
 
 }  // namespace inspectmap::sim

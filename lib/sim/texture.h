@@ -8,7 +8,10 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <filesystem>
+#include <memory>
 #include <string>
+#include <vector>
 
 namespace inspectmap::sim {
 
@@ -22,12 +25,23 @@ enum class TextureType {
   kStripes,  // cables / pipes / tray rails: parallel bands of varied width along u
   kChecker,  // checkerboard of `scale` [m] squares (calibration-like)
   kWood,     // desk top: wavy grain along u
+  kImage,    // an image file tiled over the surface, one tile `scale` [m] wide
 };
 
 // "noise", "bricks", "panels", "tiles", "poster", "door", "stripes", "checker", "wood";
 // throws InputError on anything else.
 TextureType TextureTypeFromString(const std::string& name);
 std::string ToString(TextureType type);
+
+// A decoded image for kImage textures: linear RGB (0..1), row 0 at the top.
+struct TextureImage {
+  int width = 0, height = 0;
+  std::vector<Eigen::Vector3f> linear;  // y * width + x
+};
+// Reads an image file (any format cv::imread reads; 8-bit sRGB-like, linearised with
+// gamma 2.2, matching the renderer's default encoding). Throws InputError naming the
+// file if it is missing or unreadable.
+std::shared_ptr<const TextureImage> LoadTextureImage(const std::filesystem::path& path);
 
 struct Texture {
   TextureType type = TextureType::kNoise;
@@ -37,6 +51,9 @@ struct Texture {
   Eigen::Vector2d size{1.0, 2.0};               // extent for poster/door [m]
   double detail = 0.12;                         // fine-noise amplitude (0..1)
   uint64_t seed = 1;                            // texture instance
+  // kImage: the image (bilinear, repeating), `scale` [m] wide per tile, the height
+  // following its aspect ratio; image up = surface +v.
+  std::shared_ptr<const TextureImage> image;
 
   // Albedo at surface coordinates (u, v) [m].
   Eigen::Vector3f Evaluate(double u, double v) const;

@@ -9,6 +9,7 @@
 #include <iterator>
 #include <set>
 
+#include "sim/mesh.h"
 #include "util/error.h"
 
 namespace inspectmap::sim {
@@ -131,6 +132,29 @@ bool IntersectPrimitive(const Primitive& p, const Eigen::Vector3d& o, const Eige
       }
       return false;
     }
+    case PrimitiveType::kTriangle: {  // Moeller-Trumbore
+      const Eigen::Vector3d pv = d.cross(p.v);
+      const double det = p.u.dot(pv);
+      if (std::abs(det) < 1e-14 * p.u_len * p.v_len) return false;
+      const double inv = 1.0 / det;
+      const Eigen::Vector3d s = o - p.origin;
+      const double a = s.dot(pv) * inv;
+      if (a < 0 || a > 1) return false;
+      const Eigen::Vector3d q = s.cross(p.u);
+      const double b = d.dot(q) * inv;
+      if (b < 0 || a + b > 1) return false;
+      const double t = p.v.dot(q) * inv;
+      if (t <= t_min || t >= t_max) return false;
+      hit->t = t;
+      if (!details) return true;
+      hit->normal = d.dot(p.normal) < 0 ? p.normal : Eigen::Vector3d(-p.normal);
+      const Eigen::Vector3d x = o + t * d;
+      int axis = 0;
+      p.normal.cwiseAbs().maxCoeff(&axis);
+      hit->u = x[axis == 0 ? 1 : 0];
+      hit->v = x[axis == 2 ? 1 : 2];
+      return true;
+    }
   }
   return false;
 }
@@ -161,6 +185,11 @@ void World::Build() {
             }
         break;
       }
+      case PrimitiveType::kTriangle:
+        p.bounds.Extend(p.origin);
+        p.bounds.Extend(p.origin + p.u);
+        p.bounds.Extend(p.origin + p.v);
+        break;
       case PrimitiveType::kCylinder: {
         const Eigen::Vector3d r = Eigen::Vector3d::Constant(p.radius);
         p.bounds.Extend(p.origin - r);
@@ -277,7 +306,8 @@ namespace {
 
 class Parser {
  public:
-  explicit Parser(std::string origin) : origin_(std::move(origin)) {}
+  explicit Parser(std::string origin)
+      : origin_(std::move(origin)), dir_(std::filesystem::path(origin_).parent_path()) {}
   [[noreturn]] void Fail(const YAML::Node& n, const std::string& msg) const {
     const YAML::Mark m = n.Mark();
     throw InputError(origin_, m.line >= 0 ? m.line + 1 : 0, msg);
@@ -322,10 +352,10 @@ class Parser {
     return Num(n, key);
   }
 
-  Texture ParseTexture(const YAML::Node& n) const {
+  Texture ParseTexture(const YAML::Node& n, World* world) const {
     Texture t;
     if (!n) return t;
-    CheckKeys(n, {"type", "scale", "color", "color2", "size", "detail", "seed"}, "texture");
+    CheckKeys(n, {"type", "scale", "color", "color2", "size", "detail", "seed", "file"}, "texture");
     if (n["type"]) {
       try {
         t.type = TextureTypeFromString(n["type"].as<std::string>());
@@ -340,14 +370,58 @@ class Parser {
     t.size = Vec(n, "size", 2, false, t.size);
     t.detail = Scalar(n, "detail", false, t.detail);
     t.seed = static_cast<uint64_t>(Scalar(n, "seed", false, static_cast<double>(t.seed)));
+    if (t.type == TextureType::kImage) {
+      if (!n["file"]) Fail(n, "an image texture needs a 'file'");
+      const std::string written = n["file"].as<std::string>();
+      std::filesystem::path file(written);
+      if (file.is_relative()) file = dir_ / file;
+      t.image = LoadTextureImage(file);  // InputError names the image file
+      if (world) world->asset_files.emplace_back(written, file);
+    } else if (n["file"]) {
+      Fail(n["file"], "key 'file' is only for texture type 'image'");
+    }
     return t;
   }
 
   void ParsePrimitive(const YAML::Node& n, uint64_t index, World* world) const {
-    if (!n.IsMap() || !n["type"]) Fail(n, "a primitive needs a 'type' (quad, box, cylinder)");
+    if (!n.IsMap() || !n["type"]) Fail(n, "a primitive needs a 'type' (quad, box, cylinder, mesh)");
     const std::string type = n["type"].as<std::string>();
     Primitive p;
-    if (type == "quad") {
+    std::vector<Primitive> triangles;  // mesh
+    if (type == "mesh") {
+      CheckKeys(n, {"type", "file", "transform", "texture", "repeat"}, "mesh");
+      if (!n["file"]) Fail(n, "missing key 'file'");
+      const std::string written = n["file"].as<std::string>();
+      std::filesystem::path file(written);
+      if (file.is_relative()) file = dir_ / file;
+      double scale = 1;
+      Eigen::Vector3d rpy = Eigen::Vector3d::Zero(), translation = Eigen::Vector3d::Zero();
+      if (const YAML::Node t = n["transform"]) {
+        CheckKeys(t, {"scale", "rotation_deg", "translation"}, "transform");
+        scale = Scalar(t, "scale", false, 1.0);
+        if (!(scale > 0)) Fail(t["scale"], "key 'scale' must be > 0");
+        rpy = Vec(t, "rotation_deg", 3, false, rpy) * (kPi / 180.0);
+        translation = Vec(t, "translation", 3, false, translation);
+      }
+      const Eigen::Matrix3d R = (Eigen::AngleAxisd(rpy[2], Eigen::Vector3d::UnitZ()) *
+                                 Eigen::AngleAxisd(rpy[1], Eigen::Vector3d::UnitY()) *
+                                 Eigen::AngleAxisd(rpy[0], Eigen::Vector3d::UnitX()))
+                                    .toRotationMatrix();
+      const TriangleMesh mesh = LoadMesh(file);  // InputError names the mesh file:line
+      world->asset_files.emplace_back(written, file);
+      for (const Eigen::Vector3i& f : mesh.faces) {
+        Primitive tri;
+        tri.type = PrimitiveType::kTriangle;
+        const Eigen::Vector3d p0 = translation + R * (scale * mesh.vertices[f[0]]);
+        tri.origin = p0;
+        tri.u = translation + R * (scale * mesh.vertices[f[1]]) - p0;
+        tri.v = translation + R * (scale * mesh.vertices[f[2]]) - p0;
+        if (tri.u.cross(tri.v).norm() <= 1e-14 * (tri.u.squaredNorm() + tri.v.squaredNorm()))
+          continue;  // degenerate (zero-area) triangle
+        triangles.push_back(tri);
+      }
+      if (triangles.empty()) Fail(n["file"], "mesh '" + written + "' has only degenerate faces");
+    } else if (type == "quad") {
       CheckKeys(n, {"type", "origin", "u", "v", "texture", "repeat"}, "quad");
       p.type = PrimitiveType::kQuad;
       p.origin = Vec(n, "origin", 3, true);
@@ -374,9 +448,10 @@ class Parser {
       p.radius = Scalar(n, "radius", true, 0);
       if (p.radius <= 0) Fail(n["radius"], "cylinder 'radius' must be > 0");
     } else {
-      Fail(n["type"], "unknown primitive type '" + type + "' (quad, box, cylinder)");
+      Fail(n["type"], "unknown primitive type '" + type + "' (quad, box, cylinder, mesh)");
     }
-    p.texture = ParseTexture(n["texture"]);
+    if (triangles.empty()) triangles.push_back(p);
+    p.texture = ParseTexture(n["texture"], world);
     if (!n["texture"] || !n["texture"]["seed"]) p.texture.seed = 1000 + index;
     int count = 1;
     Eigen::Vector3d step = Eigen::Vector3d::Zero();
@@ -386,16 +461,19 @@ class Parser {
       if (count < 1 || count > 100000) Fail(r["count"], "repeat 'count' must be in 1..100000");
       step = Vec(r, "step", 3, true);
     }
-    for (int i = 0; i < count; ++i) {
-      Primitive q = p;
-      q.origin += i * step;
-      q.texture.seed = p.texture.seed * 1315423911ull + static_cast<uint64_t>(i);
-      world->Add(q);
-    }
+    for (int i = 0; i < count; ++i)
+      for (const Primitive& shape : triangles) {
+        Primitive q = shape;
+        q.texture = p.texture;
+        q.origin += i * step;
+        q.texture.seed = p.texture.seed * 1315423911ull + static_cast<uint64_t>(i);
+        world->Add(q);
+      }
   }
 
  private:
   std::string origin_;
+  std::filesystem::path dir_;
 };
 
 }  // namespace

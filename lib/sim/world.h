@@ -13,6 +13,8 @@
 //       v: [vx, vy, vz]                # edge 2 [m]
 //       texture: {type: poster, scale: 1, color: [r, g, b], color2: [...],
 //                 size: [w, h], detail: 0.12, seed: 4}
+//                # or {type: image, file: textures/wall.png, scale: 2 (tile width [m])}
+//                # (file relative to the world file)
 //       repeat: {count: 10, step: [5, 0, 0]}   # optional: copies shifted by step [m]
 //     - type: box                      # seen from outside, or from inside (a room)
 //       center: [x, y, z]
@@ -25,21 +27,31 @@
 //       radius: 0.05                   # [m]
 //       texture: {...}
 //
+//     - type: mesh                     # triangles from an OBJ or PLY file (sim/mesh.h)
+//       file: meshes/cube.obj          # relative to the world file
+//       transform: {scale: 1, rotation_deg: [roll, pitch, yaw], translation: [x, y, z]}
+//                                      # optional; p_world = t + Rz Ry Rx (scale p_file)
+//       texture: {...}                 # one texture for the whole mesh
+//       repeat: {...}
+//
 // Surface coordinates for textures [m]: quad (along u, along v); box faces the two
 // in-face local axes (x-y on top/bottom, x-z on +-y faces, y-z on +-x faces, measured
-// from the face corner); cylinder (arc length, height along the axis).
+// from the face corner); cylinder (arc length, height along the axis); mesh triangles
+// the two world axes other than the one closest to the normal (planar projection, so
+// the texture runs on across neighbouring triangles).
 #pragma once
 
 #include <Eigen/Core>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "sim/texture.h"
 
 namespace inspectmap::sim {
 
-enum class PrimitiveType { kQuad, kBox, kCylinder };
+enum class PrimitiveType { kQuad, kBox, kCylinder, kTriangle };
 
 struct Aabb {
   Eigen::Vector3d min = Eigen::Vector3d::Constant(1e300);
@@ -57,7 +69,7 @@ struct Aabb {
 struct Primitive {
   PrimitiveType type = PrimitiveType::kQuad;
   // Quad: origin, edge u, edge v. Box: center, half extents, yaw. Cylinder: base,
-  // unit axis, length, radius.
+  // unit axis, length, radius. Triangle: vertex 0, edges u = p1 - p0, v = p2 - p0.
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();
   Eigen::Vector3d u = Eigen::Vector3d::UnitX();
   Eigen::Vector3d v = Eigen::Vector3d::UnitY();
@@ -86,6 +98,9 @@ class World {
   std::string name;
   Eigen::Vector3d light_direction{0.3, 0.2, 1.0};  // towards the light (normalised by Build)
   double ambient = 0.55;                           // shading floor (0..1)
+  // Mesh and texture image files of the world: the path as written in the YAML and
+  // the resolved path.
+  std::vector<std::pair<std::string, std::filesystem::path>> asset_files;
 
   // Adds a primitive (call Build() after the last one).
   void Add(const Primitive& p) { primitives_.push_back(p); }
@@ -123,9 +138,10 @@ bool IntersectPrimitive(const Primitive& p, const Eigen::Vector3d& origin,
                         bool details = true);
 
 // Reads a world YAML file (format above). Throws InputError naming the file, the line
-// and the bad key.
+// and the bad key (for a bad mesh: the mesh file and its line).
 World LoadWorld(const std::filesystem::path& path);
-// Parses world YAML text; `origin` names it in errors.
+// Parses world YAML text; `origin` names it in errors, and mesh files are relative to
+// its folder.
 World ParseWorld(const std::string& yaml, const std::string& origin);
 
 }  // namespace inspectmap::sim

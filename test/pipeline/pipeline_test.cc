@@ -302,6 +302,35 @@ TEST(PipelineFile, ResolveErrors) {
   }
 }
 
+TEST(PipelineFile, ArgumentNamesCheckedAgainstTheCommandsOptions) {
+  const Pipeline p = ParsePipeline(
+      "name: o\nstages:\n  - name: a\n    command: simulate\n    args:\n      scenario: s.yaml\n"
+      "      durration: 3\n  - name: b\n    command: baseline\n    args: {anything: 1}\n",
+      "o.yaml");
+  std::vector<std::string> asked;
+  const OptionLister lister = [&](const std::string& command)
+      -> std::optional<std::vector<std::string>> {
+    asked.push_back(command);
+    if (command == "simulate") return std::vector<std::string>{"help", "scenario", "duration", "out"};
+    return std::nullopt;  // not checked
+  };
+  try {
+    CheckStageOptions(p, lister);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 7);
+    EXPECT_EQ(e.message(), "stage 'a': simulate has no option --durration (its options: scenario, duration)");
+  }
+  const Pipeline ok = ParsePipeline(
+      "name: o\nstages:\n  - {name: a, command: simulate, args: {duration: 3}}\n"
+      "  - {name: b, command: baseline, args: {anything: 1}}\n"
+      "  - {name: c, command: simulate, args: {scenario: x}}\n",
+      "o.yaml");
+  asked.clear();
+  EXPECT_NO_THROW(CheckStageOptions(ok, lister));
+  EXPECT_EQ(asked, (std::vector<std::string>{"simulate", "baseline"}));  // once per command
+}
+
 TEST(PipelineFile, LoadReadsTheFileAndHashesIt) {
   TempDir dir;
   const std::string yaml = "name: f\nstages:\n  - {name: a, command: report}\n";

@@ -270,8 +270,12 @@ TEST_F(Runner, InterruptedRunResumesAtTheFirstStageNotRecordedOk) {
   state["stages"]["c"]["status"] = "running";
   std::ofstream(PipelineStatePath(run_)) << state.dump();
   WriteText(run_ / "c" / "half.txt", "x");
+  WriteText(run_ / "c.tmp-12345" / "x.txt", "x");  // a subcommand's temporary folder
+  WriteText(run_ / "cc.tmp-1" / "x.txt", "x");     // not c's
   EXPECT_EQ(Run(), (Calls{"c"}));  // d is recorded ok and unchanged
   EXPECT_FALSE(fs::exists(run_ / "c" / "half.txt"));
+  EXPECT_FALSE(fs::exists(run_ / "c.tmp-12345"));
+  EXPECT_TRUE(fs::exists(run_ / "cc.tmp-1"));
   // Killed before c wrote anything and before its state: c and d not in the state.
   state = State();
   state["stages"].erase("c");
@@ -329,6 +333,9 @@ TEST_F(Runner, ForceRerunsEverything) {
   o.force = true;
   EXPECT_EQ(Run(o), (Calls{"a", "b", "c", "d"}));
   EXPECT_EQ(Run(), Calls{});
+  // With --only: that stage, even if unchanged, using the earlier stages' records.
+  o.only = "c";
+  EXPECT_EQ(Run(o), (Calls{"c"}));
 }
 
 TEST_F(Runner, AnotherPipelinesRunFolderNeedsForce) {

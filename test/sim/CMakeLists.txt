@@ -1,11 +1,17 @@
 # tests of lib/sim; the shipped worlds are read from the source tree's configs/sim.
-foreach(name world consistency output)
-  inspectmap_test(sim ${name} SOURCES ${name}_test.cc sim_test_util.cc DEPS inspectmap::sim TBB::tbb opencv_core)
+foreach(name world consistency output mesh)
+  inspectmap_test(sim ${name} SOURCES ${name}_test.cc sim_test_util.cc DEPS inspectmap::sim TBB::tbb opencv_core opencv_imgcodecs)
   target_compile_definitions(test_sim_${name} PRIVATE
       INSPECTMAP_CONFIGS_DIR="${PROJECT_SOURCE_DIR}/configs")
 endforeach()
-inspectmap_benchmark(sim render SOURCES render_benchmark.cc DEPS inspectmap::sim TBB::tbb opencv_core)
+inspectmap_benchmark(sim render SOURCES render_benchmark.cc DEPS inspectmap::sim TBB::tbb opencv_core opencv_imgcodecs)
 if(TARGET bench_sim_render)
   target_compile_definitions(bench_sim_render PRIVATE
       INSPECTMAP_CONFIGS_DIR="${PROJECT_SOURCE_DIR}/configs")
 endif()
+# Tracker realism against the real EuRoC / TUM slices (FAST, LSD, KLT of lib/features).
+inspectmap_test(sim realism SOURCES realism_test.cc sim_test_util.cc
+                DEPS inspectmap::sim inspectmap::features TBB::tbb opencv_core
+                     opencv_features2d opencv_imgproc opencv_imgcodecs)
+target_compile_definitions(test_sim_realism PRIVATE
+    INSPECTMAP_CONFIGS_DIR="${PROJECT_SOURCE_DIR}/configs")

@@ -4,13 +4,19 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <opencv2/imgcodecs.hpp>
 
 #include "io/trajectory.h"
 #include "sim/motion.h"
 #include "sim/render.h"
+#include "sim/simulator.h"
 #include "sim_test_util.h"
 #include "support/test_support.h"
+#include "util/error.h"
 
 namespace inspectmap::sim {
 namespace {
@@ -139,6 +145,183 @@ TEST(World, ShippedWorldsAreTextured) {
     EXPECT_LT(flat, total / 5) << v.world << ": " << flat << " of " << total << " patches flat";
     EXPECT_EQ(holes, 0) << v.world << " is not closed";
   }
+}
+
+// Sum of squared central-difference gradients of the grey image (interior pixels).
+double GradientEnergy(const Frame& f) {
+  double e = 0;
+  for (int y = 1; y + 1 < f.height; ++y)
+    for (int x = 1; x + 1 < f.width; ++x) {
+      const double gx = 0.5 * (f.Gray(x + 1, y) - f.Gray(x - 1, y));
+      const double gy = 0.5 * (f.Gray(x, y + 1) - f.Gray(x, y - 1));
+      e += gx * gx + gy * gy;
+    }
+  return e;
+}
+
+TEST(Render, MotionBlurSmoothsMovingAndKeepsStatic) {
+  const World world = LoadWorld(test::WorldPath("vicon_room"));
+  RenderOptions ro;
+  const auto camera = MakeCameraModel(CameraModelType::kPinhole, 160, 120, 100, 100, 79.5, 59.5);
+  const CameraRays rays = MakeCameraRays(*camera, ro);
+  Eigen::Matrix3d r;  // camera z along world x, y down
+  r.col(2) = Eigen::Vector3d(1, 0, 0);
+  r.col(1) = Eigen::Vector3d(0, 0, -1);
+  r.col(0) = r.col(1).cross(r.col(2));
+  const SE3 pose(SO3(r), Eigen::Vector3d(-1.5, 0, 1.3));
+  Frame sharp, still, moving;
+  RenderFrame(world, rays, pose, 1.0, ro, false, 0, true, &sharp);
+  // Static: 8 copies of the same pose give exactly the same image and depth (the
+  // average is summed in double).
+  RenderFrame(world, rays, std::vector<SE3>(8, pose), 1.0, ro, false, 0, true, &still);
+  EXPECT_EQ(sharp.rgb, still.rgb);
+  EXPECT_EQ(sharp.depth_m, still.depth_m);
+  EXPECT_NEAR(GradientEnergy(still), GradientEnergy(sharp), 1e-3 * GradientEnergy(sharp));
+  // Moving: 3 deg of yaw across the exposure (~5 px at f = 100 px), 8 sub-frame
+  // poses: the gradient energy drops clearly.
+  std::vector<SE3> sweep;
+  for (int i = 0; i < 8; ++i) {
+    const double a = (i / 7.0 - 0.5) * 3.0 * M_PI / 180;
+    const Eigen::Matrix3d rz = Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    sweep.push_back(SE3(SO3(rz * r), pose.translation()));
+  }
+  RenderFrame(world, rays, sweep, 1.0, ro, false, 0, false, &moving);
+  const double ratio = GradientEnergy(moving) / GradientEnergy(sharp);
+  std::printf("gradient energy blurred / sharp = %.3f\n", ratio);
+  EXPECT_LT(ratio, 0.7);
+  EXPECT_GT(ratio, 0.05);
+  EXPECT_THROW(RenderFrame(world, rays, std::vector<SE3>{}, 1.0, ro, false, 0, false, &moving),
+               UsageError);
+}
+
+TEST(Render, MotionBlurOptionInSimulate) {
+  // The scenario option: a fast yaw (45 -> 135 deg in ~0.5 s) is blurrier with the
+  // exposure averaged, a hover (the same waypoint twice) is not.
+  inspectmap::test::TempDir dir;
+  ScenarioOptions o = test::SmallScenario("euroc", 0);
+  o.noise_free = true;
+  o.camera.width = 160;
+  o.camera.height = 120;
+  o.camera.intrinsics = {100, 100, 79.5, 59.5};
+  o.camera.rate_hz = 10;
+  o.camera.stereo = false;
+  o.imu.enabled = false;
+  o.render.exposure_amplitude = 0;
+  // The middle frame's gradient energy, blurred / sharp, and the changed pixel fraction.
+  double changed = 0;
+  const auto blur_ratio = [&](const std::string& name, const std::vector<double>& waypoints) {
+    o.trajectory.waypoints = waypoints;
+    o.camera.motion_blur_samples = 1;
+    Simulate(o, dir / (name + "_sharp"));
+    o.camera.motion_blur_samples = 8;
+    o.camera.exposure_time_s = 0.02;
+    Simulate(o, dir / (name + "_blur"));
+    double e[2];
+    cv::Mat images[2];
+    for (int k = 0; k < 2; ++k) {
+      std::vector<std::filesystem::path> files;
+      for (const auto& f : std::filesystem::directory_iterator(
+               dir / (name + (k ? "_blur" : "_sharp")) / "mav0/cam0/data"))
+        files.push_back(f.path());
+      std::sort(files.begin(), files.end());
+      const cv::Mat g = cv::imread(files.at(files.size() / 2).string(), cv::IMREAD_GRAYSCALE);
+      images[k] = g;
+      Frame f;
+      f.width = g.cols;
+      f.height = g.rows;
+      f.rgb.resize(3 * g.total());
+      for (size_t i = 0; i < g.total(); ++i)
+        f.rgb[3 * i] = f.rgb[3 * i + 1] = f.rgb[3 * i + 2] = g.data[i];
+      e[k] = GradientEnergy(f);
+    }
+    changed = cv::countNonZero(images[0] != images[1]) / static_cast<double>(images[0].total());
+    return e[1] / e[0];
+  };
+  // Hover: the sub-frame poses differ only by spline rounding (~1e-16), which moves a
+  // few rays that graze an edge (28 of 19200 pixels here).
+  const double hover = blur_ratio("hover", {-2, -2, 1.2, 45, -2, -2, 1.2, 45});
+  const double hover_changed = changed;
+  const double yaw = blur_ratio("yaw", {-2, -2, 1.2, 45, -2, -2, 1.2, 135});
+  std::printf(
+      "Simulate blur/sharp gradient energy: hover %.4f (%.4f of pixels changed), fast "
+      "yaw %.3f (%.3f changed)\n",
+      hover, hover_changed, yaw, changed);
+  EXPECT_NEAR(hover, 1.0, 0.01);
+  EXPECT_LT(hover_changed, 0.005);
+  EXPECT_LT(yaw, 0.8);
+  EXPECT_GT(changed, 0.5);
+  o.camera.exposure_time_s = 0.1;  // = the 10 Hz frame period
+  EXPECT_THROW(o.Check(), InputError);
+}
+
+TEST(Texture, ImageFileTiledOnAQuad) {
+  inspectmap::test::TempDir dir;
+  // 4 x 2 image: top row red, green, blue, white; bottom row grey levels.
+  cv::Mat img(2, 4, CV_8UC3);
+  const cv::Vec3b top[4] = {{0, 0, 255}, {0, 255, 0}, {255, 0, 0}, {255, 255, 255}};
+  for (int x = 0; x < 4; ++x) {
+    img.at<cv::Vec3b>(0, x) = top[x];
+    img.at<cv::Vec3b>(1, x) = cv::Vec3b::all(static_cast<uint8_t>(40 + 50 * x));
+  }
+  std::filesystem::create_directories(dir / "textures");
+  ASSERT_TRUE(cv::imwrite((dir / "textures/t.png").string(), img));
+  // A 4 x 2 m wall at x = 2 facing the camera, tiles of 2 m (so 0.5 m pixels), 2 x 2 tiles.
+  const World world = ParseWorld(
+      "ambient: 1\nprimitives:\n"
+      "  - {type: quad, origin: [2, 2, -1], u: [0, -4, 0], v: [0, 0, 2],\n"
+      "     texture: {type: image, file: textures/t.png, scale: 2, detail: 0}}\n",
+      (dir / "world.yaml").string());
+  ASSERT_EQ(world.asset_files.size(), 1u);
+  const Texture& t = world.primitives()[0].texture;
+  const auto linear = [](int dn) { return static_cast<float>(std::pow(dn / 255.0, 2.2)); };
+  // Pixel centres: u = 0.25 + 0.5 x, v (up) = 0.75 top row, 0.25 bottom row; tiled by 2 m.
+  for (double tile_u : {0.0, 2.0, -2.0})
+    for (double tile_v : {0.0, 1.0}) {
+      EXPECT_LT((t.Evaluate(tile_u + 0.25, tile_v + 0.75) - Eigen::Vector3f(1, 0, 0)).norm(), 1e-6);
+      EXPECT_LT((t.Evaluate(tile_u + 1.75, tile_v + 0.75) - Eigen::Vector3f(1, 1, 1)).norm(), 1e-6);
+      EXPECT_NEAR(t.Evaluate(tile_u + 1.25, tile_v + 0.25).x(), linear(140), 1e-6);
+    }
+  // Half-way between two pixel centres: the bilinear mean.
+  EXPECT_NEAR(t.Evaluate(0.5, 0.25).y(), 0.5 * (linear(40) + linear(90)), 1e-6);
+  // Rendered (noise-free, no vignetting, gain 1, gamma 2.2): the image's own values.
+  RenderOptions ro;
+  ro.pattern = "grid";
+  ro.supersampling = 1;
+  ro.vignetting = 0;
+  const auto camera = MakeCameraModel(CameraModelType::kPinhole, 80, 40, 20, 20, 39.5, 19.5);
+  const CameraRays rays = MakeCameraRays(*camera, ro);
+  Eigen::Matrix3d r;
+  r.col(2) = Eigen::Vector3d(1, 0, 0);
+  r.col(1) = Eigen::Vector3d(0, 0, -1);
+  r.col(0) = r.col(1).cross(r.col(2));
+  Frame f;
+  RenderFrame(world, rays, SE3(SO3(r), Eigen::Vector3d(0, 0, 0)), 1.0, ro, false, 0, false, &f);
+  // At 2 m and f = 20 px, a 0.5 m texel is 5 px. Texel (0, 0) of the left tile spans
+  // image x 0..5 (camera x = world -y from +2 m), rows 0..5 (z from 1 to 0.5 m).
+  const uint8_t* p = &f.rgb[3 * (2 * 80 + 2)];
+  EXPECT_NEAR(p[0], 255, 1);
+  EXPECT_NEAR(p[1], 0, 1);
+  EXPECT_NEAR(p[2], 0, 1);
+  EXPECT_NEAR(f.Gray(2 + 5 * 2, 2 + 5), 140, 1);  // bottom row texel 2 of the top tile
+  // Bad input: missing image, 'file' on another type, image without a file.
+  try {
+    ParseWorld(
+        "primitives:\n  - {type: box, center: [0, 0, 0], size: [1, 1, 1],\n"
+        "     texture: {type: image, file: missing.png}}\n",
+        (dir / "world.yaml").string());
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), (dir / "missing.png").string());
+    EXPECT_NE(std::string(e.what()).find("does not exist"), std::string::npos);
+  }
+  EXPECT_THROW(ParseWorld("primitives:\n  - {type: box, center: [0, 0, 0], size: [1, 1, 1],\n"
+                          "     texture: {type: bricks, file: t.png}}\n",
+                          "w.yaml"),
+               InputError);
+  EXPECT_THROW(ParseWorld("primitives:\n  - {type: box, center: [0, 0, 0], size: [1, 1, 1],\n"
+                          "     texture: {type: image}}\n",
+                          "w.yaml"),
+               InputError);
 }
 
 TEST(Motion, SplineDerivativesAreExact) {

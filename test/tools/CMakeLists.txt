@@ -21,3 +21,8 @@ inspectmap_test(tools track_cli SOURCES track_cli_test.cc DEPS inspectmap::util)
 target_compile_definitions(test_tools_track_cli PRIVATE INSPECTMAP_BINARY="$<TARGET_FILE:inspectmap>"
                            INSPECTMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_tools_track_cli inspectmap)
+# inspectmap run / report end to end: a tiny simulate + eval + report pipeline.
+inspectmap_test(tools run_cli SOURCES run_cli_test.cc DEPS inspectmap::util)
+target_compile_definitions(test_tools_run_cli PRIVATE INSPECTMAP_BINARY="$<TARGET_FILE:inspectmap>"
+                           INSPECTMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_tools_run_cli inspectmap)
