@@ -256,16 +256,17 @@ TEST(Render, MotionBlurOptionInSimulate) {
 
 TEST(Texture, ImageFileTiledOnAQuad) {
   inspectmap::test::TempDir dir;
-  // 4 x 2 image: top row red, green, blue, white; bottom row grey levels.
-  cv::Mat img(2, 4, CV_8UC3);
+  // 32 x 16 image of 4 x 2 blocks of 8 x 8 pixels: top row red, green, blue, white;
+  // bottom row grey levels 40, 90, 140, 190.
+  cv::Mat img(16, 32, CV_8UC3);
   const cv::Vec3b top[4] = {{0, 0, 255}, {0, 255, 0}, {255, 0, 0}, {255, 255, 255}};
-  for (int x = 0; x < 4; ++x) {
-    img.at<cv::Vec3b>(0, x) = top[x];
-    img.at<cv::Vec3b>(1, x) = cv::Vec3b::all(static_cast<uint8_t>(40 + 50 * x));
-  }
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < 32; ++x)
+      img.at<cv::Vec3b>(y, x) =
+          y < 8 ? top[x / 8] : cv::Vec3b::all(static_cast<uint8_t>(40 + 50 * (x / 8)));
   std::filesystem::create_directories(dir / "textures");
   ASSERT_TRUE(cv::imwrite((dir / "textures/t.png").string(), img));
-  // A 4 x 2 m wall at x = 2 facing the camera, tiles of 2 m (so 0.5 m pixels), 2 x 2 tiles.
+  // A 4 x 2 m wall at x = 2 facing the camera, tiles of 2 x 1 m (0.5 m blocks), 2 x 2 tiles.
   const World world = ParseWorld(
       "ambient: 1\nprimitives:\n"
       "  - {type: quad, origin: [2, 2, -1], u: [0, -4, 0], v: [0, 0, 2],\n"
@@ -274,21 +275,21 @@ TEST(Texture, ImageFileTiledOnAQuad) {
   ASSERT_EQ(world.asset_files.size(), 1u);
   const Texture& t = world.primitives()[0].texture;
   const auto linear = [](int dn) { return static_cast<float>(std::pow(dn / 255.0, 2.2)); };
-  // Pixel centres: u = 0.25 + 0.5 x, v (up) = 0.75 top row, 0.25 bottom row; tiled by 2 m.
+  // Block centres: u = 0.25 + 0.5 x, v (up) = 0.75 top row, 0.25 bottom row; tiled by 2 m.
   for (double tile_u : {0.0, 2.0, -2.0})
     for (double tile_v : {0.0, 1.0}) {
       EXPECT_LT((t.Evaluate(tile_u + 0.25, tile_v + 0.75) - Eigen::Vector3f(1, 0, 0)).norm(), 1e-6);
       EXPECT_LT((t.Evaluate(tile_u + 1.75, tile_v + 0.75) - Eigen::Vector3f(1, 1, 1)).norm(), 1e-6);
       EXPECT_NEAR(t.Evaluate(tile_u + 1.25, tile_v + 0.25).x(), linear(140), 1e-6);
     }
-  // Half-way between two pixel centres: the bilinear mean.
+  // On a block edge (between image pixels 7 and 8): the bilinear mean.
   EXPECT_NEAR(t.Evaluate(0.5, 0.25).y(), 0.5 * (linear(40) + linear(90)), 1e-6);
   // Rendered (noise-free, no vignetting, gain 1, gamma 2.2): the image's own values.
   RenderOptions ro;
   ro.pattern = "grid";
   ro.supersampling = 1;
   ro.vignetting = 0;
-  const auto camera = MakeCameraModel(CameraModelType::kPinhole, 80, 40, 20, 20, 39.5, 19.5);
+  const auto camera = MakeCameraModel(CameraModelType::kPinhole, 80, 40, 40, 40, 39.5, 19.5);
   const CameraRays rays = MakeCameraRays(*camera, ro);
   Eigen::Matrix3d r;
   r.col(2) = Eigen::Vector3d(1, 0, 0);
@@ -296,13 +297,15 @@ TEST(Texture, ImageFileTiledOnAQuad) {
   r.col(0) = r.col(1).cross(r.col(2));
   Frame f;
   RenderFrame(world, rays, SE3(SO3(r), Eigen::Vector3d(0, 0, 0)), 1.0, ro, false, 0, false, &f);
-  // At 2 m and f = 20 px, a 0.5 m texel is 5 px. Texel (0, 0) of the left tile spans
-  // image x 0..5 (camera x = world -y from +2 m), rows 0..5 (z from 1 to 0.5 m).
-  const uint8_t* p = &f.rgb[3 * (2 * 80 + 2)];
+  // At 2 m and f = 40 px, 20 px a metre: pixel x sees u = (x + 0.5) / 20, pixel y sees
+  // z = (19.5 - y) / 20 (v = z + 1). Pixel (4, 2): the red block of the upper tile;
+  // pixel (24, 14): its bottom-row block 2 (grey 140).
+  const uint8_t* p = &f.rgb[3 * (2 * 80 + 4)];
   EXPECT_NEAR(p[0], 255, 1);
   EXPECT_NEAR(p[1], 0, 1);
   EXPECT_NEAR(p[2], 0, 1);
-  EXPECT_NEAR(f.Gray(2 + 5 * 2, 2 + 5), 140, 1);  // bottom row texel 2 of the top tile
+  EXPECT_NEAR(f.Gray(24, 14), 140, 1);
+  EXPECT_NEAR(f.Gray(24 + 40, 14 + 20), 140, 1);  // the same block one tile further
   // Bad input: missing image, 'file' on another type, image without a file.
   try {
     ParseWorld(
