@@ -78,6 +78,10 @@ std::vector<cv::Mat> ReadFolder(const std::filesystem::path& dir, int first, int
 std::vector<cv::Mat> RenderScenario(const std::string& scenario, double t0_fraction,
                                     double t0_offset_s, int count) {
   ScenarioOptions o = LoadScenario(test::ConfigsDir() / "sim" / scenario);
+  // The shipped replay scenario finds the EuRoC ground truth relative to the source
+  // tree; a test reads it from the shared data folder wherever that is.
+  if (o.trajectory.profile == "replay")
+    o.trajectory.replay_file = (::inspectmap::test::SharedDataDir() / "euroc/groundtruth/V1_01_easy.txt").string();
   const World world = LoadWorld(o.world);
   const auto motion = MakeMotion(o.trajectory, o.duration_s, static_cast<uint64_t>(o.seed));
   const SensorRig rig = MakeSimRig(o);
