@@ -17,3 +17,4 @@ target_link_libraries(inspectmap PRIVATE inspectmap::export)
 # `inspectmap run` (pipelines) and `inspectmap report` (lib/pipeline, docs/pipelines.md).
 target_sources(inspectmap PRIVATE run_command.cc report_command.cc)
 target_link_libraries(inspectmap PRIVATE inspectmap::pipeline)
+target_compile_definitions(inspectmap PRIVATE INSPECTMAP_VERSION="${PROJECT_VERSION}")

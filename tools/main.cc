@@ -60,7 +60,7 @@ int main(int argc, char** argv) {
     return argc < 2 ? kExitBadInput : kExitOk;
   }
   if (!std::strcmp(argv[1], "--version")) {
-    std::cout << "inspectmap 0.1.0\n";
+    std::cout << "inspectmap " INSPECTMAP_VERSION "\n";
     return kExitOk;
   }
   for (const Command& c : Commands()) {
