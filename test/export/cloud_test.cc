@@ -16,6 +16,7 @@
 #include "export/export.h"
 #include "export/map_cloud.h"
 #include "export/ply.h"
+#include "room_fixture.h"
 #include "room_map.h"
 #include "support/test_support.h"
 
@@ -39,25 +40,7 @@ std::string Header(const std::filesystem::path& ply) {
   return out;
 }
 
-class CloudExport : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    dir_ = new TempDir;
-    spec_ = new test::RoomSpec;
-    map_ = new Map(test::MakeRoomMap(dir_->path() / "room", *spec_));
-  }
-  static void TearDownTestSuite() {
-    delete map_;
-    delete spec_;
-    delete dir_;
-  }
-  static TempDir* dir_;
-  static test::RoomSpec* spec_;
-  static Map* map_;
-};
-TempDir* CloudExport::dir_ = nullptr;
-test::RoomSpec* CloudExport::spec_ = nullptr;
-Map* CloudExport::map_ = nullptr;
+class CloudExport : public test::RoomMapTest {};
 
 void ExpectSameCloud(const pcl::PointCloud<pcl::PointXYZRGB>& cloud, const Map& map,
                      size_t offset = 0) {

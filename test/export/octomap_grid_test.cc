@@ -15,6 +15,7 @@
 #include "export/grid.h"
 #include "export/map_cloud.h"
 #include "export/octomap_export.h"
+#include "room_fixture.h"
 #include "room_map.h"
 #include "support/test_support.h"
 
@@ -32,25 +33,7 @@ ExportOptions Dense() {
   return o;
 }
 
-class RoomExport : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    dir_ = new TempDir;
-    spec_ = new test::RoomSpec;
-    map_ = new Map(test::MakeRoomMap(dir_->path() / "room", *spec_));
-  }
-  static void TearDownTestSuite() {
-    delete map_;
-    delete spec_;
-    delete dir_;
-  }
-  static TempDir* dir_;
-  static test::RoomSpec* spec_;
-  static Map* map_;
-};
-TempDir* RoomExport::dir_ = nullptr;
-test::RoomSpec* RoomExport::spec_ = nullptr;
-Map* RoomExport::map_ = nullptr;
+class RoomExport : public test::RoomMapTest {};
 
 // Share of the occupied leaves whose centre is within `tol` of a wall.
 double OccupiedOnWalls(const octomap::OcTree& tree, const test::RoomSpec& spec, double tol,
