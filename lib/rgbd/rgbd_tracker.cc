@@ -273,22 +273,6 @@ struct RgbdTracker::Impl {
     return camera.Unproject(Eigen::Vector2d(f.kps[i].pt.x, f.kps[i].pt.y)) * f.depth[i];
   }
 
-  double Sigma(const cv::KeyPoint& kp) const {
-    return options.tracking.sigma_px * level_scale[static_cast<size_t>(Octave(kp))];
-  }
-
-  // Squared whitened error of keypoint i against landmark position p_w.
-  double Chi2(const Frame& f, int i, const SE3& T_wc, const Eigen::Vector3d& p_w) const {
-    std::array<double, 7> pose;
-    PoseToParams(T_wc, pose.data());
-    RgbdResidual res(&camera, Eigen::Vector2d(f.kps[i].pt.x, f.kps[i].pt.y), f.depth[i],
-                     Sigma(f.kps[i]), options.depth.sigma_inv_depth);
-    const double* params[] = {pose.data(), p_w.data()};
-    double r[3];
-    if (!res.Evaluate(params, r, nullptr)) return 1e12;
-    return r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-  }
-
   // Motion-only optimisation of T_wc over observations of fixed world points, with
   // outlier rounds (robust Huber, then chi-square classification; the last round
   // without the robust kernel, as ORB-SLAM). `outlier` is in/out (one per observation).
