@@ -223,7 +223,7 @@ struct RgbdTracker::Impl {
     f.outlier.assign(n, 0);
     const RgbdDepthOptions& d = options.depth;
     const std::optional<SE3> c_from_d = ColourFromDepthMotion(in);
-    const std::optional<SE3> d_from_c = c_from_d ? std::optional<SE3>(c_from_d->inverse()) : std::nullopt;
+    const SE3 d_from_c = c_from_d ? c_from_d->inverse() : SE3();  // used only with c_from_d
     auto depth_at = [&](double uf, double vf) -> float {
       const int u = static_cast<int>(std::lround(uf));
       const int v = static_cast<int>(std::lround(vf));
@@ -240,7 +240,7 @@ struct RgbdTracker::Impl {
         // Where the keypoint's point was in the depth image, and its depth now.
         const Eigen::Vector3d ray = camera.Unproject(uv);
         Eigen::Vector2d uv_d;
-        if (camera.Project(*d_from_c * (ray * z), &uv_d)) {
+        if (camera.Project(d_from_c * (ray * z), &uv_d)) {
           const float zd = depth_at(uv_d.x(), uv_d.y());
           if (zd > 0) {
             const Eigen::Vector3d p_c = *c_from_d * (camera.Unproject(uv_d) * zd);
