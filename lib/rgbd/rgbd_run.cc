@@ -135,8 +135,6 @@ RgbdRunResult RunRgbd(const Dataset& dataset, const RgbdRunOptions& options,
   return out;
 }
 
-namespace {
-
 Trajectory ToTrajectory(const std::vector<StampedPose>& poses) {
   Trajectory t;
   for (const StampedPose& p : poses) {
@@ -147,6 +145,8 @@ Trajectory ToTrajectory(const std::vector<StampedPose>& poses) {
   }
   return t;
 }
+
+namespace {
 
 double Percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0;

@@ -49,6 +49,9 @@ struct RgbdRunResult {
   double wall_s = 0;
 };
 
+// Poses as a Trajectory (world_from_body = each pose), e.g. for WriteTrajectory or eval.
+Trajectory ToTrajectory(const std::vector<StampedPose>& poses);
+
 // Throws InputError if the data set has no camera or no depth stream.
 RgbdRunResult RunRgbd(const Dataset& dataset, const RgbdRunOptions& options,
                       const std::function<void(int64_t done, int64_t total)>& progress = {});

@@ -24,17 +24,6 @@ namespace fs = std::filesystem;
 
 fs::path SourceDir() { return fs::path(INSPECTMAP_SOURCE_DIR); }
 
-Trajectory ToTrajectory(const std::vector<StampedPose>& poses) {
-  Trajectory t;
-  for (const StampedPose& p : poses) {
-    TrajectoryPose tp;
-    tp.t_ns = p.t_ns;
-    tp.world_from_body = p.T_wc;
-    t.poses.push_back(tp);
-  }
-  return t;
-}
-
 double AteRmse(const Trajectory& ref, const RgbdRunResult& r) {
   EvalOptions eo;
   eo.align = "se3";
