@@ -46,7 +46,8 @@ int RunTrack(int argc, char** argv) {
   AtomicOutputDir run_dir(out, force);
   Progress progress("track", quiet);
   const RgbdRunResult result =
-      RunRgbd(*dataset, options, [&](int64_t done, int64_t total) { progress.Update(done, total); });
+      RunRgbd(*dataset, options, dataset_options.rgbd_max_gap_s,
+              [&](int64_t done, int64_t total) { progress.Update(done, total); });
   progress.Finish();
   WriteRgbdRun(result, options, run_dir.temp_path());
   // The coloured point cloud of the map points (and the route), as `export --to ply`.

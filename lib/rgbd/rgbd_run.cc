@@ -22,7 +22,7 @@ void RgbdRunOptions::Check() const {
   CheckOption(max_frames >= 0, "max_frames", "must be >= 0");
 }
 
-RgbdRunResult RunRgbd(const Dataset& dataset, const RgbdRunOptions& options,
+RgbdRunResult RunRgbd(const Dataset& dataset, const RgbdRunOptions& options, double rgbd_max_gap_s,
                       const std::function<void(int64_t, int64_t)>& progress) {
   options.Check();
   const auto t_start = std::chrono::steady_clock::now();
@@ -37,12 +37,12 @@ RgbdRunResult RunRgbd(const Dataset& dataset, const RgbdRunOptions& options,
   const ImageStream& depth = *dataset.depth();
 
   RgbdRunResult out;
-  std::vector<RgbdPair> pairs = dataset.AssociateRgbd(0.02);
+  std::vector<RgbdPair> pairs = dataset.AssociateRgbd(rgbd_max_gap_s);
   out.pairs = static_cast<int64_t>(pairs.size());
   out.colour_without_depth = static_cast<int64_t>(colour.records.size()) - out.pairs;
   if (out.colour_without_depth > 0)
-    out.log.push_back(fmt::format("{} colour frames have no depth partner within 0.02 s and are skipped",
-                                  out.colour_without_depth));
+    out.log.push_back(fmt::format("{} colour frames have no depth partner within {} s and are skipped",
+                                  out.colour_without_depth, rgbd_max_gap_s));
   if (options.max_frames > 0 && out.pairs > options.max_frames) pairs.resize(options.max_frames);
   if (pairs.empty()) throw InputError(colour.index.string(), 0, "no colour/depth pairs to track");
 

@@ -52,8 +52,10 @@ struct RgbdRunResult {
 // Poses as a Trajectory (world_from_body = each pose), e.g. for WriteTrajectory or eval.
 Trajectory ToTrajectory(const std::vector<StampedPose>& poses);
 
+// Pairs colour and depth images within `rgbd_max_gap_s` (DatasetOptions, --rgbd-max-gap).
 // Throws InputError if the data set has no camera or no depth stream.
 RgbdRunResult RunRgbd(const Dataset& dataset, const RgbdRunOptions& options,
+                      double rgbd_max_gap_s = DatasetOptions{}.rgbd_max_gap_s,
                       const std::function<void(int64_t done, int64_t total)>& progress = {});
 
 // Writes into `dir` (which must exist): trajectory.txt and keyframes.txt (TUM, body poses),

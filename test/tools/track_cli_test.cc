@@ -54,6 +54,12 @@ TEST(TrackCli, BadInputIsOneLineAndExit2) {
                                 " --set depth.sigma_inv_depth=-1");
   EXPECT_EQ(bad_value.code, 2);
   EXPECT_NE(bad_value.out.find("depth.sigma_inv_depth"), std::string::npos) << bad_value.out;
+  // --rgbd-max-gap is honoured: fr1's depth is 12-17 ms off the colour stamps, so a
+  // 5 ms gap leaves no pair.
+  const auto no_pairs = RunCli("track --dataset " + ds + " --out " + (tmp / "r").string() +
+                               " --rgbd-max-gap 0.005");
+  EXPECT_EQ(no_pairs.code, 2) << no_pairs.out;
+  EXPECT_NE(no_pairs.out.find("no colour/depth pairs"), std::string::npos) << no_pairs.out;
   // An EuRoC run has no depth: a clear error, no run folder.
   IM_REQUIRE_SHARED_DATA("euroc/V1_01_easy_first95");
   const auto no_depth = RunCli("track --dataset " + test::Shared("euroc/V1_01_easy_first95") +
