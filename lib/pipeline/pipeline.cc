@@ -9,7 +9,7 @@
 #include <set>
 #include <sstream>
 
-#include "pipeline/sha256.h"
+#include "util/sha256.h"
 #include "util/error.h"
 
 #ifndef INSPECTMAP_SOURCE_DIR

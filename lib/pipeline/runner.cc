@@ -13,7 +13,7 @@
 #include <set>
 #include <sstream>
 
-#include "pipeline/sha256.h"
+#include "util/sha256.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
 

@@ -12,6 +12,7 @@
 #include "io/image_io.h"
 #include "io/trajectory.h"
 #include "util/atomic_file.h"
+#include "util/sha256.h"
 #include "util/error.h"
 #include "util/time.h"
 
@@ -164,13 +165,13 @@ void WriteRgbdRun(const RgbdRunResult& r, const RgbdRunOptions& options,
 
   std::ostringstream csv;
   csv << "index,t_s,tracked,keyframe,relocalised,features,features_with_depth,matches,inliers,"
-         "ms_features,ms_tracking,ms_mapping,ms_total,note\n";
+         "dense_points,ms_features,ms_tracking,ms_mapping,ms_total,note\n";
   std::vector<double> total_ms, feat_ms, track_ms, map_ms;
   for (const RgbdFrameResult& f : r.frames) {
     const double tot = f.ms_features + f.ms_tracking + f.ms_mapping;
-    csv << fmt::format("{},{:.9f},{},{},{},{},{},{},{},{:.3f},{:.3f},{:.3f},{:.3f},\"{}\"\n", f.index,
+    csv << fmt::format("{},{:.9f},{},{},{},{},{},{},{},{},{:.3f},{:.3f},{:.3f},{:.3f},\"{}\"\n", f.index,
                        NsToSeconds(f.t_ns), int(f.tracked), int(f.keyframe), int(f.relocalised),
-                       f.features, f.features_with_depth, f.matches, f.inliers, f.ms_features,
+                       f.features, f.features_with_depth, f.matches, f.inliers, f.dense_points, f.ms_features,
                        f.ms_tracking, f.ms_mapping, tot, f.note);
     total_ms.push_back(tot);
     feat_ms.push_back(f.ms_features);
@@ -212,14 +213,12 @@ void WriteRgbdRun(const RgbdRunResult& r, const RgbdRunOptions& options,
   WriteFileAtomic(dir / "config.yaml", config);
 
   // manifest.json: what produced this run, so it can be reproduced and compared.
-  uint64_t hash = 1469598103934665603ull;  // FNV-1a 64 of the effective config
-  for (unsigned char c : config) hash = (hash ^ c) * 1099511628211ull;
   nlohmann::json m;
   m["producer"] = "inspectmap track (rgbd)";
   m["inspectmap_version"] = INSPECTMAP_VERSION;
   m["compiler"] = fmt::format("{} {}", __VERSION__, INSPECTMAP_BUILD_TYPE);
   m["dataset"] = r.map.metadata.count("dataset") ? r.map.metadata.at("dataset") : "";
-  m["config_hash_fnv1a64"] = fmt::format("{:016x}", hash);
+  m["config_sha256"] = Sha256Hex(config);  // as the pipeline runner hashes configs
   m["deterministic"] = true;  // single-threaded; no random sampling outside fixed-seed RANSAC
   m["outputs"] = {"trajectory.txt", "keyframes.txt", "map.bin", "timing.csv", "log.txt",
                   "summary.json", "config.yaml"};

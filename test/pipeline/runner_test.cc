@@ -11,7 +11,7 @@
 #include <sstream>
 
 #include "fake_runner.h"
-#include "pipeline/sha256.h"
+#include "util/sha256.h"
 #include "support/test_support.h"
 #include "util/error.h"
 

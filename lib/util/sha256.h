@@ -1,5 +1,5 @@
-// SHA-256 (FIPS 180-4) of byte strings, as lower-case hex: the pipeline runner's
-// config hashes and the manifest's pipeline-file hash. Written here because none of
+// SHA-256 (FIPS 180-4) of byte strings, as lower-case hex: config and input hashes of
+// pipeline stages and run manifests. Written here because none of
 // the project's dependencies offers a hash function (OpenSSL is not one of them).
 #pragma once
 

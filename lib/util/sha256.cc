@@ -1,5 +1,5 @@
 // SHA-256 (see sha256.h), following FIPS 180-4 sections 4.1.2, 4.2.2, 5.1.1 and 6.2.
-#include "pipeline/sha256.h"
+#include "util/sha256.h"
 
 #include <cstring>
 
