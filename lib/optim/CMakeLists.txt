@@ -2,4 +2,5 @@
 # Ceres is public: the residuals derive from ceres::SizedCostFunction.
 inspectmap_module(optim
   SOURCES pose_manifold.cc imu_residual.cc wheel_residual.cc rgbd_residual.cc
+          relative_pose_residual.cc
   PUBLIC_DEPS inspectmap::inertial Ceres::ceres)

@@ -10,6 +10,7 @@
 #include <set>
 
 #include "optim/pose_manifold.h"
+#include "optim/relative_pose_residual.h"
 #include "optim/rgbd_residual.h"
 
 namespace inspectmap::rgbd {
@@ -96,6 +97,14 @@ LocalBaStats LocalBundleAdjust(const CameraModel& camera, const RgbdOptions& opt
                                new ceres::HuberLoss(std::sqrt(depth ? kChi2Depth : kChi2Mono)),
                                poses[o.kf].data(), points[o.lm].data());
       ++n;
+    }
+    // Dense depth alignments between keyframes of the problem.
+    for (auto& [id, p] : poses) {
+      const Keyframe& kf = map->keyframes.at(id);
+      if (kf.dense_reference < 0 || !poses.count(kf.dense_reference)) continue;
+      if (!local_set.count(id) && !local_set.count(kf.dense_reference)) continue;
+      problem.AddResidualBlock(new RelativePoseResidual(kf.T_ref_kf, kf.dense_information), nullptr,
+                               poses[kf.dense_reference].data(), p.data());
     }
     if (n == 0) return;
     ceres::Solver::Options so;

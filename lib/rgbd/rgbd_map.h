@@ -42,6 +42,11 @@ struct Keyframe {
   std::vector<int64_t> point_ids;   // per keypoint, -1 if none
   std::map<int64_t, int> covisible; // keyframe id -> shared landmarks
   std::string image_path, depth_path;
+  // Dense depth alignment to an earlier keyframe (rgbd/dense_depth.h), kept as a
+  // relative-pose constraint for the local BA; dense_reference < 0: none.
+  int64_t dense_reference = -1;
+  SE3 T_ref_kf;                                 // dense_reference_from_this
+  Eigen::Matrix<double, 6, 6> dense_information = Eigen::Matrix<double, 6, 6>::Zero();
 };
 
 struct Landmark {

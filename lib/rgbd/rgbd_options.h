@@ -19,8 +19,9 @@ struct RgbdDepthOptions {
   // share of it (depth edge); 0 = keep every depth [-].
   double max_relative_spread = 0.0;
   // Move depth points from the depth image's stamp to the colour image's with the
-  // constant-velocity motion (unsynchronised RGB-D sensors such as TUM fr1's).
-  bool compensate_time_offset = true;
+  // constant-velocity motion (unsynchronised RGB-D sensors such as TUM fr1's). Off by
+  // default: with the dense depth alignment it made TUM fr1 worse (docs/rgbd.md).
+  bool compensate_time_offset = false;
   void Visit(OptionVisitor& v) {
     v.Field("compensate_time_offset", &compensate_time_offset,
             "move depth points from the depth stamp to the colour stamp (constant velocity)");
@@ -111,18 +112,62 @@ struct RgbdMappingOptions {
   void Check() const;
 };
 
+// Dense depth alignment (rgbd/dense_depth.h): point-to-plane residuals between the
+// frame's depth image and the reference keyframe's, solved jointly with the feature
+// residuals after the local-map solve.
+struct RgbdDenseOptions {
+  bool enabled = true;            // Refine each tracked frame with its dense depth.
+  int sample_step_px = 8;         // Frame depth sampled every N pixels (both axes) [px].
+  int reference_step_px = 2;      // Keyframe vertex/normal maps at every N pixels [px].
+  double sigma_coeff = 0.0015;    // Depth noise sigma_z = k z^2 + sigma_min [1/m].
+  double sigma_min_m = 0.001;     // Floor of the depth noise [m].
+  double weight = 5.0;            // Information scale of the dense terms [-].
+  double huber = 2.0;             // Huber threshold on the normalised residual [sigma].
+  double max_distance_m = 0.02;   // Associations farther apart are rejected [m].
+  double max_edge_ratio = 0.05;   // A pixel next to a depth jump above ratio x z is skipped [-].
+  int iterations = 8;             // Gauss-Newton iterations [-].
+  double min_association_ratio = 0.3;  // Share of samples that must associate [-].
+  double max_correction_m = 0.03;      // Larger corrections of the feature pose are refused [m].
+  double max_correction_deg = 2.0;     // ... [deg].
+  int reference_keyframes = 3;    // Newest keyframes whose depth maps are kept [-].
+  void Visit(OptionVisitor& v) {
+    v.Field("enabled", &enabled, "refine each tracked frame with its dense depth");
+    v.Field("sample_step_px", &sample_step_px, "frame depth sampled every N pixels [px]");
+    v.Field("reference_step_px", &reference_step_px, "keyframe vertex/normal maps every N pixels [px]");
+    v.Field("sigma_coeff", &sigma_coeff, "depth noise sigma_z = k z^2 + sigma_min: k [1/m]");
+    v.Field("sigma_min_m", &sigma_min_m, "floor of the depth noise [m]");
+    v.Field("weight", &weight, "information scale of the dense terms (pixel correlation)");
+    v.Field("huber", &huber, "Huber threshold on the normalised residual [sigma]");
+    v.Field("max_distance_m", &max_distance_m, "associations farther apart are rejected [m]");
+    v.Field("max_edge_ratio", &max_edge_ratio,
+            "pixels next to a depth jump above this share of z are skipped");
+    v.Field("iterations", &iterations, "Gauss-Newton iterations");
+    v.Field("min_association_ratio", &min_association_ratio,
+            "share of the samples that must associate for the refinement to count");
+    v.Field("max_correction_m", &max_correction_m,
+            "larger corrections of the feature pose are refused [m]");
+    v.Field("max_correction_deg", &max_correction_deg,
+            "larger corrections of the feature pose are refused [deg]");
+    v.Field("reference_keyframes", &reference_keyframes,
+            "newest keyframes whose depth maps are kept");
+  }
+  void Check() const;
+};
+
 struct RgbdOptions {
   OrbExtractorOptions orb;
   RgbdDepthOptions depth;
   RgbdTrackingOptions tracking;
   RgbdKeyframeOptions keyframes;
   RgbdMappingOptions mapping;
+  RgbdDenseOptions dense;
   void Visit(OptionVisitor& v) {
     v.Section("orb", &orb);
     v.Section("depth", &depth);
     v.Section("tracking", &tracking);
     v.Section("keyframes", &keyframes);
     v.Section("mapping", &mapping);
+    v.Section("dense", &dense);
   }
   void Check() const;
 };

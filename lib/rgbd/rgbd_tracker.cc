@@ -16,6 +16,7 @@
 #include "features/matching.h"
 #include "optim/pose_manifold.h"
 #include "optim/rgbd_residual.h"
+#include "rgbd/dense_depth.h"
 #include "rgbd/local_ba.h"
 #include "rgbd/rgbd_map.h"
 #include "util/error.h"
@@ -94,6 +95,10 @@ struct Frame {
   KeypointGrid grid;
   SE3 T_wc;
   std::string image_path, depth_path;
+  cv::Mat depth_m;  // the frame's depth image (shared, not copied)
+  SE3 T_c_d;        // colour camera (colour stamp) from depth camera (depth stamp)
+  int64_t dense_reference = -1;  // keyframe the dense refinement aligned to (-1: none)
+  Eigen::Matrix<double, 6, 6> dense_information = Eigen::Matrix<double, 6, 6>::Zero();
 
   void ClearMatches() {
     std::fill(point_ids.begin(), point_ids.end(), -1);
@@ -160,6 +165,8 @@ struct RgbdTracker::Impl {
   std::vector<FrameRecord> records;
   std::vector<int64_t> recent_landmarks;
   mutable SE3Manifold manifold;
+  std::unique_ptr<rgbd::RayTable> rays;                 // built at the first depth image
+  std::map<int64_t, rgbd::DepthReference> depth_refs;  // newest keyframes' depth maps
 
   Impl(const CameraModel& cam, const RgbdOptions& o) : camera(cam), options(o), orb(o.orb) {
     for (int l = 0; l < o.orb.num_levels; ++l)
@@ -224,6 +231,8 @@ struct RgbdTracker::Impl {
     const RgbdDepthOptions& d = options.depth;
     const std::optional<SE3> c_from_d = ColourFromDepthMotion(in);
     const SE3 d_from_c = c_from_d ? c_from_d->inverse() : SE3();  // used only with c_from_d
+    f.depth_m = in.depth_m;
+    if (c_from_d) f.T_c_d = *c_from_d;
     auto depth_at = [&](double uf, double vf) -> float {
       const int u = static_cast<int>(std::lround(uf));
       const int v = static_cast<int>(std::lround(vf));
@@ -577,6 +586,11 @@ struct RgbdTracker::Impl {
     kf.point_ids.assign(f.kps.size(), -1);
     kf.image_path = f.image_path;
     kf.depth_path = f.depth_path;
+    if (f.dense_reference >= 0 && map.keyframes.count(f.dense_reference)) {
+      kf.dense_reference = f.dense_reference;
+      kf.T_ref_kf = map.keyframes.at(f.dense_reference).T_wc.inverse() * f.T_wc;
+      kf.dense_information = f.dense_information;
+    }
     const int64_t kf_id = kf.id;
     map.keyframes.emplace(kf_id, std::move(kf));
     for (size_t i = 0; i < f.kps.size(); ++i) {
@@ -608,6 +622,74 @@ struct RgbdTracker::Impl {
     map.UpdateCovisibility(kf_id);
     reference_kf = kf_id;
     last_kf_frame = f.index;
+    if (options.dense.enabled && !f.depth_m.empty()) {
+      if (!rays) rays = std::make_unique<rgbd::RayTable>(camera);
+      depth_refs[kf_id] =
+          rgbd::BuildDepthReference(camera, *rays, f.depth_m, f.T_c_d, options.depth, options.dense);
+      while (static_cast<int>(depth_refs.size()) > options.dense.reference_keyframes)
+        depth_refs.erase(depth_refs.begin());
+    }
+  }
+
+  // Joint Gauss-Newton over the frame's inlier feature residuals and the dense
+  // point-to-plane residuals against the reference keyframe's depth (re-associated at
+  // every iteration). The refined pose replaces f.T_wc only if enough samples
+  // associate and the correction stays small. Returns the associated samples (0: not used).
+  int DenseRefine(Frame& f) {
+    const RgbdDenseOptions& o = options.dense;
+    if (!o.enabled || f.depth_m.empty() || depth_refs.empty() || !rays) return 0;
+    auto ref_it = depth_refs.find(reference_kf);
+    if (ref_it == depth_refs.end()) ref_it = std::prev(depth_refs.end());
+    const rgbd::DepthReference& ref = ref_it->second;
+    const SE3 T_kw = map.keyframes.at(ref_it->first).T_wc.inverse();
+    const std::vector<Eigen::Vector3d> samples = rgbd::SampleDepth(*rays, f.depth_m, f.T_c_d, options.depth, o);
+    if (samples.empty()) return 0;
+    std::vector<std::unique_ptr<RgbdResidual>> residuals;
+    std::vector<Eigen::Vector3d> pts;
+    for (size_t i = 0; i < f.point_ids.size(); ++i) {
+      if (f.point_ids[i] < 0 || f.outlier[i]) continue;
+      auto lm = map.landmarks.find(f.point_ids[i]);
+      if (lm == map.landmarks.end()) continue;
+      residuals.push_back(std::make_unique<RgbdResidual>(
+          &camera, Eigen::Vector2d(f.kps[i].pt.x, f.kps[i].pt.y), f.depth[i],
+          options.tracking.sigma_px * level_scale[static_cast<size_t>(Octave(f.kps[i]))],
+          options.depth.sigma_inv_depth));
+      pts.push_back(lm->second.p_w);
+    }
+    SE3 T = f.T_wc;
+    int associated = 0;
+    Eigen::Matrix<double, 6, 6> dense_h;
+    std::array<double, 7> pose;
+    std::array<double, 3> r;
+    Eigen::Matrix<double, 3, 7, Eigen::RowMajor> J;
+    for (int it = 0; it < o.iterations; ++it) {
+      rgbd::DenseSystem sys;
+      rgbd::AccumulateDense(camera, ref, samples, T_kw * T, o, &sys);
+      associated = sys.associated;
+      if (associated < o.min_association_ratio * static_cast<double>(samples.size())) return 0;
+      dense_h = sys.H;
+      PoseToParams(T, pose.data());
+      for (size_t k = 0; k < residuals.size(); ++k) {
+        const double* params[] = {pose.data(), pts[k].data()};
+        double* jac[] = {J.data(), nullptr};
+        if (!residuals[k]->Evaluate(params, r.data(), jac)) continue;
+        const Eigen::Matrix<double, 3, 6> Jp = J.leftCols<6>();
+        const Eigen::Vector3d rv(r[0], r[1], r[2]);
+        sys.H.noalias() += Jp.transpose() * Jp;
+        sys.g.noalias() += Jp.transpose() * rv;
+      }
+      const Eigen::Matrix<double, 6, 1> delta = -sys.H.ldlt().solve(sys.g);
+      if (!delta.allFinite()) return 0;
+      T = T * SE3::Exp(delta);
+      if (delta.norm() < 1e-6) break;  // 1 um, 1 urad
+    }
+    const SE3::Tangent c = (f.T_wc.inverse() * T).Log();
+    if (c.head<3>().norm() > o.max_correction_m || c.tail<3>().norm() * 180.0 / M_PI > o.max_correction_deg)
+      return 0;
+    f.T_wc = T;
+    f.dense_reference = ref_it->first;
+    f.dense_information = dense_h;
+    return associated;
   }
 
   void CullRecentLandmarks(int64_t current_kf) {
@@ -684,6 +766,7 @@ struct RgbdTracker::Impl {
       res.matches = static_cast<int>(f.matched.size());
       inliers = TrackLocalMap(f);
       ok = inliers >= options.tracking.min_inliers;
+      if (ok) res.dense_points = DenseRefine(f);
     }
     res.inliers = inliers;
     res.ms_tracking = MsSince(t0);
@@ -718,7 +801,8 @@ struct RgbdTracker::Impl {
     }
     res.ms_mapping = MsSince(t0);
     res.T_wc = f.T_wc;
-    auto ref = map.keyframes.find(reference_kf);
+    // A densely aligned frame is stored relative to the keyframe it was aligned to.
+    auto ref = map.keyframes.find(f.dense_reference >= 0 && !res.keyframe ? f.dense_reference : reference_kf);
     if (ref == map.keyframes.end()) ref = std::prev(map.keyframes.end());
     FrameRecord rec{f.t_ns, f.index, ref->first, ref->second.T_wc.inverse() * f.T_wc, res.keyframe, {}};
     if (!res.keyframe && options.mapping.final_pose_refinement) {

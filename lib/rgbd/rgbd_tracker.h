@@ -55,6 +55,7 @@ struct RgbdFrameResult {
   int features_with_depth = 0;
   int matches = 0;            // landmark matches before the last outlier rejection
   int inliers = 0;
+  int dense_points = 0;       // depth samples associated in the dense refinement (0: not used)
   double ms_features = 0, ms_tracking = 0, ms_mapping = 0;
   std::string note;           // why a frame was not tracked
 };
