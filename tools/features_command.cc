@@ -81,8 +81,9 @@ int RunFeatures(int argc, char** argv) {
       ->capture_default_str();
   bench
       ->add_option("--methods", options.methods,
-                   "orb, orb_homogenised[_harris][_ssc][_kN][_minN], sift, akaze; a +gms suffix "
-                   "eliminates mismatches by GMS instead of MAGSAC (orb+gms)")
+                   "orb, orb_homogenised[_harris][_ssc|_strongest][_kN][_minN][_edgeN][_cellN]"
+                   "[_levelsN], sift, akaze; a +gms suffix eliminates mismatches by GMS instead "
+                   "of MAGSAC (orb+gms)")
       ->capture_default_str();
   bench
       ->add_option("--features", options.num_features,

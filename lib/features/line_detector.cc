@@ -37,13 +37,27 @@ void LineDetectorOptions::Check() const {
 namespace {
 
 // Bilinear sample of an 8-bit image (the caller keeps p inside [0, size - 1]).
-float Sample(const cv::Mat& img, float x, float y) {
+inline float Sample(const cv::Mat& img, float x, float y) {
   const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
   const int x1 = std::min(x0 + 1, img.cols - 1), y1 = std::min(y0 + 1, img.rows - 1);
   const float fx = x - x0, fy = y - y0;
   const uchar* r0 = img.ptr<uchar>(y0);
   const uchar* r1 = img.ptr<uchar>(y1);
   return (1 - fy) * ((1 - fx) * r0[x0] + fx * r0[x1]) + fy * ((1 - fx) * r1[x0] + fx * r1[x1]);
+}
+
+// The image OpenCV's LSD works on at a scale below 1 (imgproc lsd.cpp, flsd): a Gaussian
+// of sigma 0.6 / scale over a (1 + 2 ceil(sigma sqrt(6 ln 10)))^2 kernel, then
+// INTER_LINEAR_EXACT resizing. Made here so that LSD runs on it at scale 1 with the same
+// segments and LBD describes on the same image.
+cv::Mat LsdSubsample(const cv::Mat& gray, double scale) {
+  if (scale >= 1.0) return gray;
+  const double sigma = 0.6 / scale;
+  const int h = static_cast<int>(std::ceil(sigma * std::sqrt(6.0 * std::log(10.0))));
+  cv::Mat blurred, small;
+  cv::GaussianBlur(gray, blurred, cv::Size(1 + 2 * h, 1 + 2 * h), sigma);
+  cv::resize(blurred, small, cv::Size(), scale, scale, cv::INTER_LINEAR_EXACT);
+  return small;
 }
 
 cv::Mat ToGray(const cv::Mat& image) {
@@ -102,13 +116,19 @@ struct MergeGroup {
   }
 };
 
+// A segment's direction vector and length, computed once for the merge tests.
+struct SegmentAxis {
+  cv::Point2f d;
+  float length = 0;
+  explicit SegmentAxis(const LineSegment& s) : d(s.p1 - s.p0), length(std::hypot(d.x, d.y)) {}
+};
+
 // Can `b` (not longer) join `a`?
-bool Mergeable(const LineSegment& a, const LineSegment& b, double cos_max_angle,
-               const LineMergeOptions& o) {
-  const cv::Point2f da = a.p1 - a.p0, db = b.p1 - b.p0;
-  const float la = std::hypot(da.x, da.y), lb = std::hypot(db.x, db.y);
+bool Mergeable(const LineSegment& a, const SegmentAxis& axis_a, const LineSegment& b,
+               const SegmentAxis& axis_b, double cos_max_angle, const LineMergeOptions& o) {
+  const float la = axis_a.length, lb = axis_b.length;
   if (la <= 0 || lb <= 0) return false;
-  const cv::Point2f u = da / la;
+  const cv::Point2f u = axis_a.d / la, db = axis_b.d;
   if ((u.x * db.x + u.y * db.y) / lb < cos_max_angle) return false;
   const cv::Point2f n(-u.y, u.x);
   const cv::Point2f e0 = b.p0 - a.p0, e1 = b.p1 - a.p0;
@@ -129,14 +149,20 @@ void MeasureSegmentGradient(const cv::Mat& gray, LineSegment* s) {
   const cv::Point2f u = d / len, n(-u.y, u.x);
   const int samples = std::clamp(static_cast<int>(std::lround(len)), 2, 256);
   const float max_x = gray.cols - 1.0f, max_y = gray.rows - 1.0f;
+  auto inside = [&](const cv::Point2f& a, const cv::Point2f& b) {
+    return std::min({a.x, a.y, b.x, b.y}) >= 0 && std::max(a.x, b.x) <= max_x &&
+           std::max(a.y, b.y) <= max_y;
+  };
+  auto at = [&](int k) { return s->p0 + d * ((k + 0.5f) / samples); };
+  // All samples lie between the first and the last: check those only if both are inside.
+  const cv::Point2f first = at(0), last = at(samples - 1);
+  const bool all_inside = inside(first + n, first - n) && inside(last + n, last - n);
   double sum = 0;
   int used = 0;
   for (int k = 0; k < samples; ++k) {
-    const cv::Point2f q = s->p0 + d * ((k + 0.5f) / samples);
+    const cv::Point2f q = at(k);
     const cv::Point2f a = q + n, b = q - n;
-    if (std::min({a.x, a.y, b.x, b.y}) < 0 || std::max(a.x, b.x) > max_x ||
-        std::max(a.y, b.y) > max_y)
-      continue;
+    if (!all_inside && !inside(a, b)) continue;
     sum += 0.5 * (Sample(gray, a.x, a.y) - Sample(gray, b.x, b.y));
     ++used;
   }
@@ -155,6 +181,9 @@ std::vector<LineSegment> MergeCollinearSegments(std::vector<LineSegment> segment
     changed = false;
     std::stable_sort(segments.begin(), segments.end(), longer);
     std::vector<char> alive(segments.size(), 1);
+    std::vector<SegmentAxis> axes;
+    axes.reserve(segments.size());
+    for (const LineSegment& s : segments) axes.emplace_back(s);
     std::vector<LineSegment> out;
     out.reserve(segments.size());
     for (size_t i = 0; i < segments.size(); ++i) {
@@ -162,13 +191,17 @@ std::vector<LineSegment> MergeCollinearSegments(std::vector<LineSegment> segment
       MergeGroup group;
       group.Add(segments[i]);
       group.line = segments[i];
+      SegmentAxis group_axis = axes[i];
       const cv::Point2f direction = segments[i].p1 - segments[i].p0;
       for (bool grown = true; grown;) {
         grown = false;
         for (size_t j = i + 1; j < segments.size(); ++j) {
-          if (!alive[j] || !Mergeable(group.line, segments[j], cos_max, options)) continue;
+          if (!alive[j] ||
+              !Mergeable(group.line, group_axis, segments[j], axes[j], cos_max, options))
+            continue;
           group.Add(segments[j]);
           group.Fit(direction);
+          group_axis = SegmentAxis(group.line);
           alive[j] = 0;
           grown = changed = true;
         }
@@ -192,7 +225,7 @@ LineDetector::LineDetector(const LineDetectorOptions& options)
   options_.Check();
   if (options_.detector == "lsd")
     impl_->lsd = cv::createLineSegmentDetector(
-        options_.lsd_refine ? cv::LSD_REFINE_STD : cv::LSD_REFINE_NONE, options_.lsd_scale);
+        options_.lsd_refine ? cv::LSD_REFINE_STD : cv::LSD_REFINE_NONE, 1.0);  // Scaled in Detect.
   if (options_.detector == "lsd_contrib") {
     ld::LSDParam p;
     p.scale = options_.lsd_scale;
@@ -203,17 +236,18 @@ LineDetector::LineDetector(const LineDetectorOptions& options)
 
 LineDetector::~LineDetector() = default;
 
-cv::Mat LineDetector::Describe(const cv::Mat& gray, const std::vector<LineSegment>& lines) const {
+namespace {
+
+// LBD of `lines` (coordinates of the full image, `full_size`) on `small`, the full image
+// resized (or the full image itself).
+cv::Mat DescribeOn(ld::BinaryDescriptor& lbd, const cv::Mat& small, const cv::Size& full_size,
+                   const std::vector<LineSegment>& lines) {
   cv::Mat descriptors;
-  if (lines.empty() || gray.empty()) return descriptors;
-  // On a smaller image the 9 bands of 7 px cover a wider strip and cost less.
-  const double scale = options_.describe_scale;
-  cv::Mat img = gray;
-  if (scale < 1.0) cv::resize(gray, img, cv::Size(), scale, scale, cv::INTER_AREA);
-  const float sx = static_cast<float>(img.cols) / gray.cols,
-              sy = static_cast<float>(img.rows) / gray.rows;
+  if (lines.empty() || small.empty()) return descriptors;
+  const float sx = static_cast<float>(small.cols) / full_size.width,
+              sy = static_cast<float>(small.rows) / full_size.height;
   std::vector<ld::KeyLine> keylines(lines.size());
-  const float max_side = static_cast<float>(std::max(img.cols, img.rows));
+  const float max_side = static_cast<float>(std::max(small.cols, small.rows));
   for (size_t i = 0; i < lines.size(); ++i) {
     LineSegment s = lines[i];
     // Pixel centres: x_small = (x + 0.5) * sx - 0.5.
@@ -225,7 +259,11 @@ cv::Mat LineDetector::Describe(const cv::Mat& gray, const std::vector<LineSegmen
     kl.endPointX = kl.ePointInOctaveX = s.p1.x;
     kl.endPointY = kl.ePointInOctaveY = s.p1.y;
     kl.lineLength = s.Length();
-    kl.numOfPixels = static_cast<int>(std::lround(kl.lineLength));
+    // Pixels of the digital line, max(|dx|, |dy|) + 1 of the rounded end points, as the
+    // contrib LSDDetector counts them (cv::LineIterator, without its clipping to the
+    // image): compute() samples this many 1 px steps along the line, centred on it.
+    kl.numOfPixels = 1 + std::max(std::abs(cvRound(s.p1.x) - cvRound(s.p0.x)),
+                                  std::abs(cvRound(s.p1.y) - cvRound(s.p0.y)));
     kl.angle = static_cast<float>(std::atan2(s.p1.y - s.p0.y, s.p1.x - s.p0.x));
     kl.pt = s.Mid();
     kl.response = kl.lineLength / max_side;
@@ -233,8 +271,16 @@ cv::Mat LineDetector::Describe(const cv::Mat& gray, const std::vector<LineSegmen
     kl.octave = 0;
     kl.class_id = static_cast<int>(i);  // compute() groups by class_id: one line each.
   }
-  impl_->lbd->compute(img, keylines, descriptors);
+  lbd.compute(small, keylines, descriptors);
   return descriptors;
+}
+
+}  // namespace
+
+cv::Mat LineDetector::Describe(const cv::Mat& gray, const std::vector<LineSegment>& lines) const {
+  if (lines.empty() || gray.empty()) return {};
+  // On a smaller image the 9 bands of 7 px cover a wider strip and cost less.
+  return DescribeOn(*impl_->lbd, LsdSubsample(gray, options_.describe_scale), gray.size(), lines);
 }
 
 LineFeatureSet LineDetector::Detect(const cv::Mat& image) const {
@@ -245,14 +291,20 @@ LineFeatureSet LineDetector::Detect(const cv::Mat& image) const {
   std::vector<LineSegment> raw;
   // OpenCV's LSD on a scaled image divides its coordinates by the scale, which shifts
   // them by 0.5 (1 / scale - 1) px against pixel-centre coordinates (-0.5 px at 0.5;
-  // measured on synthetic edges, docs/features.md).
+  // measured on synthetic edges, docs/features.md); we divide as it does and add that.
   const float shift = 0.5f * static_cast<float>(1.0 / options_.lsd_scale - 1.0);
+  cv::Mat lsd_image;  // The image LSD ran on (lsd only).
   if (options_.detector == "lsd") {
+    // OpenCV's LSD at scale 1 on its own subsampling made here (the same segments as
+    // at lsd_scale; test LineDetectorTest.LsdIsOpenCvsAtLsdScale), so LBD can reuse it.
+    lsd_image = LsdSubsample(gray, options_.lsd_scale);
     std::vector<cv::Vec4f> found;
-    impl_->lsd->detect(gray, found);
+    impl_->lsd->detect(lsd_image, found);
     raw.reserve(found.size());
-    for (const cv::Vec4f& v : found)
-      raw.push_back({{v[0] + shift, v[1] + shift}, {v[2] + shift, v[3] + shift}});
+    const float scale = static_cast<float>(options_.lsd_scale);
+    for (const cv::Vec4f& v : found)  // Divided as OpenCV's LSD at lsd_scale does.
+      raw.push_back({{v[0] / scale + shift, v[1] / scale + shift},
+                     {v[2] / scale + shift, v[3] / scale + shift}});
   } else {
     std::vector<ld::KeyLine> found;
     float s = 0;  // The contrib LSD port scales as imgproc's does.
@@ -277,7 +329,12 @@ LineFeatureSet LineDetector::Detect(const cv::Mat& image) const {
   if (options_.max_lines > 0 && static_cast<int>(raw.size()) > options_.max_lines)
     raw.resize(options_.max_lines);
   out.lines = std::move(raw);
-  if (options_.describe) out.descriptors = Describe(gray, out.lines);
+  if (options_.describe) {
+    if (!lsd_image.empty() && options_.describe_scale == options_.lsd_scale)
+      out.descriptors = DescribeOn(*impl_->lbd, lsd_image, gray.size(), out.lines);
+    else
+      out.descriptors = Describe(gray, out.lines);
+  }
   return out;
 }
 

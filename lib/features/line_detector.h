@@ -2,8 +2,8 @@
 // imgproc since 4.5.1; or EDLines / the LSD port of the contrib line_descriptor module),
 // polarity and gradient strength measured along each segment, merging of collinear
 // fragments, length and gradient filtering, and LBD binary descriptors (contrib
-// cv::line_descriptor::BinaryDescriptor::compute). Includes OpenCV core: include only
-// from code that already uses OpenCV.
+// cv::line_descriptor::BinaryDescriptor::compute, on the half-size image LSD ran on).
+// Includes OpenCV core: include only from code that already uses OpenCV.
 #pragma once
 
 #include <memory>
@@ -53,7 +53,9 @@ struct LineDetectorOptions {
       8.0;               // Weaker mean gradients across a segment are dropped [grey levels/px].
   int max_lines = 150;   // Longest kept at most (0 = all) [-].
   bool describe = true;  // Compute LBD descriptors.
-  double describe_scale = 0.5;  // LBD on the image resized by this (0, 1] [-].
+  // LBD on the image subsampled by this as LSD subsamples (Gaussian, then resize); the
+  // LSD image itself when equal to lsd_scale (0, 1] [-].
+  double describe_scale = 0.5;
 
   void Visit(OptionVisitor& v) {
     v.Field("detector", &detector, "lsd, edlines or lsd_contrib");
@@ -67,7 +69,7 @@ struct LineDetectorOptions {
     v.Field("max_lines", &max_lines, "keep at most this many, the longest (0 = all)");
     v.Field("describe", &describe, "compute LBD descriptors");
     v.Field("describe_scale", &describe_scale,
-            "LBD on the image resized by this (0..1]: bands of 7 px there");
+            "LBD on the image subsampled by this as for LSD (0..1]: bands of 7 px there");
   }
   // Throws InputError naming the first bad option.
   void Check() const;
@@ -91,7 +93,8 @@ class LineDetector {
   // image gives an empty set.
   LineFeatureSet Detect(const cv::Mat& image) const;
 
-  // LBD descriptors of given segments on `gray` (rows in the order of `lines`).
+  // LBD descriptors of given segments on `gray` (rows in the order of `lines`); the
+  // same as Detect's for its lines.
   cv::Mat Describe(const cv::Mat& gray, const std::vector<LineSegment>& lines) const;
 
   const LineDetectorOptions& options() const { return options_; }

@@ -103,8 +103,8 @@ void OrbExtractorOptions::Check() const {
   CheckOption(cell_size_px >= 8 && cell_size_px <= 1000, "cell_size_px", "must be in 8..1000");
   CheckOption(keypoints_per_node >= 1 && keypoints_per_node <= 100, "keypoints_per_node",
               "must be in 1..100");
-  CheckOption(distribution == "quadtree" || distribution == "ssc", "distribution",
-              "must be quadtree or ssc");
+  CheckOption(distribution == "quadtree" || distribution == "ssc" || distribution == "strongest",
+              "distribution", "must be quadtree, ssc or strongest");
   CheckOption(edge_threshold_px >= kHalfPatchSize + 4 && edge_threshold_px <= 100,
               "edge_threshold_px", "must be in 19..100 (the 31 px patch must fit)");
 }
@@ -275,7 +275,8 @@ std::vector<cv::KeyPoint> DistributeGreedySpacing(std::vector<cv::KeyPoint> keyp
   return out;
 }
 
-std::vector<cv::KeyPoint> OrbExtractor::DetectOnPyramid(const std::vector<cv::Mat>& pyramid) const {
+std::vector<cv::KeyPoint> OrbExtractor::DetectOnPyramid(
+    const std::vector<cv::Mat>& pyramid, std::vector<cv::Point2f>* level_pixels) const {
   std::vector<cv::KeyPoint> all;
   all.reserve(options_.num_features + 16);
   const int edge = options_.edge_threshold_px;
@@ -291,7 +292,21 @@ std::vector<cv::KeyPoint> OrbExtractor::DetectOnPyramid(const std::vector<cv::Ma
     const int n_cols = std::max(1, width / cell), n_rows = std::max(1, height / cell);
     const int w_cell = (width + n_cols - 1) / n_cols, h_cell = (height + n_rows - 1) / n_rows;
     level_keys.clear();
-    for (int i = 0; i < n_rows; ++i) {
+    const bool strongest = options_.distribution == "strongest";
+    if (strongest) {
+      // Plain ORB's selection (cv::ORB): FAST on the whole level, the 2 N strongest by
+      // FAST score, of those the N strongest by Harris score.
+      const cv::Mat roi = img(cv::Range(min_y, max_y), cv::Range(min_x, max_x));
+      cv::FAST(roi, level_keys, options_.initial_fast_threshold, true);
+      cv::KeyPointsFilter::retainBest(level_keys, 2 * level_targets_[level]);
+      for (cv::KeyPoint& kp : level_keys) {
+        kp.pt.x += static_cast<float>(min_x);
+        kp.pt.y += static_cast<float>(min_y);
+        kp.response = HarrisScore(img, kp.pt);
+      }
+      cv::KeyPointsFilter::retainBest(level_keys, level_targets_[level]);
+    }
+    for (int i = 0; i < n_rows && !strongest; ++i) {
       const int ini_y = min_y + i * h_cell;
       if (ini_y >= max_y - kFastBorder) continue;
       const int end_y = std::min(ini_y + h_cell + 2 * kFastBorder, max_y);
@@ -312,7 +327,8 @@ std::vector<cv::KeyPoint> OrbExtractor::DetectOnPyramid(const std::vector<cv::Ma
       }
     }
     std::vector<cv::KeyPoint> kept =
-        options_.distribution == "ssc"
+        strongest ? std::move(level_keys)
+        : options_.distribution == "ssc"
             ? DistributeGreedySpacing(std::move(level_keys), level_targets_[level])
             : DistributeQuadtree(level_keys, cv::Point2f(min_x, min_y), cv::Point2f(max_x, max_y),
                                  level_targets_[level], options_.keypoints_per_node);
@@ -323,6 +339,7 @@ std::vector<cv::KeyPoint> OrbExtractor::DetectOnPyramid(const std::vector<cv::Ma
     const float sx = static_cast<float>(pyramid[0].cols) / img.cols;
     const float sy = static_cast<float>(pyramid[0].rows) / img.rows;
     for (cv::KeyPoint& kp : kept) {
+      if (level_pixels) level_pixels->push_back(kp.pt * scale);
       kp.angle = IcAngle(img, kp.pt, umax_);
       kp.octave = level;
       kp.size = kPatchSize * scale;
@@ -375,15 +392,29 @@ FeatureSet OrbExtractor::Extract(const cv::Mat& image) const {
   FeatureSet out;
   const cv::Mat gray = ToGray(image);
   if (gray.empty()) return out;
-  out.keypoints = DetectOnPyramid(BuildPyramid(gray, options_.num_levels, options_.scale_factor));
-  if (out.keypoints.empty()) return out;
+  std::vector<cv::Point2f> level_pixels;
+  const std::vector<cv::KeyPoint> detected = DetectOnPyramid(
+      BuildPyramid(gray, options_.num_levels, options_.scale_factor), &level_pixels);
+  if (detected.empty()) return out;
   // Rotated BRIEF on OpenCV's own (Gaussian-smoothed) pyramid; keeps our angles and
-  // octaves. It may drop keypoints whose patch leaves the image.
+  // octaves. compute() samples level l at round(pt / s^l), so it gets the detected level
+  // pixel times s^l (our pixel-centre coordinates would land one pixel off at coarse
+  // levels, where W0 / W_l differs from s^l); class_id carries the index back, since
+  // compute() may drop keypoints whose patch leaves the image.
+  out.keypoints = detected;
+  for (size_t i = 0; i < detected.size(); ++i) {
+    out.keypoints[i].pt = level_pixels[i];
+    out.keypoints[i].class_id = static_cast<int>(i);
+  }
   cv::Ptr<cv::ORB> orb =
       cv::ORB::create(options_.num_features, static_cast<float>(options_.scale_factor),
                       options_.num_levels, options_.edge_threshold_px, 0, 2, cv::ORB::HARRIS_SCORE,
                       kPatchSize, options_.initial_fast_threshold);
   orb->compute(gray, out.keypoints, out.descriptors);
+  for (cv::KeyPoint& kp : out.keypoints) {
+    const int i = kp.class_id;
+    kp = detected[i];
+  }
   return out;
 }
 

@@ -27,7 +27,10 @@ struct OrbExtractorOptions {
   bool harris_score = false;        // Rank corners in a node by Harris (else FAST) score.
   // "quadtree" (ORB-SLAM) or "ssc": the strongest corners first, each at least r from
   // those kept, r found by bisection so that the level's target remains (suppression
-  // via square covering, Bailo et al. 2018).
+  // via square covering, Bailo et al. 2018); "strongest": no homogenisation, plain
+  // cv::ORB's selection (FAST at initial_fast_threshold on the whole level, the 2 N
+  // strongest by FAST score, of those the N strongest by Harris score), the control
+  // that isolates the distribution's effect in the Oxford benchmark.
   std::string distribution = "quadtree";
   int keypoints_per_node = 1;  // Quadtree: strongest corners kept per node [-].
 
@@ -43,7 +46,8 @@ struct OrbExtractorOptions {
     v.Field("edge_threshold_px", &edge_threshold_px, "border without keypoints [px]");
     v.Field("harris_score", &harris_score,
             "rank corners in a quadtree node by Harris score (else FAST score)");
-    v.Field("distribution", &distribution, "quadtree or ssc (greedy minimum distance)");
+    v.Field("distribution", &distribution,
+            "quadtree, ssc (greedy minimum distance) or strongest (plain ORB's selection)");
     v.Field("keypoints_per_node", &keypoints_per_node,
             "quadtree: strongest corners kept per node (nodes = target / this)");
   }
@@ -77,7 +81,10 @@ class OrbExtractor {
   const OrbExtractorOptions& options() const { return options_; }
 
  private:
-  std::vector<cv::KeyPoint> DetectOnPyramid(const std::vector<cv::Mat>& pyramid) const;
+  // Level-0 keypoints; `level_pixels` (optional) receives each one's detected level
+  // pixel scaled by s^level (OpenCV ORB's convention, for cv::ORB::compute).
+  std::vector<cv::KeyPoint> DetectOnPyramid(const std::vector<cv::Mat>& pyramid,
+                                            std::vector<cv::Point2f>* level_pixels = nullptr) const;
 
   OrbExtractorOptions options_;
   std::vector<int> level_targets_;

@@ -41,11 +41,13 @@ namespace {
 using Extractor = std::function<FeatureSet(const cv::Mat&)>;
 
 constexpr const char* kMethods =
-    "orb, orb_homogenised[_harris][_ssc][_kN][_minN], sift, akaze; +gms for GMS instead of "
-    "RANSAC";
+    "orb, orb_homogenised[_harris][_ssc|_strongest][_kN][_minN][_edgeN][_cellN][_levelsN], sift, "
+    "akaze; +gms for GMS instead of RANSAC";
 
 // orb_homogenised with variant tokens: _harris (Harris ranking), _ssc (greedy spacing
-// instead of the quadtree), _kN (N per quadtree node), _minN (fallback FAST threshold).
+// instead of the quadtree), _strongest (no homogenisation: plain ORB's selection in our
+// pipeline, the control), _kN (N per quadtree node), _minN (fallback FAST threshold),
+// _edgeN (border), _cellN (FAST cell side), _levelsN (pyramid levels).
 OrbExtractorOptions ParseHomogenisedVariant(const std::string& method) {
   OrbExtractorOptions o;
   std::string rest = method.substr(std::string("orb_homogenised").size());
@@ -66,8 +68,16 @@ OrbExtractorOptions ParseHomogenisedVariant(const std::string& method) {
       o.harris_score = true;
     else if (token == "ssc")
       o.distribution = "ssc";
+    else if (token == "strongest")
+      o.distribution = "strongest";
     else if (token.rfind("min", 0) == 0)
       o.min_fast_threshold = number(3);
+    else if (token.rfind("levels", 0) == 0)
+      o.num_levels = number(6);
+    else if (token.rfind("edge", 0) == 0)
+      o.edge_threshold_px = number(4);
+    else if (token.rfind("cell", 0) == 0)
+      o.cell_size_px = number(4);
     else if (token.rfind("k", 0) == 0)
       o.keypoints_per_node = number(1);
     else

@@ -3,6 +3,9 @@ inspectmap_test(features orb_extractor SOURCES orb_extractor_test.cc
                 DEPS inspectmap::features opencv_core opencv_features2d opencv_imgproc)
 inspectmap_test(features matching SOURCES matching_test.cc
                 DEPS inspectmap::features opencv_core opencv_features2d opencv_imgproc)
+# The Oxford benchmark's figures (plain, homogenised and control ORB on five sets).
+inspectmap_test(features oxford_bench SOURCES oxford_bench_test.cc
+                DEPS inspectmap::features opencv_core)
 # Homogenised ORB, 1000 features on a 752x480 EuRoC image (issue 5: target <= 10 ms).
 inspectmap_benchmark(features orb SOURCES orb_benchmark.cc
                      DEPS inspectmap::features opencv_core opencv_features2d)

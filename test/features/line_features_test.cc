@@ -1,4 +1,5 @@
-// Line segments: detection against known polygon edges (within 1 px and 1 deg),
+// Line segments: detection against known polygon edges (within 1 px and 1 deg), LSD's
+// segments equal to OpenCV's at lsd_scale, Describe equal to Detect's descriptors,
 // polarity, merging of a dashed line, LBD matching under a known homography, the line
 // tracker, a real EuRoC frame pair, options and degenerate inputs.
 #include <gtest/gtest.h>
@@ -164,6 +165,63 @@ TEST(LineDetectorTest, FindsPolygonEdgesWithinOnePixelAndOneDegree) {
     EXPECT_LE(f.lines.size(), scene.edges().size() + 4) << detector;
     EXPECT_EQ(f.descriptors.rows, static_cast<int>(f.lines.size()));
     EXPECT_EQ(f.descriptors.cols, 32);
+  }
+}
+
+// `lsd` runs OpenCV's LSD at scale 1 on a subsampling made by LineDetector (so that LBD
+// reuses it): its segments are exactly those of cv::createLineSegmentDetector at
+// lsd_scale (plus the pixel-centre shift), at the default 0.5 and at 0.8.
+TEST(LineDetectorTest, LsdIsOpenCvsAtLsdScale) {
+  IM_REQUIRE_SHARED_DATA(kEuroc0);
+  IM_REQUIRE_SHARED_DATA("oxford/boat/img1.pgm");
+  for (const char* file : {kEuroc0, "oxford/boat/img1.pgm"}) {
+    const cv::Mat img = LoadImage(SharedDataDir() / file, ImageLoadMode::kGray);
+    for (const double scale : {0.5, 0.8}) {
+      LineDetectorOptions o;  // Everything LSD finds, unmerged.
+      o.lsd_scale = scale;
+      o.merge = false;
+      o.min_length_px = o.min_gradient = 0;
+      o.max_lines = 0;
+      o.describe = false;
+      const LineFeatureSet f = LineDetector(o).Detect(img);
+      std::vector<cv::Vec4f> ref;
+      cv::createLineSegmentDetector(cv::LSD_REFINE_STD, scale)->detect(img, ref);
+      const float shift = static_cast<float>(0.5 * (1.0 / scale - 1.0));
+      int same = 0;
+      for (const cv::Vec4f& v : ref) {
+        const cv::Point2f a(v[0] + shift, v[1] + shift), b(v[2] + shift, v[3] + shift);
+        for (const LineSegment& s : f.lines) {
+          // Polarity may have turned ours round.
+          const double d = std::min(std::max(cv::norm(s.p0 - a), cv::norm(s.p1 - b)),
+                                    std::max(cv::norm(s.p0 - b), cv::norm(s.p1 - a)));
+          if (d < 1e-3) {
+            ++same;
+            break;
+          }
+        }
+      }
+      std::printf("%s at %.1f: %zu segments, OpenCV %zu, %d the same\n", file, scale,
+                  f.lines.size(), ref.size(), same);
+      EXPECT_GT(ref.size(), 300u);
+      EXPECT_EQ(f.lines.size(), ref.size()) << file << " " << scale;
+      EXPECT_EQ(same, static_cast<int>(ref.size())) << file << " " << scale;
+    }
+  }
+}
+
+// Describe() gives the descriptors Detect() gives (it subsamples as Detect does for LSD).
+TEST(LineDetectorTest, DescribeMatchesDetect) {
+  IM_REQUIRE_SHARED_DATA(kEuroc0);
+  const cv::Mat img = LoadImage(SharedDataDir() / kEuroc0, ImageLoadMode::kGray);
+  for (const std::string detector : {"lsd", "edlines"}) {
+    LineDetectorOptions o;
+    o.detector = detector;
+    LineDetector det(o);
+    const LineFeatureSet f = det.Detect(img);
+    ASSERT_GT(f.lines.size(), 60u) << detector;
+    const cv::Mat d = det.Describe(img, f.lines);
+    ASSERT_EQ(d.rows, f.descriptors.rows);
+    EXPECT_EQ(cv::norm(d, f.descriptors, cv::NORM_HAMMING), 0.0) << detector;
   }
 }
 

@@ -1,6 +1,6 @@
 // Line segments on a 752x480 EuRoC frame, one thread (issue 5: LSD + LBD in at most
-// 15 ms): detection + merging + filtering + LBD for each detector, and LSD alone at
-// the scales it can run at.
+// 15 ms): detection + merging + filtering + LBD for each detector, LBD alone, and
+// OpenCV's LSD alone at the scales it can run at.
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
@@ -38,7 +38,7 @@ void RunDetector(benchmark::State& state, const LineDetectorOptions& o) {
   state.counters["lines"] = static_cast<double>(n);
 }
 
-// The default: LSD at scale 0.5, merge, filters, 150 longest, LBD.
+// The default: OpenCV's LSD at scale 0.5, merge, filters, 150 longest, LBD.
 void BM_LsdLbd(benchmark::State& state) { RunDetector(state, LineDetectorOptions{}); }
 BENCHMARK(BM_LsdLbd)->Unit(benchmark::kMillisecond);
 
@@ -77,6 +77,24 @@ void BM_LsdNoLbd(benchmark::State& state) {
   RunDetector(state, o);
 }
 BENCHMARK(BM_LsdNoLbd)->Unit(benchmark::kMillisecond);
+
+// LBD alone: Describe() on the default's 133 lines (its subsampling included).
+void BM_LbdDescribe(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const cv::Mat img = EurocImage();
+  if (img.empty()) {
+    state.SkipWithError("shared EuRoC image not found");
+    return;
+  }
+  LineDetector det{LineDetectorOptions{}};
+  const std::vector<LineSegment> lines = det.Detect(img).lines;
+  for (auto _ : state) {
+    const cv::Mat d = det.Describe(img, lines);
+    benchmark::DoNotOptimize(d.data);
+  }
+  state.counters["lines"] = static_cast<double>(lines.size());
+}
+BENCHMARK(BM_LbdDescribe)->Unit(benchmark::kMillisecond);
 
 // OpenCV's LSD alone, by scale.
 void BM_OpenCvLsd(benchmark::State& state) {

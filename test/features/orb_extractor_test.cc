@@ -56,6 +56,9 @@ TEST(OrbExtractorTest, CheckRejectsBadValues) {
   expect_bad([](OrbExtractorOptions& o) { o.cell_size_px = 2; }, "cell_size_px");
   expect_bad([](OrbExtractorOptions& o) { o.edge_threshold_px = 5; }, "edge_threshold_px");
   expect_bad([](OrbExtractorOptions& o) { o.distribution = "octree"; }, "distribution");
+  OrbExtractorOptions strongest;
+  strongest.distribution = "strongest";
+  EXPECT_NO_THROW(strongest.Check());
   expect_bad([](OrbExtractorOptions& o) { o.keypoints_per_node = 0; }, "keypoints_per_node");
 }
 
@@ -183,6 +186,69 @@ TEST(OrbExtractorTest, VariantsExtract) {
   const FeatureSet g = OrbExtractor(two).Extract(img);
   EXPECT_GE(g.keypoints.size(), 950u);
   EXPECT_LE(g.keypoints.size(), 1000u);
+  // The control: plain ORB's selection, as clustered as plain ORB.
+  OrbExtractorOptions strongest;
+  strongest.distribution = "strongest";
+  const FeatureSet h = OrbExtractor(strongest).Extract(img);
+  std::vector<cv::KeyPoint> plain;
+  cv::ORB::create(1000)->detect(img, plain);
+  const double occupied = MeasureUniformity(h.keypoints, img.cols, img.rows).occupied_share;
+  const double plain_occupied = MeasureUniformity(plain, img.cols, img.rows).occupied_share;
+  std::printf("strongest: %zu keypoints, occupied %.3f (plain ORB %zu, %.3f)\n", h.keypoints.size(),
+              occupied, plain.size(), plain_occupied);
+  EXPECT_GE(h.keypoints.size(), 900u);
+  EXPECT_LE(h.keypoints.size(), 1000u);
+  EXPECT_NEAR(occupied, plain_occupied, 0.06);
+  EXPECT_LT(occupied, MeasureUniformity(f.keypoints, img.cols, img.rows).occupied_share - 0.4);
+}
+
+TEST(OrbExtractorTest, DescriptorsSampleTheDetectedLevelPixel) {
+  // cv::ORB::compute samples level l at round(pt / 1.2^l); our pixel-centre coordinates
+  // divided by 1.2^l round one pixel off for some keypoints of levels 4, 5 and 7 (W0 / W_l
+  // differs from 1.2^l), so Extract hands it the detected level pixel times 1.2^l.
+  IM_REQUIRE_SHARED_DATA(kEurocImage);
+  const cv::Mat img = LoadImage(SharedDataDir() / kEurocImage, ImageLoadMode::kGray);
+  const OrbExtractorOptions o;
+  const FeatureSet f = OrbExtractor(o).Extract(img);
+  ASSERT_FALSE(f.keypoints.empty());
+  std::vector<cv::KeyPoint> at_pixel = f.keypoints, divided = f.keypoints;
+  int differ = 0;
+  for (size_t i = 0; i < at_pixel.size(); ++i) {
+    cv::KeyPoint& k = at_pixel[i];
+    const double s = std::pow(o.scale_factor, k.octave);
+    const int w = cvRound(img.cols / s), h = cvRound(img.rows / s);
+    const long xl = std::lround((k.pt.x + 0.5) * w / img.cols - 0.5);
+    const long yl = std::lround((k.pt.y + 0.5) * h / img.rows - 0.5);
+    k.pt = cv::Point2f(static_cast<float>(xl * s), static_cast<float>(yl * s));
+    k.class_id = divided[i].class_id = static_cast<int>(i);
+    differ += cvRound(divided[i].pt.x / static_cast<float>(s)) != xl ||
+              cvRound(divided[i].pt.y / static_cast<float>(s)) != yl;
+  }
+  cv::Ptr<cv::ORB> orb = cv::ORB::create(o.num_features, static_cast<float>(o.scale_factor),
+                                         o.num_levels, o.edge_threshold_px, 0, 2,
+                                         cv::ORB::HARRIS_SCORE, 31, o.initial_fast_threshold);
+  cv::Mat expected, shifted;
+  orb->compute(img, at_pixel, expected);
+  orb->compute(img, divided, shifted);
+  ASSERT_EQ(at_pixel.size(), f.keypoints.size());
+  int same = 0, same_shifted = 0;
+  for (size_t i = 0; i < at_pixel.size(); ++i) {
+    const int j = at_pixel[i].class_id;
+    same +=
+        cv::norm(expected.row(static_cast<int>(i)), f.descriptors.row(j), cv::NORM_HAMMING) == 0;
+  }
+  for (size_t i = 0; i < divided.size(); ++i) {
+    const int j = divided[i].class_id;
+    same_shifted +=
+        cv::norm(shifted.row(static_cast<int>(i)), f.descriptors.row(j), cv::NORM_HAMMING) == 0;
+  }
+  std::printf(
+      "%d of %zu keypoints round one pixel off; descriptors equal at the level pixel %d, "
+      "at pt / s^l %d\n",
+      differ, f.keypoints.size(), same, same_shifted);
+  EXPECT_EQ(same, static_cast<int>(f.keypoints.size()));
+  EXPECT_GT(differ, 20);  // 72 of 1005 on this frame
+  EXPECT_LE(same_shifted, static_cast<int>(f.keypoints.size()) - differ);
 }
 
 // Count, validity and uniformity against plain ORB with the same budget.
