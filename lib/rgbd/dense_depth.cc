@@ -5,13 +5,16 @@
 
 namespace inspectmap::rgbd {
 
-RayTable::RayTable(const CameraModel& camera) : width_(camera.width()) {
-  rays_.resize(static_cast<size_t>(camera.width()) * camera.height());
-  for (int v = 0; v < camera.height(); ++v)
-    for (int u = 0; u < camera.width(); ++u) {
-      const Eigen::Vector3d r = camera.Unproject(Eigen::Vector2d(u, v));
-      rays_[static_cast<size_t>(v) * width_ + u] = (r / r.z()).cast<float>();
-    }
+RayTable::RayTable(const CameraModel& camera) : camera_(camera), width_(camera.width()) {
+  const size_t n = static_cast<size_t>(camera.width()) * camera.height();
+  rays_.resize(n);
+  known_.assign(n, 0);
+}
+
+void RayTable::Compute(int u, int v, size_t i) const {
+  const Eigen::Vector3d r = camera_.Unproject(Eigen::Vector2d(u, v));
+  rays_[i] = (r / r.z()).cast<float>();
+  known_[i] = 1;
 }
 
 namespace {

@@ -26,15 +26,23 @@
 
 namespace inspectmap::rgbd {
 
-// Unit-depth rays of every pixel of a camera (z = 1), computed once.
+// Unit-depth rays (z = 1) of a camera's pixels, each computed at its first use (the
+// dense alignment reads a sub-grid only; undistortion is iterative). Not thread-safe.
 class RayTable {
  public:
   explicit RayTable(const CameraModel& camera);
-  const Eigen::Vector3f& at(int u, int v) const { return rays_[static_cast<size_t>(v) * width_ + u]; }
+  const Eigen::Vector3f& at(int u, int v) const {
+    const size_t i = static_cast<size_t>(v) * width_ + u;
+    if (!known_[i]) Compute(u, v, i);
+    return rays_[i];
+  }
 
  private:
+  void Compute(int u, int v, size_t i) const;
+  const CameraModel& camera_;
   int width_;
-  std::vector<Eigen::Vector3f> rays_;
+  mutable std::vector<Eigen::Vector3f> rays_;
+  mutable std::vector<char> known_;
 };
 
 // A keyframe's depth as vertex and normal maps on every `step`-th pixel, in the
