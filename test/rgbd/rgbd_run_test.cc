@@ -246,7 +246,7 @@ TEST(RgbdRun, RealTumFr1XyzSlice) {
   EXPECT_EQ(r.tracked, 32);
   const double ate = AteRmse(ReadTrajectory(dir / "groundtruth.txt"), r);
   std::printf("TUM fr1/xyz slice: ATE %.5f m (ORB-SLAM3 on the same frames: 0.0054 m)\n", ate);
-  EXPECT_LT(ate, 0.0058);
+  EXPECT_LT(ate, 0.0053);  // measured 0.00498 with the dense alignment (0.0051 without)
 }
 
 TEST(RgbdRun, RealTumFr1DeskSlice) {
@@ -257,7 +257,25 @@ TEST(RgbdRun, RealTumFr1DeskSlice) {
   EXPECT_EQ(r.tracked, static_cast<int64_t>(r.pairs));
   const double ate = AteRmse(ReadTrajectory(dir / "groundtruth.txt"), r);
   std::printf("TUM fr1/desk slice: ATE %.5f m\n", ate);
-  EXPECT_LT(ate, 0.0045);
+  EXPECT_LT(ate, 0.0018);  // measured 0.00147 with the dense alignment (0.0033 without)
+}
+
+TEST(RgbdRun, DenseAlignmentIsUsedAndHelpsOnFr1Desk) {
+  IM_REQUIRE_SHARED_DATA("tum/rgbd_dataset_freiburg1_desk");
+  const fs::path dir = test::SharedDataDir() / "tum/rgbd_dataset_freiburg1_desk";
+  const auto ds = OpenDataset(dir);
+  const Trajectory gt = ReadTrajectory(dir / "groundtruth.txt");
+  RgbdRunOptions sparse;
+  sparse.rgbd.dense.enabled = false;
+  const RgbdRunResult with = RunRgbd(*ds, RgbdRunOptions{});
+  const RgbdRunResult without = RunRgbd(*ds, sparse);
+  int refined = 0;
+  for (const RgbdFrameResult& f : with.frames) refined += f.dense_points > 1000;
+  for (const RgbdFrameResult& f : without.frames) EXPECT_EQ(f.dense_points, 0);
+  EXPECT_GE(refined, 7);  // every frame after the first (8 of 9) aligns ~3000 samples
+  const double a = AteRmse(gt, with), b = AteRmse(gt, without);
+  std::printf("fr1/desk slice: ATE %.5f m with the dense alignment, %.5f m without\n", a, b);
+  EXPECT_LT(a, 0.6 * b);
 }
 
 }  // namespace
