@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <tuple>
 
 #ifdef INSPECTMAP_SIM_TBB
 #include <tbb/blocked_range.h>
@@ -17,30 +21,71 @@ namespace {
 
 // Approximately standard normal from one hash: the sum of four 16-bit uniforms
 // (Irwin-Hall, variance 4/12), scaled; no transcendental functions in the pixel loop.
-inline double FastNormal(uint64_t h) {
+inline float FastNormal(uint64_t h) {
   h = Mix64(h);
-  const double s =
-      static_cast<double>((h & 0xFFFF) + ((h >> 16) & 0xFFFF) + ((h >> 32) & 0xFFFF) + (h >> 48));
-  return (s / 65536.0 - 2.0) * 1.7320508075688772;
+  const auto s = static_cast<float>((h & 0xFFFF) + ((h >> 16) & 0xFFFF) +
+                                    ((h >> 32) & 0xFFFF) + (h >> 48));  // exact (< 2^18)
+  return (s * (1.0f / 65536.0f) - 2.0f) * 1.7320508f;
 }
 
 // 255 * x^(1/gamma) for x in [0, 2] by linear interpolation in a 4096-entry table
-// (error < 0.01 DN above x = 0.01).
+// (error < 0.01 DN above x = 0.01), and the pixel noise std sqrt(read^2 + shot^2 DN)
+// interpolated in the same table (single precision: the pixel loop).
 class GammaLut {
  public:
-  explicit GammaLut(double gamma) : table_(kSize + 2) {
-    for (int i = 0; i <= kSize + 1; ++i) table_[i] = 255.0 * std::pow(2.0 * i / kSize, 1.0 / gamma);
+  GammaLut(double gamma, double read_noise_dn, double shot_noise) : entries_(kSize + 2) {
+    std::vector<double> dn(kSize + 2), sigma(kSize + 2);
+    for (int i = 0; i <= kSize + 1; ++i) {
+      dn[i] = 255.0 * std::pow(2.0 * i / kSize, 1.0 / gamma);
+      sigma[i] = std::sqrt(read_noise_dn * read_noise_dn + shot_noise * shot_noise * dn[i]);
+    }
+    for (int i = 0; i <= kSize; ++i)
+      entries_[i] = {static_cast<float>(dn[i]), static_cast<float>(dn[i + 1] - dn[i]),
+                     static_cast<float>(sigma[i]), static_cast<float>(sigma[i + 1] - sigma[i])};
+    entries_[kSize + 1] = entries_[kSize];
   }
-  double Map(float x) const {
-    const double s = std::clamp(static_cast<double>(x), 0.0, 2.0) * (kSize / 2.0);
+  // DN of linear value x, and its noise std.
+  float Map(float x, float* sigma) const {
+    const float s = std::clamp(x, 0.0f, 2.0f) * (kSize / 2.0f);
     const int i = std::min(static_cast<int>(s), kSize);
-    return table_[i] + (s - i) * (table_[i + 1] - table_[i]);
+    const float f = s - static_cast<float>(i);
+    const Entry& e = entries_[i];
+    *sigma = e.sigma + f * e.dsigma;
+    return e.dn + f * e.ddn;
   }
 
  private:
   static constexpr int kSize = 4096;
-  std::vector<double> table_;
+  struct Entry {
+    float dn, ddn, sigma, dsigma;  // value and step to the next entry
+  };
+  std::vector<Entry> entries_;
 };
+
+// Per-thread working memory of a tile (reused: no construction per tile). Only ever
+// used inside one tile's body, which starts no other work.
+struct TileScratch {
+  static constexpr int kRun = CameraRays::kTile * 8 + 4;  // a tile row of sub-samples
+  NoiseCache cache;  // (only speeds up texture evaluation)
+  Hit hits[kRun];
+  bool ok[kRun];
+  Eigen::Vector3f shaded[kRun];
+  Eigen::Vector3f linear[CameraRays::kTile * CameraRays::kTile];
+};
+TileScratch& Scratch() {
+  static thread_local TileScratch scratch;
+  return scratch;
+}
+
+// The table of (gamma, read noise, shot noise), built once per distinct triple.
+std::shared_ptr<const GammaLut> GetGammaLut(double gamma, double read_noise_dn, double shot_noise) {
+  static std::mutex mutex;
+  static std::map<std::tuple<double, double, double>, std::shared_ptr<const GammaLut>> luts;
+  const std::lock_guard<std::mutex> lock(mutex);
+  std::shared_ptr<const GammaLut>& lut = luts[{gamma, read_noise_dn, shot_noise}];
+  if (!lut) lut = std::make_shared<const GammaLut>(gamma, read_noise_dn, shot_noise);
+  return lut;
+}
 
 }  // namespace
 
@@ -76,6 +121,66 @@ double RenderOptions::GainAt(double t_s) const {
   return 1.0 + exposure_amplitude * (0.7 * std::sin(w) + 0.3 * std::sin(2.7 * w + 1.3));
 }
 
+namespace {
+
+// The cone of a tile: planes through the camera centre along the four edges of the
+// tile's outer pixel-corner rectangle, each opened just enough that every ray of the
+// tile is inside (distortion bends the edges), plus a margin.
+void MakeTiles(const CameraModel& camera, CameraRays* r) {
+  const int T = CameraRays::kTile, ss = r->supersampling, sw = r->width * ss;
+  r->tiles_x = (r->width + T - 1) / T;
+  r->tiles_y = (r->height + T - 1) / T;
+  r->tiles.assign(static_cast<size_t>(r->tiles_x) * r->tiles_y, CameraRays::Tile());
+  std::vector<Eigen::Vector3d> dirs;
+  for (int ty = 0; ty < r->tiles_y; ++ty)
+    for (int tx = 0; tx < r->tiles_x; ++tx) {
+      CameraRays::Tile& t = r->tiles[static_cast<size_t>(ty) * r->tiles_x + tx];
+      t.x0 = tx * T;
+      t.y0 = ty * T;
+      t.x1 = std::min(r->width, t.x0 + T);
+      t.y1 = std::min(r->height, t.y0 + T);
+      dirs.clear();
+      for (int y = t.y0; y < t.y1; ++y)
+        for (int x = t.x0; x < t.x1; ++x)
+          dirs.push_back(r->centre[static_cast<size_t>(y) * r->width + x].cast<double>());
+      if (!r->corner.empty())
+        for (int y = t.y0; y <= t.y1; ++y)
+          for (int x = t.x0; x <= t.x1; ++x)
+            dirs.push_back(r->corner[static_cast<size_t>(y) * (r->width + 1) + x].cast<double>());
+      for (int y = t.y0 * ss; y < t.y1 * ss && ss > 1; ++y)
+        for (int x = t.x0 * ss; x < t.x1 * ss; ++x)
+          dirs.push_back(r->sub[static_cast<size_t>(y) * sw + x].cast<double>());
+      Eigen::Vector3d axis = Eigen::Vector3d::Zero();
+      for (const Eigen::Vector3d& d : dirs) axis += d;
+      axis.normalize();
+      const Eigen::Vector3d edge[4] = {
+          camera.Unproject(Eigen::Vector2d(t.x0 - 0.5, t.y0 - 0.5)).normalized(),
+          camera.Unproject(Eigen::Vector2d(t.x1 - 0.5, t.y0 - 0.5)).normalized(),
+          camera.Unproject(Eigen::Vector2d(t.x1 - 0.5, t.y1 - 0.5)).normalized(),
+          camera.Unproject(Eigen::Vector2d(t.x0 - 0.5, t.y1 - 0.5)).normalized()};
+      bool ok = axis.allFinite();
+      for (const Eigen::Vector3d& d : dirs) ok = ok && d.allFinite() && axis.dot(d) > 0.2;
+      for (int k = 0; k < 4 && ok; ++k) {
+        Eigen::Vector3d n = edge[k].cross(edge[(k + 1) % 4]);
+        if (!n.allFinite() || n.norm() < 1e-9) {
+          ok = false;
+          break;
+        }
+        n.normalize();
+        if (n.dot(axis) < 0) n = -n;
+        // (n + l axis) . d / (axis . d) = n . d / (axis . d) + l: open the plane until
+        // every ray is inside by a margin.
+        double worst = 1e300;
+        for (const Eigen::Vector3d& d : dirs) worst = std::min(worst, n.dot(d) / axis.dot(d));
+        if (worst < 1e-6) n = (n + (2e-6 - worst) * axis).normalized();
+        t.plane[k] = n;
+      }
+      t.cone = ok;
+    }
+}
+
+}  // namespace
+
 CameraRays MakeCameraRays(const CameraModel& camera, const RenderOptions& options) {
   CameraRays r;
   r.width = camera.width();
@@ -105,12 +210,14 @@ CameraRays MakeCameraRays(const CameraModel& camera, const RenderOptions& option
       const double rho = std::hypot(x - camera.cx(), y - camera.cy()) / half_diag;
       r.vignette[i] = static_cast<float>(1.0 - options.vignetting * std::min(1.0, rho * rho));
     }
+  MakeTiles(camera, &r);
   return r;
 }
 
 uint8_t Frame::Gray(int x, int y) const {
   const uint8_t* p = &rgb[3 * (static_cast<size_t>(y) * width + x)];
-  return static_cast<uint8_t>(std::lround(0.299 * p[0] + 0.587 * p[1] + 0.114 * p[2]));
+  // round(0.299 r + 0.587 g + 0.114 b) in integers.
+  return static_cast<uint8_t>((299 * p[0] + 587 * p[1] + 114 * p[2] + 500) / 1000);
 }
 
 void RenderFrame(const World& world, const CameraRays& rays, const SE3& world_from_camera,
@@ -125,11 +232,13 @@ void RenderFrame(const World& world, const CameraRays& rays,
                  const RenderOptions& o, bool noise, uint64_t noise_key, bool want_depth,
                  Frame* out) {
   if (world_from_camera_samples.empty()) throw UsageError("RenderFrame: no camera pose");
-  out->width = rays.width;
-  out->height = rays.height;
-  out->rgb.assign(3 * static_cast<size_t>(rays.width) * rays.height, 0);
+  const int W = rays.width, H = rays.height;
+  out->width = W;
+  out->height = H;
+  // (Every pixel is written below: no clearing.)
+  out->rgb.resize(3 * static_cast<size_t>(W) * H);
   if (want_depth)
-    out->depth_m.assign(static_cast<size_t>(rays.width) * rays.height, 0.0f);
+    out->depth_m.resize(static_cast<size_t>(W) * H);
   else
     out->depth_m.clear();
   const int n_poses = static_cast<int>(world_from_camera_samples.size());
@@ -141,89 +250,177 @@ void RenderFrame(const World& world, const CameraRays& rays,
     origins.push_back(p.translation());
   }
   const Eigen::Vector3f background(0.35f, 0.38f, 0.42f);
-  const int ss = rays.supersampling, sw = rays.width * ss;
+  const int ss = rays.supersampling, sw = W * ss;
   const float inv_n = 1.0f / static_cast<float>(ss * ss);
-  const GammaLut gamma_lut(o.gamma);
-
+  const std::shared_ptr<const GammaLut> lut = GetGammaLut(o.gamma, o.read_noise_dn, o.shot_noise);
+  const GammaLut& gamma_lut = *lut;
   const bool quincunx = o.pattern == "quincunx";
-  auto trace = [&](int pose, const Eigen::Vector3f& dir_cam, Hit* hit) {
-    return world.Intersect(origins[pose], Rs[pose] * dir_cam.cast<double>(), 1e-4, o.max_range_m,
-                           hit);
-  };
-  auto for_rows = [&](int rows, const auto& body) {
-#ifdef INSPECTMAP_SIM_TBB
-    tbb::parallel_for(tbb::blocked_range<int>(0, rows, 8), [&](const tbb::blocked_range<int>& r) {
-      for (int y = r.begin(); y < r.end(); ++y) body(y);
-    });
-#else
-    for (int y = 0; y < rows; ++y) body(y);
-#endif
-  };
-  // Quincunx: the pixel corners, shared by four pixels, traced once (per pose).
-  std::vector<std::vector<Eigen::Vector3f>> corner_sets(quincunx ? n_poses : 0);
-  const int cw = rays.width + 1;
-  for (int p = 0; p < static_cast<int>(corner_sets.size()); ++p) {
-    std::vector<Eigen::Vector3f>& corners = corner_sets[p];
-    corners.resize(static_cast<size_t>(cw) * (rays.height + 1));
-    for_rows(rays.height + 1, [&](int y) {
-      for (int x = 0; x < cw; ++x) {
-        const size_t i = static_cast<size_t>(y) * cw + x;
-        Hit hit;
-        corners[i] = trace(p, rays.corner[i], &hit) ? world.Shade(hit) : background;
-      }
-    });
-  }
-  // Motion blur: the mean of the linear (pre-gain, pre-gamma) colours over the poses,
-  // summed in double (exact for equal poses: a static camera gives the unblurred image).
-  const double inv_poses = 1.0 / n_poses;
-  for_rows(rays.height, [&](int y) {
-    for (int x = 0; x < rays.width; ++x) {
-      const size_t pix = static_cast<size_t>(y) * rays.width + x;
-      Eigen::Vector3d total = Eigen::Vector3d::Zero();
-      float weight = 1.0f;
-      for (int p = 0; p < n_poses; ++p) {
-        Eigen::Vector3f sum = Eigen::Vector3f::Zero();
-        Hit centre_hit;
-        bool centre_ok = false;
-        const bool depth_here = want_depth && p == depth_pose;
-        if (quincunx || (depth_here && ss > 1) || ss == 1) {
-          centre_ok = trace(p, rays.centre[pix], &centre_hit);
-          if (depth_here && centre_ok)
-            out->depth_m[pix] = static_cast<float>(centre_hit.t * rays.centre[pix].z());
-        }
-        if (quincunx) {
-          const std::vector<Eigen::Vector3f>& corners = corner_sets[p];
-          // Centre 1/2, corners 1/8 each.
-          const size_t c0 = static_cast<size_t>(y) * cw + x;
-          sum = 0.5f * (centre_ok ? world.Shade(centre_hit) : background) +
-                0.125f * (corners[c0] + corners[c0 + 1] + corners[c0 + cw] + corners[c0 + cw + 1]);
-        } else if (ss == 1) {
-          sum = centre_ok ? world.Shade(centre_hit) : background;
-        } else {
-          for (int j = 0; j < ss; ++j)
-            for (int i = 0; i < ss; ++i) {
-              Hit hit;
-              sum += trace(p, rays.sub[static_cast<size_t>(y * ss + j) * sw + x * ss + i], &hit)
-                         ? world.Shade(hit)
-                         : background;
-            }
-          weight = inv_n;
-        }
-        total += sum.cast<double>();
-      }
-      const float scale = static_cast<float>(gain * o.brightness) * rays.vignette[pix] * weight;
-      const Eigen::Vector3f sum = (total * inv_poses).cast<float>();
-      for (int c = 0; c < 3; ++c) {
-        double dn = gamma_lut.Map(sum[c] * scale);
-        if (noise) {
-          const double sigma = std::sqrt(o.read_noise_dn * o.read_noise_dn +
-                                         o.shot_noise * o.shot_noise * std::max(0.0, dn));
-          dn += sigma * FastNormal(HashKeys(noise_key, pix, static_cast<uint64_t>(c)));
-        }
-        out->rgb[3 * pix + c] = static_cast<uint8_t>(std::clamp(std::lround(dn), 0l, 255l));
+
+  // Per tile and pose: the primitives inside the tile's cone, nearest first (a tile
+  // whose list is long, or that has no cone, walks the BVH instead).
+  constexpr size_t kMaxCandidates = 48;
+  const int n_tiles = static_cast<int>(rays.tiles.size());
+  std::vector<std::vector<World::Candidate>> lists(n_tiles);
+  std::vector<char> use_list(n_tiles, 0);
+  std::vector<OriginRays> casters;
+  for (const Eigen::Vector3d& origin : origins) casters.emplace_back(world, origin);
+  // Traces the n rays cam[0..n) (camera frame) of one tile: packets of four through
+  // the tile's candidates, or one by one through the BVH. `exact`: hit distances in
+  // double precision (depth; the colour is the same either way). hits and
+  // ok must hold n rounded up to a multiple of 4.
+  auto trace_run = [&](int pose, int tile, const Eigen::Vector3f* cam, int n, bool exact,
+                       Hit* hits, bool* ok) {
+    const Eigen::Matrix3d& R = Rs[pose];
+    const std::vector<World::Candidate>& list = lists[tile];
+    for (int k = 0; k < n; k += 4) {
+      const int m = std::min(4, n - k);
+      Eigen::Vector3d dirs[4];
+      for (int j = 0; j < 4; ++j) dirs[j] = R * cam[k + std::min(j, m - 1)].cast<double>();
+      if (use_list[tile]) {
+        // (hits and ok have room for a whole last packet.)
+        casters[pose].Intersect4(dirs, 1e-4, o.max_range_m, list.data(),
+                                 static_cast<int>(list.size()), exact, hits + k, ok + k);
+      } else {
+        for (int j = 0; j < m; ++j)
+          ok[k + j] = world.Intersect(origins[pose], dirs[j], 1e-4, o.max_range_m, &hits[k + j]);
       }
     }
-  });
+  };
+  // Shades n traced rays into out[0..n) (the background where nothing was hit).
+  auto shade_run = [&](const Hit* hits, const bool* ok, int n, Eigen::Vector3f* out,
+                       NoiseCache* cache) {
+    for (int k = 0; k < n; ++k) out[k] = ok[k] ? world.Shade(hits[k], cache) : background;
+  };
+  auto for_tiles = [&](const auto& body) {
+#ifdef INSPECTMAP_SIM_TBB
+    tbb::parallel_for(tbb::blocked_range<int>(0, n_tiles, 2),
+                      [&](const tbb::blocked_range<int>& r) {
+                        for (int t = r.begin(); t < r.end(); ++t) body(t);
+                      });
+#else
+    for (int t = 0; t < n_tiles; ++t) body(t);
+#endif
+  };
+  // Pixel noise: one hash of (key, pixel), then one per channel (SplitMix64 steps).
+  const uint64_t noise_base = Mix64(noise_key ^ 0x6E6F697365ull);  // "noise"
+  auto finish_pixel = [&](size_t pix, const Eigen::Vector3f& sum, float weight) {
+    const float scale = static_cast<float>(gain * o.brightness) * rays.vignette[pix] * weight;
+    const uint64_t h = Mix64(noise_base + 0x9E3779B97F4A7C15ull * pix);
+    for (int c = 0; c < 3; ++c) {
+      float sigma;
+      float dn = gamma_lut.Map(sum[c] * scale, &sigma);
+      if (noise) dn += sigma * FastNormal(h + c);
+      // Round half away from zero (as lround) after clamping to [0, 255].
+      out->rgb[3 * pix + c] = static_cast<uint8_t>(std::clamp(dn, 0.0f, 255.0f) + 0.5f);
+    }
+  };
+
+  // Quincunx: the pixel corners, shared by four pixels, traced once per pose (each
+  // tile traces the corners at its top-left; the last row/column of tiles the rest).
+  const int cw = W + 1;
+  // (Kept per calling thread: no allocation and page faults per frame; a nested call
+  // on the same thread, e.g. from a TBB task stolen while waiting, uses its own. A
+  // named reference, so the worker threads use the caller's buffer.)
+  static thread_local std::vector<Eigen::Vector3f> corner_buffer;
+  static thread_local bool corner_buffer_busy = false;
+  std::vector<Eigen::Vector3f> own_corners;
+  const bool reuse = !corner_buffer_busy;
+  std::vector<Eigen::Vector3f>& corners = reuse ? corner_buffer : own_corners;
+  struct Release {
+    bool active;
+    ~Release() {
+      if (active) corner_buffer_busy = false;
+    }
+  } release{reuse};
+  corner_buffer_busy = true;
+  corners.resize(quincunx ? static_cast<size_t>(cw) * (H + 1) : 0);
+  // Motion blur: the mean of the linear (pre-gain, pre-gamma) colours over the poses,
+  // summed in double (exact for equal poses: a static camera gives the unblurred image).
+  std::vector<Eigen::Vector3d> total(n_poses > 1 ? static_cast<size_t>(W) * H : 0,
+                                     Eigen::Vector3d::Zero());
+  const double inv_poses = 1.0 / n_poses;
+  for (int p = 0; p < n_poses; ++p) {
+    for_tiles([&](int ti) {
+      const CameraRays::Tile& tile = rays.tiles[ti];
+      std::vector<World::Candidate>& list = lists[ti];
+      list.clear();
+      use_list[ti] = 0;
+      if (tile.cone) {
+        Eigen::Vector3d planes[4];
+        for (int k = 0; k < 4; ++k) planes[k] = Rs[p] * tile.plane[k];
+        casters[p].CollectInCone(planes, 4, &list);
+        use_list[ti] = list.size() <= kMaxCandidates;
+      }
+      if (!quincunx) return;
+      const int cx1 = tile.x1 == W ? W + 1 : tile.x1, cy1 = tile.y1 == H ? H + 1 : tile.y1;
+      TileScratch& scratch = Scratch();
+      NoiseCache& cache = scratch.cache;
+      Hit* hits = scratch.hits;
+      bool* ok = scratch.ok;
+      for (int y = tile.y0; y < cy1; ++y) {
+        const size_t i0 = static_cast<size_t>(y) * cw + tile.x0;
+        const int n = cx1 - tile.x0;
+        trace_run(p, ti, &rays.corner[i0], n, false, hits, ok);
+        shade_run(hits, ok, n, &corners[i0], &cache);
+      }
+    });
+    const bool depth_here = want_depth && p == depth_pose;
+    const bool centre = quincunx || ss == 1 || depth_here;  // trace the pixel centres
+    for_tiles([&](int ti) {
+      const CameraRays::Tile& tile = rays.tiles[ti];
+      constexpr int T = CameraRays::kTile;
+      TileScratch& scratch = Scratch();
+      NoiseCache& cache = scratch.cache;
+      Eigen::Vector3f* linear = scratch.linear;  // this pose's linear colours of the tile
+      Hit* hits = scratch.hits;
+      bool* ok = scratch.ok;
+      Eigen::Vector3f* shaded = scratch.shaded;
+      const int n = tile.x1 - tile.x0;
+      for (int y = tile.y0; y < tile.y1; ++y) {
+        Eigen::Vector3f* row = &linear[(y - tile.y0) * T];
+        const size_t pix0 = static_cast<size_t>(y) * W + tile.x0;
+        if (centre) {
+          trace_run(p, ti, &rays.centre[pix0], n, depth_here, hits, ok);
+          if (quincunx || ss == 1) shade_run(hits, ok, n, shaded, &cache);
+          for (int k = 0; k < n; ++k) {
+            if (depth_here)
+              out->depth_m[pix0 + k] =
+                  ok[k] ? static_cast<float>(hits[k].t * rays.centre[pix0 + k].z()) : 0.0f;
+            if (quincunx) {
+              // Centre 1/2, corners 1/8 each.
+              const size_t c0 = static_cast<size_t>(y) * cw + tile.x0 + k;
+              row[k] = 0.5f * shaded[k] + 0.125f * (corners[c0] + corners[c0 + 1] +
+                                                    corners[c0 + cw] + corners[c0 + cw + 1]);
+            } else if (ss == 1) {
+              row[k] = shaded[k];
+            }
+          }
+        }
+        if (!quincunx && ss > 1) {
+          for (int k = 0; k < n; ++k) row[k] = Eigen::Vector3f::Zero();
+          for (int j = 0; j < ss; ++j) {
+            trace_run(p, ti, &rays.sub[static_cast<size_t>(y * ss + j) * sw + tile.x0 * ss],
+                      n * ss, false, hits, ok);
+            shade_run(hits, ok, n * ss, shaded, &cache);
+            for (int k = 0; k < n * ss; ++k) row[k / ss] += shaded[k];
+          }
+        }
+      }
+      // Gain, vignetting, gamma and noise, after the last pose.
+      const float weight = ss > 1 && !quincunx ? inv_n : 1.0f;
+      for (int y = tile.y0; y < tile.y1; ++y)
+        for (int x = tile.x0; x < tile.x1; ++x) {
+          const size_t pix = static_cast<size_t>(y) * W + x;
+          const Eigen::Vector3f& sum = linear[(y - tile.y0) * T + (x - tile.x0)];
+          if (n_poses == 1) {
+            finish_pixel(pix, sum, weight);
+          } else {
+            total[pix] += sum.cast<double>();
+            if (p == n_poses - 1) finish_pixel(pix, (total[pix] * inv_poses).cast<float>(), weight);
+          }
+        }
+    });
+  }
 }
 
 }  // namespace inspectmap::sim

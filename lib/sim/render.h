@@ -4,9 +4,9 @@
 //
 // Rays: CameraModel::Unproject of each sub-pixel position (so pinhole, radtan and
 // equidistant images are rendered distorted, as a real camera records them),
-// precomputed once per camera in CameraRays. Rows are rendered in parallel with TBB
-// when available; every noise value is a hash of (key, pixel, channel), so images are
-// byte-identical for any thread count.
+// precomputed once per camera in CameraRays with per-tile culling cones. Tiles are
+// rendered in parallel with TBB when available; every noise value is a hash of (key,
+// pixel, channel), so images are byte-identical for any thread count.
 #pragma once
 
 #include <Eigen/Core>
@@ -45,12 +45,25 @@ struct RenderOptions {
 
 // Precomputed unit ray directions (camera frame) of a camera's sub-pixels and pixel
 // centres, and the vignetting factor of each pixel.
+//
+// Every ray starts at the camera centre, so the image is cut into tiles of kTile x
+// kTile pixels, each with a cone (four planes through the centre) that holds all of
+// its rays; per frame, each tile keeps only the primitives inside its cone
+// (World::CollectInCone) and its rays test just those, nearest first.
 struct CameraRays {
+  static constexpr int kTile = 16;  // tile size [px]
+  struct Tile {
+    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // pixels [x0, x1) x [y0, y1)
+    bool cone = false;                   // false: the rays use the full BVH walk
+    Eigen::Vector3d plane[4];            // camera frame, inward unit normals
+  };
   int width = 0, height = 0, supersampling = 1;
   std::vector<Eigen::Vector3f> sub;     // grid, ss > 1: (y * ss + j) * (width * ss) + x * ss + i
   std::vector<Eigen::Vector3f> corner;  // quincunx: y * (width + 1) + x, pixel (x-0.5, y-0.5)
   std::vector<Eigen::Vector3f> centre;  // y * width + x
   std::vector<float> vignette;          // y * width + x
+  int tiles_x = 0, tiles_y = 0;
+  std::vector<Tile> tiles;              // ty * tiles_x + tx
 };
 CameraRays MakeCameraRays(const CameraModel& camera, const RenderOptions& options);
 

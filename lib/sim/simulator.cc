@@ -5,10 +5,16 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <iomanip>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
+
+#ifdef INSPECTMAP_SIM_TBB
+#include <tbb/task_group.h>
+#endif
 
 #include "io/trajectory.h"
 #include "sim/random.h"
@@ -49,8 +55,10 @@ void WritePng(const fs::path& path, const cv::Mat& image) {
 }
 cv::Mat GrayMat(const Frame& f) {
   cv::Mat m(f.height, f.width, CV_8UC1);
-  for (int y = 0; y < f.height; ++y)
-    for (int x = 0; x < f.width; ++x) m.at<uint8_t>(y, x) = f.Gray(x, y);
+  for (int y = 0; y < f.height; ++y) {
+    uint8_t* row = m.ptr<uint8_t>(y);
+    for (int x = 0; x < f.width; ++x) row[x] = f.Gray(x, y);
+  }
   return m;
 }
 cv::Mat BgrMat(const Frame& f) {
@@ -90,6 +98,40 @@ cv::Mat DepthMat(const Frame& f, const DepthSimOptions& o, bool noise, uint64_t 
   return m;
 }
 std::string Stamp(TimeNs t) { return std::to_string(t); }
+
+// Runs a batch of image writes in the background (TBB tasks, so they fill the cores
+// around the parallel rendering of the next frame), or at once without TBB. Wait()
+// rethrows the first failure; the destructor waits (and drops failures: it only runs
+// when something else already failed).
+class BackgroundWriter {
+ public:
+  BackgroundWriter() = default;
+  BackgroundWriter(const BackgroundWriter&) = delete;
+  BackgroundWriter& operator=(const BackgroundWriter&) = delete;
+  ~BackgroundWriter() {
+    try {
+      Wait();
+    } catch (...) {
+    }
+  }
+  void Run(std::vector<std::function<void()>> jobs) {
+#ifdef INSPECTMAP_SIM_TBB
+    for (auto& job : jobs) group_.run(std::move(job));
+#else
+    for (auto& job : jobs) job();
+#endif
+  }
+  void Wait() {
+#ifdef INSPECTMAP_SIM_TBB
+    group_.wait();
+#endif
+  }
+
+ private:
+#ifdef INSPECTMAP_SIM_TBB
+  tbb::task_group group_;
+#endif
+};
 
 }  // namespace
 
@@ -421,6 +463,9 @@ SimulationReport Simulate(const ScenarioOptions& o, const fs::path& out) {
   std::vector<std::ostringstream> index(ncam);
   std::ostringstream depth_index, times_txt;
   double render_s = 0;
+  int64_t rendered = 0;                       // images
+  std::vector<std::function<void()>> writes;  // PNG encoding and writing of one frame
+  BackgroundWriter image_writer;
   Trajectory cam_gt;  // TUM / KITTI ground truth: world_from_cam0
   for (size_t k = 0; k < frame_t.size(); ++k) {
     const TimeNs t = frame_t[k];
@@ -435,6 +480,9 @@ SimulationReport Simulate(const ScenarioOptions& o, const fs::path& out) {
       body_samples.push_back(motion->At(std::clamp(ts, 0.0, motion->duration())).world_from_body);
     }
     for (int c = 0; c < ncam; ++c) {
+      // TUM holds one colour stream (registered with the depth of cam0): a second
+      // camera of a stereo rig is not rendered (it used to overwrite cam0's image).
+      if (o.format == "tum" && c > 0) continue;
       const SE3 world_from_cam = world_from_body * rig.cameras[c].body_from_camera;
       std::vector<SE3> cam_samples{world_from_cam};
       if (blur_n > 1) {
@@ -442,33 +490,40 @@ SimulationReport Simulate(const ScenarioOptions& o, const fs::path& out) {
         for (const SE3& b : body_samples) cam_samples.push_back(b * rig.cameras[c].body_from_camera);
       }
       const bool depth_here = want_depth && c == 0;
-      Frame frame;
+      auto frame = std::make_shared<Frame>();
       const auto start = std::chrono::steady_clock::now();
       RenderFrame(world, rays, cam_samples, gain, o.render, noise,
-                  HashKeys(seed, 3, static_cast<uint64_t>(c), k), depth_here, &frame);
+                  HashKeys(seed, 3, static_cast<uint64_t>(c), k), depth_here, frame.get());
       render_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      ++rendered;
       const std::string name = Stamp(t) + ".png";
+      fs::path image_path, depth_path;
       if (euroc) {
-        WritePng(mav0 / rig.cameras[c].name / "data" / name, GrayMat(frame));
+        image_path = mav0 / rig.cameras[c].name / "data" / name;
         index[c] << t << "," << name << "\n";
       } else if (o.format == "tum") {
-        WritePng(out / "rgb" / (FormatSeconds(t, 6) + ".png"), BgrMat(frame));
+        image_path = out / "rgb" / (FormatSeconds(t, 6) + ".png");
         index[c] << FormatSeconds(t, 6) << " rgb/" << FormatSeconds(t, 6) << ".png\n";
       } else {
         std::ostringstream n;
         n << std::setw(6) << std::setfill('0') << k << ".png";
-        WritePng(out / ("image_" + std::to_string(c)) / n.str(), GrayMat(frame));
+        image_path = out / ("image_" + std::to_string(c)) / n.str();
       }
       if (depth_here) {
-        const cv::Mat d = DepthMat(frame, o.depth, noise, HashKeys(seed, 4, k));
         if (euroc) {
-          WritePng(mav0 / "depth0" / "data" / name, d);
+          depth_path = mav0 / "depth0" / "data" / name;
           depth_index << t << "," << name << "\n";
         } else {
-          WritePng(out / "depth" / (FormatSeconds(t, 6) + ".png"), d);
+          depth_path = out / "depth" / (FormatSeconds(t, 6) + ".png");
           depth_index << FormatSeconds(t, 6) << " depth/" << FormatSeconds(t, 6) << ".png\n";
         }
       }
+      const bool colour = o.format == "tum";
+      const uint64_t depth_key = HashKeys(seed, 4, k);
+      writes.push_back([frame, image_path, depth_path, colour, depth_key, &o, noise] {
+        WritePng(image_path, colour ? BgrMat(*frame) : GrayMat(*frame));
+        if (!depth_path.empty()) WritePng(depth_path, DepthMat(*frame, o.depth, noise, depth_key));
+      });
       if (c == 0) {
         TrajectoryPose p;
         p.t_ns = t;
@@ -477,8 +532,13 @@ SimulationReport Simulate(const ScenarioOptions& o, const fs::path& out) {
       }
     }
     times_txt << FormatSeconds(t - t0, 9) << "\n";
+    // This frame's images are encoded and written while the next one renders.
+    image_writer.Wait();
+    image_writer.Run(std::move(writes));
+    writes.clear();
   }
-  report.render_ms_per_frame = frame_t.empty() ? 0 : 1e3 * render_s / (frame_t.size() * ncam);
+  image_writer.Wait();
+  report.render_ms_per_frame = rendered == 0 ? 0 : 1e3 * render_s / static_cast<double>(rendered);
 
   // ---- Indices, calibration, ground truth ----
   if (euroc) {

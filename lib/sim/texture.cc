@@ -21,10 +21,32 @@ float CellRandom(int64_t i, int64_t j, uint64_t seed) {
             static_cast<uint64_t>(j) * 0x165667B19E3779F9ull);
   return static_cast<float>(h >> 40) * (1.0f / 16777216.0f);
 }
+// Value-noise lattice values: 16 bits of the same hash (so lattice tables take two
+// bytes a value), as a float in [0, 1).
+inline uint16_t LatticeBits(int64_t i, int64_t j, uint64_t seed) {
+  return static_cast<uint16_t>(
+      Mix64(seed * 0x9E3779B97F4A7C15ull + static_cast<uint64_t>(i) * 0xC2B2AE3D27D4EB4Full +
+            static_cast<uint64_t>(j) * 0x165667B19E3779F9ull) >>
+      48);
+}
+constexpr float kLatticeScale = 1.0f / 65536.0f;
+inline float LatticeValue(int64_t i, int64_t j, uint64_t seed) {
+  return static_cast<float>(LatticeBits(i, j, seed)) * kLatticeScale;
+}
 float Smooth(float t) { return t * t * (3.0f - 2.0f * t); }
+// std::floor without the library call (equal for |x| < 2^52; surface coordinates are
+// far smaller).
+inline double Floor(double x) {
+  if (!(std::abs(x) < 4.5e15)) return std::floor(x);
+  const double f = static_cast<double>(static_cast<int64_t>(x));
+  return f > x ? f - 1.0 : f;
+}
 // 1 inside a joint of half-width w around integer lines of x, 0 elsewhere (soft edge).
+// |x - round(x)| < w, as distance to the nearest integer (round half away from zero
+// gives the same distance).
 float Joint(double x, double w) {
-  const double d = std::abs(x - std::round(x));
+  const double f = x - Floor(x);
+  const double d = std::min(f, 1.0 - f);
   return d < w ? 1.0f : 0.0f;
 }
 Eigen::Vector3f Mix(const Eigen::Vector3f& a, const Eigen::Vector3f& b, float t) {
@@ -44,19 +66,91 @@ TextureType TextureTypeFromString(const std::string& name) {
 }
 std::string ToString(TextureType type) { return kNames[static_cast<int>(type)]; }
 
-float ValueNoise(double x, double y, uint64_t seed) {
-  const double fx = std::floor(x), fy = std::floor(y);
-  const auto i = static_cast<int64_t>(fx), j = static_cast<int64_t>(fy);
+namespace {
+
+// Cache layers (NoiseCache): each noise call site of Evaluate has its own.
+enum Layer { kDetailFine = 0, kDetailCoarse = 1, kOctave0 = 2, kSpeck = 7 };
+
+NoiseCache::Slot* SlotFor(NoiseCache* cache, int layer, uint64_t texture_seed) {
+  if (!cache) return nullptr;
+  const auto way = static_cast<int>((texture_seed * 0x9E3779B97F4A7C15ull) >> 61);
+  return &cache->slots[std::min(layer, NoiseCache::kLayers - 1) * NoiseCache::kWays + way];
+}
+
+// Refills slot `s` with the lattice values of cell (i, j) (reusing the two shared
+// with the cell it held, if that is a neighbour). Out of line: the rare path.
+[[gnu::noinline]] void Refill(NoiseCache::Slot* s, int64_t i, int64_t j, uint64_t seed) {
+  float* v = s->value;
+  if (s->seed == seed && s->j == j && s->i + 1 == i) {  // the next cell along x
+    v[0] = v[1], v[2] = v[3];
+    v[1] = LatticeValue(i + 1, j, seed), v[3] = LatticeValue(i + 1, j + 1, seed);
+  } else if (s->seed == seed && s->j == j && s->i - 1 == i) {
+    v[1] = v[0], v[3] = v[2];
+    v[0] = LatticeValue(i, j, seed), v[2] = LatticeValue(i, j + 1, seed);
+  } else if (s->seed == seed && s->i == i && s->j + 1 == j) {  // along y
+    v[0] = v[2], v[1] = v[3];
+    v[2] = LatticeValue(i, j + 1, seed), v[3] = LatticeValue(i + 1, j + 1, seed);
+  } else if (s->seed == seed && s->i == i && s->j - 1 == j) {
+    v[2] = v[0], v[3] = v[1];
+    v[0] = LatticeValue(i, j, seed), v[1] = LatticeValue(i + 1, j, seed);
+  } else {
+    v[0] = LatticeValue(i, j, seed), v[1] = LatticeValue(i + 1, j, seed);
+    v[2] = LatticeValue(i, j + 1, seed), v[3] = LatticeValue(i + 1, j + 1, seed);
+  }
+  s->seed = seed;
+  s->i = i;
+  s->j = j;
+}
+
+// Value noise, reading the lattice values from `table` (if it holds the cell), else
+// from `s` (the last cell of this layer, if not null), else hashing them.
+inline float CachedValueNoise(double x, double y, uint64_t seed, NoiseCache::Slot* s,
+                              const LatticeTable* table = nullptr) {
+  int64_t i, j;
+  double fx, fy;
+  if (std::abs(x) < 4.5e15 && std::abs(y) < 4.5e15) [[likely]] {
+    // floor(): truncate, then step down for negative non-integers.
+    i = static_cast<int64_t>(x);
+    j = static_cast<int64_t>(y);
+    fx = static_cast<double>(i);
+    fy = static_cast<double>(j);
+    if (fx > x) --i, fx -= 1.0;
+    if (fy > y) --j, fy -= 1.0;
+  } else {
+    fx = std::floor(x);
+    fy = std::floor(y);
+    i = static_cast<int64_t>(fx);
+    j = static_cast<int64_t>(fy);
+  }
   const float tx = Smooth(static_cast<float>(x - fx)), ty = Smooth(static_cast<float>(y - fy));
-  const float a = CellRandom(i, j, seed), b = CellRandom(i + 1, j, seed);
-  const float c = CellRandom(i, j + 1, seed), d = CellRandom(i + 1, j + 1, seed);
+  float a, b, c, d;
+  const int64_t di = table ? i - table->i0 : -1, dj = table ? j - table->j0 : -1;
+  if (di >= 0 && dj >= 0 && di + 1 < table->w && dj + 1 < table->h && table->seed == seed) {
+    const uint16_t* p = &table->value[static_cast<size_t>(dj * table->w + di)];
+    a = p[0] * kLatticeScale, b = p[1] * kLatticeScale;
+    c = p[table->w] * kLatticeScale, d = p[table->w + 1] * kLatticeScale;
+  } else if (!s) {
+    a = LatticeValue(i, j, seed), b = LatticeValue(i + 1, j, seed);
+    c = LatticeValue(i, j + 1, seed), d = LatticeValue(i + 1, j + 1, seed);
+  } else {
+    if (s->seed != seed || s->i != i || s->j != j) [[unlikely]]
+      Refill(s, i, j, seed);
+    a = s->value[0], b = s->value[1], c = s->value[2], d = s->value[3];
+  }
   return (a + (b - a) * tx) * (1 - ty) + (c + (d - c) * tx) * ty;
 }
 
-float FractalNoise(double x, double y, uint64_t seed, int octaves) {
+const LatticeTable* TableFor(const LatticeTables* tables, int layer) {
+  return tables && layer < LatticeTables::kLayers ? &tables->layer[layer] : nullptr;
+}
+
+// Fractal sum of octaves; octave o uses layer kOctave0 + o.
+float CachedFractalNoise(double x, double y, uint64_t seed, int octaves, NoiseCache* cache,
+                         const LatticeTables* tables = nullptr) {
   float sum = 0, amp = 0.5f, norm = 0;
   for (int o = 0; o < octaves; ++o) {
-    sum += amp * ValueNoise(x, y, seed + 7919 * o);
+    sum += amp * CachedValueNoise(x, y, seed + 7919 * o, SlotFor(cache, kOctave0 + o, seed),
+                                  TableFor(tables, kOctave0 + o));
     norm += amp;
     amp *= 0.5f;
     x *= 2.03;
@@ -65,20 +159,39 @@ float FractalNoise(double x, double y, uint64_t seed, int octaves) {
   return sum / norm;
 }
 
-Eigen::Vector3f Texture::Evaluate(double u, double v) const {
-  const double s = scale;
+}  // namespace
+
+float ValueNoise(double x, double y, uint64_t seed, NoiseCache* cache) {
+  return CachedValueNoise(x, y, seed, SlotFor(cache, kSpeck, seed));
+}
+
+float FractalNoise(double x, double y, uint64_t seed, int octaves, NoiseCache* cache) {
+  return CachedFractalNoise(x, y, seed, octaves, cache);
+}
+
+namespace {
+
+// The colour of a texture before the fine detail.
+[[gnu::always_inline]] inline Eigen::Vector3f BaseColour(const Texture& tex, double u, double v,
+                                                         NoiseCache* cache) {
+  const LatticeTables* tab = tex.tables.get();
+  const double s = tex.scale;
+  const Eigen::Vector3f& color = tex.color;
+  const Eigen::Vector3f& color2 = tex.color2;
+  const uint64_t seed = tex.seed;
   Eigen::Vector3f c = color;
-  switch (type) {
+  switch (tex.type) {
     case TextureType::kNoise: {
-      const float n = FractalNoise(u / (0.5 * s), v / (0.5 * s), seed, 5);
+      const double k = 2.0 / s;
+      const float n = CachedFractalNoise(u * k, v * k, seed, 5, cache, tab);
       c = Mix(color2, color, std::clamp((n - 0.2f) * 1.6f, 0.0f, 1.0f));
       break;
     }
     case TextureType::kBricks: {
       const double bw = 0.24 * s, bh = 0.075 * s;
-      const double row = std::floor(v / bh);
+      const double row = Floor(v / bh);
       const double uu = u / bw + (static_cast<int64_t>(row) % 2 ? 0.5 : 0.0);
-      const float shade = 0.75f + 0.5f * CellRandom(static_cast<int64_t>(std::floor(uu)),
+      const float shade = 0.75f + 0.5f * CellRandom(static_cast<int64_t>(Floor(uu)),
                                                     static_cast<int64_t>(row), seed);
       c = color * shade;
       if (Joint(v / bh, 0.08) > 0 || Joint(uu, 0.03) > 0) c = color2;
@@ -87,27 +200,29 @@ Eigen::Vector3f Texture::Evaluate(double u, double v) const {
     case TextureType::kPanels: {
       const double pw = 1.2 * s, ph = 0.6 * s;
       const double pu = u / pw, pv = v / ph;
-      const float shade = 0.85f + 0.3f * CellRandom(static_cast<int64_t>(std::floor(pu)),
-                                                    static_cast<int64_t>(std::floor(pv)), seed);
+      const float shade = 0.85f + 0.3f * CellRandom(static_cast<int64_t>(Floor(pu)),
+                                                    static_cast<int64_t>(Floor(pv)), seed);
       c = color * shade;
-      const double fu = pu - std::floor(pu), fv = pv - std::floor(pv);
+      const double fu = pu - Floor(pu), fv = pv - Floor(pv);
       // Screws near the four corners.
       const double su = std::min(fu, 1 - fu) * pw, sv = std::min(fv, 1 - fv) * ph;
-      if (std::hypot(su - 0.04 * s, sv - 0.04 * s) < 0.012 * s) c = color2;
+      const double du = su - 0.04 * s, dv = sv - 0.04 * s;
+      if (du * du + dv * dv < 0.012 * s * 0.012 * s) c = color2;
       if (Joint(pu, 0.006 / s) > 0 || Joint(pv, 0.012 / s) > 0) c = color2 * 0.6f;
       break;
     }
     case TextureType::kTiles: {
       const double t = 0.4 * s;
-      const float shade = 0.8f + 0.4f * CellRandom(static_cast<int64_t>(std::floor(u / t)),
-                                                   static_cast<int64_t>(std::floor(v / t)), seed);
-      const float speck = ValueNoise(u / (0.015 * s), v / (0.015 * s), seed + 3);
+      const float shade = 0.8f + 0.4f * CellRandom(static_cast<int64_t>(Floor(u / t)),
+                                                   static_cast<int64_t>(Floor(v / t)), seed);
+      const float speck = CachedValueNoise(u / (0.015 * s), v / (0.015 * s), seed + 3,
+                                           SlotFor(cache, kSpeck, seed), TableFor(tab, kSpeck));
       c = color * (shade * (0.85f + 0.3f * speck));
       if (Joint(u / t, 0.015) > 0 || Joint(v / t, 0.015) > 0) c = color2;
       break;
     }
     case TextureType::kPoster: {
-      const double w = size.x(), h = size.y();
+      const double w = tex.size.x(), h = tex.size.y();
       const double bu = u / w, bv = v / h;  // 0..1 over the poster
       c = color;
       if (bu < 0.03 || bu > 0.97 || bv < 0.03 || bv > 0.97) {
@@ -119,24 +234,24 @@ Eigen::Vector3f Texture::Evaluate(double u, double v) const {
         // Lines of "words": blocks of random length separated by gaps.
         const double line_h = 0.05;
         const double lv = (bv - 0.1) / line_h;
-        const auto line = static_cast<int64_t>(std::floor(lv));
-        if (lv - std::floor(lv) < 0.6) {
+        const auto line = static_cast<int64_t>(Floor(lv));
+        if (lv - Floor(lv) < 0.6) {
           const double wu = (bu - 0.08) * 14.0;
-          const auto word = static_cast<int64_t>(std::floor(wu));
+          const auto word = static_cast<int64_t>(Floor(wu));
           const float len = 0.45f + 0.5f * CellRandom(word, line, seed + 11);
           const bool line_end = bu > 0.5 + 0.42 * CellRandom(line, 99, seed);
-          if (wu - std::floor(wu) < len && !line_end) c = color2;
+          if (wu - Floor(wu) < len && !line_end) c = color2;
         }
         // A picture block on some posters.
         if (CellRandom(5, 5, seed) > 0.5 && InRect(bu, bv, 0.55, 0.35, 0.9, 0.7)) {
-          const float n = FractalNoise(u * 20.0, v * 20.0, seed + 5, 3);
+          const float n = CachedFractalNoise(u * 20.0, v * 20.0, seed + 5, 3, cache, tab);
           c = Mix(color2, Eigen::Vector3f(0.8f, 0.5f, 0.2f), n);
         }
       }
       break;
     }
     case TextureType::kDoor: {
-      const double w = size.x(), h = size.y();
+      const double w = tex.size.x(), h = tex.size.y();
       const double fw = 0.08 * s;  // frame width [m]
       c = color;
       if (u < fw || u > w - fw || v > h - fw) {
@@ -156,27 +271,27 @@ Eigen::Vector3f Texture::Evaluate(double u, double v) const {
     case TextureType::kStripes: {
       const double band = 0.05 * s;
       const double b = v / band;
-      const auto k = static_cast<int64_t>(std::floor(b));
+      const auto k = static_cast<int64_t>(Floor(b));
       const float r = CellRandom(k, 0, seed);
-      const double f = b - std::floor(b);
+      const double f = b - Floor(b);
       c = r < 0.55 ? color * (0.6f + 0.6f * r) : color2;
       if (f < 0.12 || f > 0.88) c *= 0.5f;  // shadow between cables
       break;
     }
     case TextureType::kChecker: {
-      const auto i = static_cast<int64_t>(std::floor(u / s)),
-                 j = static_cast<int64_t>(std::floor(v / s));
+      const auto i = static_cast<int64_t>(Floor(u / s)),
+                 j = static_cast<int64_t>(Floor(v / s));
       c = ((i + j) & 1) ? color2 : color;
       break;
     }
     case TextureType::kImage: {
-      if (!image || image->width == 0) break;  // no image: flat `color`
-      const TextureImage& im = *image;
+      if (!tex.image || tex.image->width == 0) break;  // no image: flat `color`
+      const TextureImage& im = *tex.image;
       const double tile_h = s * im.height / im.width;
       // Pixel centres at integer + 0.5; bilinear with wrap-around (tiling).
       const double x = u / s * im.width - 0.5;
       const double y = (1.0 - v / tile_h) * im.height - 0.5;
-      const double fx = std::floor(x), fy = std::floor(y);
+      const double fx = Floor(x), fy = Floor(y);
       const float ax = static_cast<float>(x - fx), ay = static_cast<float>(y - fy);
       const auto wrap = [](int64_t i, int n) { return static_cast<int>(((i % n) + n) % n); };
       const int x0 = wrap(static_cast<int64_t>(fx), im.width);
@@ -190,19 +305,94 @@ Eigen::Vector3f Texture::Evaluate(double u, double v) const {
       break;
     }
     case TextureType::kWood: {
-      const float n = FractalNoise(u * 2.0 / s, v * 12.0 / s, seed, 4);
+      const float n = CachedFractalNoise(u * 2.0 / s, v * 12.0 / s, seed, 4, cache, tab);
       const double grain = std::sin((v * 40.0 / s) + 6.0 * n);
       c = color * static_cast<float>(0.8 + 0.2 * grain);
       break;
     }
   }
-  // Fine detail everywhere (dirt, grain) at ~2 cm and ~8 cm.
-  if (detail > 0) {
-    const float n = 0.6f * ValueNoise(u / 0.02, v / 0.02, seed + 101) +
-                    0.4f * ValueNoise(u / 0.08, v / 0.08, seed + 202);
-    c *= static_cast<float>(1.0 - detail + 2.0 * detail * n);
-  }
+  return c;
+}
+
+// The fine detail (dirt, grain) at ~2 cm and ~8 cm (lattice 1/50, 1/12.5 m), of value
+// n = 0.6 fine + 0.4 coarse, and the final clamp.
+[[gnu::always_inline]] inline Eigen::Vector3f WithDetail(const Texture& t, Eigen::Vector3f c,
+                                                         float n) {
+  if (t.detail > 0) c *= static_cast<float>(1.0 - t.detail + 2.0 * t.detail * n);
   return c.cwiseMax(0.0f).cwiseMin(1.0f);
+}
+
+}  // namespace
+
+Eigen::Vector3f Texture::Evaluate(double u, double v, NoiseCache* cache) const {
+  const LatticeTables* tab = tables.get();
+  const Eigen::Vector3f c = BaseColour(*this, u, v, cache);
+  if (!(detail > 0)) return WithDetail(*this, c, 0);
+  const float n = 0.6f * CachedValueNoise(u * 50.0, v * 50.0, seed + 101,
+                                           SlotFor(cache, kDetailFine, seed),
+                                           TableFor(tab, kDetailFine)) +
+                  0.4f * CachedValueNoise(u * 12.5, v * 12.5, seed + 202,
+                                           SlotFor(cache, kDetailCoarse, seed),
+                                           TableFor(tab, kDetailCoarse));
+  return WithDetail(*this, c, n);
+}
+
+size_t LatticeTables::entries() const {
+  size_t n = 0;
+  for (const LatticeTable& t : layer) n += t.value.size();
+  return n;
+}
+
+void Texture::BuildTables(double u0, double u1, double v0, double v1, size_t max_entries) {
+  // The value-noise layers Evaluate reads for this type: (layer, seed, x and y per
+  // metre of u and v) for octave 0, and the number of octaves (x2.03 each).
+  struct Spec {
+    int layer;
+    uint64_t seed;
+    double fx, fy;
+    int octaves;
+  };
+  std::vector<Spec> specs;
+  const double s = scale;
+  if (type == TextureType::kNoise) specs.push_back({kOctave0, seed, 2.0 / s, 2.0 / s, 5});
+  if (type == TextureType::kTiles) specs.push_back({kSpeck, seed + 3, 1 / (0.015 * s), 1 / (0.015 * s), 1});
+  if (type == TextureType::kPoster && CellRandom(5, 5, seed) > 0.5)
+    specs.push_back({kOctave0, seed + 5, 20.0, 20.0, 3});
+  if (type == TextureType::kWood) specs.push_back({kOctave0, seed, 2.0 / s, 12.0 / s, 4});
+  if (detail > 0) {
+    specs.push_back({kDetailFine, seed + 101, 50.0, 50.0, 1});
+    specs.push_back({kDetailCoarse, seed + 202, 12.5, 12.5, 1});
+  }
+  auto built = std::make_shared<LatticeTables>();
+  for (const Spec& spec : specs)
+    for (int o = 0; o < spec.octaves; ++o) {
+      const int layer = spec.layer + o;
+      if (layer >= LatticeTables::kLayers) break;
+      const double g = std::pow(2.03, o);
+      const double xa = u0 * spec.fx * g, xb = u1 * spec.fx * g;
+      const double ya = v0 * spec.fy * g, yb = v1 * spec.fy * g;
+      if (!(std::abs(xa) < 1e12 && std::abs(xb) < 1e12 && std::abs(ya) < 1e12 && std::abs(yb) < 1e12))
+        continue;
+      // Two cells of margin for rounding of the coordinates.
+      const auto i0 = static_cast<int64_t>(std::floor(std::min(xa, xb))) - 2;
+      const auto i1 = static_cast<int64_t>(std::floor(std::max(xa, xb))) + 3;
+      const auto j0 = static_cast<int64_t>(std::floor(std::min(ya, yb))) - 2;
+      const auto j1 = static_cast<int64_t>(std::floor(std::max(ya, yb))) + 3;
+      const int64_t w = i1 - i0 + 1, h = j1 - j0 + 1;
+      if (static_cast<double>(w) * static_cast<double>(h) > static_cast<double>(max_entries))
+        continue;
+      LatticeTable& t = built->layer[layer];
+      t.seed = spec.seed + 7919 * static_cast<uint64_t>(o);
+      t.i0 = i0;
+      t.j0 = j0;
+      t.w = w;
+      t.h = h;
+      t.value.resize(static_cast<size_t>(w * h));
+      for (int64_t j = 0; j < h; ++j)
+        for (int64_t i = 0; i < w; ++i)
+          t.value[static_cast<size_t>(j * w + i)] = LatticeBits(i0 + i, j0 + j, t.seed);
+    }
+  tables = std::move(built);
 }
 
 std::shared_ptr<const TextureImage> LoadTextureImage(const std::filesystem::path& path) {

@@ -4,9 +4,15 @@
 // linear RGB albedo in [0, 1]. Every type has structure at several scales (a coarse
 // layout, edges, and fine value noise on top) so no surface is textureless; all
 // randomness is a hash of (seed, cell), so a texture is deterministic per seed.
+//
+// Speed (the renderer evaluates ~700k samples per 752x480 frame): the value-noise
+// lattice values are precomputed per primitive at world load (LatticeTable, 2 bytes a
+// value) and, where a sample falls outside a table, cached per noise layer
+// (NoiseCache); both return exactly the hashed values.
 #pragma once
 
 #include <Eigen/Core>
+#include <climits>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -43,6 +49,38 @@ struct TextureImage {
 // file if it is missing or unreadable.
 std::shared_ptr<const TextureImage> LoadTextureImage(const std::filesystem::path& path);
 
+// The lattice values of the last value-noise cell of each noise layer: neighbouring
+// samples mostly fall in the same cell (or the next one, which shares two corners),
+// so most ValueNoise calls skip some or all of their four hashes. Slots are indexed
+// by layer (detail, octave, ...) and three bits of the texture seed. Results are
+// identical with and without it. Not thread-safe: one per thread (or task).
+struct NoiseCache {
+  struct Slot {
+    uint64_t seed = 0;
+    int64_t i = INT64_MIN, j = INT64_MIN;
+    float value[4] = {0, 0, 0, 0};  // lattice (i, j), (i+1, j), (i, j+1), (i+1, j+1)
+  };
+  static constexpr int kLayers = 8, kWays = 8;
+  Slot slots[kLayers * kWays];
+};
+
+// The lattice values of a texture's value-noise layers over the surface it covers,
+// computed once (World::Build, Texture::BuildTables) so that rendering reads them
+// instead of hashing; they are the same values, so images are identical with and
+// without tables. Outside the table (or without one) the hashes are computed.
+struct LatticeTable {
+  uint64_t seed = 0;       // the layer's hash seed
+  int64_t i0 = 0, j0 = 0;  // first lattice cell
+  int64_t w = 0, h = 0;    // cells per row, rows (0: no table)
+  std::vector<uint16_t> value;  // (j - j0) * w + (i - i0); value = bits / 65536
+};
+struct LatticeTables {
+  static constexpr int kLayers = 8;  // as NoiseCache: detail, octaves, speck
+  LatticeTable layer[kLayers];
+  size_t entries() const;  // lattice values held
+  size_t bytes() const { return entries() * sizeof(uint16_t); }
+};
+
 struct Texture {
   TextureType type = TextureType::kNoise;
   double scale = 1.0;                           // multiplies the type's sizes
@@ -55,13 +93,20 @@ struct Texture {
   // following its aspect ratio; image up = surface +v.
   std::shared_ptr<const TextureImage> image;
 
-  // Albedo at surface coordinates (u, v) [m].
-  Eigen::Vector3f Evaluate(double u, double v) const;
+  // Precomputed lattice values for u in [u0, u1], v in [v0, v1] [m] (see
+  // LatticeTable); a layer needing more than `max_entries` values is left out.
+  std::shared_ptr<const LatticeTables> tables;
+
+  // Albedo at surface coordinates (u, v) [m]; `cache` (optional) only saves time.
+  Eigen::Vector3f Evaluate(double u, double v, NoiseCache* cache = nullptr) const;
+  // Fills `tables` for surface coordinates in [u0, u1] x [v0, v1] [m].
+  void BuildTables(double u0, double u1, double v0, double v1, size_t max_entries);
 };
 
 // Smooth value noise in [0, 1] at (x, y) (lattice spacing 1), and its fractal sum
-// over `octaves` octaves (halving amplitude, doubling frequency).
-float ValueNoise(double x, double y, uint64_t seed);
-float FractalNoise(double x, double y, uint64_t seed, int octaves);
+// over `octaves` octaves (halving amplitude, doubling frequency). `cache` (optional)
+// only saves time.
+float ValueNoise(double x, double y, uint64_t seed, NoiseCache* cache = nullptr);
+float FractalNoise(double x, double y, uint64_t seed, int octaves, NoiseCache* cache = nullptr);
 
 }  // namespace inspectmap::sim

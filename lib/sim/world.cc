@@ -7,7 +7,12 @@
 #include <cmath>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <set>
+
+#ifdef INSPECTMAP_SIM_TBB
+#include <tbb/parallel_for.h>
+#endif
 
 #include "sim/mesh.h"
 #include "util/error.h"
@@ -167,6 +172,8 @@ void World::Build() {
     p.normal = p.u.cross(p.v).normalized();
     p.u_len = p.u.norm();
     p.v_len = p.v.norm();
+    p.inv_u_len = 1.0 / p.u_len;
+    p.inv_v_len = 1.0 / p.v_len;
     p.cos_yaw = std::cos(p.yaw_rad);
     p.sin_yaw = std::sin(p.yaw_rad);
     switch (p.type) {
@@ -203,6 +210,31 @@ void World::Build() {
     p.bounds.max.array() += 1e-6;
     bounds_.Extend(p.bounds);
   }
+  // Texture lattice tables over each primitive's surface coordinates (not for mesh
+  // triangles: many small tables; those hash, with the renderer's NoiseCache).
+  constexpr size_t kMaxTableEntries = size_t{1} << 22;  // per layer (8 MB)
+  auto build_tables = [&](Primitive& p) {
+    double u1 = 0, v1 = 0;
+    switch (p.type) {
+      case PrimitiveType::kQuad:
+        u1 = p.u_len, v1 = p.v_len;
+        break;
+      case PrimitiveType::kBox:
+        u1 = 2 * std::max(p.half.x(), p.half.y()), v1 = 2 * std::max(p.half.y(), p.half.z());
+        break;
+      case PrimitiveType::kCylinder:
+        u1 = 2 * kPi * p.radius, v1 = p.length;
+        break;
+      case PrimitiveType::kTriangle:
+        return;
+    }
+    p.texture.BuildTables(0, u1, 0, v1, kMaxTableEntries);
+  };
+#ifdef INSPECTMAP_SIM_TBB
+  tbb::parallel_for(size_t{0}, primitives_.size(), [&](size_t i) { build_tables(primitives_[i]); });
+#else
+  for (Primitive& p : primitives_) build_tables(p);
+#endif
   // Walls, floors and long pipes would inflate every BVH node: test them first (they
   // bound t for the BVH walk) and keep the BVH for the compact clutter.
   order_.clear();
@@ -251,7 +283,6 @@ int World::BuildNode(int first, int count) {
 bool World::Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double t_min,
                       double t_max, Hit* hit) const {
   int best = -1;
-  const double t_lo = t_min;
   Hit h;
   for (int i : large_) {
     if (IntersectPrimitive(primitives_[i], origin, dir, t_min, t_max, &h, false)) {
@@ -259,16 +290,7 @@ bool World::Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
       t_max = h.t;
     }
   }
-  // Surface details (normal, u, v) only for the nearest primitive.
-  auto finish = [&]() {
-    if (best < 0) return false;
-    const double t = t_max;
-    const bool ok = IntersectPrimitive(primitives_[best], origin, dir,
-                                       std::max(t_lo, t - 1e-9 * (1 + t)), t + 1e-9 * (1 + t), hit);
-    hit->primitive = best;
-    return ok;
-  };
-  if (nodes_.empty()) return finish();
+  if (nodes_.empty()) return Finish(best, origin, dir, t_max, hit);
   const Eigen::Vector3d inv(1.0 / dir.x(), 1.0 / dir.y(), 1.0 / dir.z());
   int stack[64];
   int top = 0;
@@ -290,14 +312,514 @@ bool World::Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
       stack[top++] = left_first ? n.left : n.right;
     }
   }
-  return finish();
+  return Finish(best, origin, dir, t_max, hit);
 }
 
-Eigen::Vector3f World::Shade(const Hit& hit) const {
+namespace {
+
+// Surface details (normal facing the ray, u, v) of the ray's hit at distance t, as
+// IntersectPrimitive computes them (a box: the face the hit point lies on).
+void SurfaceAt(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t,
+               Hit* hit) {
+  hit->t = t;
+  switch (p.type) {
+    case PrimitiveType::kQuad: {
+      const Eigen::Vector3d q = o + t * d - p.origin;
+      hit->normal = d.dot(p.normal) < 0 ? p.normal : Eigen::Vector3d(-p.normal);
+      hit->u = q.dot(p.u) * p.inv_u_len;
+      hit->v = q.dot(p.v) * p.inv_v_len;
+      return;
+    }
+    case PrimitiveType::kBox: {
+      const double c = p.cos_yaw, s = p.sin_yaw;
+      const Eigen::Vector3d r = o - p.origin;
+      const Eigen::Vector3d lo(c * r.x() + s * r.y(), -s * r.x() + c * r.y(), r.z());
+      const Eigen::Vector3d ld(c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z());
+      const Eigen::Vector3d lp = lo + t * ld;
+      int axis = 0;
+      lp.cwiseAbs().cwiseQuotient(p.half).maxCoeff(&axis);
+      Eigen::Vector3d ln = Eigen::Vector3d::Zero();
+      ln[axis] = lp[axis] > 0 ? 1.0 : -1.0;
+      if (ln.dot(ld) > 0) ln = -ln;
+      hit->normal = Eigen::Vector3d(c * ln.x() - s * ln.y(), s * ln.x() + c * ln.y(), ln.z());
+      const int i1 = axis == 0 ? 1 : 0, i2 = axis == 2 ? 1 : 2;
+      hit->u = lp[i1] + p.half[i1];
+      hit->v = lp[i2] + p.half[i2];
+      return;
+    }
+    case PrimitiveType::kCylinder: {
+      const Eigen::Vector3d& a = p.u;
+      const Eigen::Vector3d q = o - p.origin + t * d;
+      const double h = q.dot(a);
+      const Eigen::Vector3d radial = q - h * a;
+      Eigen::Vector3d n = radial / p.radius;
+      if (n.dot(d) > 0) n = -n;
+      const Eigen::Vector3d ref = std::abs(a.z()) < 0.9
+                                      ? a.cross(Eigen::Vector3d::UnitZ()).normalized()
+                                      : a.cross(Eigen::Vector3d::UnitX()).normalized();
+      const double ang = std::atan2(a.cross(ref).dot(radial), ref.dot(radial));
+      hit->normal = n;
+      hit->u = (ang + kPi) * p.radius;
+      hit->v = h;
+      return;
+    }
+    case PrimitiveType::kTriangle: {
+      hit->normal = d.dot(p.normal) < 0 ? p.normal : Eigen::Vector3d(-p.normal);
+      const Eigen::Vector3d x = o + t * d;
+      int axis = 0;
+      p.normal.cwiseAbs().maxCoeff(&axis);
+      hit->u = x[axis == 0 ? 1 : 0];
+      hit->v = x[axis == 2 ? 1 : 2];
+      return;
+    }
+  }
+}
+
+}  // namespace
+
+// Surface details (normal, u, v) only for the nearest primitive.
+bool World::Finish(int best, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
+                   double t, Hit* hit) const {
+  if (best < 0) return false;
+  SurfaceAt(primitives_[best], origin, dir, t, hit);
+  hit->primitive = best;
+  return true;
+}
+
+namespace {
+
+// True if every point p[0..n) lies outside (by more than `margin` [m]) of one plane
+// through `o` (inward unit normals).
+bool OutsideCone(const Eigen::Vector3d* pts, int n, double margin, const Eigen::Vector3d& o,
+                 const Eigen::Vector3d* planes, int n_planes) {
+  for (int k = 0; k < n_planes; ++k) {
+    bool all_out = true;
+    for (int i = 0; i < n && all_out; ++i) all_out = planes[k].dot(pts[i] - o) < -margin;
+    if (all_out) return true;
+  }
+  return false;
+}
+
+// Convex hull points of a primitive (a cylinder: its axis end points, radius as margin).
+int HullPoints(const Primitive& p, Eigen::Vector3d* pts, double* margin) {
+  *margin = 1e-9;
+  switch (p.type) {
+    case PrimitiveType::kQuad:
+      pts[0] = p.origin;
+      pts[1] = p.origin + p.u;
+      pts[2] = p.origin + p.v;
+      pts[3] = p.origin + p.u + p.v;
+      return 4;
+    case PrimitiveType::kTriangle:
+      pts[0] = p.origin;
+      pts[1] = p.origin + p.u;
+      pts[2] = p.origin + p.v;
+      return 3;
+    case PrimitiveType::kCylinder:
+      pts[0] = p.origin;
+      pts[1] = p.origin + p.length * p.u;
+      *margin = p.radius * (1 + 1e-9) + 1e-9;
+      return 2;
+    case PrimitiveType::kBox: {
+      int n = 0;
+      for (double x : {-1.0, 1.0})
+        for (double y : {-1.0, 1.0})
+          for (double z : {-1.0, 1.0}) {
+            const Eigen::Vector3d l(x * p.half.x(), y * p.half.y(), z * p.half.z());
+            pts[n++] = p.origin + Eigen::Vector3d(p.cos_yaw * l.x() - p.sin_yaw * l.y(),
+                                                  p.sin_yaw * l.x() + p.cos_yaw * l.y(), l.z());
+          }
+      return n;
+    }
+  }
+  return 0;
+}
+
+// True if the box lies outside one of the planes (its corner farthest along the
+// normal is outside).
+bool BoxOutsideCone(const Aabb& b, const Eigen::Vector3d& o, const Eigen::Vector3d* planes,
+                    int n_planes) {
+  for (int k = 0; k < n_planes; ++k) {
+    const Eigen::Vector3d& n = planes[k];
+    const Eigen::Vector3d far(n.x() >= 0 ? b.max.x() : b.min.x(), n.y() >= 0 ? b.max.y() : b.min.y(),
+                              n.z() >= 0 ? b.max.z() : b.min.z());
+    if (n.dot(far - o) < -1e-9) return true;
+  }
+  return false;
+}
+
+double DistanceToBox(const Aabb& b, const Eigen::Vector3d& o) {
+  return (b.min - o).cwiseMax(o - b.max).cwiseMax(0.0).norm();
+}
+
+}  // namespace
+
+namespace {
+
+// The four edge rays of a cone of four planes given in cyclic order (adjacent planes
+// meet along an edge). False if the planes do not form such a cone.
+bool ConeEdges(const Eigen::Vector3d* planes, Eigen::Vector3d* edges) {
+  for (int k = 0; k < 4; ++k) {
+    Eigen::Vector3d e = planes[k].cross(planes[(k + 1) % 4]);
+    const double len = e.norm();
+    if (!(len > 1e-12)) return false;
+    e /= len;
+    if (planes[(k + 2) % 4].dot(e) + planes[(k + 3) % 4].dot(e) < 0) e = -e;
+    for (int j = 0; j < 4; ++j)
+      if (planes[j].dot(e) < -1e-12) return false;
+    edges[k] = e;
+  }
+  return true;
+}
+
+// If the quad holds the hits of all four edge rays (so, being convex, the hit of every
+// ray of the cone), the largest of those distances (which bounds every ray's hit:
+// distance is convex over the cone's cross-section); else infinity.
+double QuadCoversCone(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vector3d* edges) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const Eigen::Vector3d r = p.origin - o;
+  const double k = r.dot(p.normal);
+  if (std::abs(k) < 1e-3) return kInf;  // (nearly) in the plane
+  double far = 0;
+  for (int i = 0; i < 4; ++i) {
+    const double denom = edges[i].dot(p.normal);
+    if (denom == 0) return kInf;
+    const double t = k / denom;
+    if (!(t > 0)) return kInf;
+    const Eigen::Vector3d q = t * edges[i] - r;
+    const double a = q.dot(p.u) / (p.u_len * p.u_len), b = q.dot(p.v) / (p.v_len * p.v_len);
+    if (!(a > 1e-9 && a < 1 - 1e-9 && b > 1e-9 && b < 1 - 1e-9)) return kInf;
+    far = std::max(far, t);
+  }
+  return far * (1 + 1e-9) + 1e-9;
+}
+
+}  // namespace
+
+void World::CollectInCone(const Eigen::Vector3d& origin, const Eigen::Vector3d* planes,
+                          int n_planes, std::vector<Candidate>* out) const {
+  constexpr double kSlab = 1.0;  // [m]
+  const size_t first = out->size();
+  // Occlusion: once a quad is known to cover the whole cone within distance `occluded`,
+  // nothing farther can be the nearest hit of any of its rays.
+  Eigen::Vector3d edges[4];
+  const bool have_edges = n_planes == 4 && ConeEdges(planes, edges);
+  double occluded = std::numeric_limits<double>::infinity();
+  // Long primitives (walls, pipes, trays) are cut into slabs of their box along its
+  // longest axis, so that only the part inside the cone counts: its nearest slab is
+  // the candidate's `near` (and none inside: culled).
+  auto near_in_cone = [&](const Aabb& box) {
+    int axis = 0;
+    (box.max - box.min).maxCoeff(&axis);
+    if (box.max[axis] - box.min[axis] <= kSlab) return DistanceToBox(box, origin);
+    double best = std::numeric_limits<double>::infinity();
+    Aabb stack[48];
+    int top = 0;
+    stack[top++] = box;
+    while (top > 0) {
+      const Aabb b = stack[--top];
+      if (BoxOutsideCone(b, origin, planes, n_planes)) continue;
+      const double d = DistanceToBox(b, origin);
+      if (d >= best) continue;
+      if (b.max[axis] - b.min[axis] <= kSlab || top + 2 > 48) {
+        best = d;
+        continue;
+      }
+      const double mid = 0.5 * (b.min[axis] + b.max[axis]);
+      Aabb lo = b, hi = b;
+      lo.max[axis] = mid;
+      hi.min[axis] = mid;
+      // Nearer half last (popped first).
+      const bool lo_nearer = std::abs(origin[axis] - b.min[axis]) < std::abs(origin[axis] - b.max[axis]);
+      stack[top++] = lo_nearer ? hi : lo;
+      stack[top++] = lo_nearer ? lo : hi;
+    }
+    return best;
+  };
+  auto consider = [&](int i) {
+    const Primitive& p = primitives_[i];
+    if (BoxOutsideCone(p.bounds, origin, planes, n_planes)) return;
+    const double near = near_in_cone(p.bounds);
+    if (!(near <= occluded)) return;  // also: no slab inside the cone
+    Eigen::Vector3d pts[8];
+    double margin;
+    const int n = HullPoints(p, pts, &margin);
+    if (OutsideCone(pts, n, margin, origin, planes, n_planes)) return;
+    out->push_back({near, i});
+    if (have_edges && p.type == PrimitiveType::kQuad)
+      occluded = std::min(occluded, QuadCoversCone(p, origin, edges));
+  };
+  for (int i : large_) consider(i);
+  if (!nodes_.empty()) {
+    int stack[64];
+    int top = 0;
+    stack[top++] = 0;
+    while (top > 0) {
+      const Node& n = nodes_[stack[--top]];
+      if (BoxOutsideCone(n.box, origin, planes, n_planes)) continue;
+      if (DistanceToBox(n.box, origin) > occluded) continue;
+      if (n.count > 0) {
+        for (int i = n.first; i < n.first + n.count; ++i) consider(order_[i]);
+      } else {
+        stack[top++] = n.right;
+        stack[top++] = n.left;
+      }
+    }
+  }
+  out->erase(std::remove_if(out->begin() + static_cast<std::ptrdiff_t>(first), out->end(),
+                            [&](const Candidate& c) { return c.near > occluded; }),
+             out->end());
+  std::sort(out->begin() + static_cast<std::ptrdiff_t>(first), out->end(),
+            [](const Candidate& a, const Candidate& b) {
+              return a.near < b.near || (a.near == b.near && a.primitive < b.primitive);
+            });
+}
+
+OriginRays::OriginRays(const World& world, const Eigen::Vector3d& origin)
+    : world_(world), origin_(origin), prepared_(world.primitives_.size()) {
+  for (size_t i = 0; i < prepared_.size(); ++i) {
+    const Primitive& p = world.primitives_[i];
+    Prepared& q = prepared_[i];
+    q.type = p.type;
+    switch (p.type) {
+      case PrimitiveType::kQuad: {
+        const Eigen::Vector3d r = p.origin - origin;
+        q.a = p.normal;
+        q.b = p.u / (p.u_len * p.u_len);
+        q.c = p.v / (p.v_len * p.v_len);
+        q.k0 = r.dot(q.a);
+        q.k1 = r.dot(q.b);
+        q.k2 = r.dot(q.c);
+        break;
+      }
+      case PrimitiveType::kTriangle: {
+        const Eigen::Vector3d s = origin - p.origin;
+        q.a = p.v.cross(p.u);
+        q.b = p.v.cross(s);
+        q.c = s.cross(p.u);
+        q.k0 = p.v.dot(q.c);
+        q.k1 = 1e-14 * p.u_len * p.v_len;
+        break;
+      }
+      case PrimitiveType::kCylinder: {
+        const Eigen::Vector3d s = origin - p.origin;
+        q.a = p.u;
+        q.k0 = s.dot(p.u);
+        q.b = s - q.k0 * p.u;
+        q.k1 = q.b.squaredNorm() - p.radius * p.radius;
+        q.k2 = p.length;
+        break;
+      }
+      case PrimitiveType::kBox: {
+        const double c = p.cos_yaw, sn = p.sin_yaw;
+        const Eigen::Vector3d r = origin - p.origin;
+        q.a = Eigen::Vector3d(c * r.x() + sn * r.y(), -sn * r.x() + c * r.y(), r.z());
+        q.b = p.half;
+        q.k0 = c;
+        q.k1 = sn;
+        break;
+      }
+    }
+  }
+  prepared_f_.resize(prepared_.size());
+  for (size_t i = 0; i < prepared_.size(); ++i) {
+    const Prepared& q = prepared_[i];
+    PreparedF& f = prepared_f_[i];
+    for (int k = 0; k < 3; ++k) {
+      f.a[k] = static_cast<float>(q.a[k]);
+      f.b[k] = static_cast<float>(q.b[k]);
+      f.c[k] = static_cast<float>(q.c[k]);
+    }
+    f.k0 = static_cast<float>(q.k0);
+    f.k1 = static_cast<float>(q.k1);
+    f.k2 = static_cast<float>(q.k2);
+  }
+}
+
+// IntersectPrimitive (without details) with the prepared terms.
+inline bool OriginRays::Test(const Prepared& p, const Eigen::Vector3d& d, double t_min,
+                             double t_max, double* t_out) const {
+  switch (p.type) {
+    case PrimitiveType::kQuad: {
+      const double denom = d.dot(p.a);
+      if (std::abs(denom) < 1e-12) return false;
+      const double t = p.k0 / denom;
+      if (t <= t_min || t >= t_max) return false;
+      const double a = t * d.dot(p.b) - p.k1;
+      if (a < 0 || a > 1) return false;
+      const double b = t * d.dot(p.c) - p.k2;
+      if (b < 0 || b > 1) return false;
+      *t_out = t;
+      return true;
+    }
+    case PrimitiveType::kTriangle: {
+      const double det = d.dot(p.a);
+      if (std::abs(det) < p.k1) return false;
+      const double inv = 1.0 / det;
+      const double a = d.dot(p.b) * inv;
+      if (a < 0 || a > 1) return false;
+      const double b = d.dot(p.c) * inv;
+      if (b < 0 || a + b > 1) return false;
+      const double t = p.k0 * inv;
+      if (t <= t_min || t >= t_max) return false;
+      *t_out = t;
+      return true;
+    }
+    case PrimitiveType::kCylinder: {
+      const double da = d.dot(p.a);
+      const Eigen::Vector3d dp = d - da * p.a;
+      const double A = dp.squaredNorm(), B = 2 * dp.dot(p.b), C = p.k1;
+      if (A < 1e-15) return false;
+      const double disc = B * B - 4 * A * C;
+      if (disc < 0) return false;
+      const double sq = std::sqrt(disc);
+      for (double t : {(-B - sq) / (2 * A), (-B + sq) / (2 * A)}) {
+        if (t <= t_min || t >= t_max) continue;
+        const double h = p.k0 + t * da;
+        if (h < 0 || h > p.k2) continue;
+        *t_out = t;
+        return true;
+      }
+      return false;
+    }
+    case PrimitiveType::kBox: {
+      const double c = p.k0, s = p.k1;
+      const Eigen::Vector3d& lo = p.a;
+      const Eigen::Vector3d ld(c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z());
+      double t0 = -1e300, t1 = 1e300;
+      for (int i = 0; i < 3; ++i) {
+        if (std::abs(ld[i]) < 1e-15) {
+          if (std::abs(lo[i]) > p.b[i]) return false;
+          continue;
+        }
+        const double inv = 1.0 / ld[i];
+        double ta = (-p.b[i] - lo[i]) * inv, tb = (p.b[i] - lo[i]) * inv;
+        if (ta > tb) std::swap(ta, tb);
+        t0 = std::max(t0, ta);
+        t1 = std::min(t1, tb);
+      }
+      if (t0 > t1) return false;
+      const double t = t0 > t_min ? t0 : t1;  // inside: the far face (a room's walls)
+      if (t <= t_min || t >= t_max) return false;
+      *t_out = t;
+      return true;
+    }
+  }
+  return false;
+}
+
+namespace {
+
+// 4-wide single precision (GCC/Clang vector extensions: SSE on x86-64, NEON on arm).
+typedef float V4f __attribute__((vector_size(16)));
+typedef int32_t V4i __attribute__((vector_size(16)));
+
+inline V4f Splat(float x) { return V4f{x, x, x, x}; }
+inline V4f Select(V4i m, V4f a, V4f b) { return m ? a : b; }
+inline V4f Min(V4f a, V4f b) { return a < b ? a : b; }
+inline V4f Max(V4f a, V4f b) { return a > b ? a : b; }
+inline V4f Abs(V4f a) { return a < 0 ? -a : a; }
+inline V4f Sqrt(V4f a) {
+  V4f r = a;
+  for (int i = 0; i < 4; ++i) r[i] = std::sqrt(a[i]);
+  return r;
+}
+inline V4f Dot(const V4f* d, const float* v) { return d[0] * v[0] + d[1] * v[1] + d[2] * v[2]; }
+
+}  // namespace
+
+void OriginRays::Intersect4(const Eigen::Vector3d* dirs, double t_min, double t_max,
+                            const World::Candidate* candidates, int count, bool exact_t,
+                            Hit* hits, bool* ok) const {
+  V4f d[3];
+  for (int k = 0; k < 3; ++k)
+    d[k] = V4f{static_cast<float>(dirs[0][k]), static_cast<float>(dirs[1][k]),
+               static_cast<float>(dirs[2][k]), static_cast<float>(dirs[3][k])};
+  const V4f lo = Splat(static_cast<float>(t_min));
+  const V4f zero = Splat(0.0f), one = Splat(1.0f);
+  const V4f inf = Splat(std::numeric_limits<float>::infinity());
+  V4f best_t = Splat(static_cast<float>(t_max));
+  V4i best = V4i{-1, -1, -1, -1};
+  for (int i = 0; i < count; ++i) {
+    const World::Candidate& cand = candidates[i];
+    const float far = std::max(std::max(best_t[0], best_t[1]), std::max(best_t[2], best_t[3]));
+    if (cand.near >= far) break;  // sorted: nothing further is nearer for any ray
+    const PreparedF& p = prepared_f_[cand.primitive];
+    V4i m;
+    V4f t;
+    switch (prepared_[cand.primitive].type) {
+      case PrimitiveType::kQuad: {
+        t = p.k0 / Dot(d, p.a);
+        const V4f a = t * Dot(d, p.b) - p.k1, b = t * Dot(d, p.c) - p.k2;
+        m = (t > lo) & (t < best_t) & (a >= zero) & (a <= one) & (b >= zero) & (b <= one);
+        break;
+      }
+      case PrimitiveType::kTriangle: {
+        const V4f det = Dot(d, p.a);
+        const V4f inv = one / det;
+        const V4f a = Dot(d, p.b) * inv, b = Dot(d, p.c) * inv;
+        t = p.k0 * inv;
+        m = (Abs(det) >= Splat(p.k1)) & (a >= zero) & (a <= one) & (b >= zero) &
+            (a + b <= one) & (t > lo) & (t < best_t);
+        break;
+      }
+      case PrimitiveType::kCylinder: {
+        const V4f da = Dot(d, p.a);
+        const V4f dp[3] = {d[0] - da * p.a[0], d[1] - da * p.a[1], d[2] - da * p.a[2]};
+        const V4f A = dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2];
+        const V4f B = 2.0f * Dot(dp, p.b);
+        const V4f disc = B * B - 4.0f * A * p.k1;
+        const V4f sq = Sqrt(Max(disc, zero));
+        // Roots without cancellation: q = -(B + sign(B) sq) / 2, roots q / A and C / q.
+        const V4f q = -0.5f * (B + Select(B < zero, -sq, sq));
+        const V4f ra = q / A, rb = Splat(p.k1) / q;
+        const V4f t1 = Min(ra, rb), t2 = Max(ra, rb);
+        const V4f h1 = p.k0 + t1 * da, h2 = p.k0 + t2 * da;
+        const V4i ok1 = (t1 > lo) & (t1 < best_t) & (h1 >= zero) & (h1 <= Splat(p.k2));
+        const V4i ok2 = (t2 > lo) & (t2 < best_t) & (h2 >= zero) & (h2 <= Splat(p.k2));
+        t = Select(ok1, t1, t2);
+        m = (A >= Splat(1e-15f)) & (disc >= zero) & (ok1 | ok2);
+        break;
+      }
+      case PrimitiveType::kBox: {
+        const float c = p.k0, s = p.k1;
+        const V4f ld[3] = {c * d[0] + s * d[1], c * d[1] - s * d[0], d[2]};
+        V4f t0 = -inf, t1 = inf;
+        for (int k = 0; k < 3; ++k) {
+          const V4i flat = Abs(ld[k]) < Splat(1e-30f);
+          const V4f inv = one / Select(flat, one, ld[k]);
+          const V4f ta = (-p.b[k] - p.a[k]) * inv, tb = (p.b[k] - p.a[k]) * inv;
+          const bool inside = std::abs(p.a[k]) <= p.b[k];
+          t0 = Max(t0, Select(flat, inside ? -inf : inf, Min(ta, tb)));
+          t1 = Min(t1, Select(flat, inside ? inf : -inf, Max(ta, tb)));
+        }
+        t = Select(t0 > lo, t0, t1);  // inside: the far face (a room's walls)
+        m = (t0 <= t1) & (t > lo) & (t < best_t);
+        break;
+      }
+      default:
+        continue;
+    }
+    best_t = Select(m, t, best_t);
+    best = m ? V4i{cand.primitive, cand.primitive, cand.primitive, cand.primitive} : best;
+  }
+  for (int k = 0; k < 4; ++k) {
+    ok[k] = best[k] >= 0;
+    if (!ok[k]) continue;
+    // Surface details at the single-precision distance (so the colour does not depend
+    // on exact_t), then the distance in double (kept single where the double test
+    // rejects the ray, just off an edge).
+    world_.Finish(best[k], origin_, dirs[k], best_t[k], &hits[k]);
+    double t;
+    if (exact_t && Test(prepared_[best[k]], dirs[k], t_min, t_max, &t)) hits[k].t = t;
+  }
+}
+
+Eigen::Vector3f World::Shade(const Hit& hit, NoiseCache* cache) const {
   const Primitive& p = primitives_[hit.primitive];
   const float diffuse = static_cast<float>(std::abs(hit.normal.dot(light_direction)));
   const float a = static_cast<float>(ambient);
-  return p.texture.Evaluate(hit.u, hit.v) * (a + (1.0f - a) * diffuse);
+  return p.texture.Evaluate(hit.u, hit.v, cache) * (a + (1.0f - a) * diffuse);
 }
 
 // ---- YAML -------------------------------------------------------------------

@@ -1,5 +1,9 @@
 // Simulated worlds: textured primitives (quads, boxes, cylinders) with a BVH for
-// nearest-hit ray casting.
+// nearest-hit ray casting, and the fast path for camera rays (all from one origin):
+// cone culling of the primitives per image tile (CollectInCone) and 4-wide packet
+// tests against the surviving candidates (OriginRays::Intersect4). Written by us (no
+// Embree): the intersections are exact for the analytic boxes and cylinders, and the
+// hits are the same as the BVH walk's (render_test.cc).
 //
 // World frame: z up [m], gravity -9.81 m/s^2 along z. A world is read from YAML:
 //
@@ -82,6 +86,7 @@ struct Primitive {
   Aabb bounds;
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // quad: unit normal of u x v
   double u_len = 1, v_len = 1;                        // quad: edge lengths [m]
+  double inv_u_len = 1, inv_v_len = 1;                // their inverses [1/m]
   double cos_yaw = 1, sin_yaw = 0;                    // box
 };
 
@@ -111,7 +116,24 @@ class World {
   bool Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double t_min,
                  double t_max, Hit* hit) const;
   // Shaded albedo at a hit (linear RGB 0..1): texture x (ambient + diffuse).
-  Eigen::Vector3f Shade(const Hit& hit) const;
+  // `cache` (optional, one per thread) only saves time.
+  Eigen::Vector3f Shade(const Hit& hit, NoiseCache* cache = nullptr) const;
+
+  // Frustum culling for rays that share one origin (a camera's pixels). A candidate
+  // is a primitive that may be the nearest hit of a ray from `origin` inside the convex
+  // cone {d : planes[k] . d >= 0 for all k} (planes through the origin, inward normals,
+  // unit length); `near` is a lower bound of its hit distances in the cone [m].
+  struct Candidate {
+    double near = 0;
+    int primitive = -1;
+  };
+  // Appends every primitive not provably outside the cone (BVH walk with the AABB
+  // test, then a per-primitive test on its corners), sorted by `near` (ties by index).
+  // A long primitive's `near` is that of its nearest 1 m slab inside the cone; with four
+  // planes, a quad that holds the whole cone drops every candidate beyond its farthest
+  // hit. n_planes = 0: all primitives.
+  void CollectInCone(const Eigen::Vector3d& origin, const Eigen::Vector3d* planes, int n_planes,
+                     std::vector<Candidate>* out) const;
 
   const std::vector<Primitive>& primitives() const { return primitives_; }
   const Aabb& bounds() const { return bounds_; }
@@ -123,12 +145,62 @@ class World {
     int first = 0, count = 0;   // range in order_ (leaf when count > 0)
     int split_axis = 0;         // axis of the median split (children ordered along it)
   };
+  friend class OriginRays;
   int BuildNode(int first, int count);
+  // Nearest hit's surface details for primitive `best` at distance t (or false).
+  bool Finish(int best, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double t,
+              Hit* hit) const;
   std::vector<Primitive> primitives_;
   std::vector<int> order_;  // primitive indices, grouped by leaf
   std::vector<int> large_;  // primitives spanning much of the world (walls), tested first
   std::vector<Node> nodes_;
   Aabb bounds_;
+};
+
+// Many rays from one origin (a camera centre: all rays of one frame). The primitives
+// are prepared relative to the origin once (the terms that do not depend on the
+// direction), so a candidate test costs a few dot products and one division.
+class OriginRays {
+ public:
+  OriginRays(const World& world, const Eigen::Vector3d& origin);
+  const Eigen::Vector3d& origin() const { return origin_; }
+  // World::CollectInCone from this origin.
+  void CollectInCone(const Eigen::Vector3d* planes, int n_planes,
+                     std::vector<World::Candidate>* out) const {
+    world_.CollectInCone(origin_, planes, n_planes, out);
+  }
+  // World::Intersect for four rays at once (a packet of neighbouring pixels), restricted
+  // to `candidates` (a CollectInCone list whose cone holds the rays, sorted by `near`):
+  // the nearest primitive of each ray is found with 4-wide single-precision tests, its
+  // surface details computed (in double) at that distance (relative error ~1e-7, more
+  // at grazing incidence), and with `exact_t` the distance itself recomputed in double.
+  // ok[i] = whether ray i hit.
+  void Intersect4(const Eigen::Vector3d* dirs, double t_min, double t_max,
+                  const World::Candidate* candidates, int count, bool exact_t, Hit* hits,
+                  bool* ok) const;
+
+ private:
+  // Direction-independent terms. Quad: a = n, b = u/|u|^2, c = v/|v|^2, k = (r.n, r.b,
+  // r.c) with r = quad origin - ray origin. Triangle: a = v x u, b = v x s, c = s x u,
+  // k0 = v.c, k1 = 1e-14 |u| |v| (s = ray origin - p0). Cylinder: a = axis, b = the
+  // radial part of s (s = ray origin - base), k = (s.axis, |b|^2 - r^2, length). Box: a =
+  // the ray origin in the box frame, b = half extents, k = (cos, sin) of the yaw.
+  struct Prepared {
+    Eigen::Vector3d a, b, c;
+    double k0 = 0, k1 = 0, k2 = 0;
+    PrimitiveType type = PrimitiveType::kQuad;
+  };
+  // The same terms in single precision for the 4-wide tests.
+  struct PreparedF {
+    float a[3], b[3], c[3];
+    float k0, k1, k2;
+  };
+  bool Test(const Prepared& p, const Eigen::Vector3d& d, double t_min, double t_max,
+            double* t) const;
+  const World& world_;
+  Eigen::Vector3d origin_;
+  std::vector<Prepared> prepared_;
+  std::vector<PreparedF> prepared_f_;
 };
 
 // Ray-primitive intersection (nearest t in (t_min, t_max)); fills hit.t and, when

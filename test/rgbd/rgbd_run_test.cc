@@ -105,7 +105,7 @@ TEST_F(SimulatedDesk, TracksEveryFrameWithMillimetreAccuracy) {
   const double ate = AnchoredRmse(GroundTruth(), r);
   std::printf("simulated office desk, 46 frames: ATE %.5f m, %zu keyframes, %zu points\n", ate,
               r.map.keyframes.size(), r.map.points.size());
-  EXPECT_LT(ate, 0.003);
+  EXPECT_LT(ate, 0.002);  // measured 0.0012
 }
 
 TEST_F(SimulatedDesk, Deterministic) {

@@ -1,5 +1,5 @@
 # tests of lib/sim; the shipped worlds are read from the source tree's configs/sim.
-foreach(name world consistency output mesh)
+foreach(name world consistency output mesh render)
   inspectmap_test(sim ${name} SOURCES ${name}_test.cc sim_test_util.cc DEPS inspectmap::sim TBB::tbb opencv_core opencv_imgcodecs)
   target_compile_definitions(test_sim_${name} PRIVATE
       INSPECTMAP_CONFIGS_DIR="${PROJECT_SOURCE_DIR}/configs")

@@ -131,6 +131,28 @@ TEST(Determinism, SameSeedSameBytesOtherSeedOtherNoise) {
             c.at("mav0/state_groundtruth_estimate0/data.csv"));
 }
 
+// TUM holds cam0 only: with a stereo rig the colour images are cam0's (registered
+// with the depth), byte-identical to a mono run, and a whole run is written
+// identically while images are encoded in the background.
+TEST(Determinism, TumColourIsCam0WithStereoRig) {
+  TempDir dir;
+  ScenarioOptions o = test::SmallScenario("tum", 1.0);
+  o.depth.enabled = true;
+  o.camera.stereo = true;
+  Simulate(o, dir / "stereo");
+  o.camera.stereo = false;
+  Simulate(o, dir / "mono");
+  const auto stereo = AllFiles(dir / "stereo"), mono = AllFiles(dir / "mono");
+  int images = 0;
+  for (const auto& [name, bytes] : mono) {
+    if (name.rfind("rgb/", 0) != 0 && name.rfind("depth/", 0) != 0) continue;
+    ASSERT_TRUE(stereo.count(name)) << name;
+    EXPECT_EQ(stereo.at(name), bytes) << name;
+    ++images;
+  }
+  EXPECT_EQ(images, 2 * 6);  // 1 s at 5 Hz, both ends: 6 colour + 6 depth
+}
+
 TEST(Scenario, ShippedScenariosLoadAndCheck) {
   for (const char* name : {"corridor_robot", "vicon_room_mav", "vicon_room_replay",
                            "machine_hall_mav", "office_desk_handheld"}) {

@@ -1,12 +1,13 @@
-// Rendering speed: 752x480 frames of the shipped worlds (2x2 supersampling, noise),
-// Arguments: threads (1, 2), depth (0, 1), anti-aliasing (0 none, 1 quincunx, 2 grid
-// 2x2). Time = ms per frame.
+// Rendering speed: 752x480 frames (EuRoC cam0, radtan) of the shipped worlds with
+// noise. Arguments: threads (1, 2), depth (0, 1), anti-aliasing (0 none, 1 quincunx,
+// 2 grid 2x2). Time = ms per frame. Also texture evaluation per type.
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
 #include <filesystem>
 
 #include "sim/render.h"
+#include "sim/texture.h"
 #include "sim/world.h"
 
 namespace inspectmap::sim {
@@ -50,9 +51,30 @@ BENCHMARK_CAPTURE(BM_Render752x480, corridor, "corridor", Eigen::Vector3d(5, 0, 
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK_CAPTURE(BM_Render752x480, machine_hall, "machine_hall", Eigen::Vector3d(0, -8, 2), 90.0)
-    ->Args({1, 0, 1})
+    ->ArgsProduct({{1, 2}, {0, 1}, {1}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+// Procedural texture evaluation along rows of a surface seen at ~3 m by a 752 px wide
+// camera (0.7 cm per sample), by texture type (0 noise ... 8 wood): 0 = hashing every
+// lattice value, 1 = with the NoiseCache, 2 = with lattice tables and the cache (as
+// the renderer). Time per 1000 samples.
+void BM_TextureEvaluate(benchmark::State& state) {
+  Texture t;
+  t.type = static_cast<TextureType>(state.range(0));
+  t.seed = 17;
+  const int mode = static_cast<int>(state.range(1));
+  if (mode == 2) t.BuildTables(0, 8, 0, 4, size_t{1} << 22);
+  NoiseCache cache;
+  double v = 0, acc = 0;
+  for (auto _ : state) {
+    for (int i = 0; i < 1000; ++i) acc += t.Evaluate(0.3 + 0.007 * i, v, mode ? &cache : nullptr)[0];
+    v = v > 3.9 ? 0 : v + 0.007;
+    benchmark::DoNotOptimize(acc);
+  }
+  state.SetItemsProcessed(state.iterations() * 1000);
+}
+BENCHMARK(BM_TextureEvaluate)->ArgsProduct({benchmark::CreateDenseRange(0, 8, 1), {0, 1, 2}});
 
 }  // namespace
 }  // namespace inspectmap::sim
