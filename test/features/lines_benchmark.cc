@@ -8,18 +8,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "features/line_detector.h"
-#include "io/image_io.h"
+#include "euroc_image.h"
 
 namespace inspectmap {
 namespace {
-
-cv::Mat EurocImage() {
-  const char* env = std::getenv("INSPECTMAP_SHARED_DATA");
-  const std::filesystem::path root = env && *env ? env : INSPECTMAP_SHARED_DATA_DEFAULT;
-  const auto p = root / "euroc/V1_01_easy_first95/mav0/cam0/data/1403715273262142976.png";
-  if (!std::filesystem::exists(p)) return {};
-  return LoadImage(p, ImageLoadMode::kGray);
-}
 
 void RunDetector(benchmark::State& state, const LineDetectorOptions& o) {
   cv::setNumThreads(1);

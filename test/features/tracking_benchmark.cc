@@ -11,18 +11,10 @@
 
 #include "features/fast_grid.h"
 #include "features/point_tracker.h"
-#include "io/image_io.h"
+#include "euroc_image.h"
 
 namespace inspectmap {
 namespace {
-
-cv::Mat EurocImage() {
-  const char* env = std::getenv("INSPECTMAP_SHARED_DATA");
-  const std::filesystem::path root = env && *env ? env : INSPECTMAP_SHARED_DATA_DEFAULT;
-  const auto p = root / "euroc/V1_01_easy_first95/mav0/cam0/data/1403715273262142976.png";
-  if (!std::filesystem::exists(p)) return {};
-  return LoadImage(p, ImageLoadMode::kGray);
-}
 
 // 20 frames, 1.2 px and 0.15 deg apart, then the same back.
 std::vector<cv::Mat> MovingFrames(const cv::Mat& img) {

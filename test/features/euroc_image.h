@@ -1,0 +1,22 @@
+// The 752x480 EuRoC frame the feature benchmarks run on (V1_01_easy_first95, cam0),
+// from the shared data ($INSPECTMAP_SHARED_DATA, else the configured default); empty
+// if the slice is not there.
+#pragma once
+
+#include <cstdlib>
+#include <filesystem>
+#include <opencv2/core.hpp>
+
+#include "io/image_io.h"
+
+namespace inspectmap {
+
+inline cv::Mat EurocImage() {
+  const char* env = std::getenv("INSPECTMAP_SHARED_DATA");
+  const std::filesystem::path root = env && *env ? env : INSPECTMAP_SHARED_DATA_DEFAULT;
+  const auto p = root / "euroc/V1_01_easy_first95/mav0/cam0/data/1403715273262142976.png";
+  if (!std::filesystem::exists(p)) return {};
+  return LoadImage(p, ImageLoadMode::kGray);
+}
+
+}  // namespace inspectmap
