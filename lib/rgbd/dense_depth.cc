@@ -23,7 +23,7 @@ namespace {
 float SmoothDepth(const cv::Mat& depth, int u, int v, int step, const RgbdDepthOptions& d,
                   double max_edge_ratio) {
   const float z = depth.at<float>(v, u);
-  if (!std::isfinite(z) || z < d.min_depth_m || z > d.max_depth_m) return 0.f;
+  if (!d.InRange(z)) return 0.f;
   const float tol = static_cast<float>(max_edge_ratio) * z;
   const int du[4] = {step, -step, 0, 0}, dv[4] = {0, 0, step, -step};
   for (int k = 0; k < 4; ++k) {
@@ -55,7 +55,7 @@ DepthReference BuildDepthReference(const CameraModel& camera, const RayTable& ra
     for (int c = 0; c < ref.cols; ++c) {
       const int u = c * s, v = r * s;
       const float zz = depth_m.at<float>(v, u);
-      if (!std::isfinite(zz) || zz < depth.min_depth_m || zz > depth.max_depth_m) continue;
+      if (!depth.InRange(zz)) continue;
       z[static_cast<size_t>(r) * ref.cols + c] = zz;
       ref.vertex[static_cast<size_t>(r) * ref.cols + c] = rays.at(u, v) * zz;
     }

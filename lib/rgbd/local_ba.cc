@@ -26,6 +26,15 @@ struct Obs {
 
 }  // namespace
 
+RgbdResidual* NewObservationResidual(const CameraModel& camera, const RgbdOptions& options,
+                                     const std::vector<double>& level_scale,
+                                     const Eigen::Vector2d& uv, double depth_m, int octave) {
+  const int level = std::clamp(octave, 0, static_cast<int>(level_scale.size()) - 1);
+  return new RgbdResidual(&camera, uv, depth_m,
+                          options.tracking.sigma_px * level_scale[static_cast<size_t>(level)],
+                          options.depth.sigma_inv_depth);
+}
+
 LocalBaStats LocalBundleAdjust(const CameraModel& camera, const RgbdOptions& options,
                                const std::vector<double>& level_scale, int64_t keyframe_id,
                                WorkingMap* map) {
@@ -75,10 +84,8 @@ LocalBaStats LocalBundleAdjust(const CameraModel& camera, const RgbdOptions& opt
   auto make_residual = [&](const Obs& o) {
     const Keyframe& kf = map->keyframes.at(o.kf);
     const cv::KeyPoint& kp = kf.keypoints[static_cast<size_t>(o.kp)];
-    const int level = std::clamp(kp.octave, 0, static_cast<int>(level_scale.size()) - 1);
-    return new RgbdResidual(&camera, Eigen::Vector2d(kp.pt.x, kp.pt.y), kf.depth[static_cast<size_t>(o.kp)],
-                            options.tracking.sigma_px * level_scale[static_cast<size_t>(level)],
-                            options.depth.sigma_inv_depth);
+    return NewObservationResidual(camera, options, level_scale, Eigen::Vector2d(kp.pt.x, kp.pt.y),
+                                  kf.depth[static_cast<size_t>(o.kp)], kp.octave);
   };
   auto solve = [&](const std::vector<char>& use) {
     ceres::Problem::Options po;

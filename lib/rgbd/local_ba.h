@@ -9,6 +9,9 @@
 
 #include <vector>
 
+#include <Eigen/Core>
+
+#include "optim/rgbd_residual.h"
 #include "rgbd/rgbd_map.h"
 #include "rgbd/rgbd_options.h"
 #include "sensors/camera.h"
@@ -20,6 +23,13 @@ struct LocalBaStats {
   int removed_observations = 0;
   double initial_cost = 0, final_cost = 0;
 };
+
+// The residual of a keypoint observation (uv [px], depth [m] or 0 for none, pyramid
+// octave, clamped to the levels) with the options' noise: tracking.sigma_px x
+// scale^octave and depth.sigma_inv_depth. Shared by the motion-only solves and the BA.
+RgbdResidual* NewObservationResidual(const CameraModel& camera, const RgbdOptions& options,
+                                     const std::vector<double>& level_scale,
+                                     const Eigen::Vector2d& uv, double depth_m, int octave);
 
 LocalBaStats LocalBundleAdjust(const CameraModel& camera, const RgbdOptions& options,
                                const std::vector<double>& level_scale, int64_t keyframe_id,

@@ -3,6 +3,8 @@
 // configs/rgbd/*.yaml.
 #pragma once
 
+#include <cmath>
+
 #include "features/orb_extractor.h"
 #include "util/options.h"
 
@@ -22,6 +24,8 @@ struct RgbdDepthOptions {
   // constant-velocity motion (unsynchronised RGB-D sensors such as TUM fr1's). Off by
   // default: with the dense depth alignment it made TUM fr1 worse (docs/rgbd.md).
   bool compensate_time_offset = false;
+  // True for a finite depth within [min_depth_m, max_depth_m].
+  bool InRange(float z) const { return std::isfinite(z) && z >= min_depth_m && z <= max_depth_m; }
   void Visit(OptionVisitor& v) {
     v.Field("compensate_time_offset", &compensate_time_offset,
             "move depth points from the depth stamp to the colour stamp (constant velocity)");

@@ -238,7 +238,7 @@ struct RgbdTracker::Impl {
       const int v = static_cast<int>(std::lround(vf));
       if (in.depth_m.empty() || u < 0 || v < 0 || u >= in.depth_m.cols || v >= in.depth_m.rows) return 0.f;
       const float z = in.depth_m.at<float>(v, u);
-      if (!std::isfinite(z) || z < d.min_depth_m || z > d.max_depth_m) return 0.f;
+      if (!d.InRange(z)) return 0.f;
       if (!DepthConsistent(in.depth_m, u, v, z, d.max_relative_spread)) return 0.f;
       return z;
     };
@@ -295,9 +295,8 @@ struct RgbdTracker::Impl {
     std::vector<std::unique_ptr<RgbdResidual>> residuals;
     residuals.reserve(obs.size());
     for (const PoseObservation& o : obs)
-      residuals.push_back(std::make_unique<RgbdResidual>(
-          &camera, o.uv, o.depth, t.sigma_px * level_scale[static_cast<size_t>(o.octave)],
-          options.depth.sigma_inv_depth));
+      residuals.emplace_back(
+          rgbd::NewObservationResidual(camera, options, level_scale, o.uv, o.depth, o.octave));
     for (int round = 0; round < rounds; ++round) {
       ceres::Problem::Options po;
       po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -650,10 +649,9 @@ struct RgbdTracker::Impl {
       if (f.point_ids[i] < 0 || f.outlier[i]) continue;
       auto lm = map.landmarks.find(f.point_ids[i]);
       if (lm == map.landmarks.end()) continue;
-      residuals.push_back(std::make_unique<RgbdResidual>(
-          &camera, Eigen::Vector2d(f.kps[i].pt.x, f.kps[i].pt.y), f.depth[i],
-          options.tracking.sigma_px * level_scale[static_cast<size_t>(Octave(f.kps[i]))],
-          options.depth.sigma_inv_depth));
+      residuals.emplace_back(rgbd::NewObservationResidual(
+          camera, options, level_scale, Eigen::Vector2d(f.kps[i].pt.x, f.kps[i].pt.y), f.depth[i],
+          f.kps[i].octave));
       pts.push_back(lm->second.p_w);
     }
     SE3 T = f.T_wc;
