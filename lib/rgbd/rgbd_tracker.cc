@@ -726,6 +726,11 @@ struct RgbdTracker::Impl {
       has_velocity = false;
       return res;
     }
+    if (!in.depth_m.empty() && (in.depth_m.cols != camera.width() || in.depth_m.rows != camera.height()))
+      throw InputError(in.depth_path, 0,
+                       "depth image is " + std::to_string(in.depth_m.cols) + "x" +
+                           std::to_string(in.depth_m.rows) + ", the camera " +
+                           std::to_string(camera.width()) + "x" + std::to_string(camera.height()));
     Frame f = Prepare(in);
     res.ms_features = MsSince(t0);
     res.features = static_cast<int>(f.kps.size());

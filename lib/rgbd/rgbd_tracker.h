@@ -74,6 +74,8 @@ class RgbdTracker {
   RgbdTracker(const RgbdTracker&) = delete;
   RgbdTracker& operator=(const RgbdTracker&) = delete;
 
+  // Throws InputError (naming frame.depth_path) if the depth image's size is not the
+  // camera's; the tracker's state is then unchanged.
   RgbdFrameResult Process(const RgbdFrameInput& frame);
   RgbdTrackState state() const;
 

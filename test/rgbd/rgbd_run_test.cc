@@ -212,6 +212,9 @@ TEST_F(SimulatedDesk, DroppedAndTruncatedImagesAreReported) {
     std::ofstream o(rgb[25], std::ios::binary | std::ios::trunc);
     o.write(bytes.data(), 2000);
   }
+  // A depth image of another size than the camera (320x240 for 640x480).
+  const auto depth = Files(run, "depth.txt");
+  cv::imwrite(depth[30].string(), cv::Mat(240, 320, CV_16U, cv::Scalar::all(5000)));
   const auto ds = OpenDataset(run);
   const RgbdRunResult r = RunRgbd(*ds, RgbdRunOptions{});
   EXPECT_GE(r.unreadable, 1);
@@ -220,6 +223,12 @@ TEST_F(SimulatedDesk, DroppedAndTruncatedImagesAreReported) {
   for (const std::string& l : r.log)
     truncated_logged |= l.find(rgb[25].filename().string()) != std::string::npos;
   EXPECT_TRUE(truncated_logged);
+  bool size_logged = false;
+  for (const std::string& l : r.log)
+    size_logged |= l.find(depth[30].filename().string()) != std::string::npos &&
+                   l.find("depth image is 320x240, the camera 640x480") != std::string::npos;
+  EXPECT_TRUE(size_logged);
+  EXPECT_EQ(r.unreadable, 2);  // the truncated colour image and the wrong-size depth
   EXPECT_GE(r.tracked, 42);
 }
 
