@@ -19,13 +19,31 @@
 namespace inspectmap::sim {
 namespace {
 
-// Approximately standard normal from one hash: the sum of four 16-bit uniforms
-// (Irwin-Hall, variance 4/12), scaled; no transcendental functions in the pixel loop.
-inline float FastNormal(uint64_t h) {
-  h = Mix64(h);
-  const auto s = static_cast<float>((h & 0xFFFF) + ((h >> 16) & 0xFFFF) +
-                                    ((h >> 32) & 0xFFFF) + (h >> 48));  // exact (< 2^18)
-  return (s * (1.0f / 65536.0f) - 2.0f) * 1.7320508f;
+// Standard normal quantiles at the centres of 4096 equal-probability bins: a normal
+// deviate from 12 bits of a hash (exact inverse CDF, quantised; |z| <= 3.35), so one
+// 64-bit hash gives a pixel's three channels.
+class NormalTable {
+ public:
+  static constexpr int kBits = 12;
+  NormalTable() {
+    for (int i = 0; i < (1 << kBits); ++i) {
+      const double p = (i + 0.5) / (1 << kBits);
+      double lo = -10, hi = 10;  // Phi(x) = 0.5 erfc(-x / sqrt 2), by bisection
+      for (int k = 0; k < 64; ++k) {
+        const double mid = 0.5 * (lo + hi);
+        (0.5 * std::erfc(-mid / std::sqrt(2.0)) < p ? lo : hi) = mid;
+      }
+      z_[i] = static_cast<float>(0.5 * (lo + hi));
+    }
+  }
+  float operator()(uint64_t bits) const { return z_[bits & ((1 << kBits) - 1)]; }
+
+ private:
+  float z_[1 << kBits];
+};
+const NormalTable& Normals() {
+  static const NormalTable table;
+  return table;
 }
 
 // 255 * x^(1/gamma) for x in [0, 2] by linear interpolation in a 4096-entry table
@@ -289,7 +307,14 @@ void RenderFrame(const World& world, const CameraRays& rays,
   // Shades n traced rays into out[0..n) (the background where nothing was hit).
   auto shade_run = [&](const Hit* hits, const bool* ok, int n, Eigen::Vector3f* out,
                        NoiseCache* cache) {
-    for (int k = 0; k < n; ++k) out[k] = ok[k] ? world.Shade(hits[k], cache) : background;
+    for (int k = 0; k < n; ++k) {
+      if (ok[k]) {
+        const Rgb c = world.ShadeRgb(hits[k], cache);
+        out[k] = Eigen::Vector3f(c.r, c.g, c.b);
+      } else {
+        out[k] = background;
+      }
+    }
   };
   auto for_tiles = [&](const auto& body) {
 #ifdef INSPECTMAP_SIM_TBB
@@ -301,15 +326,17 @@ void RenderFrame(const World& world, const CameraRays& rays,
     for (int t = 0; t < n_tiles; ++t) body(t);
 #endif
   };
-  // Pixel noise: one hash of (key, pixel), then one per channel (SplitMix64 steps).
+  // Pixel noise: one hash of (key, pixel); 12 of its bits per channel.
   const uint64_t noise_base = Mix64(noise_key ^ 0x6E6F697365ull);  // "noise"
+  const NormalTable& normals = Normals();
+  const float gain_f = static_cast<float>(gain * o.brightness);
   auto finish_pixel = [&](size_t pix, const Eigen::Vector3f& sum, float weight) {
-    const float scale = static_cast<float>(gain * o.brightness) * rays.vignette[pix] * weight;
+    const float scale = gain_f * rays.vignette[pix] * weight;
     const uint64_t h = Mix64(noise_base + 0x9E3779B97F4A7C15ull * pix);
     for (int c = 0; c < 3; ++c) {
       float sigma;
       float dn = gamma_lut.Map(sum[c] * scale, &sigma);
-      if (noise) dn += sigma * FastNormal(h + c);
+      if (noise) dn += sigma * normals(h >> (NormalTable::kBits * c));
       // Round half away from zero (as lround) after clamping to [0, 255].
       out->rgb[3 * pix + c] = static_cast<uint8_t>(std::clamp(dn, 0.0f, 255.0f) + 0.5f);
     }

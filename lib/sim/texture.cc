@@ -2,7 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <opencv2/core.hpp>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #include <opencv2/imgcodecs.hpp>
 
 #include "sim/random.h"
@@ -106,6 +111,18 @@ NoiseCache::Slot* SlotFor(NoiseCache* cache, int layer, uint64_t texture_seed) {
 // from `s` (the last cell of this layer, if not null), else hashing them.
 inline float CachedValueNoise(double x, double y, uint64_t seed, NoiseCache::Slot* s,
                               const LatticeTable* table = nullptr) {
+  if (table && table->seed == seed) [[likely]] {
+    // Inside the table (the common case): the cell relative to the table's first one,
+    // where truncation is floor (non-negative), one unsigned bounds check per axis.
+    const double xs = x - static_cast<double>(table->i0), ys = y - static_cast<double>(table->j0);
+    if (xs >= 0 && ys >= 0 && xs < table->xmax && ys < table->ymax) [[likely]] {
+      const auto di = static_cast<int32_t>(xs), dj = static_cast<int32_t>(ys);
+      const float tx = Smooth(static_cast<float>(xs - di)), ty = Smooth(static_cast<float>(ys - dj));
+      const uint16_t* p = table->value.data() + (static_cast<size_t>(dj) * table->w + di);
+      const float a = p[0], b = p[1], c = p[table->w], d = p[table->w + 1];
+      return ((a + (b - a) * tx) * (1 - ty) + (c + (d - c) * tx) * ty) * kLatticeScale;
+    }
+  }
   int64_t i, j;
   double fx, fy;
   if (std::abs(x) < 4.5e15 && std::abs(y) < 4.5e15) [[likely]] {
@@ -172,8 +189,10 @@ float FractalNoise(double x, double y, uint64_t seed, int octaves, NoiseCache* c
 namespace {
 
 // The colour of a texture before the fine detail.
+// `noise` (if not null): the base noise, already evaluated (LatticeTables::Batch; not
+// for posters, whose picture noise is read only where needed).
 [[gnu::always_inline]] inline Eigen::Vector3f BaseColour(const Texture& tex, double u, double v,
-                                                         NoiseCache* cache) {
+                                                         NoiseCache* cache, const float* noise) {
   const LatticeTables* tab = tex.tables.get();
   const double s = tex.scale;
   const Eigen::Vector3f& color = tex.color;
@@ -183,7 +202,7 @@ namespace {
   switch (tex.type) {
     case TextureType::kNoise: {
       const double k = 2.0 / s;
-      const float n = CachedFractalNoise(u * k, v * k, seed, 5, cache, tab);
+      const float n = noise ? *noise : CachedFractalNoise(u * k, v * k, seed, 5, cache, tab);
       c = Mix(color2, color, std::clamp((n - 0.2f) * 1.6f, 0.0f, 1.0f));
       break;
     }
@@ -215,8 +234,10 @@ namespace {
       const double t = 0.4 * s;
       const float shade = 0.8f + 0.4f * CellRandom(static_cast<int64_t>(Floor(u / t)),
                                                    static_cast<int64_t>(Floor(v / t)), seed);
-      const float speck = CachedValueNoise(u / (0.015 * s), v / (0.015 * s), seed + 3,
-                                           SlotFor(cache, kSpeck, seed), TableFor(tab, kSpeck));
+      const float speck =
+          noise ? *noise
+                : CachedValueNoise(u / (0.015 * s), v / (0.015 * s), seed + 3,
+                                   SlotFor(cache, kSpeck, seed), TableFor(tab, kSpeck));
       c = color * (shade * (0.85f + 0.3f * speck));
       if (Joint(u / t, 0.015) > 0 || Joint(v / t, 0.015) > 0) c = color2;
       break;
@@ -305,7 +326,8 @@ namespace {
       break;
     }
     case TextureType::kWood: {
-      const float n = CachedFractalNoise(u * 2.0 / s, v * 12.0 / s, seed, 4, cache, tab);
+      const float n =
+          noise ? *noise : CachedFractalNoise(u * 2.0 / s, v * 12.0 / s, seed, 4, cache, tab);
       const double grain = std::sin((v * 40.0 / s) + 6.0 * n);
       c = color * static_cast<float>(0.8 + 0.2 * grain);
       break;
@@ -324,17 +346,102 @@ namespace {
 
 }  // namespace
 
-Eigen::Vector3f Texture::Evaluate(double u, double v, NoiseCache* cache) const {
+namespace {
+
+// The batch's base noise and detail noise at (u, v); false if a lane is outside its
+// table. Four lanes at a time in SSE2 (every x86-64 CPU has it), else in plain code.
+[[gnu::always_inline]] inline bool BatchNoise(const LatticeTables::Batch& b, double u, double v,
+                                              float* base, float* fine) {
+  const auto uf = static_cast<float>(u), vf = static_cast<float>(v);
+#if defined(__SSE2__)
+  const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f), three = _mm_set1_ps(3.0f),
+               two = _mm_set1_ps(2.0f), mask16 = _mm_castsi128_ps(_mm_set1_epi32(0xFFFF));
+  __m128 sa = zero, sb = zero;
+  for (int l0 = 0; l0 < b.lanes; l0 += 4) {
+    const __m128 xs = _mm_sub_ps(_mm_mul_ps(_mm_set1_ps(uf), _mm_loadu_ps(b.fx + l0)),
+                                 _mm_loadu_ps(b.ox + l0));
+    const __m128 ys = _mm_sub_ps(_mm_mul_ps(_mm_set1_ps(vf), _mm_loadu_ps(b.fy + l0)),
+                                 _mm_loadu_ps(b.oy + l0));
+    const __m128 inside =
+        _mm_and_ps(_mm_and_ps(_mm_cmpge_ps(xs, zero), _mm_cmpge_ps(ys, zero)),
+                   _mm_and_ps(_mm_cmplt_ps(xs, _mm_loadu_ps(b.xmax + l0)),
+                              _mm_cmplt_ps(ys, _mm_loadu_ps(b.ymax + l0))));
+    if (_mm_movemask_ps(inside) != 0xF) return false;
+    const __m128i ix = _mm_cvttps_epi32(xs), iy = _mm_cvttps_epi32(ys);  // floor (>= 0)
+    const __m128 fx = _mm_sub_ps(xs, _mm_cvtepi32_ps(ix)), fy = _mm_sub_ps(ys, _mm_cvtepi32_ps(iy));
+    const __m128 tx = _mm_mul_ps(_mm_mul_ps(fx, fx), _mm_sub_ps(three, _mm_mul_ps(two, fx)));
+    const __m128 ty = _mm_mul_ps(_mm_mul_ps(fy, fy), _mm_sub_ps(three, _mm_mul_ps(two, fy)));
+    // Cell index iy * w + ix, exact in float (tables have < 2^24 entries).
+    const __m128 w = _mm_cvtepi32_ps(_mm_loadu_si128(reinterpret_cast<const __m128i*>(b.w + l0)));
+    alignas(16) int32_t index[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(index),
+                    _mm_cvttps_epi32(_mm_add_ps(_mm_mul_ps(_mm_cvtepi32_ps(iy), w), _mm_cvtepi32_ps(ix))));
+    // Two 32-bit reads per lane: (a, b) of row iy, (c, d) of row iy + 1.
+    alignas(16) uint32_t top[4], bottom[4];
+    for (int k = 0; k < 4; ++k) {
+      const uint16_t* p = b.data[l0 + k] + index[k];
+      std::memcpy(&top[k], p, 4);
+      std::memcpy(&bottom[k], p + b.w[l0 + k], 4);
+    }
+    const __m128i t = _mm_load_si128(reinterpret_cast<const __m128i*>(top));
+    const __m128i d = _mm_load_si128(reinterpret_cast<const __m128i*>(bottom));
+    const __m128 va = _mm_cvtepi32_ps(_mm_and_si128(t, _mm_castps_si128(mask16)));
+    const __m128 vb = _mm_cvtepi32_ps(_mm_srli_epi32(t, 16));
+    const __m128 vc = _mm_cvtepi32_ps(_mm_and_si128(d, _mm_castps_si128(mask16)));
+    const __m128 vd = _mm_cvtepi32_ps(_mm_srli_epi32(d, 16));
+    const __m128 top_row = _mm_add_ps(va, _mm_mul_ps(_mm_sub_ps(vb, va), tx));
+    const __m128 bottom_row = _mm_add_ps(vc, _mm_mul_ps(_mm_sub_ps(vd, vc), tx));
+    const __m128 n = _mm_add_ps(_mm_mul_ps(top_row, _mm_sub_ps(one, ty)), _mm_mul_ps(bottom_row, ty));
+    sa = _mm_add_ps(sa, _mm_mul_ps(n, _mm_loadu_ps(b.wa + l0)));
+    sb = _mm_add_ps(sb, _mm_mul_ps(n, _mm_loadu_ps(b.wb + l0)));
+  }
+  alignas(16) float ra[4], rb[4];
+  _mm_store_ps(ra, sa);
+  _mm_store_ps(rb, sb);
+  *base = ((ra[0] + ra[1]) + (ra[2] + ra[3])) * kLatticeScale;
+  *fine = ((rb[0] + rb[1]) + (rb[2] + rb[3])) * kLatticeScale;
+  return true;
+#else
+  float sa = 0, sb = 0;
+  for (int l = 0; l < b.lanes; ++l) {
+    const float xs = uf * b.fx[l] - b.ox[l], ys = vf * b.fy[l] - b.oy[l];
+    if (!(xs >= 0 && ys >= 0 && xs < b.xmax[l] && ys < b.ymax[l])) return false;
+    const auto ix = static_cast<int32_t>(xs), iy = static_cast<int32_t>(ys);
+    const float tx = Smooth(xs - static_cast<float>(ix)), ty = Smooth(ys - static_cast<float>(iy));
+    const uint16_t* p = b.data[l] + (static_cast<size_t>(iy) * b.w[l] + ix);
+    const float a = p[0], bb = p[1], c = p[b.w[l]], d = p[b.w[l] + 1];
+    const float n = (a + (bb - a) * tx) * (1 - ty) + (c + (d - c) * tx) * ty;
+    sa += b.wa[l] * n;
+    sb += b.wb[l] * n;
+  }
+  *base = sa * kLatticeScale;
+  *fine = sb * kLatticeScale;
+  return true;
+#endif
+}
+
+}  // namespace
+
+namespace {
+Rgb ToRgb(const Eigen::Vector3f& c) { return {c[0], c[1], c[2]}; }
+}  // namespace
+
+Rgb Texture::Albedo(double u, double v, NoiseCache* cache) const {
   const LatticeTables* tab = tables.get();
-  const Eigen::Vector3f c = BaseColour(*this, u, v, cache);
-  if (!(detail > 0)) return WithDetail(*this, c, 0);
+  if (tab && tab->batch.lanes > 0) [[likely]] {
+    float base, fine;
+    if (BatchNoise(tab->batch, u, v, &base, &fine)) [[likely]]
+      return ToRgb(WithDetail(*this, BaseColour(*this, u, v, cache, &base), fine));
+  }
+  const Eigen::Vector3f c = BaseColour(*this, u, v, cache, nullptr);
+  if (!(detail > 0)) return ToRgb(WithDetail(*this, c, 0));
   const float n = 0.6f * CachedValueNoise(u * 50.0, v * 50.0, seed + 101,
                                            SlotFor(cache, kDetailFine, seed),
                                            TableFor(tab, kDetailFine)) +
                   0.4f * CachedValueNoise(u * 12.5, v * 12.5, seed + 202,
                                            SlotFor(cache, kDetailCoarse, seed),
                                            TableFor(tab, kDetailCoarse));
-  return WithDetail(*this, c, n);
+  return ToRgb(WithDetail(*this, c, n));
 }
 
 size_t LatticeTables::entries() const {
@@ -351,47 +458,89 @@ void Texture::BuildTables(double u0, double u1, double v0, double v1, size_t max
     uint64_t seed;
     double fx, fy;
     int octaves;
+    bool detail = false;  // a detail layer (else base noise)
+    float weight = 1;     // detail: its weight (base: the fractal's amp / norm)
   };
   std::vector<Spec> specs;
   const double s = scale;
   if (type == TextureType::kNoise) specs.push_back({kOctave0, seed, 2.0 / s, 2.0 / s, 5});
   if (type == TextureType::kTiles) specs.push_back({kSpeck, seed + 3, 1 / (0.015 * s), 1 / (0.015 * s), 1});
-  if (type == TextureType::kPoster && CellRandom(5, 5, seed) > 0.5)
-    specs.push_back({kOctave0, seed + 5, 20.0, 20.0, 3});
+  // (A poster's picture noise is read only inside the picture block: tables, no batch.)
+  const bool picture = type == TextureType::kPoster && CellRandom(5, 5, seed) > 0.5;
+  if (picture) specs.push_back({kOctave0, seed + 5, 20.0, 20.0, 3});
   if (type == TextureType::kWood) specs.push_back({kOctave0, seed, 2.0 / s, 12.0 / s, 4});
   if (detail > 0) {
-    specs.push_back({kDetailFine, seed + 101, 50.0, 50.0, 1});
-    specs.push_back({kDetailCoarse, seed + 202, 12.5, 12.5, 1});
+    specs.push_back({kDetailFine, seed + 101, 50.0, 50.0, 1, true, 0.6f});
+    specs.push_back({kDetailCoarse, seed + 202, 12.5, 12.5, 1, true, 0.4f});
   }
   auto built = std::make_shared<LatticeTables>();
-  for (const Spec& spec : specs)
+  LatticeTables::Batch& batch = built->batch;
+  int lanes = 0;
+  bool batchable = true;  // every layer has a table
+  for (const Spec& spec : specs) {
+    float norm = 0;
+    for (int o = 0; o < spec.octaves; ++o) norm += std::ldexp(0.5f, -o);
     for (int o = 0; o < spec.octaves; ++o) {
       const int layer = spec.layer + o;
-      if (layer >= LatticeTables::kLayers) break;
+      if (layer >= LatticeTables::kLayers) {
+        batchable = false;
+        break;
+      }
       const double g = std::pow(2.03, o);
       const double xa = u0 * spec.fx * g, xb = u1 * spec.fx * g;
       const double ya = v0 * spec.fy * g, yb = v1 * spec.fy * g;
-      if (!(std::abs(xa) < 1e12 && std::abs(xb) < 1e12 && std::abs(ya) < 1e12 && std::abs(yb) < 1e12))
+      if (!(std::abs(xa) < 1e12 && std::abs(xb) < 1e12 && std::abs(ya) < 1e12 && std::abs(yb) < 1e12)) {
+        batchable = false;
         continue;
+      }
       // Two cells of margin for rounding of the coordinates.
       const auto i0 = static_cast<int64_t>(std::floor(std::min(xa, xb))) - 2;
       const auto i1 = static_cast<int64_t>(std::floor(std::max(xa, xb))) + 3;
       const auto j0 = static_cast<int64_t>(std::floor(std::min(ya, yb))) - 2;
       const auto j1 = static_cast<int64_t>(std::floor(std::max(ya, yb))) + 3;
       const int64_t w = i1 - i0 + 1, h = j1 - j0 + 1;
-      if (static_cast<double>(w) * static_cast<double>(h) > static_cast<double>(max_entries))
+      if (static_cast<double>(w) * static_cast<double>(h) > static_cast<double>(max_entries) ||
+          w >= (int64_t{1} << 24) || h >= (int64_t{1} << 24)) {  // (float cell coordinates)
+        batchable = false;
         continue;
+      }
       LatticeTable& t = built->layer[layer];
       t.seed = spec.seed + 7919 * static_cast<uint64_t>(o);
       t.i0 = i0;
       t.j0 = j0;
       t.w = w;
       t.h = h;
+      t.xmax = static_cast<double>(w - 1);
+      t.ymax = static_cast<double>(h - 1);
       t.value.resize(static_cast<size_t>(w * h));
       for (int64_t j = 0; j < h; ++j)
         for (int64_t i = 0; i < w; ++i)
           t.value[static_cast<size_t>(j * w + i)] = LatticeBits(i0 + i, j0 + j, t.seed);
+      if (picture && !spec.detail) continue;
+      const int l = lanes++;
+      batch.fx[l] = static_cast<float>(spec.fx * g);
+      batch.fy[l] = static_cast<float>(spec.fy * g);
+      batch.ox[l] = static_cast<float>(i0);
+      batch.oy[l] = static_cast<float>(j0);
+      batch.xmax[l] = static_cast<float>(w - 1);
+      batch.ymax[l] = static_cast<float>(h - 1);
+      batch.wa[l] = spec.detail ? 0.0f : std::ldexp(0.5f, -o) / norm;
+      batch.wb[l] = spec.detail ? spec.weight : 0.0f;
+      batch.w[l] = static_cast<int32_t>(w);
+      batch.data[l] = t.value.data();
     }
+  }
+  // Unused lanes read a 2 x 2 table of zeros at cell (0, 0) with weight 0.
+  static const uint16_t kZeros[4] = {0, 0, 0, 0};
+  batch.lanes = batchable ? (lanes + 3) / 4 * 4 : 0;
+  for (int l = lanes; l < LatticeTables::kLayers; ++l) {
+    batch.fx[l] = batch.fy[l] = 0;
+    batch.ox[l] = batch.oy[l] = -0.5f;
+    batch.xmax[l] = batch.ymax[l] = 1;
+    batch.wa[l] = batch.wb[l] = 0;
+    batch.w[l] = 2;
+    batch.data[l] = kZeros;
+  }
   tables = std::move(built);
 }
 

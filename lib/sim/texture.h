@@ -72,13 +72,36 @@ struct LatticeTable {
   uint64_t seed = 0;       // the layer's hash seed
   int64_t i0 = 0, j0 = 0;  // first lattice cell
   int64_t w = 0, h = 0;    // cells per row, rows (0: no table)
+  double xmax = -1, ymax = -1;  // w - 1, h - 1: the last cell with four corners
   std::vector<uint16_t> value;  // (j - j0) * w + (i - i0); value = bits / 65536
 };
 struct LatticeTables {
   static constexpr int kLayers = 8;  // as NoiseCache: detail, octaves, speck
   LatticeTable layer[kLayers];
+  // Every layer Evaluate reads, as one batch of lanes evaluated together in single
+  // precision (when each has a table): lane l reads its table at the cell coordinates
+  // x = u * fx[l] - ox[l], y = v * fy[l] - oy[l] (from the table's first cell) and adds
+  // its value times wa[l] to the texture's base noise, times wb[l] to its fine detail.
+  // Lanes past `lanes` (a multiple of 4) are unused; `lanes` = 0: no batch. It differs
+  // from the double-precision path by < 1e-3 in value (coordinates rounded to float).
+  struct Batch {
+    int lanes = 0;
+    float fx[kLayers], fy[kLayers], ox[kLayers], oy[kLayers], xmax[kLayers], ymax[kLayers];
+    float wa[kLayers], wb[kLayers];
+    int32_t w[kLayers];
+    const uint16_t* data[kLayers];  // into layer[].value (so not copyable)
+  } batch;
+  LatticeTables() = default;
+  LatticeTables(const LatticeTables&) = delete;
+  LatticeTables& operator=(const LatticeTables&) = delete;
   size_t entries() const;  // lattice values held
   size_t bytes() const { return entries() * sizeof(uint16_t); }
+};
+
+// A linear RGB colour as a plain struct: returned in registers (an Eigen::Vector3f
+// goes through memory), for the renderer's inner loop.
+struct Rgb {
+  float r, g, b;
 };
 
 struct Texture {
@@ -98,7 +121,11 @@ struct Texture {
   std::shared_ptr<const LatticeTables> tables;
 
   // Albedo at surface coordinates (u, v) [m]; `cache` (optional) only saves time.
-  Eigen::Vector3f Evaluate(double u, double v, NoiseCache* cache = nullptr) const;
+  Rgb Albedo(double u, double v, NoiseCache* cache = nullptr) const;
+  Eigen::Vector3f Evaluate(double u, double v, NoiseCache* cache = nullptr) const {
+    const Rgb c = Albedo(u, v, cache);
+    return {c.r, c.g, c.b};
+  }
   // Fills `tables` for surface coordinates in [u0, u1] x [v0, v1] [m].
   void BuildTables(double u0, double u1, double v0, double v1, size_t max_entries);
 };

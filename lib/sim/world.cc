@@ -815,13 +815,6 @@ void OriginRays::Intersect4(const Eigen::Vector3d* dirs, double t_min, double t_
   }
 }
 
-Eigen::Vector3f World::Shade(const Hit& hit, NoiseCache* cache) const {
-  const Primitive& p = primitives_[hit.primitive];
-  const float diffuse = static_cast<float>(std::abs(hit.normal.dot(light_direction)));
-  const float a = static_cast<float>(ambient);
-  return p.texture.Evaluate(hit.u, hit.v, cache) * (a + (1.0f - a) * diffuse);
-}
-
 // ---- YAML -------------------------------------------------------------------
 
 namespace {

@@ -46,6 +46,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <filesystem>
 #include <string>
 #include <utility>
@@ -117,7 +118,18 @@ class World {
                  double t_max, Hit* hit) const;
   // Shaded albedo at a hit (linear RGB 0..1): texture x (ambient + diffuse).
   // `cache` (optional, one per thread) only saves time.
-  Eigen::Vector3f Shade(const Hit& hit, NoiseCache* cache = nullptr) const;
+  Eigen::Vector3f Shade(const Hit& hit, NoiseCache* cache = nullptr) const {
+    const Rgb c = ShadeRgb(hit, cache);
+    return {c.r, c.g, c.b};
+  }
+  Rgb ShadeRgb(const Hit& hit, NoiseCache* cache = nullptr) const {
+    const Primitive& p = primitives_[hit.primitive];
+    const float diffuse = static_cast<float>(std::abs(hit.normal.dot(light_direction)));
+    const float a = static_cast<float>(ambient);
+    const float k = a + (1.0f - a) * diffuse;
+    const Rgb c = p.texture.Albedo(hit.u, hit.v, cache);
+    return {c.r * k, c.g * k, c.b * k};
+  }
 
   // Frustum culling for rays that share one origin (a camera's pixels). A candidate
   // is a primitive that may be the nearest hit of a ray from `origin` inside the convex

@@ -170,9 +170,10 @@ TEST(Render, PacketIntersectionMatchesScalar) {
   }
 }
 
-// Lattice tables and the noise cache return the hashed values bit for bit, inside and
-// outside the tables' range.
-TEST(Texture, LatticeTablesAndCacheAreExact) {
+// The noise cache returns the hashed values bit for bit; lattice tables (read in one
+// single-precision batch of layers) within 1e-3 of them, inside and outside the
+// tables' range.
+TEST(Texture, LatticeTablesAndCacheMatchTheHashes) {
   for (int type = 0; type <= 8; ++type) {
     Texture plain;
     plain.type = static_cast<TextureType>(type);
@@ -182,21 +183,28 @@ TEST(Texture, LatticeTablesAndCacheAreExact) {
     tabled.BuildTables(0, 3.0, 0, 2.0, size_t{1} << 22);
     ASSERT_TRUE(tabled.tables);
     EXPECT_GT(tabled.tables->entries(), 0u);
+    EXPECT_GT(tabled.tables->batch.lanes, 0) << ToString(plain.type);
     NoiseCache cache;
     Rng rng(99 + type);
-    int differ = 0;
+    int differ = 0, tabled_differ = 0;
+    float worst = 0;
     for (int k = 0; k < 20000; ++k) {
       // Mostly inside [0, 3] x [0, 2], some outside; runs of neighbouring samples.
       const double u = -0.5 + 4.0 * rng.Uniform(), v = -0.5 + 3.0 * rng.Uniform();
       for (int s = 0; s < 4; ++s) {
         const double uu = u + 0.004 * s, vv = v + 0.001 * s;
         const Eigen::Vector3f ref = plain.Evaluate(uu, vv);
-        differ += tabled.Evaluate(uu, vv) != ref;
-        differ += tabled.Evaluate(uu, vv, &cache) != ref;
         differ += plain.Evaluate(uu, vv, &cache) != ref;
+        for (const Eigen::Vector3f& c : {tabled.Evaluate(uu, vv), tabled.Evaluate(uu, vv, &cache)}) {
+          worst = std::max(worst, (c - ref).cwiseAbs().maxCoeff());
+          tabled_differ += c != ref;
+        }
       }
     }
     EXPECT_EQ(differ, 0) << ToString(plain.type);
+    EXPECT_LT(worst, 1e-3f) << ToString(plain.type);
+    // (Most samples are inside the tables, where single precision rounds differently.)
+    if (type == 0) EXPECT_GT(tabled_differ, 20000) << "the batch was not used";
   }
   // A table that would be too large is left out, and evaluation still works.
   Texture big;
