@@ -195,30 +195,31 @@ namespace {
                                                          NoiseCache* cache, const float* noise) {
   const LatticeTables* tab = tex.tables.get();
   const double s = tex.scale;
+  const double inv_s = tab ? tab->inv_scale : 1.0 / s;  // (multiplications below, not divisions)
   const Eigen::Vector3f& color = tex.color;
   const Eigen::Vector3f& color2 = tex.color2;
   const uint64_t seed = tex.seed;
   Eigen::Vector3f c = color;
   switch (tex.type) {
     case TextureType::kNoise: {
-      const double k = 2.0 / s;
+      const double k = 2.0 * inv_s;
       const float n = noise ? *noise : CachedFractalNoise(u * k, v * k, seed, 5, cache, tab);
       c = Mix(color2, color, std::clamp((n - 0.2f) * 1.6f, 0.0f, 1.0f));
       break;
     }
     case TextureType::kBricks: {
-      const double bw = 0.24 * s, bh = 0.075 * s;
-      const double row = Floor(v / bh);
-      const double uu = u / bw + (static_cast<int64_t>(row) % 2 ? 0.5 : 0.0);
+      const double bv = v * (inv_s * (1 / 0.075));  // rows of 0.075 s, bricks 0.24 s long
+      const double row = Floor(bv);
+      const double uu = u * (inv_s * (1 / 0.24)) + (static_cast<int64_t>(row) % 2 ? 0.5 : 0.0);
       const float shade = 0.75f + 0.5f * CellRandom(static_cast<int64_t>(Floor(uu)),
                                                     static_cast<int64_t>(row), seed);
       c = color * shade;
-      if (Joint(v / bh, 0.08) > 0 || Joint(uu, 0.03) > 0) c = color2;
+      if (Joint(bv, 0.08) > 0 || Joint(uu, 0.03) > 0) c = color2;
       break;
     }
     case TextureType::kPanels: {
       const double pw = 1.2 * s, ph = 0.6 * s;
-      const double pu = u / pw, pv = v / ph;
+      const double pu = u * (inv_s * (1 / 1.2)), pv = v * (inv_s * (1 / 0.6));
       const float shade = 0.85f + 0.3f * CellRandom(static_cast<int64_t>(Floor(pu)),
                                                     static_cast<int64_t>(Floor(pv)), seed);
       c = color * shade;
@@ -227,19 +228,19 @@ namespace {
       const double su = std::min(fu, 1 - fu) * pw, sv = std::min(fv, 1 - fv) * ph;
       const double du = su - 0.04 * s, dv = sv - 0.04 * s;
       if (du * du + dv * dv < 0.012 * s * 0.012 * s) c = color2;
-      if (Joint(pu, 0.006 / s) > 0 || Joint(pv, 0.012 / s) > 0) c = color2 * 0.6f;
+      if (Joint(pu, 0.006 * inv_s) > 0 || Joint(pv, 0.012 * inv_s) > 0) c = color2 * 0.6f;
       break;
     }
     case TextureType::kTiles: {
-      const double t = 0.4 * s;
-      const float shade = 0.8f + 0.4f * CellRandom(static_cast<int64_t>(Floor(u / t)),
-                                                   static_cast<int64_t>(Floor(v / t)), seed);
+      const double tu = u * (inv_s * (1 / 0.4)), tv = v * (inv_s * (1 / 0.4));  // 0.4 s tiles
+      const float shade = 0.8f + 0.4f * CellRandom(static_cast<int64_t>(Floor(tu)),
+                                                   static_cast<int64_t>(Floor(tv)), seed);
       const float speck =
           noise ? *noise
-                : CachedValueNoise(u / (0.015 * s), v / (0.015 * s), seed + 3,
+                : CachedValueNoise(u * (inv_s * (1 / 0.015)), v * (inv_s * (1 / 0.015)), seed + 3,
                                    SlotFor(cache, kSpeck, seed), TableFor(tab, kSpeck));
       c = color * (shade * (0.85f + 0.3f * speck));
-      if (Joint(u / t, 0.015) > 0 || Joint(v / t, 0.015) > 0) c = color2;
+      if (Joint(tu, 0.015) > 0 || Joint(tv, 0.015) > 0) c = color2;
       break;
     }
     case TextureType::kPoster: {
@@ -290,8 +291,7 @@ namespace {
       break;
     }
     case TextureType::kStripes: {
-      const double band = 0.05 * s;
-      const double b = v / band;
+      const double b = v * (inv_s * (1 / 0.05));  // bands of 0.05 s
       const auto k = static_cast<int64_t>(Floor(b));
       const float r = CellRandom(k, 0, seed);
       const double f = b - Floor(b);
@@ -300,8 +300,8 @@ namespace {
       break;
     }
     case TextureType::kChecker: {
-      const auto i = static_cast<int64_t>(Floor(u / s)),
-                 j = static_cast<int64_t>(Floor(v / s));
+      const auto i = static_cast<int64_t>(Floor(u * inv_s)),
+                 j = static_cast<int64_t>(Floor(v * inv_s));
       c = ((i + j) & 1) ? color2 : color;
       break;
     }
@@ -327,8 +327,8 @@ namespace {
     }
     case TextureType::kWood: {
       const float n =
-          noise ? *noise : CachedFractalNoise(u * 2.0 / s, v * 12.0 / s, seed, 4, cache, tab);
-      const double grain = std::sin((v * 40.0 / s) + 6.0 * n);
+          noise ? *noise : CachedFractalNoise(u * 2.0 * inv_s, v * 12.0 * inv_s, seed, 4, cache, tab);
+      const double grain = std::sin((v * 40.0 * inv_s) + 6.0 * n);
       c = color * static_cast<float>(0.8 + 0.2 * grain);
       break;
     }
@@ -541,6 +541,7 @@ void Texture::BuildTables(double u0, double u1, double v0, double v1, size_t max
     batch.w[l] = 2;
     batch.data[l] = kZeros;
   }
+  built->inv_scale = 1.0 / scale;
   tables = std::move(built);
 }
 

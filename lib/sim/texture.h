@@ -91,6 +91,7 @@ struct LatticeTables {
     int32_t w[kLayers];
     const uint16_t* data[kLayers];  // into layer[].value (so not copyable)
   } batch;
+  double inv_scale = 1;  // 1 / Texture::scale
   LatticeTables() = default;
   LatticeTables(const LatticeTables&) = delete;
   LatticeTables& operator=(const LatticeTables&) = delete;

@@ -204,7 +204,9 @@ TEST(Texture, LatticeTablesAndCacheMatchTheHashes) {
     EXPECT_EQ(differ, 0) << ToString(plain.type);
     EXPECT_LT(worst, 1e-3f) << ToString(plain.type);
     // (Most samples are inside the tables, where single precision rounds differently.)
-    if (type == 0) EXPECT_GT(tabled_differ, 20000) << "the batch was not used";
+    if (type == 0) {
+      EXPECT_GT(tabled_differ, 20000) << "the batch was not used";
+    }
   }
   // A table that would be too large is left out, and evaluation still works.
   Texture big;
