@@ -306,25 +306,44 @@ std::vector<cv::KeyPoint> OrbExtractor::DetectOnPyramid(
       }
       cv::KeyPointsFilter::retainBest(level_keys, level_targets_[level]);
     }
-    for (int i = 0; i < n_rows && !strongest; ++i) {
-      const int ini_y = min_y + i * h_cell;
-      if (ini_y >= max_y - kFastBorder) continue;
-      const int end_y = std::min(ini_y + h_cell + 2 * kFastBorder, max_y);
-      for (int j = 0; j < n_cols; ++j) {
-        const int ini_x = min_x + j * w_cell;
-        if (ini_x >= max_x - kFastBorder) continue;
-        const int end_x = std::min(ini_x + w_cell + 2 * kFastBorder, max_x);
-        const cv::Mat roi = img(cv::Range(ini_y, end_y), cv::Range(ini_x, end_x));
-        cell_keys.clear();
-        cv::FAST(roi, cell_keys, options_.initial_fast_threshold, true);
-        if (cell_keys.empty()) cv::FAST(roi, cell_keys, options_.min_fast_threshold, true);
-        for (cv::KeyPoint& kp : cell_keys) {
-          kp.pt.x += static_cast<float>(ini_x);
-          kp.pt.y += static_cast<float>(ini_y);
-          if (options_.harris_score) kp.response = HarrisScore(img, kp.pt);
-          level_keys.push_back(kp);
+    if (!strongest) {
+      // FAST at the initial threshold once over the level (cell (i, j) detects in
+      // [ini + 3, ini + side + 3) of its ROI [ini, ini + side + 6), so the cells tile
+      // the level's detection area), then the lower threshold in each cell left empty.
+      // (The same corners as FAST per cell, except that non-maximum suppression also
+      // sees neighbours across cell borders; one call per level instead of ~300.)
+      const cv::Mat roi = img(cv::Range(min_y, max_y), cv::Range(min_x, max_x));
+      cv::FAST(roi, cell_keys, options_.initial_fast_threshold, true);
+      std::vector<char> occupied(static_cast<size_t>(n_rows) * n_cols, 0);
+      for (cv::KeyPoint& kp : cell_keys) {
+        kp.pt.x += static_cast<float>(min_x);
+        kp.pt.y += static_cast<float>(min_y);
+        const int j = std::min(n_cols - 1, (static_cast<int>(kp.pt.x) - min_x - kFastBorder) / w_cell);
+        const int i = std::min(n_rows - 1, (static_cast<int>(kp.pt.y) - min_y - kFastBorder) / h_cell);
+        occupied[static_cast<size_t>(i) * n_cols + j] = 1;
+        level_keys.push_back(kp);
+      }
+      for (int i = 0; i < n_rows; ++i) {
+        const int ini_y = min_y + i * h_cell;
+        if (ini_y >= max_y - kFastBorder) continue;
+        const int end_y = std::min(ini_y + h_cell + 2 * kFastBorder, max_y);
+        for (int j = 0; j < n_cols; ++j) {
+          if (occupied[static_cast<size_t>(i) * n_cols + j]) continue;
+          const int ini_x = min_x + j * w_cell;
+          if (ini_x >= max_x - kFastBorder) continue;
+          const int end_x = std::min(ini_x + w_cell + 2 * kFastBorder, max_x);
+          const cv::Mat cell_roi = img(cv::Range(ini_y, end_y), cv::Range(ini_x, end_x));
+          cell_keys.clear();
+          cv::FAST(cell_roi, cell_keys, options_.min_fast_threshold, true);
+          for (cv::KeyPoint& kp : cell_keys) {
+            kp.pt.x += static_cast<float>(ini_x);
+            kp.pt.y += static_cast<float>(ini_y);
+            level_keys.push_back(kp);
+          }
         }
       }
+      if (options_.harris_score)
+        for (cv::KeyPoint& kp : level_keys) kp.response = HarrisScore(img, kp.pt);
     }
     std::vector<cv::KeyPoint> kept =
         strongest ? std::move(level_keys)

@@ -30,6 +30,46 @@ void BM_HomogenisedOrb1000(benchmark::State& state) {
 }
 BENCHMARK(BM_HomogenisedOrb1000)->Unit(benchmark::kMillisecond);
 
+// Its stages: detection with distribution and orientation only (Detect), and
+// descriptors of a fixed keypoint set (cv::ORB::compute, which builds its own
+// smoothed pyramid).
+void BM_HomogenisedOrb1000DetectOnly(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const cv::Mat img = EurocImage();
+  if (img.empty()) {
+    state.SkipWithError("shared EuRoC image not found");
+    return;
+  }
+  OrbExtractor ex{OrbExtractorOptions{}};
+  size_t n = 0;
+  for (auto _ : state) {
+    std::vector<cv::KeyPoint> k = ex.Detect(img);
+    n = k.size();
+    benchmark::DoNotOptimize(k);
+  }
+  state.counters["keypoints"] = static_cast<double>(n);
+}
+BENCHMARK(BM_HomogenisedOrb1000DetectOnly)->Unit(benchmark::kMillisecond);
+
+void BM_OpenCvOrbDescribe1000(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const cv::Mat img = EurocImage();
+  if (img.empty()) {
+    state.SkipWithError("shared EuRoC image not found");
+    return;
+  }
+  cv::Ptr<cv::ORB> orb = cv::ORB::create(1000);
+  std::vector<cv::KeyPoint> detected;
+  orb->detect(img, detected);
+  for (auto _ : state) {
+    std::vector<cv::KeyPoint> kps = detected;
+    cv::Mat desc;
+    orb->compute(img, kps, desc);
+    benchmark::DoNotOptimize(desc);
+  }
+}
+BENCHMARK(BM_OpenCvOrbDescribe1000)->Unit(benchmark::kMillisecond);
+
 void BM_PlainOpenCvOrb1000(benchmark::State& state) {
   cv::setNumThreads(1);
   const cv::Mat img = EurocImage();

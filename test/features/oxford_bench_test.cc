@@ -15,14 +15,15 @@ namespace {
 
 using test::SharedDataDir;
 
-// Accuracy before / after MAGSAC [%] as measured (docs/features.md, issue 5 round 3).
+// Accuracy before / after MAGSAC [%] as measured (docs/features.md; issue 5, session 4:
+// FAST once per level, so non-maximum suppression sees across cell borders).
 struct Recorded {
   double orb_before, orb_after, ours_before, ours_after;
 };
 const std::map<std::string, Recorded> kRecorded = {
-    {"bikes", {86.3, 97.5, 82.1, 93.9}}, {"boat", {83.7, 93.5, 71.1, 89.1}},
-    {"graf", {42.1, 62.5, 36.4, 53.8}},  {"leuven", {91.2, 99.0, 90.6, 99.6}},
-    {"bark", {63.5, 86.2, 65.1, 98.4}},
+    {"bikes", {86.3, 97.5, 82.3, 94.6}}, {"boat", {83.7, 93.5, 70.7, 89.1}},
+    {"graf", {42.1, 62.5, 37.6, 59.5}},  {"leuven", {91.2, 99.0, 90.6, 99.7}},
+    {"bark", {63.5, 86.2, 65.4, 98.5}},
 };
 
 TEST(OxfordBenchTest, FiguresOfPlainHomogenisedAndControlOrb) {
