@@ -1,7 +1,7 @@
 // ORB features with ORB-SLAM-style quadtree homogenisation.
 //
-// Per pyramid level, FAST corners are detected on a grid of cells (initial threshold,
-// falling back to a lower one in cells without corners); a quadtree splits the level
+// Per pyramid level, FAST corners are detected over the level (initial threshold) and
+// again with a lower one in grid cells left without corners; a quadtree splits the level
 // image until it holds the level's target count of nodes, and each node keeps its
 // strongest corner. Orientation is the intensity centroid of a circular patch;
 // descriptors are OpenCV's rotated BRIEF (cv::ORB::compute) on the distributed

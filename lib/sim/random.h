@@ -48,4 +48,32 @@ inline double HashToNormal(uint64_t h) {
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
 }
 
+// Standard normal quantiles at the centres of 4096 equal-probability bins: a normal
+// deviate from 12 bits of a hash (the exact inverse CDF, quantised; |z| <= 3.35)
+// without transcendental calls per sample (pixel and depth noise).
+class NormalQuantiles {
+ public:
+  static constexpr int kBits = 12;
+  NormalQuantiles() {
+    for (int i = 0; i < (1 << kBits); ++i) {
+      const double p = (i + 0.5) / (1 << kBits);
+      double lo = -10, hi = 10;  // Phi(x) = 0.5 erfc(-x / sqrt 2), by bisection
+      for (int k = 0; k < 64; ++k) {
+        const double mid = 0.5 * (lo + hi);
+        (0.5 * std::erfc(-mid / std::sqrt(2.0)) < p ? lo : hi) = mid;
+      }
+      z_[i] = static_cast<float>(0.5 * (lo + hi));
+    }
+  }
+  // The quantile of the low kBits of `bits`.
+  float operator()(uint64_t bits) const { return z_[bits & ((1u << kBits) - 1)]; }
+
+ private:
+  float z_[1 << kBits];
+};
+inline const NormalQuantiles& Quantiles() {
+  static const NormalQuantiles table;
+  return table;
+}
+
 }  // namespace inspectmap::sim

@@ -19,33 +19,6 @@
 namespace inspectmap::sim {
 namespace {
 
-// Standard normal quantiles at the centres of 4096 equal-probability bins: a normal
-// deviate from 12 bits of a hash (exact inverse CDF, quantised; |z| <= 3.35), so one
-// 64-bit hash gives a pixel's three channels.
-class NormalTable {
- public:
-  static constexpr int kBits = 12;
-  NormalTable() {
-    for (int i = 0; i < (1 << kBits); ++i) {
-      const double p = (i + 0.5) / (1 << kBits);
-      double lo = -10, hi = 10;  // Phi(x) = 0.5 erfc(-x / sqrt 2), by bisection
-      for (int k = 0; k < 64; ++k) {
-        const double mid = 0.5 * (lo + hi);
-        (0.5 * std::erfc(-mid / std::sqrt(2.0)) < p ? lo : hi) = mid;
-      }
-      z_[i] = static_cast<float>(0.5 * (lo + hi));
-    }
-  }
-  float operator()(uint64_t bits) const { return z_[bits & ((1 << kBits) - 1)]; }
-
- private:
-  float z_[1 << kBits];
-};
-const NormalTable& Normals() {
-  static const NormalTable table;
-  return table;
-}
-
 // 255 * x^(1/gamma) for x in [0, 2] by linear interpolation in a 4096-entry table
 // (error < 0.01 DN above x = 0.01), and the pixel noise std sqrt(read^2 + shot^2 DN)
 // interpolated in the same table (single precision: the pixel loop).
@@ -108,7 +81,8 @@ std::shared_ptr<const GammaLut> GetGammaLut(double gamma, double read_noise_dn, 
 }  // namespace
 
 void RenderOptions::Visit(OptionVisitor& v) {
-  v.Field("pattern", &pattern, "anti-aliasing: quincunx (centre + shared corners) | grid");
+  v.Field("pattern", &pattern,
+          "anti-aliasing: quincunx (centre + shared corners) | corners (shared corners) | grid");
   v.Field("supersampling", &supersampling, "grid: sub-samples per pixel per axis (1 = none)");
   v.Field("brightness", &brightness, "global gain on the albedo");
   v.Field("gamma", &gamma, "encoding gamma");
@@ -121,8 +95,8 @@ void RenderOptions::Visit(OptionVisitor& v) {
 }
 
 void RenderOptions::Check() const {
-  CheckOption(pattern == "quincunx" || pattern == "grid", "render.pattern",
-              "must be quincunx or grid");
+  CheckOption(pattern == "quincunx" || pattern == "corners" || pattern == "grid", "render.pattern",
+              "must be quincunx, corners or grid");
   CheckOption(supersampling >= 1 && supersampling <= 8, "render.supersampling", "must be in 1..8");
   CheckOption(brightness > 0 && gamma > 0, "render.brightness", "and gamma must be > 0");
   CheckOption(read_noise_dn >= 0 && shot_noise >= 0, "render.read_noise_dn",
@@ -203,10 +177,11 @@ CameraRays MakeCameraRays(const CameraModel& camera, const RenderOptions& option
   CameraRays r;
   r.width = camera.width();
   r.height = camera.height();
-  r.supersampling = options.pattern == "quincunx" ? 1 : options.supersampling;
+  const bool shared_corners = options.pattern == "quincunx" || options.pattern == "corners";
+  r.supersampling = shared_corners ? 1 : options.supersampling;
   const int ss = r.supersampling, sw = r.width * ss, sh = ss > 1 ? r.height * ss : 0;
   r.sub.resize(static_cast<size_t>(sw) * sh);
-  if (options.pattern == "quincunx") {
+  if (shared_corners) {
     r.corner.resize(static_cast<size_t>(r.width + 1) * (r.height + 1));
     for (int y = 0; y <= r.height; ++y)
       for (int x = 0; x <= r.width; ++x)
@@ -273,6 +248,8 @@ void RenderFrame(const World& world, const CameraRays& rays,
   const std::shared_ptr<const GammaLut> lut = GetGammaLut(o.gamma, o.read_noise_dn, o.shot_noise);
   const GammaLut& gamma_lut = *lut;
   const bool quincunx = o.pattern == "quincunx";
+  const bool corners_only = o.pattern == "corners";
+  const bool shared_corners = quincunx || corners_only;  // the corner pass runs
 
   // Per tile and pose: the primitives inside the tile's cone, nearest first (a tile
   // whose list is long, or that has no cone, walks the BVH instead).
@@ -328,7 +305,7 @@ void RenderFrame(const World& world, const CameraRays& rays,
   };
   // Pixel noise: one hash of (key, pixel); 12 of its bits per channel.
   const uint64_t noise_base = Mix64(noise_key ^ 0x6E6F697365ull);  // "noise"
-  const NormalTable& normals = Normals();
+  const NormalQuantiles& normals = Quantiles();
   const float gain_f = static_cast<float>(gain * o.brightness);
   auto finish_pixel = [&](size_t pix, const Eigen::Vector3f& sum, float weight) {
     const float scale = gain_f * rays.vignette[pix] * weight;
@@ -336,7 +313,7 @@ void RenderFrame(const World& world, const CameraRays& rays,
     for (int c = 0; c < 3; ++c) {
       float sigma;
       float dn = gamma_lut.Map(sum[c] * scale, &sigma);
-      if (noise) dn += sigma * normals(h >> (NormalTable::kBits * c));
+      if (noise) dn += sigma * normals(h >> (NormalQuantiles::kBits * c));
       // Round half away from zero (as lround) after clamping to [0, 255].
       out->rgb[3 * pix + c] = static_cast<uint8_t>(std::clamp(dn, 0.0f, 255.0f) + 0.5f);
     }
@@ -360,7 +337,7 @@ void RenderFrame(const World& world, const CameraRays& rays,
     }
   } release{reuse};
   corner_buffer_busy = true;
-  corners.resize(quincunx ? static_cast<size_t>(cw) * (H + 1) : 0);
+  corners.resize(shared_corners ? static_cast<size_t>(cw) * (H + 1) : 0);
   // Motion blur: the mean of the linear (pre-gain, pre-gamma) colours over the poses,
   // summed in double (exact for equal poses: a static camera gives the unblurred image).
   std::vector<Eigen::Vector3d> total(n_poses > 1 ? static_cast<size_t>(W) * H : 0,
@@ -378,7 +355,7 @@ void RenderFrame(const World& world, const CameraRays& rays,
         casters[p].CollectInCone(planes, 4, &list);
         use_list[ti] = list.size() <= kMaxCandidates;
       }
-      if (!quincunx) return;
+      if (!shared_corners) return;
       const int cx1 = tile.x1 == W ? W + 1 : tile.x1, cy1 = tile.y1 == H ? H + 1 : tile.y1;
       TileScratch& scratch = Scratch();
       NoiseCache& cache = scratch.cache;
@@ -392,7 +369,8 @@ void RenderFrame(const World& world, const CameraRays& rays,
       }
     });
     const bool depth_here = want_depth && p == depth_pose;
-    const bool centre = quincunx || ss == 1 || depth_here;  // trace the pixel centres
+    // Trace the pixel centres (corners: only for the depth).
+    const bool centre = quincunx || (ss == 1 && !corners_only) || depth_here;
     for_tiles([&](int ti) {
       const CameraRays::Tile& tile = rays.tiles[ti];
       constexpr int T = CameraRays::kTile;
@@ -408,7 +386,7 @@ void RenderFrame(const World& world, const CameraRays& rays,
         const size_t pix0 = static_cast<size_t>(y) * W + tile.x0;
         if (centre) {
           trace_run(p, ti, &rays.centre[pix0], n, depth_here, hits, ok);
-          if (quincunx || ss == 1) shade_run(hits, ok, n, shaded, &cache);
+          if (quincunx || (ss == 1 && !corners_only)) shade_run(hits, ok, n, shaded, &cache);
           for (int k = 0; k < n; ++k) {
             if (depth_here)
               out->depth_m[pix0 + k] =
@@ -418,12 +396,19 @@ void RenderFrame(const World& world, const CameraRays& rays,
               const size_t c0 = static_cast<size_t>(y) * cw + tile.x0 + k;
               row[k] = 0.5f * shaded[k] + 0.125f * (corners[c0] + corners[c0 + 1] +
                                                     corners[c0 + cw] + corners[c0 + cw + 1]);
-            } else if (ss == 1) {
+            } else if (ss == 1 && !corners_only) {
               row[k] = shaded[k];
             }
           }
         }
-        if (!quincunx && ss > 1) {
+        if (corners_only) {
+          // The four corners, 1/4 each.
+          for (int k = 0; k < n; ++k) {
+            const size_t c0 = static_cast<size_t>(y) * cw + tile.x0 + k;
+            row[k] = 0.25f * (corners[c0] + corners[c0 + 1] + corners[c0 + cw] + corners[c0 + cw + 1]);
+          }
+        }
+        if (!shared_corners && ss > 1) {
           for (int k = 0; k < n; ++k) row[k] = Eigen::Vector3f::Zero();
           for (int j = 0; j < ss; ++j) {
             trace_run(p, ti, &rays.sub[static_cast<size_t>(y * ss + j) * sw + tile.x0 * ss],
@@ -434,7 +419,7 @@ void RenderFrame(const World& world, const CameraRays& rays,
         }
       }
       // Gain, vignetting, gamma and noise, after the last pose.
-      const float weight = ss > 1 && !quincunx ? inv_n : 1.0f;
+      const float weight = ss > 1 && !shared_corners ? inv_n : 1.0f;
       for (int y = tile.y0; y < tile.y1; ++y)
         for (int x = tile.x0; x < tile.x1; ++x) {
           const size_t pix = static_cast<size_t>(y) * W + x;

@@ -22,11 +22,13 @@
 namespace inspectmap::sim {
 
 struct RenderOptions {
-  // Anti-aliasing. "quincunx": the pixel centre (weight 1/2) and the four pixel
-  // corners (1/8 each), corners shared with the neighbours: 5 samples for ~2 rays per
-  // pixel, and the centre ray gives the depth. "grid": supersampling^2 sub-pixels
-  // (box filter; 1 = one ray per pixel, no anti-aliasing).
-  std::string pattern = "quincunx";
+  // Anti-aliasing. "corners" (default): the four pixel corners, 1/4 each, shared with
+  // the neighbours: 4 samples for ~1 shaded ray per pixel (a tent filter of 1 px radius),
+  // plus an unshaded centre ray where depth is wanted. "quincunx": the pixel centre
+  // (weight 1/2) and the four corners (1/8 each): 5 samples for ~2 shaded rays per
+  // pixel, sharper, half the speed. "grid": supersampling^2 sub-pixels (box filter;
+  // 1 = one ray per pixel, no anti-aliasing).
+  std::string pattern = "corners";
   int supersampling = 2;            // grid: sub-samples per pixel per axis (2 = 2x2)
   double brightness = 1.0;          // global gain on the albedo
   double gamma = 2.2;               // encoding gamma (DN = 255 * x^(1/gamma))

@@ -75,6 +75,9 @@ cv::Mat BgrMat(const Frame& f) {
 cv::Mat DepthMat(const Frame& f, const DepthSimOptions& o, bool noise, uint64_t key) {
   cv::Mat m(f.height, f.width, CV_16UC1, cv::Scalar(0));
   auto z_at = [&](int x, int y) { return f.depth_m[static_cast<size_t>(y) * f.width + x]; };
+  // One hash per pixel: 24 bits for the dropout, 12 for the noise (NormalQuantiles).
+  const uint64_t base = Mix64(key ^ 0x6465707468ull);  // "depth"
+  const NormalQuantiles& normal = Quantiles();
   for (int y = 0; y < f.height; ++y)
     for (int x = 0; x < f.width; ++x) {
       double z = z_at(x, y);
@@ -88,12 +91,13 @@ cv::Mat DepthMat(const Frame& f, const DepthSimOptions& o, bool noise, uint64_t 
       if (edge) continue;
       const uint64_t pix = static_cast<uint64_t>(y) * f.width + x;
       if (noise) {
-        if (HashToUniform(HashKeys(key, pix, 7)) < o.dropout) continue;
-        z += o.noise_coefficient * z * z * HashToNormal(HashKeys(key, pix, 8));
+        const uint64_t h = Mix64(base + 0x9E3779B97F4A7C15ull * pix);
+        if (static_cast<double>(h >> 40) * 0x1.0p-24 < o.dropout) continue;
+        z += o.noise_coefficient * z * z * normal(h);
       }
-      const long raw = std::lround(z * o.depth_factor);
-      if (raw <= 0 || raw > 65535) continue;
-      m.at<uint16_t>(y, x) = static_cast<uint16_t>(raw);
+      const double scaled = z * o.depth_factor;
+      if (!(scaled >= 0.5 && scaled < 65535.5)) continue;  // rounds to 1..65535
+      m.at<uint16_t>(y, x) = static_cast<uint16_t>(scaled + 0.5);  // lround (positive)
     }
   return m;
 }

@@ -1,6 +1,6 @@
 // Rendering speed: 752x480 frames (EuRoC cam0, radtan) of the shipped worlds with
 // noise. Arguments: threads (1, 2), depth (0, 1), anti-aliasing (0 none, 1 quincunx,
-// 2 grid 2x2). Time = ms per frame. Also texture evaluation per type.
+// 2 grid 2x2, 3 corners). Time = ms per frame. Also texture evaluation per type.
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
@@ -21,9 +21,9 @@ void BM_Render752x480(benchmark::State& state, const char* world_name, Eigen::Ve
   const bool depth = state.range(1) != 0;
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
   RenderOptions ro;
-  // Anti-aliasing: 0 = none (grid 1x1), 1 = quincunx (default), 2 = grid 2x2.
+  // Anti-aliasing: 0 = none (grid 1x1), 1 = quincunx (default), 2 = grid 2x2, 3 = corners.
   const int aa = static_cast<int>(state.range(2));
-  ro.pattern = aa == 1 ? "quincunx" : "grid";
+  ro.pattern = aa == 1 ? "quincunx" : aa == 3 ? "corners" : "grid";
   ro.supersampling = aa == 2 ? 2 : 1;
   const auto camera =
       MakeCameraModel(CameraModelType::kRadTan, 752, 480, 458.654, 457.296, 367.215, 248.375,
@@ -43,15 +43,15 @@ void BM_Render752x480(benchmark::State& state, const char* world_name, Eigen::Ve
 }
 
 BENCHMARK_CAPTURE(BM_Render752x480, vicon_room, "vicon_room", Eigen::Vector3d(-2, -2, 1.2), 45.0)
-    ->ArgsProduct({{1, 2}, {0, 1}, {0, 1, 2}})
+    ->ArgsProduct({{1, 2}, {0, 1}, {0, 1, 2, 3}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK_CAPTURE(BM_Render752x480, corridor, "corridor", Eigen::Vector3d(5, 0, 1.2), 0.0)
-    ->ArgsProduct({{1, 2}, {0, 1}, {1}})
+    ->ArgsProduct({{1, 2}, {0, 1}, {1, 3}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK_CAPTURE(BM_Render752x480, machine_hall, "machine_hall", Eigen::Vector3d(0, -8, 2), 90.0)
-    ->ArgsProduct({{1, 2}, {0, 1}, {1}})
+    ->ArgsProduct({{1, 2}, {0, 1}, {1, 3}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -238,7 +238,9 @@ TEST(Render, MotionBlurOptionInSimulate) {
     return e[1] / e[0];
   };
   // Hover: the sub-frame poses differ only by spline rounding (~1e-16), which moves a
-  // few rays that graze an edge (28 of 19200 pixels here).
+  // few rays that graze an edge (28 of 19200 pixels here; with the default corner
+  // pattern, whose rays with cx = 79.5 run exactly through the optical axis and pixel
+  // grid lines, they move the gradient energy by 1.0 %).
   const double hover = blur_ratio("hover", {-2, -2, 1.2, 45, -2, -2, 1.2, 45});
   const double hover_changed = changed;
   const double yaw = blur_ratio("yaw", {-2, -2, 1.2, 45, -2, -2, 1.2, 135});
@@ -246,7 +248,7 @@ TEST(Render, MotionBlurOptionInSimulate) {
       "Simulate blur/sharp gradient energy: hover %.4f (%.4f of pixels changed), fast "
       "yaw %.3f (%.3f changed)\n",
       hover, hover_changed, yaw, changed);
-  EXPECT_NEAR(hover, 1.0, 0.01);
+  EXPECT_NEAR(hover, 1.0, 0.02);
   EXPECT_LT(hover_changed, 0.005);
   EXPECT_LT(yaw, 0.8);
   EXPECT_GT(changed, 0.5);
