@@ -1,6 +1,7 @@
-// CPU ray casting of a World through a CameraModel: colour with anti-aliasing (quincunx
-// or a sub-pixel grid), exposure/gain changes, vignetting and sensor noise, depth, and
-// motion blur (the mean of renders at sub-frame poses across the exposure).
+// CPU ray casting of a World through a CameraModel: colour with anti-aliasing (shared
+// pixel corners, quincunx or a sub-pixel grid), exposure/gain changes, vignetting and
+// sensor noise, depth, and motion blur (the mean of renders at sub-frame poses across
+// the exposure).
 //
 // Rays: CameraModel::Unproject of each sub-pixel position (so pinhole, radtan and
 // equidistant images are rendered distorted, as a real camera records them),
