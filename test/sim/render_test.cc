@@ -52,11 +52,12 @@ double Dn(const RenderOptions& o, float vignette, float linear) {
                           1.0 / o.gamma);
 }
 
-// Every pixel's depth and colour from the tile renderer equal a per-ray reference
+// Every pixel's depth and colour from the tile renderer (corners, quincunx, 1 ray per
+// pixel) equal a per-ray reference
 // that walks the full BVH (World::Intersect) for the centre and corner rays.
 TEST(Render, TilesAndPacketsMatchTheFullWalk) {
   const auto camera = SmallRadTan();
-  for (const char* pattern : {"quincunx", "grid"}) {
+  for (const char* pattern : {"corners", "quincunx", "grid"}) {
     RenderOptions ro;
     ro.pattern = pattern;
     ro.supersampling = 1;
@@ -87,7 +88,7 @@ TEST(Render, TilesAndPacketsMatchTheFullWalk) {
           const double dz = std::abs(f.depth_m[pix] - z);
           worst_depth = std::max(worst_depth, dz / std::max(z, 1.0));
           depth_off += dz > 1e-5 * std::max(z, 1.0);
-          if (ro.pattern == "quincunx") {
+          if (ro.pattern != "grid") {
             Eigen::Vector3f corners = Eigen::Vector3f::Zero();
             for (int j = 0; j < 2; ++j)
               for (int i = 0; i < 2; ++i) {
@@ -96,7 +97,10 @@ TEST(Render, TilesAndPacketsMatchTheFullWalk) {
                 corners += shade(rays.corner[static_cast<size_t>(y + j) * (W + 1) + x + i], &h,
                                  &hit_ok);
               }
-            lin = 0.5f * lin + 0.125f * corners;
+            if (ro.pattern == "quincunx")
+              lin = 0.5f * lin + 0.125f * corners;
+            else
+              lin = 0.25f * corners;
           }
           for (int c = 0; c < 3; ++c) {
             const double d = std::abs(f.rgb[3 * pix + c] - Dn(ro, rays.vignette[pix], lin[c]));
