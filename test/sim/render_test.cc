@@ -53,8 +53,8 @@ double Dn(const RenderOptions& o, float vignette, float linear) {
 }
 
 // Every pixel's depth and colour from the tile renderer (corners, quincunx, 1 ray per
-// pixel) equal a per-ray reference
-// that walks the full BVH (World::Intersect) for the centre and corner rays.
+// pixel) equal a per-ray reference that walks the full BVH (World::Intersect) for the
+// centre and corner rays.
 TEST(Render, TilesAndPacketsMatchTheFullWalk) {
   const auto camera = SmallRadTan();
   for (const char* pattern : {"corners", "quincunx", "grid"}) {
