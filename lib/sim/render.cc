@@ -250,6 +250,9 @@ void RenderFrame(const World& world, const CameraRays& rays,
   const bool quincunx = o.pattern == "quincunx";
   const bool corners_only = o.pattern == "corners";
   const bool shared_corners = quincunx || corners_only;  // the corner pass runs
+  if (shared_corners && rays.corner.size() != static_cast<size_t>(W + 1) * (H + 1))
+    throw UsageError("RenderFrame: render.pattern " + o.pattern +
+                     " needs camera rays made with a corner pattern (MakeCameraRays)");
 
   // Per tile and pose: the primitives inside the tile's cone, nearest first (a tile
   // whose list is long, or that has no cone, walks the BVH instead).

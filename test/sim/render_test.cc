@@ -13,6 +13,7 @@
 #include "sim/render.h"
 #include "sim/texture.h"
 #include "sim/world.h"
+#include "util/error.h"
 #include "sim_test_util.h"
 
 namespace inspectmap::sim {
@@ -116,6 +117,26 @@ TEST(Render, TilesAndPacketsMatchTheFullWalk) {
       EXPECT_LE(colour_off, 3 * n / 200) << v.world;
       EXPECT_LE(colour_far, 3 * n / 1000) << v.world;
     }
+  }
+}
+
+// Rays made for one pattern and rendered with another that needs the pixel corners
+// are refused (they would be read past the end of the ray table).
+TEST(Render, CornerPatternsNeedCornerRays) {
+  const auto camera = SmallRadTan();
+  RenderOptions grid;
+  grid.pattern = "grid";
+  grid.supersampling = 1;
+  const CameraRays rays = MakeCameraRays(*camera, grid);
+  const World world = LoadWorld(test::WorldPath("vicon_room"));
+  Frame f;
+  RenderFrame(world, rays, Pose(kViews[2]), 1.0, grid, false, 0, false, &f);
+  EXPECT_EQ(f.rgb.size(), 3u * 250 * 160);
+  for (const char* pattern : {"corners", "quincunx"}) {
+    RenderOptions o;
+    o.pattern = pattern;
+    EXPECT_THROW(RenderFrame(world, rays, Pose(kViews[2]), 1.0, o, false, 0, false, &f), UsageError)
+        << pattern;
   }
 }
 
