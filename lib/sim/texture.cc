@@ -499,11 +499,12 @@ void Texture::BuildTables(double u0, double u1, double v0, double v1, size_t max
       const auto j0 = static_cast<int64_t>(std::floor(std::min(ya, yb))) - 2;
       const auto j1 = static_cast<int64_t>(std::floor(std::max(ya, yb))) + 3;
       const int64_t w = i1 - i0 + 1, h = j1 - j0 + 1;
-      if (static_cast<double>(w) * static_cast<double>(h) > static_cast<double>(max_entries) ||
-          w >= (int64_t{1} << 24) || h >= (int64_t{1} << 24)) {  // (float cell coordinates)
+      if (static_cast<double>(w) * static_cast<double>(h) > static_cast<double>(max_entries)) {
         batchable = false;
         continue;
       }
+      // The batch computes cell indices in float: exact below 2^24 entries.
+      if (static_cast<double>(w) * static_cast<double>(h) >= 16777216.0) batchable = false;
       LatticeTable& t = built->layer[layer];
       t.seed = spec.seed + 7919 * static_cast<uint64_t>(o);
       t.i0 = i0;
