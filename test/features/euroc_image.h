@@ -3,6 +3,8 @@
 // if the slice is not there.
 #pragma once
 
+#include <benchmark/benchmark.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <opencv2/core.hpp>
@@ -17,6 +19,15 @@ inline cv::Mat EurocImage() {
   const auto p = root / "euroc/V1_01_easy_first95/mav0/cam0/data/1403715273262142976.png";
   if (!std::filesystem::exists(p)) return {};
   return LoadImage(p, ImageLoadMode::kGray);
+}
+
+// A benchmark's set-up: OpenCV on one thread and the EuRoC frame; if the frame is
+// missing, the benchmark is marked skipped and the image is empty (return then).
+inline cv::Mat BenchmarkImage(benchmark::State& state) {
+  cv::setNumThreads(1);
+  cv::Mat img = EurocImage();
+  if (img.empty()) state.SkipWithError("shared EuRoC image not found");
+  return img;
 }
 
 }  // namespace inspectmap

@@ -14,12 +14,8 @@ namespace inspectmap {
 namespace {
 
 void RunDetector(benchmark::State& state, const LineDetectorOptions& o) {
-  cv::setNumThreads(1);
-  const cv::Mat img = EurocImage();
-  if (img.empty()) {
-    state.SkipWithError("shared EuRoC image not found");
-    return;
-  }
+  const cv::Mat img = BenchmarkImage(state);
+  if (img.empty()) return;
   LineDetector det(o);
   size_t n = 0;
   for (auto _ : state) {
@@ -72,12 +68,8 @@ BENCHMARK(BM_LsdNoLbd)->Unit(benchmark::kMillisecond);
 
 // LBD alone: Describe() on the default's 133 lines (its subsampling included).
 void BM_LbdDescribe(benchmark::State& state) {
-  cv::setNumThreads(1);
-  const cv::Mat img = EurocImage();
-  if (img.empty()) {
-    state.SkipWithError("shared EuRoC image not found");
-    return;
-  }
+  const cv::Mat img = BenchmarkImage(state);
+  if (img.empty()) return;
   LineDetector det{LineDetectorOptions{}};
   const std::vector<LineSegment> lines = det.Detect(img).lines;
   for (auto _ : state) {
@@ -90,12 +82,8 @@ BENCHMARK(BM_LbdDescribe)->Unit(benchmark::kMillisecond);
 
 // OpenCV's LSD alone, by scale.
 void BM_OpenCvLsd(benchmark::State& state) {
-  cv::setNumThreads(1);
-  const cv::Mat img = EurocImage();
-  if (img.empty()) {
-    state.SkipWithError("shared EuRoC image not found");
-    return;
-  }
+  const cv::Mat img = BenchmarkImage(state);
+  if (img.empty()) return;
   const double scale = state.range(0) / 10.0;
   cv::Ptr<cv::LineSegmentDetector> lsd = cv::createLineSegmentDetector(cv::LSD_REFINE_STD, scale);
   std::vector<cv::Vec4f> lines;

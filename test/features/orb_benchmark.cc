@@ -13,12 +13,8 @@ namespace inspectmap {
 namespace {
 
 void BM_HomogenisedOrb1000(benchmark::State& state) {
-  cv::setNumThreads(1);
-  const cv::Mat img = EurocImage();
-  if (img.empty()) {
-    state.SkipWithError("shared EuRoC image not found");
-    return;
-  }
+  const cv::Mat img = BenchmarkImage(state);
+  if (img.empty()) return;
   OrbExtractor ex{OrbExtractorOptions{}};
   size_t n = 0;
   for (auto _ : state) {
@@ -34,12 +30,8 @@ BENCHMARK(BM_HomogenisedOrb1000)->Unit(benchmark::kMillisecond);
 // descriptors of a fixed keypoint set (cv::ORB::compute, which builds its own
 // smoothed pyramid).
 void BM_HomogenisedOrb1000DetectOnly(benchmark::State& state) {
-  cv::setNumThreads(1);
-  const cv::Mat img = EurocImage();
-  if (img.empty()) {
-    state.SkipWithError("shared EuRoC image not found");
-    return;
-  }
+  const cv::Mat img = BenchmarkImage(state);
+  if (img.empty()) return;
   OrbExtractor ex{OrbExtractorOptions{}};
   size_t n = 0;
   for (auto _ : state) {
@@ -52,12 +44,8 @@ void BM_HomogenisedOrb1000DetectOnly(benchmark::State& state) {
 BENCHMARK(BM_HomogenisedOrb1000DetectOnly)->Unit(benchmark::kMillisecond);
 
 void BM_OpenCvOrbDescribe1000(benchmark::State& state) {
-  cv::setNumThreads(1);
-  const cv::Mat img = EurocImage();
-  if (img.empty()) {
-    state.SkipWithError("shared EuRoC image not found");
-    return;
-  }
+  const cv::Mat img = BenchmarkImage(state);
+  if (img.empty()) return;
   cv::Ptr<cv::ORB> orb = cv::ORB::create(1000);
   std::vector<cv::KeyPoint> detected;
   orb->detect(img, detected);
@@ -71,12 +59,8 @@ void BM_OpenCvOrbDescribe1000(benchmark::State& state) {
 BENCHMARK(BM_OpenCvOrbDescribe1000)->Unit(benchmark::kMillisecond);
 
 void BM_PlainOpenCvOrb1000(benchmark::State& state) {
-  cv::setNumThreads(1);
-  const cv::Mat img = EurocImage();
-  if (img.empty()) {
-    state.SkipWithError("shared EuRoC image not found");
-    return;
-  }
+  const cv::Mat img = BenchmarkImage(state);
+  if (img.empty()) return;
   cv::Ptr<cv::ORB> orb = cv::ORB::create(1000);
   size_t n = 0;
   for (auto _ : state) {

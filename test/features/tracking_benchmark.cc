@@ -32,12 +32,8 @@ std::vector<cv::Mat> MovingFrames(const cv::Mat& img) {
 }
 
 void BM_PointTracker150(benchmark::State& state) {
-  cv::setNumThreads(1);
-  const cv::Mat img = EurocImage();
-  if (img.empty()) {
-    state.SkipWithError("shared EuRoC image not found");
-    return;
-  }
+  const cv::Mat img = BenchmarkImage(state);
+  if (img.empty()) return;
   const std::vector<cv::Mat> frames = MovingFrames(img);
   PointTrackerOptions o;
   o.max_tracks = 150;
@@ -61,12 +57,8 @@ BENCHMARK(BM_PointTracker150)->Unit(benchmark::kMillisecond);
 // The same, but 15 of the 150 tracks (the oldest) are dropped after every frame, as a
 // geometric check would, so every frame also detects 15 new corners.
 void BM_PointTracker150Replace15(benchmark::State& state) {
-  cv::setNumThreads(1);
-  const cv::Mat img = EurocImage();
-  if (img.empty()) {
-    state.SkipWithError("shared EuRoC image not found");
-    return;
-  }
+  const cv::Mat img = BenchmarkImage(state);
+  if (img.empty()) return;
   const std::vector<cv::Mat> frames = MovingFrames(img);
   PointTracker tracker{PointTrackerOptions{}};
   tracker.Track(frames[0]);
@@ -92,12 +84,8 @@ BENCHMARK(BM_PointTracker150Replace15)->Unit(benchmark::kMillisecond);
 
 // Detection alone: 150 corners on the grid of an empty frame.
 void BM_FastGrid150(benchmark::State& state) {
-  cv::setNumThreads(1);
-  const cv::Mat img = EurocImage();
-  if (img.empty()) {
-    state.SkipWithError("shared EuRoC image not found");
-    return;
-  }
+  const cv::Mat img = BenchmarkImage(state);
+  if (img.empty()) return;
   size_t n = 0;
   for (auto _ : state) {
     const auto kps = DetectFastGrid(img, FastGridOptions{}, 150);
