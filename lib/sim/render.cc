@@ -372,8 +372,14 @@ void RenderFrame(const World& world, const CameraRays& rays,
       }
     });
     const bool depth_here = want_depth && p == depth_pose;
-    // Trace the pixel centres (corners: only for the depth).
-    const bool centre = quincunx || (ss == 1 && !corners_only) || depth_here;
+    // Shade the pixel centres (quincunx, one ray per pixel); trace them for that or depth.
+    const bool shade_centre = quincunx || (ss == 1 && !corners_only);
+    const bool centre = shade_centre || depth_here;
+    // The four corners of pixel (x, y), summed.
+    auto corner_sum = [&](int y, int x) {
+      const size_t c0 = static_cast<size_t>(y) * cw + x;
+      return corners[c0] + corners[c0 + 1] + corners[c0 + cw] + corners[c0 + cw + 1];
+    };
     for_tiles([&](int ti) {
       const CameraRays::Tile& tile = rays.tiles[ti];
       constexpr int T = CameraRays::kTile;
@@ -389,28 +395,19 @@ void RenderFrame(const World& world, const CameraRays& rays,
         const size_t pix0 = static_cast<size_t>(y) * W + tile.x0;
         if (centre) {
           trace_run(p, ti, &rays.centre[pix0], n, depth_here, hits, ok);
-          if (quincunx || (ss == 1 && !corners_only)) shade_run(hits, ok, n, shaded, &cache);
+          if (shade_centre) shade_run(hits, ok, n, shaded, &cache);
           for (int k = 0; k < n; ++k) {
             if (depth_here)
               out->depth_m[pix0 + k] =
                   ok[k] ? static_cast<float>(hits[k].t * rays.centre[pix0 + k].z()) : 0.0f;
-            if (quincunx) {
-              // Centre 1/2, corners 1/8 each.
-              const size_t c0 = static_cast<size_t>(y) * cw + tile.x0 + k;
-              row[k] = 0.5f * shaded[k] + 0.125f * (corners[c0] + corners[c0 + 1] +
-                                                    corners[c0 + cw] + corners[c0 + cw + 1]);
-            } else if (ss == 1 && !corners_only) {
+            if (quincunx)
+              row[k] = 0.5f * shaded[k] + 0.125f * corner_sum(y, tile.x0 + k);  // 1/2, 4 x 1/8
+            else if (shade_centre)
               row[k] = shaded[k];
-            }
           }
         }
-        if (corners_only) {
-          // The four corners, 1/4 each.
-          for (int k = 0; k < n; ++k) {
-            const size_t c0 = static_cast<size_t>(y) * cw + tile.x0 + k;
-            row[k] = 0.25f * (corners[c0] + corners[c0 + 1] + corners[c0 + cw] + corners[c0 + cw + 1]);
-          }
-        }
+        if (corners_only)
+          for (int k = 0; k < n; ++k) row[k] = 0.25f * corner_sum(y, tile.x0 + k);  // 4 x 1/4
         if (!shared_corners && ss > 1) {
           for (int k = 0; k < n; ++k) row[k] = Eigen::Vector3f::Zero();
           for (int j = 0; j < ss; ++j) {

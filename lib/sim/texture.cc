@@ -115,7 +115,8 @@ inline float CachedValueNoise(double x, double y, uint64_t seed, NoiseCache::Slo
     // Inside the table (the common case): the cell relative to the table's first one,
     // where truncation is floor (non-negative), one unsigned bounds check per axis.
     const double xs = x - static_cast<double>(table->i0), ys = y - static_cast<double>(table->j0);
-    if (xs >= 0 && ys >= 0 && xs < table->xmax && ys < table->ymax) [[likely]] {
+    if (xs >= 0 && ys >= 0 && xs < static_cast<double>(table->w - 1) &&
+        ys < static_cast<double>(table->h - 1)) [[likely]] {
       const auto di = static_cast<int32_t>(xs), dj = static_cast<int32_t>(ys);
       const float tx = Smooth(static_cast<float>(xs - di)), ty = Smooth(static_cast<float>(ys - dj));
       const uint16_t* p = table->value.data() + (static_cast<size_t>(dj) * table->w + di);
@@ -139,14 +140,10 @@ inline float CachedValueNoise(double x, double y, uint64_t seed, NoiseCache::Slo
     i = static_cast<int64_t>(fx);
     j = static_cast<int64_t>(fy);
   }
+  // Outside the table (or without one): the hashed values, from the cache if given.
   const float tx = Smooth(static_cast<float>(x - fx)), ty = Smooth(static_cast<float>(y - fy));
   float a, b, c, d;
-  const int64_t di = table ? i - table->i0 : -1, dj = table ? j - table->j0 : -1;
-  if (di >= 0 && dj >= 0 && di + 1 < table->w && dj + 1 < table->h && table->seed == seed) {
-    const uint16_t* p = &table->value[static_cast<size_t>(dj * table->w + di)];
-    a = p[0] * kLatticeScale, b = p[1] * kLatticeScale;
-    c = p[table->w] * kLatticeScale, d = p[table->w + 1] * kLatticeScale;
-  } else if (!s) {
+  if (!s) {
     a = LatticeValue(i, j, seed), b = LatticeValue(i + 1, j, seed);
     c = LatticeValue(i, j + 1, seed), d = LatticeValue(i + 1, j + 1, seed);
   } else {
@@ -511,8 +508,6 @@ void Texture::BuildTables(double u0, double u1, double v0, double v1, size_t max
       t.j0 = j0;
       t.w = w;
       t.h = h;
-      t.xmax = static_cast<double>(w - 1);
-      t.ymax = static_cast<double>(h - 1);
       t.value.resize(static_cast<size_t>(w * h));
       for (int64_t j = 0; j < h; ++j)
         for (int64_t i = 0; i < w; ++i)

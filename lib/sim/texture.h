@@ -72,7 +72,6 @@ struct LatticeTable {
   uint64_t seed = 0;       // the layer's hash seed
   int64_t i0 = 0, j0 = 0;  // first lattice cell
   int64_t w = 0, h = 0;    // cells per row, rows (0: no table)
-  double xmax = -1, ymax = -1;  // w - 1, h - 1: the last cell with four corners
   std::vector<uint16_t> value;  // (j - j0) * w + (i - i0); value = bits / 65536
 };
 struct LatticeTables {
