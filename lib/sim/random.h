@@ -41,13 +41,6 @@ class Rng {
   uint64_t state_;
 };
 
-// A standard normal variate that is a pure function of the hash `h`.
-inline double HashToNormal(uint64_t h) {
-  const double u1 = 1.0 - HashToUniform(Mix64(h));
-  const double u2 = HashToUniform(Mix64(h ^ 0x5851F42D4C957F2Dull));
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
-}
-
 // Standard normal quantiles at the centres of 4096 equal-probability bins: a normal
 // deviate from 12 bits of a hash (the exact inverse CDF, quantised; |z| <= 3.35)
 // without transcendental calls per sample (pixel and depth noise).
