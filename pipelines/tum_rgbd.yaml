@@ -7,10 +7,10 @@
 #   inspectmap run pipelines/tum_rgbd.yaml --dataset DIR --out RUN --set rgbd_config=my_tracker.yaml
 #
 # The camera comes from the folder name (fr1/fr2/fr3 presets, configs/tum/); the data set
-# and tracker settings from `rgbd_config` (`track --config`: configs/rgbd/tum_fr1.yaml).
+# and tracker settings from `rgbd_config` (`track --config`: configs/slam/tum_fr1.yaml).
 name: tum_rgbd
 variables:
-  rgbd_config: "${source_dir}/configs/rgbd/tum_fr1.yaml"
+  rgbd_config: "${source_dir}/configs/slam/tum_fr1.yaml"
   align: se3                 # the camera moves in 6 DoF: SE(3) alignment, no scale
 stages:
   - name: track

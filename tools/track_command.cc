@@ -1,5 +1,6 @@
-// inspectmap track --dataset DIR --out RUN: the RGB-D tracking and mapping system
-// (lib/rgbd) over a TUM folder, an inspection run with depth or a simulated run.
+// inspectmap track --dataset DIR --out RUN [--system rgbd|stereo|mono]: the keyframe
+// SLAM core (lib/slam) over a data set: RGB-D (TUM, inspection runs with depth),
+// stereo (EuRoC, KITTI with image_1, inspection runs) or monocular (any camera).
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <iostream>
@@ -8,48 +9,88 @@
 #include "commands.h"
 #include "export/export.h"
 #include "io/dataset.h"
-#include "rgbd/rgbd_run.h"
+#include "slam/slam_run.h"
+#include "util/options.h"
 #include "util/atomic_file.h"
 #include "util/progress.h"
 
 namespace inspectmap::tools {
+namespace {
+
+// The `track:` section of a --config file.
+struct TrackSection {
+  std::string system = "auto";
+  int64_t max_frames = 0;
+  void Visit(OptionVisitor& v) {
+    v.Field("system", &system, "rgbd, stereo, mono or auto");
+    v.Field("max_frames", &max_frames, "process at most this many frames (0 = all)");
+  }
+  void Check() const {
+    CheckOption(max_frames >= 0, "track.max_frames", "must be >= 0");
+  }
+};
+
+}  // namespace
 
 int RunTrack(int argc, char** argv) {
   CLI::App app(
-      "Track an RGB-D run and build its keyframe map: writes trajectory.txt (every tracked "
-      "frame, TUM format), keyframes.txt, map.bin, map.ply (coloured points), timing.csv, log.txt, "
-      "summary.json and config.yaml into RUN.",
+      "Track a run with the keyframe SLAM core (RGB-D, stereo or monocular) and build its "
+      "keyframe map: writes trajectory.txt (every tracked frame, TUM format, body poses), "
+      "keyframes.txt, map.bin, map.ply (coloured points), timing.csv, log.txt, summary.json, "
+      "config.yaml and manifest.json into RUN. Monocular runs have an arbitrary scale: "
+      "evaluate them with --align sim3.",
       "inspectmap track");
   std::string dataset_path, out;
   DatasetOptions dataset_options;
-  RgbdRunOptions options;
+  SlamRunOptions options;
   std::vector<std::string> overrides;
+  std::string system;
   bool force = false, quiet = false;
-  app.add_option("--dataset", dataset_path, "data set folder (TUM, inspection run, simulated run)")
+  app.add_option("--dataset", dataset_path,
+                 "data set folder (TUM, EuRoC, KITTI, inspection run, simulated run)")
       ->required();
+  app.add_option("--system", system,
+                 "rgbd, stereo, mono or auto (default: the config's track.system, else auto: rgbd "
+                 "with a depth stream, stereo with two cameras, else mono)");
   app.add_option("--out", out, "run folder to write")->required();
   AddDatasetOptions(app, &dataset_options);
-  app.add_option("--set", overrides, "override a tracker option of the rgbd: section, e.g. tracking.min_inliers=40 (repeatable)");
-  app.add_option("--max-frames", options.max_frames, "process at most N RGB-D pairs (0 = all)")
-      ->capture_default_str();
+  app.add_option("--set", overrides,
+                 "override a tracker option of the slam: section, e.g. tracking.min_inliers=40 (repeatable)");
+  int64_t max_frames = -1;
+  app.add_option("--max-frames", max_frames, "process at most N frames (default: the config's, 0 = all)");
   app.add_flag("--force", force, "replace an existing, non-empty run folder");
   app.add_flag("--quiet", quiet, "no progress output");
   if (int code = ParseCli(app, argc, argv); code >= 0) return code;
 
-  // --config FILE: its `dataset:` section (read while parsing) and its `rgbd:` section.
+  // --config FILE: its `dataset:` section (read while parsing), `track:` (system,
+  // max_frames) and `slam:` (the tracker; `rgbd:`, its name before issue 14, is read too).
+  // The tracker starts from the system's defaults (DefaultSlamOptions).
+  std::string config_file;
   if (CLI::Option* config = app.get_option("--config"); config->count() > 0)
-    ReadOptionsFile(config->as<std::string>(), "rgbd", &options.rgbd);
-  ApplyOverrides(overrides, "--set", &options.rgbd);
-  options.Check();
+    config_file = config->as<std::string>();
+  TrackSection track;
+  if (!config_file.empty()) ReadOptionsFile(config_file, "track", &track);
+  if (!system.empty()) track.system = system;
+  if (max_frames >= 0) track.max_frames = max_frames;
   const auto dataset = OpenDataset(dataset_path, dataset_options);
   for (const std::string& w : dataset->warnings()) std::cerr << "warning: " << w << "\n";
+  const DepthSource source = ResolveSystem(*dataset, track.system);
+  options.system = ToString(source);
+  options.max_frames = track.max_frames;
+  options.slam = DefaultSlamOptions(source);
+  if (!config_file.empty()) {
+    ReadOptionsFile(config_file, "rgbd", &options.slam);
+    ReadOptionsFile(config_file, "slam", &options.slam);
+  }
+  ApplyOverrides(overrides, "--set", &options.slam);
+  options.Check();
   AtomicOutputDir run_dir(out, force);
   Progress progress("track", quiet);
-  const RgbdRunResult result =
-      RunRgbd(*dataset, options, dataset_options.rgbd_max_gap_s,
+  const SlamRunResult result =
+      RunSlam(*dataset, options, dataset_options.rgbd_max_gap_s,
               [&](int64_t done, int64_t total) { progress.Update(done, total); });
   progress.Finish();
-  WriteRgbdRun(result, options, run_dir.temp_path());
+  WriteSlamRun(result, options, run_dir.temp_path());
   // The coloured point cloud of the map points (and the route), as `export --to ply`.
   ExportOptions cloud_options;
   cloud_options.search_dirs = {dataset_path};
@@ -57,11 +98,12 @@ int RunTrack(int argc, char** argv) {
   run_dir.Commit();
 
   double ms = 0;
-  for (const RgbdFrameResult& f : result.frames) ms += f.ms_features + f.ms_tracking + f.ms_mapping;
+  for (const FrameResult& f : result.frames) ms += f.ms_features + f.ms_tracking + f.ms_mapping;
   std::printf(
-      "tracked %lld of %lld frames (%lld lost in %zu spans, %lld relocalised), %zu keyframes, "
+      "%s: tracked %lld of %lld frames (%lld lost in %zu spans, %lld relocalised), %zu keyframes, "
       "%zu map points, %.1f ms per frame, %.1f s\n",
-      static_cast<long long>(result.tracked), static_cast<long long>(result.frames.size()),
+      options.system.c_str(), static_cast<long long>(result.tracked),
+      static_cast<long long>(result.frames.size()),
       static_cast<long long>(result.lost), result.lost_spans.size(),
       static_cast<long long>(result.relocalised), result.map.keyframes.size(),
       result.map.points.size(), result.frames.empty() ? 0.0 : ms / result.frames.size(),

@@ -1,6 +1,7 @@
-# Ceres residuals (IMU, wheel, planar prior) and the SE3 pose manifold.
+# Ceres residuals (IMU, wheel, planar prior, RGB-D, stereo, relative pose) and the SE3
+# pose manifold.
 # Ceres is public: the residuals derive from ceres::SizedCostFunction.
 inspectmap_module(optim
   SOURCES pose_manifold.cc imu_residual.cc wheel_residual.cc rgbd_residual.cc
-          relative_pose_residual.cc
+          relative_pose_residual.cc stereo_residual.cc
   PUBLIC_DEPS inspectmap::inertial Ceres::ceres)

@@ -1,11 +1,10 @@
-// Options of the RGB-D tracking and mapping system (issue 6, seed paper 001): one
-// struct per stage, all with defaults and units, nested under `rgbd:` sections of
-// configs/rgbd/*.yaml.
+// Options of the depth-image source of the keyframe SLAM core (lib/slam): the depth
+// range and noise (`depth:`, also the range of stereo depths) and the dense depth
+// alignment (`dense:`), sections of the `slam:` options (slam/slam_options.h).
 #pragma once
 
 #include <cmath>
 
-#include "features/orb_extractor.h"
 #include "util/options.h"
 
 namespace inspectmap {
@@ -36,82 +35,6 @@ struct RgbdDepthOptions {
     v.Field("max_point_depth_m", &max_point_depth_m, "new map points only up to this depth [m]");
     v.Field("sigma_inv_depth", &sigma_inv_depth,
             "inverse-depth noise k of sigma_z = k z^2 [1/m]");
-  }
-  void Check() const;
-};
-
-struct RgbdTrackingOptions {
-  double sigma_px = 1.0;              // Keypoint noise at level 0 [px] (x scale^level).
-  int max_hamming = 80;               // Largest ORB descriptor distance of a match [bits].
-  double ratio = 0.85;                // Best < ratio * second best within a window [-].
-  double last_frame_radius_px = 7.0;  // Search radius around the motion-model prediction [px].
-  double local_map_radius_px = 4.0;   // Search radius for the local map after a first pose [px].
-  int min_matches = 20;               // Matches needed before optimising a prediction [-].
-  int min_inliers = 30;               // Inliers for a frame to count as tracked [-].
-  int local_keyframes = 12;           // Keyframes whose points form the local map [-].
-  int optimisation_rounds = 4;        // Outlier classification rounds of the pose solve [-].
-  int iterations_per_round = 10;      // Ceres iterations per round [-].
-  int relocalisation_keyframes = 20;  // Recent keyframes matched against when lost [-].
-  bool subpixel_refinement = false;   // cornerSubPix on level-0 keypoints.
-  void Visit(OptionVisitor& v) {
-    v.Field("subpixel_refinement", &subpixel_refinement,
-            "refine level-0 keypoints to sub-pixel corner positions");
-    v.Field("sigma_px", &sigma_px, "keypoint noise at level 0 [px]");
-    v.Field("max_hamming", &max_hamming, "largest ORB descriptor distance of a match [bits]");
-    v.Field("ratio", &ratio, "best < ratio * second-best distance in a window");
-    v.Field("last_frame_radius_px", &last_frame_radius_px,
-            "search radius around the motion-model prediction [px]");
-    v.Field("local_map_radius_px", &local_map_radius_px,
-            "search radius for local-map points after a first pose [px]");
-    v.Field("min_matches", &min_matches, "matches needed before optimising a prediction");
-    v.Field("min_inliers", &min_inliers, "inliers for a frame to count as tracked");
-    v.Field("local_keyframes", &local_keyframes, "keyframes whose points form the local map");
-    v.Field("optimisation_rounds", &optimisation_rounds,
-            "outlier classification rounds of the motion-only solve");
-    v.Field("iterations_per_round", &iterations_per_round, "Ceres iterations per round");
-    v.Field("relocalisation_keyframes", &relocalisation_keyframes,
-            "recent keyframes matched against when tracking is lost");
-  }
-  void Check() const;
-};
-
-struct RgbdKeyframeOptions {
-  double min_tracked_ratio = 0.75;  // New keyframe when tracked < ratio x reference's [-].
-  int max_frames = 30;              // ... or after this many frames [-].
-  int min_close_tracked = 100;      // ... or when fewer close points are tracked [-]
-  int min_close_untracked = 70;     //     and this many close keypoints are unmatched [-].
-  void Visit(OptionVisitor& v) {
-    v.Field("min_tracked_ratio", &min_tracked_ratio,
-            "new keyframe when tracked points < ratio x the reference keyframe's");
-    v.Field("max_frames", &max_frames, "new keyframe at the latest after this many frames");
-    v.Field("min_close_tracked", &min_close_tracked,
-            "new keyframe when fewer close points are tracked ...");
-    v.Field("min_close_untracked", &min_close_untracked,
-            "... and this many close keypoints with depth are unmatched");
-  }
-  void Check() const;
-};
-
-struct RgbdMappingOptions {
-  bool local_ba = true;        // Run local bundle adjustment after each keyframe.
-  int ba_keyframes = 10;       // Covisible keyframes optimised with the new one [-].
-  int ba_fixed_keyframes = 20; // Largest number of fixed keyframes anchoring it [-].
-  int ba_iterations = 10;      // Ceres iterations, before and after outlier removal [-].
-  double min_found_ratio = 0.25;  // Cull points found in < ratio of the frames that see them.
-  // At the end, re-solve every non-keyframe pose against the final map (off: on the
-  // simulated desk it raised the 1-frame RPE from 1.4 to 1.6 mm at equal ATE).
-  bool final_pose_refinement = false;
-  void Visit(OptionVisitor& v) {
-    v.Field("final_pose_refinement", &final_pose_refinement,
-            "at the end, re-solve every non-keyframe pose against the final landmarks");
-    v.Field("local_ba", &local_ba, "run local bundle adjustment after each keyframe");
-    v.Field("ba_keyframes", &ba_keyframes, "covisible keyframes optimised with the new one");
-    v.Field("ba_fixed_keyframes", &ba_fixed_keyframes,
-            "largest number of fixed keyframes anchoring the local BA");
-    v.Field("ba_iterations", &ba_iterations,
-            "Ceres iterations, before and after outlier removal");
-    v.Field("min_found_ratio", &min_found_ratio,
-            "cull points found in fewer than this share of the frames that should see them");
   }
   void Check() const;
 };
@@ -154,24 +77,6 @@ struct RgbdDenseOptions {
             "larger corrections of the feature pose are refused [deg]");
     v.Field("reference_keyframes", &reference_keyframes,
             "newest keyframes whose depth maps are kept");
-  }
-  void Check() const;
-};
-
-struct RgbdOptions {
-  OrbExtractorOptions orb;
-  RgbdDepthOptions depth;
-  RgbdTrackingOptions tracking;
-  RgbdKeyframeOptions keyframes;
-  RgbdMappingOptions mapping;
-  RgbdDenseOptions dense;
-  void Visit(OptionVisitor& v) {
-    v.Section("orb", &orb);
-    v.Section("depth", &depth);
-    v.Section("tracking", &tracking);
-    v.Section("keyframes", &keyframes);
-    v.Section("mapping", &mapping);
-    v.Section("dense", &dense);
   }
   void Check() const;
 };

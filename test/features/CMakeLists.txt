@@ -34,3 +34,16 @@ endif()
 inspectmap_test(features robust_matching SOURCES robust_matching_test.cc
                 DEPS inspectmap::features opencv_core opencv_features2d opencv_imgproc
                      opencv_calib3d)
+# Rectified stereo matching (ORB-SLAM2 style row search + SAD sub-pixel refinement).
+inspectmap_test(features stereo_matching SOURCES stereo_matching_test.cc
+                DEPS inspectmap::features opencv_core opencv_imgproc opencv_calib3d)
+# 1000 x 1000 keypoints on a 752x480 EuRoC frame (target well under 3 ms).
+inspectmap_benchmark(features stereo SOURCES stereo_benchmark.cc
+                     DEPS inspectmap::features opencv_core opencv_imgproc)
+if(TARGET bench_features_stereo)
+  target_compile_definitions(bench_features_stereo PRIVATE
+      INSPECTMAP_SHARED_DATA_DEFAULT="${INSPECTMAP_SHARED_DATA}")
+endif()
+# Two-view map initialisation (H / F model selection, pose, triangulation) on synthetic scenes.
+inspectmap_test(features two_view_init SOURCES two_view_init_test.cc
+                DEPS inspectmap::features opencv_core)

@@ -19,7 +19,7 @@ TEST(TrackCli, TracksTheFr1XyzSliceAndEvalReadsTheResult) {
   const std::string ds = test::Shared("tum/rgbd_dataset_freiburg1_xyz");
   const std::string run = (tmp / "run").string();
   const auto r = RunCli("track --quiet --dataset " + ds + " --config " +
-                        std::string(INSPECTMAP_SOURCE_DIR) + "/configs/rgbd/tum_fr1.yaml --out " + run);
+                        std::string(INSPECTMAP_SOURCE_DIR) + "/configs/slam/tum_fr1.yaml --out " + run);
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("tracked 32 of 32 frames (0 lost"), std::string::npos) << r.out;
   for (const char* f : {"trajectory.txt", "keyframes.txt", "map.bin", "map.ply", "timing.csv",
@@ -60,13 +60,22 @@ TEST(TrackCli, BadInputIsOneLineAndExit2) {
                                " --rgbd-max-gap 0.005");
   EXPECT_EQ(no_pairs.code, 2) << no_pairs.out;
   EXPECT_NE(no_pairs.out.find("no colour/depth pairs"), std::string::npos) << no_pairs.out;
-  // An EuRoC run has no depth: a clear error, no run folder.
+  // An EuRoC run has no depth: asked for RGB-D, a clear error, no run folder.
   IM_REQUIRE_SHARED_DATA("euroc/V1_01_easy_first95");
-  const auto no_depth = RunCli("track --dataset " + test::Shared("euroc/V1_01_easy_first95") +
+  const auto no_depth = RunCli("track --system rgbd --dataset " + test::Shared("euroc/V1_01_easy_first95") +
                                " --out " + (tmp / "r").string());
   EXPECT_EQ(no_depth.code, 2) << no_depth.out;
   EXPECT_NE(no_depth.out.find("no depth stream"), std::string::npos) << no_depth.out;
   EXPECT_FALSE(fs::exists(tmp / "r"));
+  // An unknown system is one line naming the option.
+  const auto bad_system = RunCli("track --system lidar --dataset " + ds + " --out " + (tmp / "r").string());
+  EXPECT_EQ(bad_system.code, 2) << bad_system.out;
+  EXPECT_NE(bad_system.out.find("unknown system 'lidar'"), std::string::npos) << bad_system.out;
+  // A monocular sequence that never moves is not initialised: exit 1, reported.
+  const auto still = RunCli("track --system mono --max-frames 30 --dataset " +
+                            test::Shared("euroc/V1_01_easy_first95") + " --out " + (tmp / "m").string());
+  EXPECT_EQ(still.code, 1) << still.out;
+  EXPECT_NE(still.out.find("not initialised"), std::string::npos) << still.out;
 }
 
 }  // namespace

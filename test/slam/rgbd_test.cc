@@ -1,6 +1,6 @@
 // The RGB-D system end to end on a short simulated office-desk run (exact ground
 // truth) and on the real TUM fr1/xyz slice; loss and recovery; bad inputs.
-#include "rgbd/rgbd_run.h"
+#include "slam/slam_run.h"
 
 #include <gtest/gtest.h>
 
@@ -24,7 +24,7 @@ namespace fs = std::filesystem;
 
 fs::path SourceDir() { return fs::path(INSPECTMAP_SOURCE_DIR); }
 
-double AteRmse(const Trajectory& ref, const RgbdRunResult& r) {
+double AteRmse(const Trajectory& ref, const SlamRunResult& r) {
   EvalOptions eo;
   eo.align = "se3";
   return Evaluate(ref, ToTrajectory(r.trajectory), eo).ate_trans_m.rmse;
@@ -32,7 +32,7 @@ double AteRmse(const Trajectory& ref, const RgbdRunResult& r) {
 
 // Position RMSE with the estimate anchored at its first pose (no fitted alignment:
 // a 1.5 s sweep is too short and straight for one), so drift counts in full.
-double AnchoredRmse(const Trajectory& ref, const RgbdRunResult& r) {
+double AnchoredRmse(const Trajectory& ref, const SlamRunResult& r) {
   if (r.trajectory.empty()) return 1e9;
   const auto g0 = ref.PoseAt(r.trajectory.front().t_ns);
   if (!g0) return 1e9;
@@ -83,9 +83,9 @@ class SimulatedDesk : public ::testing::Test {
     }
     return files;
   }
-  RgbdRunResult Run(const fs::path& run) const {
+  SlamRunResult Run(const fs::path& run) const {
     const auto ds = OpenDataset(run);
-    return RunRgbd(*ds, RgbdRunOptions{});
+    return RunSlam(*ds, SlamRunOptions{});
   }
   Trajectory GroundTruth() const { return ReadTrajectory(dir_->path() / "run/groundtruth.txt"); }
 
@@ -95,7 +95,7 @@ class SimulatedDesk : public ::testing::Test {
 test::TempDir* SimulatedDesk::dir_ = nullptr;
 
 TEST_F(SimulatedDesk, TracksEveryFrameWithMillimetreAccuracy) {
-  const RgbdRunResult r = Run(dir_->path() / "run");
+  const SlamRunResult r = Run(dir_->path() / "run");
   EXPECT_EQ(r.pairs, 46);
   EXPECT_EQ(r.tracked, 46);
   EXPECT_EQ(r.lost, 0);
@@ -109,8 +109,8 @@ TEST_F(SimulatedDesk, TracksEveryFrameWithMillimetreAccuracy) {
 }
 
 TEST_F(SimulatedDesk, Deterministic) {
-  const RgbdRunResult a = Run(dir_->path() / "run");
-  const RgbdRunResult b = Run(dir_->path() / "run");
+  const SlamRunResult a = Run(dir_->path() / "run");
+  const SlamRunResult b = Run(dir_->path() / "run");
   ASSERT_EQ(a.trajectory.size(), b.trajectory.size());
   for (size_t i = 0; i < a.trajectory.size(); ++i) {
     EXPECT_EQ(a.trajectory[i].T_wc.translation(), b.trajectory[i].T_wc.translation());
@@ -127,7 +127,7 @@ TEST_F(SimulatedDesk, BlackOutIsLostThenRecovered) {
     cv::imwrite(rgb[k].string(), cv::Mat(480, 640, CV_8UC3, cv::Scalar::all(0)));
     cv::imwrite(depth[k].string(), cv::Mat(480, 640, CV_16U, cv::Scalar::all(0)));
   }
-  const RgbdRunResult r = Run(run);
+  const SlamRunResult r = Run(run);
   ASSERT_EQ(r.lost_spans.size(), 1u);
   EXPECT_EQ(r.lost_spans[0].first_index, 15);
   EXPECT_EQ(r.lost_spans[0].last_index, 19);
@@ -147,7 +147,7 @@ TEST_F(SimulatedDesk, OverexposedFramesAreLost) {
   const fs::path run = Copy("white");
   const auto rgb = Files(run, "rgb.txt");
   for (int k = 30; k < 33; ++k) cv::imwrite(rgb[k].string(), cv::Mat(480, 640, CV_8UC3, cv::Scalar::all(255)));
-  const RgbdRunResult r = Run(run);
+  const SlamRunResult r = Run(run);
   ASSERT_EQ(r.lost_spans.size(), 1u);
   EXPECT_EQ(r.lost_spans[0].first_index, 30);
   EXPECT_EQ(r.lost_spans[0].last_index, 32);
@@ -158,7 +158,7 @@ TEST_F(SimulatedDesk, StartWithoutTextureInitialisesLater) {
   const fs::path run = Copy("late");
   const auto rgb = Files(run, "rgb.txt");
   for (int k = 0; k < 10; ++k) cv::imwrite(rgb[k].string(), cv::Mat(480, 640, CV_8UC3, cv::Scalar::all(90)));
-  const RgbdRunResult r = Run(run);
+  const SlamRunResult r = Run(run);
   ASSERT_FALSE(r.frames.empty());
   for (int k = 0; k < 10; ++k) EXPECT_FALSE(r.frames[k].tracked);
   EXPECT_TRUE(r.frames[10].initialised);
@@ -171,7 +171,7 @@ TEST_F(SimulatedDesk, AllZeroOrSaturatedDepthNeverInitialises) {
     const fs::path run = Copy("depth" + std::to_string(value));
     for (const fs::path& d : Files(run, "depth.txt"))
       cv::imwrite(d.string(), cv::Mat(480, 640, CV_16U, cv::Scalar::all(value)));
-    const RgbdRunResult r = Run(run);
+    const SlamRunResult r = Run(run);
     EXPECT_EQ(r.tracked, 0) << value;
     EXPECT_TRUE(r.trajectory.empty()) << value;
     ASSERT_EQ(r.lost_spans.size(), 1u) << value;
@@ -194,7 +194,7 @@ TEST_F(SimulatedDesk, FramesWithoutDepthPartnerAreSkippedAndCounted) {
     out << l << "\n";
   }
   out.close();
-  const RgbdRunResult r = Run(run);
+  const SlamRunResult r = Run(run);
   EXPECT_EQ(r.pairs, 42);
   EXPECT_EQ(r.colour_without_depth, 4);
   EXPECT_EQ(r.tracked, 42);
@@ -216,7 +216,7 @@ TEST_F(SimulatedDesk, DroppedAndTruncatedImagesAreReported) {
   const auto depth = Files(run, "depth.txt");
   cv::imwrite(depth[30].string(), cv::Mat(240, 320, CV_16U, cv::Scalar::all(5000)));
   const auto ds = OpenDataset(run);
-  const RgbdRunResult r = RunRgbd(*ds, RgbdRunOptions{});
+  const SlamRunResult r = RunSlam(*ds, SlamRunOptions{});
   EXPECT_GE(r.unreadable, 1);
   EXPECT_FALSE(r.frames.empty());
   bool truncated_logged = false;
@@ -241,7 +241,7 @@ TEST(RgbdRun, RejectsDatasetWithoutDepth) {
   EXPECT_THROW(
       {
         const auto ds = OpenDataset(tmp.path() / "run");
-        RunRgbd(*ds, RgbdRunOptions{});
+        RunSlam(*ds, SlamRunOptions{});
       },
       InputError);
 }
@@ -250,7 +250,7 @@ TEST(RgbdRun, RealTumFr1XyzSlice) {
   IM_REQUIRE_SHARED_DATA("tum/rgbd_dataset_freiburg1_xyz");
   const fs::path dir = test::SharedDataDir() / "tum/rgbd_dataset_freiburg1_xyz";
   const auto ds = OpenDataset(dir);
-  const RgbdRunResult r = RunRgbd(*ds, RgbdRunOptions{});
+  const SlamRunResult r = RunSlam(*ds, SlamRunOptions{});
   EXPECT_EQ(r.pairs, 32);
   EXPECT_EQ(r.tracked, 32);
   const double ate = AteRmse(ReadTrajectory(dir / "groundtruth.txt"), r);
@@ -262,7 +262,7 @@ TEST(RgbdRun, RealTumFr1DeskSlice) {
   IM_REQUIRE_SHARED_DATA("tum/rgbd_dataset_freiburg1_desk");
   const fs::path dir = test::SharedDataDir() / "tum/rgbd_dataset_freiburg1_desk";
   const auto ds = OpenDataset(dir);
-  const RgbdRunResult r = RunRgbd(*ds, RgbdRunOptions{});
+  const SlamRunResult r = RunSlam(*ds, SlamRunOptions{});
   EXPECT_EQ(r.tracked, static_cast<int64_t>(r.pairs));
   const double ate = AteRmse(ReadTrajectory(dir / "groundtruth.txt"), r);
   std::printf("TUM fr1/desk slice: ATE %.5f m\n", ate);
@@ -274,13 +274,13 @@ TEST(RgbdRun, DenseAlignmentIsUsedAndHelpsOnFr1Desk) {
   const fs::path dir = test::SharedDataDir() / "tum/rgbd_dataset_freiburg1_desk";
   const auto ds = OpenDataset(dir);
   const Trajectory gt = ReadTrajectory(dir / "groundtruth.txt");
-  RgbdRunOptions sparse;
-  sparse.rgbd.dense.enabled = false;
-  const RgbdRunResult with = RunRgbd(*ds, RgbdRunOptions{});
-  const RgbdRunResult without = RunRgbd(*ds, sparse);
+  SlamRunOptions sparse;
+  sparse.slam.dense.enabled = false;
+  const SlamRunResult with = RunSlam(*ds, SlamRunOptions{});
+  const SlamRunResult without = RunSlam(*ds, sparse);
   int refined = 0;
-  for (const RgbdFrameResult& f : with.frames) refined += f.dense_points > 1000;
-  for (const RgbdFrameResult& f : without.frames) EXPECT_EQ(f.dense_points, 0);
+  for (const FrameResult& f : with.frames) refined += f.dense_points > 1000;
+  for (const FrameResult& f : without.frames) EXPECT_EQ(f.dense_points, 0);
   EXPECT_GE(refined, 7);  // every frame after the first (8 of 9) aligns ~3000 samples
   const double a = AteRmse(gt, with), b = AteRmse(gt, without);
   std::printf("fr1/desk slice: ATE %.5f m with the dense alignment, %.5f m without\n", a, b);

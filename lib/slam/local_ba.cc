@@ -1,5 +1,5 @@
 // Local bundle adjustment (see local_ba.h).
-#include "rgbd/local_ba.h"
+#include "slam/local_ba.h"
 
 #include <ceres/ceres.h>
 
@@ -7,17 +7,14 @@
 #include <array>
 #include <cmath>
 #include <map>
+#include <memory>
 #include <set>
 
 #include "optim/pose_manifold.h"
 #include "optim/relative_pose_residual.h"
-#include "optim/rgbd_residual.h"
 
-namespace inspectmap::rgbd {
+namespace inspectmap::slam {
 namespace {
-
-constexpr double kChi2Depth = 7.815;
-constexpr double kChi2Mono = 5.991;
 
 struct Obs {
   int64_t lm, kf;
@@ -26,20 +23,10 @@ struct Obs {
 
 }  // namespace
 
-RgbdResidual* NewObservationResidual(const CameraModel& camera, const RgbdOptions& options,
-                                     const std::vector<double>& level_scale,
-                                     const Eigen::Vector2d& uv, double depth_m, int octave) {
-  const int level = std::clamp(octave, 0, static_cast<int>(level_scale.size()) - 1);
-  return new RgbdResidual(&camera, uv, depth_m,
-                          options.tracking.sigma_px * level_scale[static_cast<size_t>(level)],
-                          options.depth.sigma_inv_depth);
-}
-
-LocalBaStats LocalBundleAdjust(const CameraModel& camera, const RgbdOptions& options,
-                               const std::vector<double>& level_scale, int64_t keyframe_id,
-                               WorkingMap* map) {
+LocalBaStats LocalBundleAdjust(const ObservationModel& model, const SlamOptions& options,
+                               int64_t keyframe_id, WorkingMap* map) {
   LocalBaStats stats;
-  const RgbdMappingOptions& mo = options.mapping;
+  const MappingOptions& mo = options.mapping;
   std::vector<int64_t> local = {keyframe_id};
   for (int64_t id : map->BestCovisible(keyframe_id, mo.ba_keyframes)) local.push_back(id);
   const std::set<int64_t> local_set(local.begin(), local.end());
@@ -84,12 +71,31 @@ LocalBaStats LocalBundleAdjust(const CameraModel& camera, const RgbdOptions& opt
   auto make_residual = [&](const Obs& o) {
     const Keyframe& kf = map->keyframes.at(o.kf);
     const cv::KeyPoint& kp = kf.keypoints[static_cast<size_t>(o.kp)];
-    return NewObservationResidual(camera, options, level_scale, Eigen::Vector2d(kp.pt.x, kp.pt.y),
-                                  kf.depth[static_cast<size_t>(o.kp)], kp.octave);
+    const size_t i = static_cast<size_t>(o.kp);
+    return model.New(Eigen::Vector2d(kp.pt.x, kp.pt.y), kf.depth[i], kf.u_right.empty() ? -1.f : kf.u_right[i],
+                     kp.octave);
   };
+  // One residual per observation, built once; an observation that cannot be evaluated
+  // at the start (behind a camera) is left out, as Ceres stops at a failed evaluation.
+  std::vector<std::unique_ptr<ObservationResidual>> residuals(obs.size());
+  std::vector<char> use(obs.size(), 1);
+  auto chi2_of = [&](size_t k, bool* ok) {
+    const Obs& o = obs[k];
+    const double* params[] = {poses[o.kf].data(), points[o.lm].data()};
+    double r[3];
+    *ok = residuals[k]->Evaluate(params, r, nullptr);
+    return r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+  };
+  for (size_t k = 0; k < obs.size(); ++k) {
+    residuals[k].reset(make_residual(obs[k]));
+    bool ok = false;
+    chi2_of(k, &ok);
+    use[k] = ok;
+  }
   auto solve = [&](const std::vector<char>& use) {
     ceres::Problem::Options po;
     po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
     ceres::Problem problem(po);
     for (auto& [id, p] : poses) {
       problem.AddParameterBlock(p.data(), 7, &manifold);
@@ -100,18 +106,19 @@ LocalBaStats LocalBundleAdjust(const CameraModel& camera, const RgbdOptions& opt
       if (!use[k]) continue;
       const Obs& o = obs[k];
       const bool depth = map->keyframes.at(o.kf).depth[static_cast<size_t>(o.kp)] > 0;
-      problem.AddResidualBlock(make_residual(o),
+      problem.AddResidualBlock(residuals[k].get(),
                                new ceres::HuberLoss(std::sqrt(depth ? kChi2Depth : kChi2Mono)),
                                poses[o.kf].data(), points[o.lm].data());
       ++n;
     }
     // Dense depth alignments between keyframes of the problem.
+    std::vector<std::unique_ptr<RelativePoseResidual>> dense;
     for (auto& [id, p] : poses) {
       const Keyframe& kf = map->keyframes.at(id);
       if (kf.dense_reference < 0 || !poses.count(kf.dense_reference)) continue;
       if (!local_set.count(id) && !local_set.count(kf.dense_reference)) continue;
-      problem.AddResidualBlock(new RelativePoseResidual(kf.T_ref_kf, kf.dense_information), nullptr,
-                               poses[kf.dense_reference].data(), p.data());
+      dense.emplace_back(new RelativePoseResidual(kf.T_ref_kf, kf.dense_information));
+      problem.AddResidualBlock(dense.back().get(), nullptr, poses[kf.dense_reference].data(), p.data());
     }
     if (n == 0) return;
     ceres::Solver::Options so;
@@ -125,18 +132,14 @@ LocalBaStats LocalBundleAdjust(const CameraModel& camera, const RgbdOptions& opt
     stats.final_cost = summary.final_cost;
   };
 
-  std::vector<char> use(obs.size(), 1);
   solve(use);
   // Classify observations with the solved values.
   std::vector<char> bad(obs.size(), 0);
   for (size_t k = 0; k < obs.size(); ++k) {
     const Obs& o = obs[k];
     const bool depth = map->keyframes.at(o.kf).depth[static_cast<size_t>(o.kp)] > 0;
-    std::unique_ptr<RgbdResidual> res(make_residual(o));
-    const double* params[] = {poses[o.kf].data(), points[o.lm].data()};
-    double r[3];
-    const bool ok = res->Evaluate(params, r, nullptr);
-    const double chi2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+    bool ok = false;
+    const double chi2 = chi2_of(k, &ok);
     bad[k] = !ok || chi2 > (depth ? kChi2Depth : kChi2Mono);
   }
   int n_bad = 0;
@@ -165,4 +168,4 @@ LocalBaStats LocalBundleAdjust(const CameraModel& camera, const RgbdOptions& opt
   return stats;
 }
 
-}  // namespace inspectmap::rgbd
+}  // namespace inspectmap::slam

@@ -1,10 +1,10 @@
-// Working map bookkeeping (see rgbd_map.h).
-#include "rgbd/rgbd_map.h"
+// Working map bookkeeping (see working_map.h).
+#include "slam/working_map.h"
 
 #include <algorithm>
 #include <cstring>
 
-namespace inspectmap::rgbd {
+namespace inspectmap::slam {
 
 void WorkingMap::AddObservation(int64_t lm_id, int64_t kf_id, int kp) {
   auto lm = landmarks.find(lm_id);
@@ -33,6 +33,27 @@ void WorkingMap::RemoveLandmark(int64_t lm_id) {
     if (kf != keyframes.end() && kf->second.point_ids[kp] == lm_id) kf->second.point_ids[kp] = -1;
   }
   landmarks.erase(lm);
+}
+
+void WorkingMap::ReplaceLandmark(int64_t old_id, int64_t keep_id) {
+  if (old_id == keep_id) return;
+  auto old_it = landmarks.find(old_id);
+  auto keep_it = landmarks.find(keep_id);
+  if (old_it == landmarks.end() || keep_it == landmarks.end()) return;
+  Landmark& keep = keep_it->second;
+  for (const auto& [kf_id, kp] : old_it->second.observations) {
+    auto kf = keyframes.find(kf_id);
+    if (kf == keyframes.end()) continue;
+    if (keep.observations.count(kf_id)) {
+      if (kf->second.point_ids[kp] == old_id) kf->second.point_ids[kp] = -1;
+      continue;
+    }
+    keep.observations[kf_id] = kp;
+    kf->second.point_ids[kp] = keep_id;
+  }
+  keep.visible += old_it->second.visible;
+  keep.found += old_it->second.found;
+  landmarks.erase(old_it);
 }
 
 void WorkingMap::UpdateCovisibility(int64_t kf_id) {
@@ -103,4 +124,4 @@ void WorkingMap::UpdateDescriptor(int64_t lm_id) {
   std::memcpy(lm.descriptor.data(), ds[best], 32);
 }
 
-}  // namespace inspectmap::rgbd
+}  // namespace inspectmap::slam

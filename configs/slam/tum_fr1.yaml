@@ -1,11 +1,11 @@
 # RGB-D tracking and mapping on TUM freiburg1 (Kinect v1, 640x480, 30 Hz):
-#   inspectmap track --dataset rgbd_dataset_freiburg1_xyz --config configs/rgbd/tum_fr1.yaml --out RUN
-# Every key is optional (the defaults are in lib/rgbd/rgbd_options.h; a run writes all
+#   inspectmap track --dataset rgbd_dataset_freiburg1_xyz --config configs/slam/tum_fr1.yaml --out RUN
+# Every key is optional (the defaults are in lib/slam/slam_options.h (depth, dense: lib/rgbd/rgbd_options.h); a run writes all
 # of them, effective, to RUN/config.yaml). The camera comes from the data set
 # (configs/tum/fr1.yaml, chosen by the folder name).
 dataset:
   tum_preset: fr1
-rgbd:
+slam:
   orb:
     num_features: 1000      # ORB-SLAM's TUM setting
     num_levels: 8

@@ -1,5 +1,5 @@
-// RGB-D tracking and mapping (see rgbd_tracker.h).
-#include "rgbd/rgbd_tracker.h"
+// The keyframe SLAM core: tracking, keyframes and local mapping (see keyframe_tracker.h).
+#include "slam/keyframe_tracker.h"
 
 #include <ceres/ceres.h>
 
@@ -10,61 +10,38 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <optional>
 #include <set>
 
 #include "features/matching.h"
+#include "features/stereo_matching.h"
+#include "features/two_view_init.h"
+#include "geometry/triangulation.h"
 #include "optim/pose_manifold.h"
-#include "optim/rgbd_residual.h"
 #include "rgbd/dense_depth.h"
-#include "rgbd/local_ba.h"
-#include "rgbd/rgbd_map.h"
+#include "slam/local_ba.h"
+#include "slam/observation.h"
+#include "slam/working_map.h"
 #include "util/error.h"
 
 namespace inspectmap {
 
-using rgbd::Hamming;
-using rgbd::Keyframe;
-using rgbd::Landmark;
+using slam::Hamming;
+using slam::Keyframe;
+using slam::Landmark;
+using slam::ObservationModel;
+using slam::ObservationResidual;
 
 namespace {
 
-constexpr double kChi2Depth = 7.815;  // 95% of chi2 with 3 dof
-constexpr double kChi2Mono = 5.991;   // 95% of chi2 with 2 dof
+constexpr double kChi2Depth = slam::kChi2Depth;
+constexpr double kChi2Mono = slam::kChi2Mono;
 
 double MsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// Keypoints bucketed in square cells for window queries.
-class KeypointGrid {
- public:
-  void Build(const std::vector<cv::KeyPoint>& kps, int width, int height) {
-    cols_ = std::max(1, (width + kCell - 1) / kCell);
-    rows_ = std::max(1, (height + kCell - 1) / kCell);
-    cells_.assign(static_cast<size_t>(cols_ * rows_), {});
-    for (size_t i = 0; i < kps.size(); ++i) {
-      const int c = std::clamp(static_cast<int>(kps[i].pt.x) / kCell, 0, cols_ - 1);
-      const int r = std::clamp(static_cast<int>(kps[i].pt.y) / kCell, 0, rows_ - 1);
-      cells_[static_cast<size_t>(r * cols_ + c)].push_back(static_cast<int>(i));
-    }
-  }
-  template <typename F>
-  void Query(double u, double v, double radius, F&& f) const {
-    const int c0 = std::max(0, static_cast<int>(std::floor((u - radius) / kCell)));
-    const int c1 = std::min(cols_ - 1, static_cast<int>(std::floor((u + radius) / kCell)));
-    const int r0 = std::max(0, static_cast<int>(std::floor((v - radius) / kCell)));
-    const int r1 = std::min(rows_ - 1, static_cast<int>(std::floor((v + radius) / kCell)));
-    for (int r = r0; r <= r1; ++r)
-      for (int c = c0; c <= c1; ++c)
-        for (int i : cells_[static_cast<size_t>(r * cols_ + c)]) f(i);
-  }
-
- private:
-  static constexpr int kCell = 16;
-  int cols_ = 0, rows_ = 0;
-  std::vector<std::vector<int>> cells_;
-};
 
 // True if the 3x3 neighbourhood of (u, v) holds no depth farther than
 // `max_relative_spread` x z from z: corners sit on depth edges, where the registered
@@ -87,12 +64,13 @@ struct Frame {
   TimeNs t_ns = 0;
   std::vector<cv::KeyPoint> kps;
   cv::Mat desc;
-  std::vector<float> depth;
+  std::vector<float> depth;    // per keypoint [m], 0 if none (depth image or stereo)
+  std::vector<float> u_right;  // stereo: right-image u [px] per keypoint, -1 if none
   std::vector<std::array<uint8_t, 3>> rgb;
   std::vector<int64_t> point_ids;  // matched landmark per keypoint, -1 if none
   std::vector<char> outlier;
   std::set<int64_t> matched;       // landmarks matched in this frame
-  KeypointGrid grid;
+  slam::KeypointCells grid;
   SE3 T_wc;
   std::string image_path, depth_path;
   cv::Mat depth_m;  // the frame's depth image (shared, not copied)
@@ -126,13 +104,14 @@ struct Frame {
 struct PoseObservation {
   Eigen::Vector2d uv;
   float depth = 0;
+  float u_right = -1;
   int octave = 0;
   Eigen::Vector3d p_w;
 };
 
 // A tracked frame's inlier match, kept for the final pose refinement.
 struct FrameMatch {
-  float u, v, depth;
+  float u, v, depth, u_right;
   int octave;
   int64_t landmark;
 };
@@ -148,13 +127,15 @@ struct FrameRecord {
 
 }  // namespace
 
-struct RgbdTracker::Impl {
+struct KeyframeTracker::Impl {
   const CameraModel& camera;
-  RgbdOptions options;
+  SlamOptions options;
+  TrackerSetup setup;
   OrbExtractor orb;
   std::vector<double> level_scale;
-  rgbd::WorkingMap map;
-  RgbdTrackState state = RgbdTrackState::kNotInitialised;
+  ObservationModel model;
+  slam::WorkingMap map;
+  TrackState state = TrackState::kNotInitialised;
   Frame last;
   bool has_velocity = false;
   SE3 velocity;  // T_wc_{k-1}^-1 T_wc_k
@@ -167,20 +148,43 @@ struct RgbdTracker::Impl {
   mutable SE3Manifold manifold;
   std::unique_ptr<rgbd::RayTable> rays;                 // built at the first depth image
   std::map<int64_t, rgbd::DepthReference> depth_refs;  // newest keyframes' depth maps
+  // Monocular initialisation: the reference frame and where its keypoints were last
+  // matched (the next search's centres).
+  std::optional<Frame> init_reference;
+  std::vector<cv::Point2f> init_predicted;
+  std::vector<Frame> init_pending;  // frames after the reference, localised once the map exists
 
-  Impl(const CameraModel& cam, const RgbdOptions& o) : camera(cam), options(o), orb(o.orb) {
-    for (int l = 0; l < o.orb.num_levels; ++l)
-      level_scale.push_back(std::pow(o.orb.scale_factor, l));
+  Impl(const CameraModel& cam, const SlamOptions& o, const TrackerSetup& su)
+      : camera(cam),
+        options(o),
+        setup(su),
+        orb(o.orb),
+        model(cam, o, su.source == DepthSource::kStereo ? cam.fx() * su.baseline_m : 0.0) {
+    level_scale = model.level_scale();
   }
 
-  int Octave(const cv::KeyPoint& kp) const {
-    return std::clamp(kp.octave, 0, static_cast<int>(level_scale.size()) - 1);
+  bool mono() const { return setup.source == DepthSource::kMono; }
+  bool stereo() const { return setup.source == DepthSource::kStereo; }
+  // Points closer than this to a camera are not projected or matched [m].
+  double MinZ() const { return mono() ? 1e-6 : options.depth.min_depth_m; }
+  // Stereo: the depth up to which one frame's points are "close" [m].
+  double CloseDepth() const {
+    return stereo() ? options.stereo.close_depth_baselines * setup.baseline_m
+                    : options.depth.max_point_depth_m;
   }
+
+  ObservationResidual* NewResidual(const Frame& f, size_t i) const {
+    return model.New(Eigen::Vector2d(f.kps[i].pt.x, f.kps[i].pt.y), f.depth[i], f.u_right[i],
+                     f.kps[i].octave);
+  }
+
+  int Octave(const cv::KeyPoint& kp) const { return model.Octave(kp.octave); }
+  int Octave(int octave) const { return model.Octave(octave); }
 
   // Camera motion from the colour stamp to the depth stamp, from the constant-velocity
   // model: unsynchronised sensors (TUM fr1: depth +-15 ms from colour) otherwise put
   // every depth point where the camera was, not where it is.
-  std::optional<SE3> ColourFromDepthMotion(const RgbdFrameInput& in) const {
+  std::optional<SE3> ColourFromDepthMotion(const TrackerInput& in) const {
     if (!options.depth.compensate_time_offset || !has_velocity || in.depth_t_ns == 0 ||
         in.depth_t_ns == in.t_ns || velocity_dt_ns <= 0)
       return std::nullopt;
@@ -213,7 +217,34 @@ struct RgbdTracker::Impl {
     }
   }
 
-  Frame Prepare(const RgbdFrameInput& in) const {
+  // Stereo depth: ORB of the right image, matched along the rows (sub-pixel SAD).
+  void StereoDepth(const TrackerInput& in, Frame* f) const {
+    const FeatureSet right = orb.Extract(in.right_image);
+    if (right.keypoints.empty() || f->kps.empty()) return;
+    cv::Mat left_grey, right_grey;
+    if (in.image.channels() == 3) cv::cvtColor(in.image, left_grey, cv::COLOR_BGR2GRAY);
+    else left_grey = in.image;
+    if (in.right_image.channels() == 3) cv::cvtColor(in.right_image, right_grey, cv::COLOR_BGR2GRAY);
+    else right_grey = in.right_image;
+    const double bf = model.bf();
+    StereoMatchOptions so = options.stereo.match;
+    so.scale_factor = options.orb.scale_factor;
+    if (so.min_disparity_px == 0) so.min_disparity_px = bf / options.depth.max_depth_m;
+    if (so.max_disparity_px == 0) so.max_disparity_px = bf / std::max(options.depth.min_depth_m, 1e-3);
+    const StereoMatches m = MatchStereo(f->kps, f->desc, right.keypoints, right.descriptors, left_grey,
+                                        right_grey, so);
+    for (size_t i = 0; i < f->kps.size() && i < m.u_right.size(); ++i) {
+      if (m.u_right[i] < 0) continue;
+      const double disparity = f->kps[i].pt.x - m.u_right[i];
+      if (disparity <= 0) continue;
+      const double z = bf / disparity;
+      if (!options.depth.InRange(static_cast<float>(z))) continue;
+      f->u_right[i] = m.u_right[i];
+      f->depth[i] = static_cast<float>(z);
+    }
+  }
+
+  Frame Prepare(const TrackerInput& in) const {
     Frame f;
     f.index = in.index;
     f.t_ns = in.t_ns;
@@ -225,6 +256,7 @@ struct RgbdTracker::Impl {
     f.desc = fs.descriptors;
     const size_t n = f.kps.size();
     f.depth.assign(n, 0.f);
+    f.u_right.assign(n, -1.f);
     f.rgb.assign(n, {128, 128, 128});
     f.point_ids.assign(n, -1);
     f.outlier.assign(n, 0);
@@ -242,9 +274,10 @@ struct RgbdTracker::Impl {
       if (!DepthConsistent(in.depth_m, u, v, z, d.max_relative_spread)) return 0.f;
       return z;
     };
+    if (stereo() && !in.right_image.empty()) StereoDepth(in, &f);
     for (size_t i = 0; i < n; ++i) {
       const Eigen::Vector2d uv(f.kps[i].pt.x, f.kps[i].pt.y);
-      float z = depth_at(uv.x(), uv.y());
+      float z = setup.source == DepthSource::kDepthImage ? depth_at(uv.x(), uv.y()) : f.depth[i];
       if (z > 0 && c_from_d) {
         // Where the keypoint's point was in the depth image, and its depth now.
         const Eigen::Vector3d ray = camera.Unproject(uv);
@@ -287,16 +320,23 @@ struct RgbdTracker::Impl {
   // without the robust kernel, as ORB-SLAM). `outlier` is in/out (one per observation).
   SE3 SolvePose(const SE3& initial, const std::vector<PoseObservation>& obs,
                 std::vector<char>* outlier, int rounds) const {
-    const RgbdTrackingOptions& t = options.tracking;
+    const TrackingOptions& t = options.tracking;
     std::array<double, 7> pose;
     PoseToParams(initial, pose.data());
     std::vector<Eigen::Vector3d> pts(obs.size());
     for (size_t k = 0; k < obs.size(); ++k) pts[k] = obs[k].p_w;
-    std::vector<std::unique_ptr<RgbdResidual>> residuals;
+    std::vector<std::unique_ptr<ObservationResidual>> residuals;
     residuals.reserve(obs.size());
-    for (const PoseObservation& o : obs)
-      residuals.emplace_back(
-          rgbd::NewObservationResidual(camera, options, level_scale, o.uv, o.depth, o.octave));
+    for (const PoseObservation& o : obs) residuals.emplace_back(model.New(o.uv, o.depth, o.u_right, o.octave));
+    // Observations that cannot be evaluated at the start (behind the camera) wait for the
+    // first classification: Ceres stops at a failed evaluation.
+    {
+      std::array<double, 3> r0;
+      for (size_t k = 0; k < obs.size(); ++k) {
+        const double* params[] = {pose.data(), pts[k].data()};
+        if (!(*outlier)[k] && !residuals[k]->Evaluate(params, r0.data(), nullptr)) (*outlier)[k] = 1;
+      }
+    }
     for (int round = 0; round < rounds; ++round) {
       ceres::Problem::Options po;
       po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -345,8 +385,8 @@ struct RgbdTracker::Impl {
         continue;
       }
       idx.push_back(static_cast<int>(i));
-      obs.push_back({Eigen::Vector2d(f.kps[i].pt.x, f.kps[i].pt.y), f.depth[i], Octave(f.kps[i]),
-                     lm->second.p_w});
+      obs.push_back({Eigen::Vector2d(f.kps[i].pt.x, f.kps[i].pt.y), f.depth[i], f.u_right[i],
+                     Octave(f.kps[i]), lm->second.p_w});
       f.outlier[i] = 0;
     }
     if (idx.size() < 3) return 0;
@@ -363,7 +403,7 @@ struct RgbdTracker::Impl {
   // Matches landmarks `ids` (not yet matched in f) around their projection with f.T_wc.
   int SearchByProjection(Frame& f, const std::vector<int64_t>& ids, double radius_px,
                          bool count_visible) {
-    const RgbdTrackingOptions& t = options.tracking;
+    const TrackingOptions& t = options.tracking;
     const SE3 T_cw = f.T_wc.inverse();
     const int levels = static_cast<int>(level_scale.size());
     const double log_scale = std::log(options.orb.scale_factor);
@@ -377,7 +417,7 @@ struct RgbdTracker::Impl {
       if (it == map.landmarks.end()) continue;
       Landmark& lm = it->second;
       const Eigen::Vector3d p_c = T_cw * lm.p_w;
-      if (p_c.z() < options.depth.min_depth_m) continue;
+      if (p_c.z() < MinZ()) continue;
       Eigen::Vector2d uv;
       if (!camera.Project(p_c, &uv) || !camera.InImage(uv)) continue;
       const double dist = p_c.norm();
@@ -546,15 +586,16 @@ struct RgbdTracker::Impl {
   void Initialise(Frame& f) {
     f.T_wc = SE3();
     CreateKeyframe(f);
-    state = RgbdTrackState::kTracking;
+    state = TrackState::kTracking;
   }
 
   bool NeedKeyframe(const Frame& f, int inliers) const {
-    const RgbdKeyframeOptions& k = options.keyframes;
+    const KeyframeOptions& k = options.keyframes;
     auto ref = map.keyframes.find(reference_kf);
     int ref_tracked = 0;
     if (ref != map.keyframes.end()) {
-      const size_t min_obs = map.keyframes.size() > 2 ? 2 : 1;
+      const size_t min_obs = map.keyframes.size() > 2 ? static_cast<size_t>(k.reference_min_observations)
+                                                      : static_cast<size_t>(k.reference_min_observations - 1);
       for (int64_t lm : ref->second.point_ids) {
         auto it = map.landmarks.find(lm);
         if (lm >= 0 && it != map.landmarks.end() && it->second.observations.size() >= min_obs)
@@ -563,17 +604,22 @@ struct RgbdTracker::Impl {
     }
     int close_tracked = 0, close_untracked = 0;
     for (size_t i = 0; i < f.kps.size(); ++i) {
-      if (f.depth[i] <= 0 || f.depth[i] > options.depth.max_point_depth_m) continue;
+      if (f.depth[i] <= 0 || f.depth[i] > CloseDepth()) continue;
       if (f.point_ids[i] >= 0 && !f.outlier[i]) ++close_tracked;
       else ++close_untracked;
     }
     const bool need_close = close_tracked < k.min_close_tracked && close_untracked > k.min_close_untracked;
     const bool weak = inliers < k.min_tracked_ratio * ref_tracked || need_close;
     const bool old = f.index - last_kf_frame >= k.max_frames;
-    return (weak || old) && inliers > 15;
+    const bool recent = f.index - last_kf_frame <= k.min_frames && inliers >= 2 * options.tracking.min_inliers;
+    return (weak || old) && !recent && inliers > 15;
   }
 
-  void CreateKeyframe(Frame& f) {
+  // Creates a keyframe from f (its inlier matches become observations) and landmarks
+  // from its depths: RGB-D every unmatched keypoint with a depth up to
+  // depth.max_point_depth_m; stereo the close ones, then farther ones by depth until
+  // stereo.min_new_points; monocular none. Returns the landmarks created.
+  int CreateKeyframe(Frame& f) {
     Keyframe kf;
     kf.id = map.next_keyframe_id++;
     kf.frame_index = f.index;
@@ -582,6 +628,13 @@ struct RgbdTracker::Impl {
     kf.keypoints = f.kps;
     kf.descriptors = f.desc.clone();
     kf.depth = f.depth;
+    kf.u_right = f.u_right;
+    kf.rgb = f.rgb;
+    kf.normalised.resize(f.kps.size());
+    for (size_t i = 0; i < f.kps.size(); ++i) {
+      const Eigen::Vector3d ray = camera.Unproject(Eigen::Vector2d(f.kps[i].pt.x, f.kps[i].pt.y));
+      kf.normalised[i] = ray.head<2>() / ray.z();
+    }
     kf.point_ids.assign(f.kps.size(), -1);
     kf.image_path = f.image_path;
     kf.depth_path = f.depth_path;
@@ -599,9 +652,19 @@ struct RgbdTracker::Impl {
       map.UpdateDescriptor(f.point_ids[i]);
     }
     // New landmarks from depth.
-    for (size_t i = 0; i < f.kps.size(); ++i) {
-      if (map.keyframes.at(kf_id).point_ids[i] >= 0) continue;
-      if (f.depth[i] <= 0 || f.depth[i] > options.depth.max_point_depth_m) continue;
+    std::vector<size_t> candidates;
+    for (size_t i = 0; i < f.kps.size(); ++i)
+      if (map.keyframes.at(kf_id).point_ids[i] < 0 && f.depth[i] > 0) candidates.push_back(i);
+    if (stereo())
+      std::stable_sort(candidates.begin(), candidates.end(),
+                       [&](size_t a, size_t b) { return f.depth[a] < f.depth[b]; });
+    int created = 0;
+    for (size_t i : candidates) {
+      if (f.depth[i] > CloseDepth() && !(stereo() && created < options.stereo.min_new_points)) {
+        if (stereo()) break;
+        continue;
+      }
+      ++created;
       Landmark lm;
       lm.id = map.next_landmark_id++;
       const Eigen::Vector3d p_c = BackProject(f, static_cast<int>(i));
@@ -628,6 +691,7 @@ struct RgbdTracker::Impl {
       while (static_cast<int>(depth_refs.size()) > options.dense.reference_keyframes)
         depth_refs.erase(depth_refs.begin());
     }
+    return created;
   }
 
   // Joint Gauss-Newton over the frame's inlier feature residuals and the dense
@@ -643,15 +707,13 @@ struct RgbdTracker::Impl {
     const SE3 T_kw = map.keyframes.at(ref_it->first).T_wc.inverse();
     const std::vector<Eigen::Vector3d> samples = rgbd::SampleDepth(*rays, f.depth_m, f.T_c_d, options.depth, o);
     if (samples.empty()) return 0;
-    std::vector<std::unique_ptr<RgbdResidual>> residuals;
+    std::vector<std::unique_ptr<ObservationResidual>> residuals;
     std::vector<Eigen::Vector3d> pts;
     for (size_t i = 0; i < f.point_ids.size(); ++i) {
       if (f.point_ids[i] < 0 || f.outlier[i]) continue;
       auto lm = map.landmarks.find(f.point_ids[i]);
       if (lm == map.landmarks.end()) continue;
-      residuals.emplace_back(rgbd::NewObservationResidual(
-          camera, options, level_scale, Eigen::Vector2d(f.kps[i].pt.x, f.kps[i].pt.y), f.depth[i],
-          f.kps[i].octave));
+      residuals.emplace_back(NewResidual(f, i));
       pts.push_back(lm->second.p_w);
     }
     SE3 T = f.T_wc;
@@ -699,7 +761,7 @@ struct RgbdTracker::Impl {
       const int64_t age = current_kf - lm.first_keyframe;
       if (static_cast<double>(lm.found) < options.mapping.min_found_ratio * lm.visible && age >= 1) {
         map.RemoveLandmark(id);
-      } else if (age >= 2 && lm.observations.size() <= 1) {
+      } else if (age >= 2 && lm.observations.size() <= (mono() ? 2u : 1u)) {
         map.RemoveLandmark(id);
       } else if (age < 3) {
         keep.push_back(id);
@@ -708,24 +770,397 @@ struct RgbdTracker::Impl {
     recent_landmarks = std::move(keep);
   }
 
-  void Map(int64_t kf_id) {
-    CullRecentLandmarks(kf_id);
-    if (options.mapping.local_ba && map.keyframes.size() >= 2) {
-      rgbd::LocalBundleAdjust(camera, options, level_scale, kf_id, &map);
-    }
+  // A landmark's scale-invariance range and predicted pyramid level seen from distance
+  // `dist` (ORB-SLAM's PredictScale).
+  int PredictLevel(const Landmark& lm, double dist) const {
+    const int levels = static_cast<int>(level_scale.size());
+    const int level = lm.reference_octave +
+                      static_cast<int>(std::lround(std::log(lm.reference_distance / dist) /
+                                                   std::log(options.orb.scale_factor)));
+    return std::clamp(level, 0, levels - 1);
   }
 
-  RgbdFrameResult Process(const RgbdFrameInput& in) {
-    RgbdFrameResult res;
+  // The median depth of a keyframe's landmarks in its camera (0 if none).
+  double MedianDepth(const Keyframe& kf) const {
+    const SE3 T_cw = kf.T_wc.inverse();
+    std::vector<double> z;
+    for (int64_t id : kf.point_ids) {
+      auto lm = map.landmarks.find(id);
+      if (id >= 0 && lm != map.landmarks.end()) z.push_back((T_cw * lm->second.p_w).z());
+    }
+    if (z.empty()) return 0;
+    std::nth_element(z.begin(), z.begin() + z.size() / 2, z.end());
+    return z[z.size() / 2];
+  }
+
+  int64_t NewLandmark(const Keyframe& kf, int kp, const Eigen::Vector3d& p_w) {
+    Landmark lm;
+    lm.id = map.next_landmark_id++;
+    lm.p_w = p_w;
+    std::memcpy(lm.descriptor.data(), kf.descriptors.ptr<uint8_t>(kp), 32);
+    lm.rgb = kf.rgb.empty() ? std::array<uint8_t, 3>{128, 128, 128} : kf.rgb[static_cast<size_t>(kp)];
+    lm.first_keyframe = kf.id;
+    lm.reference_keyframe = kf.id;
+    lm.reference_distance = static_cast<float>((p_w - kf.T_wc.translation()).norm());
+    lm.reference_octave = Octave(kf.keypoints[static_cast<size_t>(kp)]);
+    const int64_t id = lm.id;
+    map.landmarks.emplace(id, std::move(lm));
+    recent_landmarks.push_back(id);
+    return id;
+  }
+
+  // Reprojection chi-square of p_w in a keyframe's keypoint (2 rows, at its level).
+  double ReprojectionChi2(const Keyframe& kf, int kp, const Eigen::Vector3d& p_w) const {
+    const Eigen::Vector3d p_c = kf.T_wc.inverse() * p_w;
+    Eigen::Vector2d uv;
+    if (p_c.z() <= 0 || !camera.Project(p_c, &uv)) return 1e30;
+    const cv::KeyPoint& k = kf.keypoints[static_cast<size_t>(kp)];
+    const double s = model.SigmaPx(k.octave);
+    return (uv - Eigen::Vector2d(k.pt.x, k.pt.y)).squaredNorm() / (s * s);
+  }
+
+  // New points from the unmatched keypoints of keyframe `kf_id` and of its covisible
+  // keyframes (ORB-SLAM's CreateNewMapPoints, with an exhaustive epipolar-band search in
+  // place of the vocabulary): pairs on each other's epipolar line (chi2 3.84 at the
+  // keypoint's level) with the least descriptor distance (ratio test), triangulated
+  // (DLT), kept in front of both cameras with enough parallax, a reprojection error
+  // within the chi2 bound in both and consistent pyramid levels. Returns the count.
+  int TriangulateNewPoints(int64_t kf_id) {
+    const MappingOptions& mo = options.mapping;
+    const std::vector<int64_t> neighbours = map.BestCovisible(kf_id, mo.triangulation_keyframes);
+    const double cos_min_parallax = std::cos(mo.min_parallax_deg * M_PI / 180.0);
+    const double fx = camera.fx();
+    int created = 0;
+    for (int64_t n_id : neighbours) {
+      Keyframe& k1 = map.keyframes.at(kf_id);
+      Keyframe& k2 = map.keyframes.at(n_id);
+      const Eigen::Vector3d c1 = k1.T_wc.translation(), c2 = k2.T_wc.translation();
+      const double baseline = (c2 - c1).norm();
+      if (stereo()) {
+        if (baseline < setup.baseline_m) continue;
+      } else {
+        const double median = MedianDepth(k2);
+        if (median <= 0 || baseline / median < 0.01) continue;
+      }
+      const SE3 T1_cw = k1.T_wc.inverse(), T2_cw = k2.T_wc.inverse();
+      const SE3 T21 = T2_cw * k1.T_wc;
+      const Eigen::Matrix3d E = Hat(T21.translation()) * T21.rotation().matrix();
+      // The free keypoints of k2 as arrays: normalised x, y and the squared epipolar
+      // bound 3.84 sigma^2 in normalised units.
+      std::vector<int> free2;
+      std::vector<double> x2, y2, bound2;
+      for (size_t j = 0; j < k2.point_ids.size(); ++j)
+        if (k2.point_ids[j] < 0 || !map.landmarks.count(k2.point_ids[j])) {
+          free2.push_back(static_cast<int>(j));
+          x2.push_back(k2.normalised[j].x());
+          y2.push_back(k2.normalised[j].y());
+          const double sigma = model.SigmaPx(k2.keypoints[j].octave) / fx;
+          bound2.push_back(3.84 * sigma * sigma);
+        }
+      // Best match in k2 for each free keypoint of k1; each k2 keypoint keeps its best.
+      std::vector<int> match1(k1.keypoints.size(), -1);
+      std::map<int, std::pair<int, int>> taken2;  // k2 keypoint -> (distance, k1 keypoint)
+      for (size_t i = 0; i < k1.keypoints.size(); ++i) {
+        if (k1.point_ids[i] >= 0 && map.landmarks.count(k1.point_ids[i])) continue;
+        const Eigen::Vector3d l = E * k1.normalised[i].homogeneous();
+        const double n2 = std::max(1e-24, l.head<2>().squaredNorm());
+        const uint8_t* d1 = k1.descriptors.ptr<uint8_t>(static_cast<int>(i));
+        int best = 1 << 30, second = 1 << 30, best_j = -1;
+        for (size_t q = 0; q < free2.size(); ++q) {
+          const double e = l.x() * x2[q] + l.y() * y2[q] + l.z();
+          if (e * e > bound2[q] * n2) continue;  // distance^2 = e^2 / |l_xy|^2
+          const int j = free2[q];
+          const int d = Hamming(d1, k2.descriptors.ptr<uint8_t>(j));
+          if (d < best) {
+            second = best;
+            best = d;
+            best_j = j;
+          } else if (d < second) {
+            second = d;
+          }
+        }
+        if (best_j < 0 || best > mo.triangulation_max_hamming) continue;
+        if (second < (1 << 30) && best > mo.triangulation_ratio * second) continue;
+        auto t = taken2.find(best_j);
+        if (t != taken2.end()) {
+          if (t->second.first <= best) continue;
+          match1[static_cast<size_t>(t->second.second)] = -1;
+        }
+        taken2[best_j] = {best, static_cast<int>(i)};
+        match1[i] = best_j;
+      }
+      for (size_t i = 0; i < match1.size(); ++i) {
+        const int j = match1[i];
+        if (j < 0) continue;
+        const auto p = TriangulateDlt(T1_cw, T2_cw, k1.normalised[i], k2.normalised[static_cast<size_t>(j)]);
+        if (!p) continue;
+        const Eigen::Vector3d r1 = *p - c1, r2 = *p - c2;
+        const double cos_parallax = r1.dot(r2) / (r1.norm() * r2.norm());
+        if (!(cos_parallax < cos_min_parallax)) continue;
+        if (ReprojectionChi2(k1, static_cast<int>(i), *p) > kChi2Mono ||
+            ReprojectionChi2(k2, j, *p) > kChi2Mono)
+          continue;
+        const double ratio_dist = r1.norm() / r2.norm();
+        const double ratio_octave = level_scale[static_cast<size_t>(Octave(k1.keypoints[i]))] /
+                                    level_scale[static_cast<size_t>(Octave(k2.keypoints[static_cast<size_t>(j)]))];
+        if (ratio_dist * 1.5 < ratio_octave || ratio_dist > ratio_octave * 1.5) continue;
+        const int64_t id = NewLandmark(k1, static_cast<int>(i), *p);
+        map.AddObservation(id, kf_id, static_cast<int>(i));
+        map.AddObservation(id, n_id, j);
+        map.UpdateDescriptor(id);
+        ++created;
+      }
+    }
+    if (created > 0) map.UpdateCovisibility(kf_id);
+    return created;
+  }
+
+  // Projects `ids` into keyframe `target` and fuses: a matching keypoint without a
+  // landmark gains the observation, one with another landmark merges the two (the one
+  // with more observations stays). ORB-SLAM's Fuse. Returns the fused count.
+  int FuseInto(int64_t target, const std::vector<int64_t>& ids) {
+    Keyframe& kf = map.keyframes.at(target);
+    if (kf.grid_index.empty()) {
+      kf.grid_index.Build(kf.keypoints, camera.width(), camera.height());
+    }
+    const SE3 T_cw = kf.T_wc.inverse();
+    int fused = 0;
+    for (int64_t id : ids) {
+      auto it = map.landmarks.find(id);
+      if (it == map.landmarks.end() || it->second.observations.count(target)) continue;
+      const Landmark& lm = it->second;
+      const Eigen::Vector3d p_c = T_cw * lm.p_w;
+      if (p_c.z() < MinZ() || p_c.z() <= 0) continue;
+      Eigen::Vector2d uv;
+      if (!camera.Project(p_c, &uv) || !camera.InImage(uv)) continue;
+      const double dist = p_c.norm();
+      // ORB-SLAM's scale-invariance distances of the landmark.
+      const double max_d = lm.reference_distance * level_scale[static_cast<size_t>(Octave(lm.reference_octave))];
+      const double min_d = max_d / level_scale.back();
+      if (dist > 1.2 * max_d || dist < 0.8 * min_d) continue;
+      const int level = PredictLevel(lm, dist);
+      const double r = options.mapping.fuse_radius_px * level_scale[static_cast<size_t>(level)];
+      int best = 1 << 30, best_i = -1;
+      kf.grid_index.Query(uv.x(), uv.y(), r, [&](int i) {
+        const cv::KeyPoint& k = kf.keypoints[static_cast<size_t>(i)];
+        if (k.octave < level - 1 || k.octave > level) return;
+        const double s = model.SigmaPx(k.octave);
+        const double e2 = (Eigen::Vector2d(k.pt.x, k.pt.y) - uv).squaredNorm() / (s * s);
+        if (e2 > kChi2Mono) return;
+        const int d = Hamming(lm.descriptor.data(), kf.descriptors.ptr<uint8_t>(i));
+        if (d < best) {
+          best = d;
+          best_i = i;
+        }
+      });
+      if (best_i < 0 || best > options.mapping.triangulation_max_hamming) continue;
+      const int64_t other = kf.point_ids[static_cast<size_t>(best_i)];
+      auto o = map.landmarks.find(other);
+      if (other >= 0 && o != map.landmarks.end()) {
+        if (o->second.observations.size() > lm.observations.size()) map.ReplaceLandmark(id, other);
+        else map.ReplaceLandmark(other, id);
+      } else {
+        map.AddObservation(id, target, best_i);
+      }
+      ++fused;
+    }
+    return fused;
+  }
+
+  // Fusion between keyframe `kf_id` and its neighbours (and theirs), both ways.
+  void FuseWithNeighbours(int64_t kf_id) {
+    const int n = mono() ? 20 : 10;
+    std::vector<int64_t> targets;
+    std::set<int64_t> seen{kf_id};
+    for (int64_t k : map.BestCovisible(kf_id, n))
+      if (seen.insert(k).second) targets.push_back(k);
+    const size_t first_ring = targets.size();
+    for (size_t t = 0; t < first_ring; ++t)
+      for (int64_t k : map.BestCovisible(targets[t], 5))
+        if (seen.insert(k).second) targets.push_back(k);
+    auto landmarks_of = [&](int64_t k) {
+      std::vector<int64_t> ids;
+      for (int64_t id : map.keyframes.at(k).point_ids)
+        if (id >= 0 && map.landmarks.count(id)) ids.push_back(id);
+      return ids;
+    };
+    for (int64_t t : targets) FuseInto(t, landmarks_of(kf_id));
+    std::vector<int64_t> theirs;
+    std::set<int64_t> s;
+    for (int64_t t : targets)
+      for (int64_t id : landmarks_of(t))
+        if (s.insert(id).second) theirs.push_back(id);
+    FuseInto(kf_id, theirs);
+    for (int64_t id : landmarks_of(kf_id)) map.UpdateDescriptor(id);
+    map.UpdateCovisibility(kf_id);
+    for (int64_t t : targets) map.UpdateCovisibility(t);
+  }
+
+  int Map(int64_t kf_id, FrameResult* res) {
+    CullRecentLandmarks(kf_id);
+    int created = 0;
+    auto t0 = std::chrono::steady_clock::now();
+    if (options.mapping.triangulate) created = TriangulateNewPoints(kf_id);
+    res->ms_triangulation = MsSince(t0);
+    t0 = std::chrono::steady_clock::now();
+    if (options.mapping.fuse) FuseWithNeighbours(kf_id);
+    res->ms_fusion = MsSince(t0);
+    t0 = std::chrono::steady_clock::now();
+    if (options.mapping.local_ba && map.keyframes.size() >= 2) {
+      slam::LocalBundleAdjust(model, options, kf_id, &map);
+    }
+    res->ms_local_ba = MsSince(t0);
+    return created;
+  }
+
+  // The frames between the monocular reference frame and the one that started the map
+  // (matched then, without a map): each is solved against the new map from the pose
+  // interpolated between the two keyframes, and kept if it has min_inliers inliers.
+  void LocalisePending(int64_t kf0, const Frame& f0, const Frame& f1) {
+    std::vector<int64_t> ids;
+    for (const auto& [id, lm] : map.landmarks) ids.push_back(id);
+    const SE3::Tangent xi = (f0.T_wc.inverse() * f1.T_wc).Log();
+    const double span = static_cast<double>(std::max<int64_t>(1, f1.index - f0.index));
+    for (Frame& p : init_pending) {
+      if (p.index <= f0.index || p.index >= f1.index) continue;
+      p.ClearMatches();
+      p.T_wc = f0.T_wc * SE3::Exp(xi * (static_cast<double>(p.index - f0.index) / span));
+      SearchByProjection(p, ids, options.tracking.last_frame_radius_px * 2, false);
+      if (OptimizePose(p) < options.tracking.min_inliers) continue;
+      records.push_back({p.t_ns, p.index, kf0, p.T_wc, false, {}});
+    }
+    init_pending.clear();
+    std::stable_sort(records.begin(), records.end(),
+                     [](const FrameRecord& a, const FrameRecord& b) { return a.index < b.index; });
+  }
+
+  // Monocular map initialisation (ORB-SLAM's Initializer): keep a reference frame,
+  // match each new frame's finest-level keypoints to it in a window around where they
+  // were last matched, and start the map once the two views give a pose (homography or
+  // fundamental matrix by score, features/two_view_init.h) with enough parallax. The
+  // two keyframes and the triangulated points are bundle adjusted (first keyframe
+  // fixed) and scaled to a median depth of 1 in the first keyframe. Returns true when
+  // the map started; res->note says why not.
+  bool TryInitialiseMono(Frame& f, FrameResult* res) {
+    const MonoOptions& mo = options.mono;
+    auto new_reference = [&](const std::string& why) {
+      res->note = "not initialised: " + why;
+      if (static_cast<int>(f.kps.size()) < mo.init_min_matches) {
+        init_reference.reset();
+        return false;
+      }
+      init_reference = f;
+      init_pending.clear();
+      init_predicted.clear();
+      for (const cv::KeyPoint& k : f.kps) init_predicted.push_back(k.pt);
+      return false;
+    };
+    if (static_cast<int>(f.kps.size()) < mo.init_min_matches)
+      return new_reference(std::to_string(f.kps.size()) + " keypoints");
+    if (!init_reference) return new_reference("reference frame");
+    if (f.index - init_reference->index > mo.max_reference_age)
+      return new_reference("no parallax within " + std::to_string(mo.max_reference_age) +
+                           " frames, new reference frame");
+    Frame& ref = *init_reference;
+    std::vector<cv::Point2f> predicted = init_predicted;
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    for (size_t i = 0; i < ref.kps.size(); ++i)
+      if (ref.kps[i].octave > mo.init_max_octave) predicted[i] = cv::Point2f(nan, nan);
+    WindowMatchOptions wo;
+    wo.max_distance = mo.init_max_hamming;
+    wo.ratio = mo.init_ratio;
+    wo.unique = true;
+    wo.max_octave_difference = 0;
+    const std::vector<cv::DMatch> matches =
+        MatchInWindow(ref.kps, ref.desc, predicted, f.kps, f.desc, mo.init_window_px, wo);
+    if (static_cast<int>(matches.size()) < mo.init_min_matches)
+      return new_reference(std::to_string(matches.size()) + " matches with the reference frame");
+    std::vector<Eigen::Vector2d> p1, p2;
+    for (const cv::DMatch& m : matches) {
+      init_predicted[static_cast<size_t>(m.queryIdx)] = f.kps[static_cast<size_t>(m.trainIdx)].pt;
+      p1.emplace_back(ref.kps[static_cast<size_t>(m.queryIdx)].pt.x, ref.kps[static_cast<size_t>(m.queryIdx)].pt.y);
+      p2.emplace_back(f.kps[static_cast<size_t>(m.trainIdx)].pt.x, f.kps[static_cast<size_t>(m.trainIdx)].pt.y);
+    }
+    const TwoViewInitResult tv = InitializeTwoView(camera, p1, p2, mo.init);
+    if (!tv.ok) {
+      res->note = "not initialised: " + tv.failure;
+      init_pending.push_back(f);
+      return false;
+    }
+    // The map: the reference frame is the world.
+    Frame f0 = ref;
+    f0.ClearMatches();
+    f0.T_wc = SE3();
+    f.ClearMatches();
+    f.T_wc = tv.cam2_from_cam1.inverse();
+    CreateKeyframe(f0);
+    const int64_t kf0 = reference_kf;
+    CreateKeyframe(f);
+    const int64_t kf1 = reference_kf;
+    for (size_t k = 0; k < matches.size(); ++k) {
+      if (!tv.triangulated[k]) continue;
+      const int i0 = matches[k].queryIdx, i1 = matches[k].trainIdx;
+      const int64_t id = NewLandmark(map.keyframes.at(kf0), i0, tv.points_cam1[k]);
+      map.AddObservation(id, kf0, i0);
+      map.AddObservation(id, kf1, i1);
+      map.UpdateDescriptor(id);
+    }
+    map.UpdateCovisibility(kf0);
+    map.UpdateCovisibility(kf1);
+    if (options.mapping.local_ba) slam::LocalBundleAdjust(model, options, kf1, &map);
+    const double median = MedianDepth(map.keyframes.at(kf0));
+    int tracked = 0;
+    for (int64_t id : map.keyframes.at(kf1).point_ids) tracked += id >= 0 && map.landmarks.count(id);
+    if (median <= 0 || tracked < mo.min_tracked_after_ba) {
+      map = slam::WorkingMap{};
+      recent_landmarks.clear();
+      reference_kf = -1;
+      return new_reference("only " + std::to_string(tracked) + " points after the initial BA");
+    }
+    const double scale = 1.0 / median;
+    Keyframe& k1 = map.keyframes.at(kf1);
+    k1.T_wc = SE3(k1.T_wc.quaternion(), k1.T_wc.translation() * scale);
+    for (auto& [id, lm] : map.landmarks) {
+      lm.p_w *= scale;
+      lm.reference_distance = static_cast<float>(lm.reference_distance * scale);
+    }
+    f.T_wc = k1.T_wc;
+    for (size_t i = 0; i < k1.point_ids.size(); ++i)
+      if (k1.point_ids[i] >= 0) f.SetMatch(static_cast<int>(i), k1.point_ids[i]);
+    records.push_back({f0.t_ns, f0.index, kf0, SE3(), true, {}});
+    records.push_back({f.t_ns, f.index, kf1, SE3(), true, {}});
+    // Constant velocity per frame from the two views.
+    const double steps = static_cast<double>(std::max<int64_t>(1, f.index - f0.index));
+    velocity = SE3::Exp(f.T_wc.Log() / steps);
+    velocity_dt_ns = static_cast<TimeNs>(static_cast<double>(f.t_ns - f0.t_ns) / steps);
+    has_velocity = true;
+    state = TrackState::kTracking;
+    LocalisePending(kf0, f0, f);
+    init_reference.reset();
+    res->features_with_depth = tracked;
+    res->new_points = static_cast<int>(map.landmarks.size());
+    res->note = "initialised (" + tv.model + ", parallax " + std::to_string(tv.parallax_deg).substr(0, 4) +
+                " deg) from frame " + std::to_string(f0.index);
+    return true;
+  }
+
+  FrameResult Process(const TrackerInput& in) {
+    FrameResult res;
     res.index = in.index;
     res.t_ns = in.t_ns;
     auto t0 = std::chrono::steady_clock::now();
     if (in.image.empty()) {
       res.note = "empty image";
-      if (state == RgbdTrackState::kTracking) state = RgbdTrackState::kLost;
+      if (state == TrackState::kTracking) state = TrackState::kLost;
       has_velocity = false;
       return res;
     }
+    if (!in.right_image.empty() &&
+        (in.right_image.cols != camera.width() || in.right_image.rows != camera.height()))
+      throw InputError(in.image_path, 0,
+                       "right image is " + std::to_string(in.right_image.cols) + "x" +
+                           std::to_string(in.right_image.rows) + ", the rectified camera " +
+                           std::to_string(camera.width()) + "x" + std::to_string(camera.height()));
     if (!in.depth_m.empty() && (in.depth_m.cols != camera.width() || in.depth_m.rows != camera.height()))
       throw InputError(in.depth_path, 0,
                        "depth image is " + std::to_string(in.depth_m.cols) + "x" +
@@ -737,7 +1172,17 @@ struct RgbdTracker::Impl {
     for (float z : f.depth) res.features_with_depth += z > 0;
     t0 = std::chrono::steady_clock::now();
 
-    if (state == RgbdTrackState::kNotInitialised) {
+    if (state == TrackState::kNotInitialised && mono()) {
+      const bool started = TryInitialiseMono(f, &res);
+      res.ms_tracking = MsSince(t0);
+      if (!started) return res;
+      res.tracked = res.keyframe = res.initialised = true;
+      res.T_wc = f.T_wc;
+      res.inliers = f.Inliers();
+      last = std::move(f);
+      return res;
+    }
+    if (state == TrackState::kNotInitialised) {
       if (res.features_with_depth < std::max(50, options.tracking.min_inliers)) {
         res.note = "not initialised: " + std::to_string(res.features_with_depth) +
                    " keypoints with depth";
@@ -756,7 +1201,7 @@ struct RgbdTracker::Impl {
     }
 
     bool ok = false;
-    if (state == RgbdTrackState::kTracking) {
+    if (state == TrackState::kTracking) {
       const SE3 prediction = has_velocity ? last.T_wc * velocity : last.T_wc;
       ok = TrackWithMotionModel(f, prediction);
     }
@@ -777,23 +1222,23 @@ struct RgbdTracker::Impl {
       res.note = f.kps.size() < 10 ? "lost: no features (" + std::to_string(f.kps.size()) + ")"
                                    : "lost: " + std::to_string(inliers) + " inliers";
       res.relocalised = false;
-      state = RgbdTrackState::kLost;
+      state = TrackState::kLost;
       has_velocity = false;
       return res;
     }
-    if (state == RgbdTrackState::kTracking && last.index >= 0) {
+    if (state == TrackState::kTracking && last.index >= 0) {
       velocity = last.T_wc.inverse() * f.T_wc;
       velocity_dt_ns = f.t_ns - last.t_ns;
     }
-    has_velocity = state == RgbdTrackState::kTracking;
-    state = RgbdTrackState::kTracking;
+    has_velocity = state == TrackState::kTracking;
+    state = TrackState::kTracking;
     res.tracked = true;
 
     t0 = std::chrono::steady_clock::now();
     if (NeedKeyframe(f, inliers)) {
-      CreateKeyframe(f);
+      res.new_points = CreateKeyframe(f);
       const int64_t kf_id = reference_kf;
-      Map(kf_id);
+      res.new_points += Map(kf_id, &res);
       f.T_wc = map.keyframes.at(kf_id).T_wc;  // refined by the local BA
       // The keyframe's current landmarks are the next frame's candidates.
       const Keyframe& kf = map.keyframes.at(kf_id);
@@ -811,7 +1256,8 @@ struct RgbdTracker::Impl {
     if (!res.keyframe && options.mapping.final_pose_refinement) {
       for (size_t i = 0; i < f.point_ids.size(); ++i)
         if (f.point_ids[i] >= 0 && !f.outlier[i])
-          rec.matches.push_back({f.kps[i].pt.x, f.kps[i].pt.y, f.depth[i], Octave(f.kps[i]), f.point_ids[i]});
+          rec.matches.push_back({f.kps[i].pt.x, f.kps[i].pt.y, f.depth[i], f.u_right[i], Octave(f.kps[i]),
+                                 f.point_ids[i]});
     }
     records.push_back(std::move(rec));
     last = std::move(f);
@@ -819,20 +1265,24 @@ struct RgbdTracker::Impl {
   }
 };
 
-RgbdTracker::RgbdTracker(const CameraModel& camera, const RgbdOptions& options) {
+KeyframeTracker::KeyframeTracker(const CameraModel& camera, const SlamOptions& options,
+                                 const TrackerSetup& setup) {
   options.Check();
-  impl_ = std::make_unique<Impl>(camera, options);
+  if (setup.source == DepthSource::kStereo && !(setup.baseline_m > 0 && std::isfinite(setup.baseline_m)))
+    throw InputError("stereo", 0, "stereo tracking needs a positive baseline (got " +
+                                      std::to_string(setup.baseline_m) + " m)");
+  impl_ = std::make_unique<Impl>(camera, options, setup);
   impl_->last.index = -1;
 }
 
-RgbdTracker::~RgbdTracker() = default;
+KeyframeTracker::~KeyframeTracker() = default;
 
-RgbdFrameResult RgbdTracker::Process(const RgbdFrameInput& frame) { return impl_->Process(frame); }
-RgbdTrackState RgbdTracker::state() const { return impl_->state; }
-size_t RgbdTracker::num_keyframes() const { return impl_->map.keyframes.size(); }
-size_t RgbdTracker::num_landmarks() const { return impl_->map.landmarks.size(); }
+FrameResult KeyframeTracker::Process(const TrackerInput& frame) { return impl_->Process(frame); }
+TrackState KeyframeTracker::state() const { return impl_->state; }
+size_t KeyframeTracker::num_keyframes() const { return impl_->map.keyframes.size(); }
+size_t KeyframeTracker::num_landmarks() const { return impl_->map.landmarks.size(); }
 
-std::vector<StampedPose> RgbdTracker::FrameTrajectory() const {
+std::vector<StampedPose> KeyframeTracker::FrameTrajectory() const {
   std::vector<StampedPose> out;
   for (const FrameRecord& r : impl_->records) {
     auto kf = impl_->map.keyframes.find(r.reference_keyframe);
@@ -845,7 +1295,7 @@ std::vector<StampedPose> RgbdTracker::FrameTrajectory() const {
       for (const FrameMatch& m : r.matches) {
         auto lm = impl_->map.landmarks.find(m.landmark);
         if (lm == impl_->map.landmarks.end()) continue;
-        obs.push_back({Eigen::Vector2d(m.u, m.v), m.depth, m.octave, lm->second.p_w});
+        obs.push_back({Eigen::Vector2d(m.u, m.v), m.depth, m.u_right, m.octave, lm->second.p_w});
       }
       if (static_cast<int>(obs.size()) >= impl_->options.tracking.min_inliers) {
         std::vector<char> outlier(obs.size(), 0);
@@ -860,13 +1310,13 @@ std::vector<StampedPose> RgbdTracker::FrameTrajectory() const {
   return out;
 }
 
-std::vector<StampedPose> RgbdTracker::KeyframeTrajectory() const {
+std::vector<StampedPose> KeyframeTracker::KeyframeTrajectory() const {
   std::vector<StampedPose> out;
   for (const auto& [id, kf] : impl_->map.keyframes) out.push_back({kf.t_ns, kf.frame_index, kf.T_wc});
   return out;
 }
 
-Map RgbdTracker::ToMap() const {
+Map KeyframeTracker::ToMap() const {
   const CameraModel& cam = impl_->camera;
   Map m;
   MapCamera mc;

@@ -1,0 +1,117 @@
+// The keyframe SLAM core (issues 6 and 14): one ORB keyframe tracker and local mapper
+// for three depth sources, ORB-SLAM's way (Mur-Artal et al. 2015, 2017):
+//   - depth image (RGB-D, seed paper 001): depth at each keypoint from the registered
+//     depth image, plus the dense depth alignment of rgbd/dense_depth.h;
+//   - rectified stereo: depth from ORB matching along the rows of the right image with
+//     sub-pixel SAD refinement (features/stereo_matching.h); close points are created
+//     from one frame, far ones only by triangulation; observations with a right
+//     coordinate use the (u_left, v, u_right) residual (optim/stereo_residual.h);
+//   - monocular: the map starts from two frames (homography or fundamental matrix by
+//     score, features/two_view_init.h) with the scale fixed by the median depth of the
+//     first keyframe (= 1); new points are triangulated between covisible keyframes.
+//
+// Per frame: homogenised ORB; depth at each keypoint (by source); a constant-velocity
+// prediction; matching of the previous frame's landmarks, then of the local map's (the
+// landmarks of the keyframes covisible with the reference keyframe), within search
+// windows around their projections; motion-only Ceres optimisation with robust
+// residuals and outlier rounds. A frame that fails is matched against the landmarks of
+// the recent keyframes and solved by PnP-RANSAC (relocalisation); a frame that still
+// fails is LOST and gets no pose. Keyframes are taken by tracked-point ratio,
+// close-point coverage and time; they create landmarks (depth, stereo, triangulation),
+// update the covisibility graph and run a local bundle adjustment (Ceres, Schur
+// complement, Huber) over the covisible keyframes, then cull rarely found landmarks and
+// outlying observations.
+//
+// Everything runs on the calling thread: a run is deterministic.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "geometry/se3.h"
+#include "map/map.h"
+#include "sensors/camera.h"
+#include "slam/slam_options.h"
+#include "util/time.h"
+
+namespace inspectmap {
+
+struct TrackerInput {
+  int64_t index = 0;         // frame number in the sequence
+  TimeNs t_ns = 0;
+  cv::Mat image;             // 8-bit BGR or grey (stereo: the rectified left image)
+  cv::Mat right_image;       // stereo: the rectified right image (8-bit), else empty
+  cv::Mat depth_m;           // CV_32F metres, 0 = invalid; may be empty (no depth)
+  TimeNs depth_t_ns = 0;     // stamp of the depth image (0: taken with the colour image)
+  std::string image_path;    // recorded in keyframes
+  std::string depth_path;
+  double depth_scale = 5000; // depth PNG units per metre (recorded in the map)
+};
+
+enum class TrackState { kNotInitialised, kTracking, kLost };
+
+struct FrameResult {
+  int64_t index = 0;
+  TimeNs t_ns = 0;
+  bool tracked = false;       // has a pose
+  bool keyframe = false;      // became a keyframe
+  bool initialised = false;   // started the map
+  bool relocalised = false;   // recovered by relocalisation
+  SE3 T_wc;                   // valid if tracked
+  int features = 0;           // keypoints
+  int features_with_depth = 0;  // with a depth (depth image or stereo match)
+  int matches = 0;            // landmark matches before the last outlier rejection
+  int inliers = 0;
+  int dense_points = 0;       // depth samples associated in the dense refinement (0: not used)
+  int new_points = 0;         // landmarks created at this keyframe (depth, stereo, triangulation)
+  double ms_features = 0, ms_tracking = 0, ms_mapping = 0;
+  // Parts of ms_mapping: new points by triangulation, landmark fusion, local BA.
+  double ms_triangulation = 0, ms_fusion = 0, ms_local_ba = 0;
+  std::string note;           // why a frame was not tracked
+};
+
+struct StampedPose {
+  TimeNs t_ns = 0;
+  int64_t index = 0;
+  SE3 T_wc;  // world_from_camera (tracker); world_from_body in a SlamRunResult
+};
+
+// What the camera gives besides the image. `camera` is the tracked image's model (for
+// stereo the rectified pinhole camera, with the right camera at +baseline_m along x).
+struct TrackerSetup {
+  DepthSource source = DepthSource::kDepthImage;
+  double baseline_m = 0;  // stereo only: distance of the rectified optical centres [m]
+};
+
+class KeyframeTracker {
+ public:
+  // `camera` must outlive the tracker. Throws InputError if options.Check() fails or
+  // the set-up is inconsistent (stereo without a baseline).
+  KeyframeTracker(const CameraModel& camera, const SlamOptions& options, const TrackerSetup& setup);
+  ~KeyframeTracker();
+  KeyframeTracker(const KeyframeTracker&) = delete;
+  KeyframeTracker& operator=(const KeyframeTracker&) = delete;
+
+  // Throws InputError (naming frame.depth_path / image_path) if the depth or right
+  // image's size is not the camera's; the tracker's state is then unchanged.
+  FrameResult Process(const TrackerInput& frame);
+  TrackState state() const;
+
+  // Every tracked frame, with its pose refined by mapping (stored relative to its
+  // reference keyframe, as ORB-SLAM). Lost frames are absent.
+  std::vector<StampedPose> FrameTrajectory() const;
+  std::vector<StampedPose> KeyframeTrajectory() const;
+  // The map in the exchange format (map/map.h).
+  Map ToMap() const;
+  size_t num_keyframes() const;
+  size_t num_landmarks() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace inspectmap

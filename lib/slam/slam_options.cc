@@ -1,0 +1,118 @@
+// Validation of the keyframe SLAM options (see slam_options.h).
+#include "slam/slam_options.h"
+
+#include <cmath>
+
+#include "util/error.h"
+
+namespace inspectmap {
+
+void TrackingOptions::Check() const {
+  CheckOption(sigma_px > 0, "tracking.sigma_px", "must be > 0");
+  CheckOption(max_hamming > 0 && max_hamming <= 256, "tracking.max_hamming", "must be in 1..256");
+  CheckOption(ratio > 0 && ratio <= 1, "tracking.ratio", "must be in (0, 1]");
+  CheckOption(last_frame_radius_px > 0 && local_map_radius_px > 0, "tracking.*_radius_px",
+              "must be > 0");
+  CheckOption(min_matches >= 4 && min_inliers >= 4, "tracking.min_matches",
+              "min_matches and min_inliers must be >= 4");
+  CheckOption(local_keyframes >= 1 && relocalisation_keyframes >= 1, "tracking.local_keyframes",
+              "local_keyframes and relocalisation_keyframes must be >= 1");
+  CheckOption(optimisation_rounds >= 1 && iterations_per_round >= 1, "tracking.optimisation_rounds",
+              "optimisation_rounds and iterations_per_round must be >= 1");
+}
+
+void KeyframeOptions::Check() const {
+  CheckOption(min_tracked_ratio > 0 && min_tracked_ratio <= 1, "keyframes.min_tracked_ratio",
+              "must be in (0, 1]");
+  CheckOption(max_frames >= 1, "keyframes.max_frames", "must be >= 1");
+  CheckOption(min_frames >= 0 && min_frames < max_frames, "keyframes.min_frames",
+              "must be >= 0 and below keyframes.max_frames");
+  CheckOption(min_close_tracked >= 0 && min_close_untracked >= 0, "keyframes.min_close_tracked",
+              "min_close_tracked and min_close_untracked must be >= 0");
+  CheckOption(reference_min_observations >= 2, "keyframes.reference_min_observations", "must be >= 2");
+}
+
+void MappingOptions::Check() const {
+  CheckOption(ba_keyframes >= 1 && ba_fixed_keyframes >= 1, "mapping.ba_keyframes",
+              "ba_keyframes and ba_fixed_keyframes must be >= 1");
+  CheckOption(ba_iterations >= 1, "mapping.ba_iterations", "must be >= 1");
+  CheckOption(triangulation_keyframes >= 1, "mapping.triangulation_keyframes", "must be >= 1");
+  CheckOption(triangulation_max_hamming > 0 && triangulation_max_hamming <= 256,
+              "mapping.triangulation_max_hamming", "must be in 1..256");
+  CheckOption(triangulation_ratio > 0 && triangulation_ratio <= 1, "mapping.triangulation_ratio",
+              "must be in (0, 1]");
+  CheckOption(min_parallax_deg >= 0 && min_parallax_deg < 90, "mapping.min_parallax_deg",
+              "must be in [0, 90)");
+  CheckOption(fuse_radius_px > 0, "mapping.fuse_radius_px", "must be > 0");
+  CheckOption(min_found_ratio >= 0 && min_found_ratio < 1, "mapping.min_found_ratio",
+              "must be in [0, 1)");
+}
+
+void StereoOptions::Check() const {
+  match.Check();
+  CheckOption(close_depth_baselines > 0, "stereo.close_depth_baselines", "must be > 0");
+  CheckOption(min_new_points >= 0, "stereo.min_new_points", "must be >= 0");
+  CheckOption(max_gap_s >= 0 && std::isfinite(max_gap_s), "stereo.max_gap_s", "must be >= 0");
+}
+
+void MonoOptions::Check() const {
+  init.Check();
+  CheckOption(init_window_px > 0, "mono.init_window_px", "must be > 0");
+  CheckOption(init_min_matches >= 8, "mono.init_min_matches", "must be >= 8");
+  CheckOption(init_max_hamming > 0 && init_max_hamming <= 256, "mono.init_max_hamming",
+              "must be in 1..256");
+  CheckOption(init_ratio > 0 && init_ratio <= 1, "mono.init_ratio", "must be in (0, 1]");
+  CheckOption(init_max_octave >= 0, "mono.init_max_octave", "must be >= 0");
+  CheckOption(min_tracked_after_ba >= 8, "mono.min_tracked_after_ba", "must be >= 8");
+  CheckOption(max_reference_age >= 1, "mono.max_reference_age", "must be >= 1");
+}
+
+std::string ToString(DepthSource source) {
+  switch (source) {
+    case DepthSource::kDepthImage: return "rgbd";
+    case DepthSource::kStereo: return "stereo";
+    case DepthSource::kMono: return "mono";
+  }
+  return "?";
+}
+
+DepthSource DepthSourceFromString(const std::string& name, const std::string& origin) {
+  if (name == "rgbd") return DepthSource::kDepthImage;
+  if (name == "stereo") return DepthSource::kStereo;
+  if (name == "mono") return DepthSource::kMono;
+  throw InputError(origin, 0, "unknown system '" + name + "' (rgbd, stereo or mono)");
+}
+
+SlamOptions DefaultSlamOptions(DepthSource source) {
+  SlamOptions o;
+  if (source == DepthSource::kDepthImage) return o;
+  o.mapping.triangulate = true;
+  o.mapping.fuse = true;
+  o.keyframes.reference_min_observations = 3;
+  o.dense.enabled = false;
+  if (source == DepthSource::kStereo) {
+    o.depth.min_depth_m = 0.05;
+    o.depth.max_depth_m = 1000.0;  // the stereo residual models far points; close = 40 baselines
+    o.depth.max_point_depth_m = 1000.0;
+  } else {
+    o.keyframes.min_tracked_ratio = 0.9;
+    o.tracking.last_frame_radius_px = 15;  // ORB-SLAM's monocular motion-model window
+    o.mapping.triangulation_keyframes = 20;
+    o.keyframes.min_close_tracked = 0;
+    o.depth.min_depth_m = 0.0;
+  }
+  return o;
+}
+
+void SlamOptions::Check() const {
+  orb.Check();
+  depth.Check();
+  stereo.Check();
+  mono.Check();
+  tracking.Check();
+  keyframes.Check();
+  mapping.Check();
+  dense.Check();
+}
+
+}  // namespace inspectmap

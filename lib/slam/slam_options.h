@@ -1,0 +1,213 @@
+// Options of the keyframe SLAM core (RGB-D, stereo and monocular; issues 6 and 14):
+// one struct per stage, all with defaults and units, nested under the `slam:` section
+// of configs/slam/*.yaml (`rgbd:` is read too, the section's name before issue 14).
+// The depth-image options (`depth:`, `dense:`) are in rgbd/rgbd_options.h.
+#pragma once
+
+#include <cmath>
+#include <string>
+
+#include "features/orb_extractor.h"
+#include "features/stereo_matching.h"
+#include "features/two_view_init.h"
+#include "rgbd/rgbd_options.h"
+#include "util/options.h"
+
+namespace inspectmap {
+
+struct TrackingOptions {
+  double sigma_px = 1.0;              // Keypoint noise at level 0 [px] (x scale^level).
+  int max_hamming = 80;               // Largest ORB descriptor distance of a match [bits].
+  double ratio = 0.85;                // Best < ratio * second best within a window [-].
+  double last_frame_radius_px = 7.0;  // Search radius around the motion-model prediction [px].
+  double local_map_radius_px = 4.0;   // Search radius for the local map after a first pose [px].
+  int min_matches = 20;               // Matches needed before optimising a prediction [-].
+  int min_inliers = 30;               // Inliers for a frame to count as tracked [-].
+  int local_keyframes = 12;           // Keyframes whose points form the local map [-].
+  int optimisation_rounds = 4;        // Outlier classification rounds of the pose solve [-].
+  int iterations_per_round = 10;      // Ceres iterations per round [-].
+  int relocalisation_keyframes = 20;  // Recent keyframes matched against when lost [-].
+  bool subpixel_refinement = false;   // cornerSubPix on level-0 keypoints.
+  void Visit(OptionVisitor& v) {
+    v.Field("subpixel_refinement", &subpixel_refinement,
+            "refine level-0 keypoints to sub-pixel corner positions");
+    v.Field("sigma_px", &sigma_px, "keypoint noise at level 0 [px]");
+    v.Field("max_hamming", &max_hamming, "largest ORB descriptor distance of a match [bits]");
+    v.Field("ratio", &ratio, "best < ratio * second-best distance in a window");
+    v.Field("last_frame_radius_px", &last_frame_radius_px,
+            "search radius around the motion-model prediction [px]");
+    v.Field("local_map_radius_px", &local_map_radius_px,
+            "search radius for local-map points after a first pose [px]");
+    v.Field("min_matches", &min_matches, "matches needed before optimising a prediction");
+    v.Field("min_inliers", &min_inliers, "inliers for a frame to count as tracked");
+    v.Field("local_keyframes", &local_keyframes, "keyframes whose points form the local map");
+    v.Field("optimisation_rounds", &optimisation_rounds,
+            "outlier classification rounds of the motion-only solve");
+    v.Field("iterations_per_round", &iterations_per_round, "Ceres iterations per round");
+    v.Field("relocalisation_keyframes", &relocalisation_keyframes,
+            "recent keyframes matched against when tracking is lost");
+  }
+  void Check() const;
+};
+
+struct KeyframeOptions {
+  double min_tracked_ratio = 0.75;  // New keyframe when tracked < ratio x reference's [-].
+  int max_frames = 30;              // ... or after this many frames [-].
+  // At least this many frames between keyframes while tracking keeps 2 x min_inliers
+  // inliers (ORB-SLAM's mMinFrames; its mapping thread, busy for a frame or two after
+  // each keyframe, throttles the same way) [-].
+  int min_frames = 0;
+  int min_close_tracked = 100;      // ... or when fewer close points are tracked [-]
+  int min_close_untracked = 70;     //     and this many close keypoints are unmatched [-].
+  // The reference keyframe's tracked count counts landmarks seen by at least this many
+  // keyframes (one fewer while the map has two) [-]. ORB-SLAM: 3; RGB-D keeps 2.
+  int reference_min_observations = 2;
+  void Visit(OptionVisitor& v) {
+    v.Field("min_tracked_ratio", &min_tracked_ratio,
+            "new keyframe when tracked points < ratio x the reference keyframe's");
+    v.Field("max_frames", &max_frames, "new keyframe at the latest after this many frames");
+    v.Field("min_frames", &min_frames,
+            "at least this many frames between keyframes while tracking keeps 2 x min_inliers inliers");
+    v.Field("min_close_tracked", &min_close_tracked,
+            "new keyframe when fewer close points are tracked ...");
+    v.Field("min_close_untracked", &min_close_untracked,
+            "... and this many close keypoints with depth are unmatched");
+    v.Field("reference_min_observations", &reference_min_observations,
+            "the reference keyframe counts landmarks seen by at least this many keyframes");
+  }
+  void Check() const;
+};
+
+struct MappingOptions {
+  bool local_ba = true;        // Run local bundle adjustment after each keyframe.
+  int ba_keyframes = 10;       // Covisible keyframes optimised with the new one [-].
+  int ba_fixed_keyframes = 20; // Largest number of fixed keyframes anchoring it [-].
+  int ba_iterations = 10;      // Ceres iterations, before and after outlier removal [-].
+  double min_found_ratio = 0.25;  // Cull points found in < ratio of the frames that see them.
+  // At the end, re-solve every non-keyframe pose against the final map (off: on the
+  // simulated desk it raised the 1-frame RPE from 1.4 to 1.6 mm at equal ATE).
+  bool final_pose_refinement = false;
+  // Triangulate new points between the new keyframe and its covisible keyframes from
+  // unmatched keypoints (epipolar search, parallax and reprojection checks; ORB-SLAM's
+  // CreateNewMapPoints). The only source of points in monocular runs.
+  bool triangulate = false;
+  int triangulation_keyframes = 10;     // Covisible keyframes searched for new points [-].
+  int triangulation_max_hamming = 50;   // Largest descriptor distance of a new pair [bits].
+  double triangulation_ratio = 0.7;     // Best < ratio * second best along the epipolar band [-].
+  double min_parallax_deg = 1.0;        // Smallest ray angle of a triangulated point [deg].
+  // Project each new keyframe's landmarks into its covisible keyframes (and theirs
+  // into it) and merge duplicates or add the observations (ORB-SLAM's fusion).
+  bool fuse = false;
+  double fuse_radius_px = 3.0;          // Search radius of the fusion [px] (x scale^level).
+  void Visit(OptionVisitor& v) {
+    v.Field("final_pose_refinement", &final_pose_refinement,
+            "at the end, re-solve every non-keyframe pose against the final landmarks");
+    v.Field("triangulate", &triangulate,
+            "triangulate new points between the new keyframe and its covisible keyframes");
+    v.Field("triangulation_keyframes", &triangulation_keyframes,
+            "covisible keyframes searched for new points");
+    v.Field("triangulation_max_hamming", &triangulation_max_hamming,
+            "largest descriptor distance of a new point's two keypoints [bits]");
+    v.Field("triangulation_ratio", &triangulation_ratio,
+            "best < ratio * second-best distance along the epipolar band");
+    v.Field("min_parallax_deg", &min_parallax_deg, "smallest ray angle of a triangulated point [deg]");
+    v.Field("fuse", &fuse, "merge duplicate landmarks between the new keyframe and its neighbours");
+    v.Field("fuse_radius_px", &fuse_radius_px, "search radius of the fusion [px at level 0]");
+    v.Field("local_ba", &local_ba, "run local bundle adjustment after each keyframe");
+    v.Field("ba_keyframes", &ba_keyframes, "covisible keyframes optimised with the new one");
+    v.Field("ba_fixed_keyframes", &ba_fixed_keyframes,
+            "largest number of fixed keyframes anchoring the local BA");
+    v.Field("ba_iterations", &ba_iterations,
+            "Ceres iterations, before and after outlier removal");
+    v.Field("min_found_ratio", &min_found_ratio,
+            "cull points found in fewer than this share of the frames that should see them");
+  }
+  void Check() const;
+};
+
+// Where a keypoint's depth comes from.
+enum class DepthSource { kDepthImage, kStereo, kMono };
+std::string ToString(DepthSource source);  // "rgbd", "stereo", "mono"
+// "rgbd", "stereo" or "mono"; throws InputError naming `origin` otherwise.
+DepthSource DepthSourceFromString(const std::string& name, const std::string& origin);
+
+struct StereoOptions {
+  // Left-right ORB matching along the rows with sub-pixel SAD refinement. Its
+  // scale_factor is the extractor's, and a zero disparity bound is set from the depth
+  // range (max: bf / depth.min_depth_m, min: bf / depth.max_depth_m).
+  StereoMatchOptions match;
+  // Points up to this many baselines away are "close": created from one frame's stereo
+  // depth; farther ones only when fewer than min_new_points close ones exist, else by
+  // triangulation (ORB-SLAM's thDepth = 40 baselines) [-].
+  double close_depth_baselines = 40.0;
+  int min_new_points = 100;        // A keyframe creates at least this many stereo points [-].
+  double max_gap_s = 0.003;        // Largest left/right stamp difference of a pair [s].
+  void Visit(OptionVisitor& v) {
+    v.Section("match", &match);
+    v.Field("close_depth_baselines", &close_depth_baselines,
+            "points up to this many baselines away are close (created from one frame)");
+    v.Field("min_new_points", &min_new_points,
+            "a keyframe creates at least this many stereo points (farther ones if needed)");
+    v.Field("max_gap_s", &max_gap_s, "largest left/right image stamp difference of a pair [s]");
+  }
+  void Check() const;
+};
+
+struct MonoOptions {
+  // Homography / fundamental model selection, pose and triangulation checks.
+  TwoViewInitOptions init;
+  double init_window_px = 100.0;   // Search radius of the initial matching [px].
+  int init_min_matches = 100;      // Matches with the reference frame to try an initialisation [-].
+  int init_max_hamming = 50;       // Largest descriptor distance of an initial match [bits].
+  double init_ratio = 0.9;         // Best < ratio * second best in the window [-].
+  // Finest pyramid levels whose keypoints are matched for the initialisation (each with
+  // its own level). ORB-SLAM takes level 0 only, of an extractor with twice the
+  // features; all levels give KITTI's 1000-feature frames 3x the matches [-].
+  int init_max_octave = 7;
+  int min_tracked_after_ba = 50;   // Points left after the initial BA, else start again [-].
+  int max_reference_age = 30;      // Frames a reference frame is kept without success [-].
+  void Visit(OptionVisitor& v) {
+    v.Section("init", &init);
+    v.Field("init_window_px", &init_window_px, "search radius of the initial matching [px]");
+    v.Field("init_min_matches", &init_min_matches,
+            "matches with the reference frame needed to try an initialisation");
+    v.Field("init_max_hamming", &init_max_hamming, "largest descriptor distance of an initial match");
+    v.Field("init_ratio", &init_ratio, "best < ratio * second best in the initial window");
+    v.Field("init_max_octave", &init_max_octave,
+            "finest pyramid levels matched for the initialisation (0 = level 0 only)");
+    v.Field("min_tracked_after_ba", &min_tracked_after_ba,
+            "points left after the initial bundle adjustment, else start again");
+    v.Field("max_reference_age", &max_reference_age,
+            "frames a reference frame is kept without a successful initialisation");
+  }
+  void Check() const;
+};
+
+struct SlamOptions {
+  OrbExtractorOptions orb;
+  RgbdDepthOptions depth;
+  StereoOptions stereo;
+  MonoOptions mono;
+  TrackingOptions tracking;
+  KeyframeOptions keyframes;
+  MappingOptions mapping;
+  RgbdDenseOptions dense;
+  void Visit(OptionVisitor& v) {
+    v.Section("orb", &orb);
+    v.Section("depth", &depth);
+    v.Section("stereo", &stereo);
+    v.Section("mono", &mono);
+    v.Section("tracking", &tracking);
+    v.Section("keyframes", &keyframes);
+    v.Section("mapping", &mapping);
+    v.Section("dense", &dense);
+  }
+  void Check() const;
+};
+
+// The defaults of one system: SlamOptions{} is the RGB-D system's (issue 6, unchanged);
+// stereo and mono turn on triangulation and fusion, mono asks for keyframes at 90 %
+// tracked (ORB-SLAM's monocular ratio) and drops the depth range's lower bound.
+SlamOptions DefaultSlamOptions(DepthSource source);
+
+}  // namespace inspectmap

@@ -1,0 +1,366 @@
+// A keyframe SLAM run over a data set (see slam_run.h).
+#include "slam/slam_run.h"
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <optional>
+#include <set>
+#include <sstream>
+
+#include "io/image_io.h"
+#include "io/trajectory.h"
+#include "sensors/rectification.h"
+#include "util/atomic_file.h"
+#include "util/sha256.h"
+#include "util/error.h"
+#include "util/time.h"
+
+namespace inspectmap {
+
+void SlamRunOptions::Check() const {
+  CheckOption(system == "auto" || system == "rgbd" || system == "stereo" || system == "mono", "system",
+              "must be auto, rgbd, stereo or mono");
+  slam.Check();
+  CheckOption(max_frames >= 0, "max_frames", "must be >= 0");
+}
+
+DepthSource ResolveSystem(const Dataset& dataset, const std::string& requested) {
+  const std::string root = dataset.root().string();
+  auto has_images = [](const ImageStream& s) {
+    for (const ImageRecord& r : s.records)
+      if (r.present) return true;
+    return false;
+  };
+  const bool two_cameras = dataset.cameras().size() >= 2 && dataset.rig().cameras.size() >= 2 &&
+                           has_images(dataset.cameras()[1]);
+  if (requested == "auto") {
+    if (dataset.depth()) return DepthSource::kDepthImage;
+    return two_cameras ? DepthSource::kStereo : DepthSource::kMono;
+  }
+  const DepthSource s = DepthSourceFromString(requested, "--system");
+  if (s == DepthSource::kDepthImage && !dataset.depth())
+    throw InputError(root, 0, "no depth stream: RGB-D tracking needs a TUM folder or a run with depth0/");
+  if (s == DepthSource::kStereo && !two_cameras)
+    throw InputError(root, 0,
+                     dataset.cameras().size() < 2 || dataset.rig().cameras.size() < 2
+                         ? "stereo tracking needs two calibrated cameras (cam0 and cam1); this data set has " +
+                               std::to_string(std::min(dataset.cameras().size(), dataset.rig().cameras.size()))
+                         : "stereo tracking needs images of the second camera (" +
+                               dataset.cameras()[1].name + " has none on disk)");
+  return s;
+}
+
+namespace {
+
+// One frame to track: the image records it reads.
+struct FrameJob {
+  const ImageRecord* image = nullptr;
+  const ImageRecord* right = nullptr;  // stereo
+  const ImageRecord* depth = nullptr;  // rgbd
+};
+
+// Left/right pairs: each left image with the nearest right image within max_gap (each
+// right image used once, as the TUM association).
+std::vector<std::pair<size_t, size_t>> PairStereo(const ImageStream& left, const ImageStream& right,
+                                                  TimeNs max_gap_ns) {
+  std::vector<std::pair<size_t, size_t>> pairs;
+  size_t j = 0;
+  for (size_t i = 0; i < left.records.size(); ++i) {
+    const TimeNs t = left.records[i].t_ns;
+    while (j + 1 < right.records.size() &&
+           std::abs(right.records[j + 1].t_ns - t) <= std::abs(right.records[j].t_ns - t))
+      ++j;
+    if (j < right.records.size() && std::abs(right.records[j].t_ns - t) <= max_gap_ns &&
+        (pairs.empty() || pairs.back().second != j))
+      pairs.emplace_back(i, j);
+  }
+  return pairs;
+}
+
+cv::Mat Remap(const cv::Mat& image, const cv::Mat& map_x, const cv::Mat& map_y) {
+  cv::Mat out;
+  cv::remap(image, out, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+  return out;
+}
+
+}  // namespace
+
+SlamRunResult RunSlam(const Dataset& dataset, const SlamRunOptions& options, double rgbd_max_gap_s,
+                      const std::function<void(int64_t, int64_t)>& progress) {
+  options.Check();
+  const auto t_start = std::chrono::steady_clock::now();
+  if (dataset.cameras().empty() || dataset.rig().cameras.empty())
+    throw InputError(dataset.root().string(), 0, "no camera stream to track");
+  const DepthSource system = ResolveSystem(dataset, options.system);
+  const ImageStream& colour = dataset.cameras()[0];
+
+  SlamRunResult out;
+  out.system = system;
+  std::vector<FrameJob> jobs;
+  // The tracked camera and its body_from_camera.
+  std::shared_ptr<const CameraModel> camera = dataset.rig().cameras[0].camera;
+  SE3 T_bc = dataset.rig().cameras[0].body_from_camera;
+  TrackerSetup setup;
+  setup.source = system;
+  std::optional<StereoRectification> rect;
+  double depth_factor = 5000.0;
+  if (system == DepthSource::kDepthImage) {
+    depth_factor = dataset.rig().depth ? dataset.rig().depth->depth_factor : 5000.0;
+    const ImageStream& depth = *dataset.depth();
+    const std::vector<RgbdPair> pairs = dataset.AssociateRgbd(rgbd_max_gap_s);
+    out.colour_without_depth = static_cast<int64_t>(colour.records.size() - pairs.size());
+    if (out.colour_without_depth > 0)
+      out.log.push_back(fmt::format("{} colour frames have no depth partner within {} s and are skipped",
+                                    out.colour_without_depth, rgbd_max_gap_s));
+    for (const RgbdPair& p : pairs)
+      jobs.push_back({&colour.records[p.color_index], nullptr, &depth.records[p.depth_index]});
+  } else if (system == DepthSource::kStereo) {
+    const ImageStream& right = dataset.cameras()[1];
+    const auto pairs = PairStereo(colour, right, SecondsToNs(options.slam.stereo.max_gap_s));
+    out.unpaired = static_cast<int64_t>(colour.records.size() + right.records.size() - 2 * pairs.size());
+    if (out.unpaired > 0)
+      out.log.push_back(fmt::format("{} of {} left and {} right images have no partner within {} s and are "
+                                    "skipped",
+                                    out.unpaired, colour.records.size(), right.records.size(),
+                                    options.slam.stereo.max_gap_s));
+    for (const auto& [l, r] : pairs) jobs.push_back({&colour.records[l], &right.records[r], nullptr});
+    rect = RectifyStereo(dataset.rig().cameras[0], dataset.rig().cameras[1], 0.0);
+    if (!rect->rectified || !(rect->baseline_m > 0) || !std::isfinite(rect->rectified->fx()))
+      throw InputError(dataset.root().string(), 0, "the stereo calibration cannot be rectified");
+    camera = rect->rectified;
+    setup.baseline_m = rect->baseline_m;
+    out.baseline_m = rect->baseline_m;
+    // body_from_rectified_left = body_from_left * left_from_rectified_left.
+    T_bc = T_bc * SE3(Eigen::Quaterniond(rect->rect_left_from_left.transpose()), Eigen::Vector3d::Zero());
+    out.log.push_back(fmt::format("stereo: rectified {}x{}, fx {:.2f} px, baseline {:.4f} m, {} pairs",
+                                  camera->width(), camera->height(), camera->fx(), rect->baseline_m,
+                                  pairs.size()));
+  } else {
+    for (const ImageRecord& r : colour.records) jobs.push_back({&r, nullptr, nullptr});
+  }
+  out.pairs = static_cast<int64_t>(jobs.size());
+  if (options.max_frames > 0 && out.pairs > options.max_frames) jobs.resize(static_cast<size_t>(options.max_frames));
+  if (jobs.empty())
+    throw InputError(colour.index.string(), 0,
+                     system == DepthSource::kDepthImage ? "no colour/depth pairs to track"
+                     : system == DepthSource::kStereo   ? "no left/right image pairs to track"
+                                                        : "no images to track");
+
+  KeyframeTracker tracker(*camera, options.slam, setup);
+  const bool colour_images = system == DepthSource::kDepthImage;
+  const int64_t total = static_cast<int64_t>(jobs.size());
+  bool initialised = false;
+  for (int64_t k = 0; k < total; ++k) {
+    const FrameJob& job = jobs[static_cast<size_t>(k)];
+    const ImageRecord& c = *job.image;
+    TrackerInput in;
+    in.index = k;
+    in.t_ns = c.t_ns;
+    in.image_path = c.path.string();
+    in.depth_scale = depth_factor;
+    if (job.depth) {
+      in.depth_path = job.depth->path.string();
+      in.depth_t_ns = job.depth->t_ns;
+    }
+    FrameResult r;
+    try {
+      if (!c.present) throw InputError(c.path.string(), 0, "listed image is missing");
+      if (job.depth && !job.depth->present) throw InputError(job.depth->path.string(), 0, "listed depth image is missing");
+      if (job.right && !job.right->present) throw InputError(job.right->path.string(), 0, "listed image is missing");
+      in.image = LoadImage(c.path, colour_images ? ImageLoadMode::kColor : ImageLoadMode::kGray);
+      if (job.depth) in.depth_m = LoadDepthMetres(job.depth->path, depth_factor);
+      if (job.right) {
+        const cv::Mat right = LoadImage(job.right->path, ImageLoadMode::kGray);
+        if (right.cols != in.image.cols || right.rows != in.image.rows)
+          throw InputError(job.right->path.string(), 0,
+                           fmt::format("right image is {}x{}, the left {}x{}", right.cols, right.rows,
+                                       in.image.cols, in.image.rows));
+        in.image = Remap(in.image, rect->left_map_x, rect->left_map_y);
+        in.right_image = Remap(right, rect->right_map_x, rect->right_map_y);
+      }
+      r = tracker.Process(in);
+    } catch (const InputError& e) {
+      ++out.unreadable;
+      out.log.push_back(fmt::format("frame {} ({:.3f} s) skipped: {}", k, NsToSeconds(c.t_ns), e.what()));
+      r = FrameResult{};
+      r.index = k;
+      r.t_ns = c.t_ns;
+      r.note = std::string("unreadable: ") + e.what();
+    } catch (const cv::Exception& e) {
+      // An OpenCV failure on one frame's data (e.g. a degenerate RANSAC input): that
+      // frame has no pose, the run goes on.
+      out.log.push_back(fmt::format("frame {} ({:.3f} s) not tracked: OpenCV error: {}", k,
+                                    NsToSeconds(c.t_ns), e.what()));
+      r = FrameResult{};
+      r.index = k;
+      r.t_ns = c.t_ns;
+      r.note = std::string("OpenCV error: ") + e.err;
+    }
+    if (r.initialised) {
+      initialised = true;
+      out.log.push_back(system == DepthSource::kMono
+                            ? fmt::format("frame {} ({:.3f} s): map {}, {} points", k, NsToSeconds(c.t_ns),
+                                          r.note, r.new_points)
+                            : fmt::format("frame {} ({:.3f} s): map initialised, {} keypoints with depth", k,
+                                          NsToSeconds(c.t_ns), r.features_with_depth));
+    }
+    if (r.relocalised) {
+      ++out.relocalised;
+      out.log.push_back(fmt::format("frame {} ({:.3f} s): relocalised, {} inliers", k, NsToSeconds(c.t_ns), r.inliers));
+    }
+    out.frames.push_back(std::move(r));
+    if (progress) progress(k + 1, total);
+  }
+  if (system == DepthSource::kMono && !initialised)
+    out.log.push_back("not initialised: the camera never moved enough for two-view geometry");
+  // The tracker's world is the first camera frame; results are given in the first
+  // BODY frame (the rig's body, = camera for TUM) and trajectories as body poses, so
+  // they compare directly with the data set's ground truth.
+  const SE3 T_cb = T_bc.inverse();
+  out.trajectory = tracker.FrameTrajectory();
+  for (StampedPose& p : out.trajectory) p.T_wc = T_bc * p.T_wc * T_cb;
+  out.keyframes = tracker.KeyframeTrajectory();
+  for (StampedPose& p : out.keyframes) p.T_wc = T_bc * p.T_wc * T_cb;
+  // A monocular map starts from a reference frame and localises the frames between it
+  // and the one that started the map afterwards: they are tracked, after the fact.
+  std::set<int64_t> posed;
+  for (const StampedPose& p : out.trajectory) posed.insert(p.index);
+  for (FrameResult& f : out.frames)
+    if (!f.tracked && posed.count(f.index)) {
+      f.tracked = true;
+      f.note = "localised after the map initialisation";
+    }
+  // Lost spans: runs of frames without a pose.
+  for (size_t k = 0; k < out.frames.size(); ++k) {
+    const FrameResult& f = out.frames[k];
+    if (f.tracked) {
+      ++out.tracked;
+      continue;
+    }
+    ++out.lost;
+    if (k > 0 && !out.frames[k - 1].tracked) {
+      out.lost_spans.back().last_index = f.index;
+      out.lost_spans.back().last_t_ns = f.t_ns;
+    } else {
+      out.lost_spans.push_back({f.index, f.index, f.t_ns, f.t_ns, f.note});
+    }
+  }
+  for (const LostSpan& s : out.lost_spans)
+    out.log.push_back(fmt::format("lost: frames {}..{} ({:.3f}..{:.3f} s), {} frames: {}", s.first_index,
+                                  s.last_index, NsToSeconds(s.first_t_ns), NsToSeconds(s.last_t_ns),
+                                  s.last_index - s.first_index + 1, s.reason));
+  out.map = tracker.ToMap();
+  for (MapKeyframe& kf : out.map.keyframes) kf.T_world_cam = T_bc * kf.T_world_cam;
+  for (MapPoint& p : out.map.points) p.position = T_bc * p.position;
+  out.map.metadata["dataset"] = dataset.root().string();
+  out.map.metadata["producer"] = "inspectmap track (" + ToString(system) + ")";
+  out.map.metadata["system"] = ToString(system);
+  out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  return out;
+}
+
+Trajectory ToTrajectory(const std::vector<StampedPose>& poses) {
+  Trajectory t;
+  for (const StampedPose& p : poses) {
+    TrajectoryPose tp;
+    tp.t_ns = p.t_ns;
+    tp.world_from_body = p.T_wc;
+    t.poses.push_back(tp);
+  }
+  return t;
+}
+
+namespace {
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5))];
+}
+
+}  // namespace
+
+void WriteSlamRun(const SlamRunResult& r, const SlamRunOptions& options,
+                  const std::filesystem::path& dir) {
+  WriteTrajectory(dir / "trajectory.txt", ToTrajectory(r.trajectory), TrajectoryFormat::kTum);
+  WriteTrajectory(dir / "keyframes.txt", ToTrajectory(r.keyframes), TrajectoryFormat::kTum);
+  WriteMap(r.map, dir / "map.bin");
+
+  std::ostringstream csv;
+  csv << "index,t_s,tracked,keyframe,relocalised,features,features_with_depth,matches,inliers,"
+         "dense_points,new_points,ms_features,ms_tracking,ms_mapping,ms_total,ms_triangulation,ms_fusion,"
+         "ms_local_ba,note\n";
+  std::vector<double> total_ms, feat_ms, track_ms, map_ms;
+  for (const FrameResult& f : r.frames) {
+    const double tot = f.ms_features + f.ms_tracking + f.ms_mapping;
+    csv << fmt::format("{},{:.9f},{},{},{},{},{},{},{},{},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},\"{}\"\n",
+                       f.index, NsToSeconds(f.t_ns), int(f.tracked), int(f.keyframe), int(f.relocalised),
+                       f.features, f.features_with_depth, f.matches, f.inliers, f.dense_points, f.new_points,
+                       f.ms_features, f.ms_tracking, f.ms_mapping, tot, f.ms_triangulation, f.ms_fusion,
+                       f.ms_local_ba, f.note);
+    total_ms.push_back(tot);
+    feat_ms.push_back(f.ms_features);
+    track_ms.push_back(f.ms_tracking);
+    map_ms.push_back(f.ms_mapping);
+  }
+  WriteFileAtomic(dir / "timing.csv", csv.str());
+
+  std::ostringstream log;
+  for (const std::string& line : r.log) log << line << "\n";
+  WriteFileAtomic(dir / "log.txt", log.str());
+
+  auto mean = [](const std::vector<double>& v) {
+    double s = 0;
+    for (double x : v) s += x;
+    return v.empty() ? 0.0 : s / static_cast<double>(v.size());
+  };
+  nlohmann::json j;
+  j["system"] = ToString(r.system);
+  j["pairs"] = r.pairs;
+  j["frames_processed"] = r.frames.size();
+  j["tracked"] = r.tracked;
+  j["lost"] = r.lost;
+  j["relocalised"] = r.relocalised;
+  j["colour_without_depth"] = r.colour_without_depth;
+  j["unreadable"] = r.unreadable;
+  if (r.system == DepthSource::kStereo) {
+    j["unpaired"] = r.unpaired;
+    j["baseline_m"] = r.baseline_m;
+  }
+  j["keyframes"] = r.map.keyframes.size();
+  j["map_points"] = r.map.points.size();
+  j["lost_spans"] = nlohmann::json::array();
+  for (const LostSpan& s : r.lost_spans)
+    j["lost_spans"].push_back({{"first_index", s.first_index}, {"last_index", s.last_index},
+                               {"first_t_s", NsToSeconds(s.first_t_ns)}, {"last_t_s", NsToSeconds(s.last_t_ns)},
+                               {"reason", s.reason}});
+  j["ms_per_frame"] = {{"features_mean", mean(feat_ms)}, {"tracking_mean", mean(track_ms)},
+                       {"mapping_mean", mean(map_ms)}, {"total_mean", mean(total_ms)},
+                       {"total_median", Percentile(total_ms, 0.5)}, {"total_p95", Percentile(total_ms, 0.95)}};
+  j["wall_s"] = r.wall_s;
+  WriteFileAtomic(dir / "summary.json", j.dump(2) + "\n");
+  const std::string config = OptionsToYaml(options);
+  WriteFileAtomic(dir / "config.yaml", config);
+
+  // manifest.json: what produced this run, so it can be reproduced and compared.
+  nlohmann::json m;
+  m["producer"] = "inspectmap track (" + ToString(r.system) + ")";
+  m["system"] = ToString(r.system);
+  m["inspectmap_version"] = INSPECTMAP_VERSION;
+  m["compiler"] = fmt::format("{} {}", __VERSION__, INSPECTMAP_BUILD_TYPE);
+  m["dataset"] = r.map.metadata.count("dataset") ? r.map.metadata.at("dataset") : "";
+  m["config_sha256"] = Sha256Hex(config);  // as the pipeline runner hashes configs
+  m["deterministic"] = true;  // single-threaded; no random sampling outside fixed-seed RANSAC
+  m["outputs"] = {"trajectory.txt", "keyframes.txt", "map.bin", "timing.csv", "log.txt",
+                  "summary.json", "config.yaml"};
+  m["wall_s"] = r.wall_s;
+  WriteFileAtomic(dir / "manifest.json", m.dump(2) + "\n");
+}
+
+}  // namespace inspectmap
