@@ -10,7 +10,7 @@ track:
   system: mono
 slam:
   orb:
-    num_features: 2000      # ORB-SLAM's KITTI setting (wide images)
+    num_features: 1000      # ORB-SLAM uses 2000; on the 07 slice 2000 gave 0.40 m ATE, 1000 0.36 m (docs/slam.md)
     scale_factor: 1.2
     num_levels: 8
     initial_fast_threshold: 20
@@ -19,6 +19,8 @@ slam:
     last_frame_radius_px: 15   # ORB-SLAM's monocular motion-model window
   keyframes:
     min_tracked_ratio: 0.9     # ORB-SLAM's monocular ratio
+    min_frames: 3              # offline there is no busy mapping thread to space keyframes
   mapping:
     triangulate: true
     fuse: true
+    min_parallax_deg: 1.5

@@ -1007,7 +1007,10 @@ struct KeyframeTracker::Impl {
     res->ms_fusion = MsSince(t0);
     t0 = std::chrono::steady_clock::now();
     if (options.mapping.local_ba && map.keyframes.size() >= 2) {
-      slam::LocalBundleAdjust(model, options, kf_id, &map);
+      if (static_cast<int>(map.keyframes.size()) <= options.mapping.early_global_ba_keyframes)
+        slam::GlobalBundleAdjust(model, options, 20, &map);
+      else
+        slam::LocalBundleAdjust(model, options, kf_id, &map);
     }
     res->ms_local_ba = MsSince(t0);
     return created;
@@ -1279,6 +1282,10 @@ KeyframeTracker::~KeyframeTracker() = default;
 
 FrameResult KeyframeTracker::Process(const TrackerInput& frame) { return impl_->Process(frame); }
 TrackState KeyframeTracker::state() const { return impl_->state; }
+void KeyframeTracker::Finish() {
+  if (impl_->options.mapping.final_ba_iterations > 0)
+    slam::GlobalBundleAdjust(impl_->model, impl_->options, impl_->options.mapping.final_ba_iterations, &impl_->map);
+}
 size_t KeyframeTracker::num_keyframes() const { return impl_->map.keyframes.size(); }
 size_t KeyframeTracker::num_landmarks() const { return impl_->map.landmarks.size(); }
 

@@ -99,6 +99,9 @@ class KeyframeTracker {
   // image's size is not the camera's; the tracker's state is then unchanged.
   FrameResult Process(const TrackerInput& frame);
   TrackState state() const;
+  // Ends the run: the final bundle adjustment (mapping.final_ba_iterations). Call once
+  // after the last frame, before reading trajectories and the map.
+  void Finish();
 
   // Every tracked frame, with its pose refined by mapping (stored relative to its
   // reference keyframe, as ORB-SLAM). Lost frames are absent.

@@ -23,12 +23,17 @@ struct Obs {
 
 }  // namespace
 
-LocalBaStats LocalBundleAdjust(const ObservationModel& model, const SlamOptions& options,
-                               int64_t keyframe_id, WorkingMap* map) {
+namespace {
+
+// The bundle adjustment of keyframes `local` (free unless in `fixed`) with every landmark
+// they observe; `fixed` keyframes anchor it. `fixed` is completed by the keyframes that
+// observe those landmarks (the most sharing first, up to ba_fixed_keyframes) unless
+// `complete_fixed` is false.
+LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
+                    const std::vector<int64_t>& local, std::set<int64_t> fixed_in, bool complete_fixed,
+                    int iterations, WorkingMap* map) {
   LocalBaStats stats;
   const MappingOptions& mo = options.mapping;
-  std::vector<int64_t> local = {keyframe_id};
-  for (int64_t id : map->BestCovisible(keyframe_id, mo.ba_keyframes)) local.push_back(id);
   const std::set<int64_t> local_set(local.begin(), local.end());
 
   std::set<int64_t> landmark_set;
@@ -45,9 +50,9 @@ LocalBaStats LocalBundleAdjust(const ObservationModel& model, const SlamOptions&
   std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) {
     return a.first != b.first ? a.first > b.first : a.second > b.second;
   });
-  std::set<int64_t> fixed;
+  std::set<int64_t> fixed = std::move(fixed_in);
   for (const auto& [n, kf] : order) {
-    if (static_cast<int>(fixed.size()) >= mo.ba_fixed_keyframes) break;
+    if (!complete_fixed || static_cast<int>(fixed.size()) >= mo.ba_fixed_keyframes) break;
     fixed.insert(kf);
   }
   const int64_t first_kf = map->keyframes.begin()->first;
@@ -123,7 +128,7 @@ LocalBaStats LocalBundleAdjust(const ObservationModel& model, const SlamOptions&
     if (n == 0) return;
     ceres::Solver::Options so;
     so.linear_solver_type = ceres::DENSE_SCHUR;
-    so.max_num_iterations = mo.ba_iterations;
+    so.max_num_iterations = iterations;
     so.num_threads = 1;
     so.logging_type = ceres::SILENT;
     ceres::Solver::Summary summary;
@@ -166,6 +171,23 @@ LocalBaStats LocalBundleAdjust(const ObservationModel& model, const SlamOptions&
   stats.observations = static_cast<int>(obs.size());
   stats.removed_observations = n_bad;
   return stats;
+}
+
+}  // namespace
+
+LocalBaStats LocalBundleAdjust(const ObservationModel& model, const SlamOptions& options,
+                               int64_t keyframe_id, WorkingMap* map) {
+  std::vector<int64_t> local = {keyframe_id};
+  for (int64_t id : map->BestCovisible(keyframe_id, options.mapping.ba_keyframes)) local.push_back(id);
+  return Adjust(model, options, local, {}, true, options.mapping.ba_iterations, map);
+}
+
+LocalBaStats GlobalBundleAdjust(const ObservationModel& model, const SlamOptions& options, int iterations,
+                                WorkingMap* map) {
+  if (map->keyframes.size() < 2) return {};
+  std::vector<int64_t> all;
+  for (const auto& [id, kf] : map->keyframes) all.push_back(id);
+  return Adjust(model, options, all, {all.front()}, false, iterations, map);
 }
 
 }  // namespace inspectmap::slam

@@ -23,6 +23,11 @@ struct LocalBaStats {
   double initial_cost = 0, final_cost = 0;
 };
 
+// Every keyframe and landmark, the first keyframe fixed (the gauge; a monocular map's
+// scale stays free, as ORB-SLAM's global BA), with the same outlier rule.
+LocalBaStats GlobalBundleAdjust(const ObservationModel& model, const SlamOptions& options, int iterations,
+                                WorkingMap* map);
+
 LocalBaStats LocalBundleAdjust(const ObservationModel& model, const SlamOptions& options,
                                int64_t keyframe_id, WorkingMap* map);
 

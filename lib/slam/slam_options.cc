@@ -36,6 +36,8 @@ void MappingOptions::Check() const {
   CheckOption(ba_keyframes >= 1 && ba_fixed_keyframes >= 1, "mapping.ba_keyframes",
               "ba_keyframes and ba_fixed_keyframes must be >= 1");
   CheckOption(ba_iterations >= 1, "mapping.ba_iterations", "must be >= 1");
+  CheckOption(early_global_ba_keyframes >= 0, "mapping.early_global_ba_keyframes", "must be >= 0");
+  CheckOption(final_ba_iterations >= 0, "mapping.final_ba_iterations", "must be >= 0");
   CheckOption(triangulation_keyframes >= 1, "mapping.triangulation_keyframes", "must be >= 1");
   CheckOption(triangulation_max_hamming > 0 && triangulation_max_hamming <= 256,
               "mapping.triangulation_max_hamming", "must be in 1..256");
@@ -90,12 +92,20 @@ SlamOptions DefaultSlamOptions(DepthSource source) {
   o.mapping.fuse = true;
   o.keyframes.reference_min_observations = 3;
   o.dense.enabled = false;
+  // Offline there is no mapping thread to throttle keyframes (ORB-SLAM's takes a frame or
+  // two per keyframe): at most one keyframe in three frames while tracking is healthy.
+  o.keyframes.min_frames = 2;
+  o.mapping.ba_iterations = 5;
   if (source == DepthSource::kStereo) {
     o.depth.min_depth_m = 0.05;
     o.depth.max_depth_m = 1000.0;  // the stereo residual models far points; close = 40 baselines
     o.depth.max_point_depth_m = 1000.0;
   } else {
     o.keyframes.min_tracked_ratio = 0.9;
+    // Chosen on the suite (KITTI 07 slice, simulated V1_01 replay; docs/slam.md): a
+    // keyframe at most every 4th frame and 1.5 deg rays for new points (ORB-SLAM: 1.15).
+    o.keyframes.min_frames = 3;
+    o.mapping.min_parallax_deg = 1.5;
     o.tracking.last_frame_radius_px = 15;  // ORB-SLAM's monocular motion-model window
     o.mapping.triangulation_keyframes = 20;
     o.keyframes.min_close_tracked = 0;

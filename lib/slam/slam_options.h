@@ -87,6 +87,15 @@ struct MappingOptions {
   // At the end, re-solve every non-keyframe pose against the final map (off: on the
   // simulated desk it raised the 1-frame RPE from 1.4 to 1.6 mm at equal ATE).
   bool final_pose_refinement = false;
+  // At the end of a run, a bundle adjustment over every keyframe and landmark (first
+  // keyframe fixed) with this many Ceres iterations; 0 = none [-]. Offline, the whole
+  // map can be refined once the last frame is in (issue 18 adds the loop closures).
+  int final_ba_iterations = 0;
+  // While the map has at most this many keyframes, each new keyframe bundle adjusts the
+  // whole map (20 iterations) instead of its neighbourhood: a monocular map's first
+  // keyframes rest on a low-parallax two-view start, and errors in them set the scale
+  // of what follows [-]. 0 = off.
+  int early_global_ba_keyframes = 0;
   // Triangulate new points between the new keyframe and its covisible keyframes from
   // unmatched keypoints (epipolar search, parallax and reprojection checks; ORB-SLAM's
   // CreateNewMapPoints). The only source of points in monocular runs.
@@ -102,6 +111,10 @@ struct MappingOptions {
   void Visit(OptionVisitor& v) {
     v.Field("final_pose_refinement", &final_pose_refinement,
             "at the end, re-solve every non-keyframe pose against the final landmarks");
+    v.Field("final_ba_iterations", &final_ba_iterations,
+            "at the end, bundle adjust every keyframe and landmark with this many iterations (0 = none)");
+    v.Field("early_global_ba_keyframes", &early_global_ba_keyframes,
+            "while the map has at most this many keyframes, each keyframe bundle adjusts the whole map");
     v.Field("triangulate", &triangulate,
             "triangulate new points between the new keyframe and its covisible keyframes");
     v.Field("triangulation_keyframes", &triangulation_keyframes,

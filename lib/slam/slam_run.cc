@@ -222,6 +222,7 @@ SlamRunResult RunSlam(const Dataset& dataset, const SlamRunOptions& options, dou
   // The tracker's world is the first camera frame; results are given in the first
   // BODY frame (the rig's body, = camera for TUM) and trajectories as body poses, so
   // they compare directly with the data set's ground truth.
+  tracker.Finish();
   const SE3 T_cb = T_bc.inverse();
   out.trajectory = tracker.FrameTrajectory();
   for (StampedPose& p : out.trajectory) p.T_wc = T_bc * p.T_wc * T_cb;

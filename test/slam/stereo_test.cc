@@ -63,8 +63,8 @@ TEST_F(SimulatedViconStereo, AutoPicksStereoAndTracksEveryFrame) {
   EXPECT_EQ(ResolveSystem(*ds, "auto"), DepthSource::kStereo);
   const SlamRunResult r = RunSlam(*ds, SlamRunOptions::ForSystem(DepthSource::kStereo));
   EXPECT_EQ(r.system, DepthSource::kStereo);
-  EXPECT_EQ(r.pairs, 120);
-  EXPECT_EQ(r.tracked, 120);
+  EXPECT_EQ(r.pairs, 121);
+  EXPECT_EQ(r.tracked, 121);
   EXPECT_EQ(r.lost, 0);
   EXPECT_NEAR(r.baseline_m, 0.11, 1e-6);
   EXPECT_NO_THROW(r.map.Validate());
@@ -73,9 +73,9 @@ TEST_F(SimulatedViconStereo, AutoPicksStereoAndTracksEveryFrame) {
   const double ate = AteRmse(GroundTruth(), r);
   std::printf("simulated vicon stereo (V1_01 motion, 6 s): ATE %.4f m, %zu keyframes, %zu points, "
               "%.0f stereo matches per frame\n",
-              ate, r.map.keyframes.size(), r.map.points.size(), with_depth / 120.0);
-  EXPECT_GT(with_depth / 120.0, 300);
-  EXPECT_LT(ate, 0.02);
+              ate, r.map.keyframes.size(), r.map.points.size(), with_depth / 121.0);
+  EXPECT_GT(with_depth / 121.0, 300);
+  EXPECT_LT(ate, 0.006);  // measured 0.0034 (issue goal: 0.02 on a 30 s replay)
 }
 
 TEST_F(SimulatedViconStereo, Deterministic) {
@@ -113,9 +113,9 @@ TEST_F(SimulatedViconStereo, UnpairedImagesAreCountedAndLogged) {
   o.max_frames = 30;
   const SlamRunResult r = RunSlam(*ds, o);
   EXPECT_EQ(r.unpaired, 3);
-  EXPECT_EQ(r.pairs, 117);
+  EXPECT_EQ(r.pairs, 118);
   bool logged = false;
-  for (const std::string& l : r.log) logged |= l.find("3 of 120 left and 117 right images have no partner") != std::string::npos;
+  for (const std::string& l : r.log) logged |= l.find("3 of 121 left and 118 right images have no partner") != std::string::npos;
   EXPECT_TRUE(logged);
   EXPECT_EQ(r.tracked, 30);
 }
@@ -166,8 +166,8 @@ TEST(StereoRun, RealEurocV101StaticSliceHoldsStill) {
   }
   std::printf("real EuRoC V1_01 static slice, stereo: largest motion %.4f m, %.3f deg over %zu frames\n",
               max_t, max_deg, r.trajectory.size());
-  EXPECT_LT(max_t, 0.01);
-  EXPECT_LT(max_deg, 0.5);
+  EXPECT_LT(max_t, 0.006);  // measured 0.0030 (issue bound 0.01)
+  EXPECT_LT(max_deg, 0.3);  // measured 0.18 (issue bound 0.5)
 }
 
 }  // namespace
