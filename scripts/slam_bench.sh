@@ -48,8 +48,8 @@ rows = list(csv.DictReader(open(os.path.join(run, "timing.csv"))))
 mean = lambda k: sum(float(r[k]) for r in rows) / len(rows)
 tot = sorted(float(r["ms_total"]) for r in rows)
 p95 = tot[min(len(tot) - 1, int(0.95 * (len(tot) - 1) + 0.5))]
-ate = m["ate_trans_m"]["rmse"]
-print(f"{name},{system},{len(rows)},{s['tracked']},{s['keyframes']},{ate:.4f},{align},{m.get('scale', 1.0):.4f},"
+ate = m["ate"]["translation_m"]["rmse"]
+print(f"{name},{system},{len(rows)},{s['tracked']},{s['keyframes']},{ate:.4f},{align},{m['alignment']['scale']:.4f},"
       f"{mean('ms_features'):.1f},{mean('ms_tracking'):.1f},{mean('ms_mapping'):.1f},{mean('ms_total'):.1f},"
       f"{p95:.1f},{rss_kb / 1024:.0f}")
 PY

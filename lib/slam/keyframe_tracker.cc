@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <future>
 #include <limits>
 #include <optional>
 #include <set>
@@ -218,8 +219,7 @@ struct KeyframeTracker::Impl {
   }
 
   // Stereo depth: ORB of the right image, matched along the rows (sub-pixel SAD).
-  void StereoDepth(const TrackerInput& in, Frame* f) const {
-    const FeatureSet right = orb.Extract(in.right_image);
+  void StereoDepth(const TrackerInput& in, const FeatureSet& right, Frame* f) const {
     if (right.keypoints.empty() || f->kps.empty()) return;
     cv::Mat left_grey, right_grey;
     if (in.image.channels() == 3) cv::cvtColor(in.image, left_grey, cv::COLOR_BGR2GRAY);
@@ -250,6 +250,13 @@ struct KeyframeTracker::Impl {
     f.t_ns = in.t_ns;
     f.image_path = in.image_path;
     f.depth_path = in.depth_path;
+    // Stereo: the right image's ORB on a second thread (the two extractions share
+    // nothing; the result is the same whichever finishes first).
+    std::future<FeatureSet> right;
+    const bool with_right = stereo() && !in.right_image.empty();
+    if (with_right)
+      right = std::async(options.stereo.parallel_extraction ? std::launch::async : std::launch::deferred,
+                         [this, &in] { return orb.Extract(in.right_image); });
     FeatureSet fs = orb.Extract(in.image);
     f.kps = std::move(fs.keypoints);
     if (options.tracking.subpixel_refinement && !f.kps.empty()) RefineSubpixel(in.image, &f.kps);
@@ -274,7 +281,7 @@ struct KeyframeTracker::Impl {
       if (!DepthConsistent(in.depth_m, u, v, z, d.max_relative_spread)) return 0.f;
       return z;
     };
-    if (stereo() && !in.right_image.empty()) StereoDepth(in, &f);
+    if (with_right) StereoDepth(in, right.get(), &f);
     for (size_t i = 0; i < n; ++i) {
       const Eigen::Vector2d uv(f.kps[i].pt.x, f.kps[i].pt.y);
       float z = setup.source == DepthSource::kDepthImage ? depth_at(uv.x(), uv.y()) : f.depth[i];

@@ -155,8 +155,12 @@ struct StereoOptions {
   double close_depth_baselines = 40.0;
   int min_new_points = 100;        // A keyframe creates at least this many stereo points [-].
   double max_gap_s = 0.003;        // Largest left/right stamp difference of a pair [s].
+  // Extract the right image's ORB on a second thread (same result; off = one thread).
+  bool parallel_extraction = true;
   void Visit(OptionVisitor& v) {
     v.Section("match", &match);
+    v.Field("parallel_extraction", &parallel_extraction,
+            "extract the right image's ORB on a second thread (same result)");
     v.Field("close_depth_baselines", &close_depth_baselines,
             "points up to this many baselines away are close (created from one frame)");
     v.Field("min_new_points", &min_new_points,

@@ -332,7 +332,8 @@ TEST(PipelineFile, LoadReadsTheFileAndHashesIt) {
 
 TEST(PipelineFile, ShippedPipelinesLoad) {
   const fs::path src = InspectmapSourceDir();
-  for (const char* f : {"pipelines/demo.yaml", "pipelines/tum_rgbd.yaml"}) {
+  for (const char* f : {"pipelines/demo.yaml", "pipelines/tum_rgbd.yaml", "pipelines/kitti_mono.yaml",
+                        "pipelines/euroc_stereo.yaml"}) {
     const Pipeline p = LoadPipeline(src / f);
     EXPECT_FALSE(p.stages.empty()) << f;
     EXPECT_EQ(p.stages.back().command, "report") << f;
@@ -345,8 +346,17 @@ TEST(PipelineFile, ShippedPipelinesLoad) {
   EXPECT_NE(std::find(eval.begin(), eval.end(), "posyaw"), eval.end());
   EXPECT_NE(std::find(eval.begin(), eval.end(), "R/simulate/mav0/state_groundtruth_estimate0/data.csv"),
             eval.end());
-  // The TUM pipeline needs --dataset.
-  EXPECT_THROW(ResolvePipeline(LoadPipeline(src / "pipelines/tum_rgbd.yaml"), s), InputError);
+  // The TUM, KITTI and EuRoC pipelines need --dataset.
+  for (const char* f : {"pipelines/tum_rgbd.yaml", "pipelines/kitti_mono.yaml", "pipelines/euroc_stereo.yaml"})
+    EXPECT_THROW(ResolvePipeline(LoadPipeline(src / f), s), InputError) << f;
+  // The KITTI pipeline evaluates with Sim(3) and the sequence's times.
+  TempDir seq;
+  WriteText(seq / "poses.txt", "1 0 0 0 0 1 0 0 0 0 1 0\n");
+  s.dataset = seq.path().string();
+  const ResolvedPipeline kitti = ResolvePipeline(LoadPipeline(src / "pipelines/kitti_mono.yaml"), s);
+  const auto& keval = kitti.Find("eval")->argv;
+  EXPECT_NE(std::find(keval.begin(), keval.end(), "sim3"), keval.end());
+  EXPECT_NE(std::find(keval.begin(), keval.end(), (seq.path() / "times.txt").string()), keval.end());
 }
 
 }  // namespace
