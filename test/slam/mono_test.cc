@@ -51,7 +51,9 @@ TEST(MonoRun, RealKitti07Slice) {
 // 6 s of the real V1_01_easy motion from 10 s in, cam0 of the simulated stereo rig.
 TEST(MonoRun, SimulatedViconReplay) {
   test::TempDir tmp;
+  IM_REQUIRE_SHARED_DATA("euroc/groundtruth/V1_01_easy.txt");
   sim::ScenarioOptions o = sim::LoadScenario(SourceDir() / "configs/sim/vicon_room_stereo.yaml");
+  o.trajectory.replay_file = (test::SharedDataDir() / "euroc/groundtruth/V1_01_easy.txt").string();
   o.duration_s = 6.0;
   o.trajectory.replay_start_s = 10.0;
   o.camera.stereo = false;
@@ -65,6 +67,75 @@ TEST(MonoRun, SimulatedViconReplay) {
               r.map.keyframes.size());
   EXPECT_GE(r.tracked, r.pairs - 10);
   EXPECT_LT(e.ate_trans_m.rmse, 0.04);  // measured 0.027
+}
+
+// A sideways move (to start the map), then the camera turns on the spot: the rotation
+// is tracked against the map (or the frames are lost), and the position never jumps.
+TEST(MonoRun, PureRotationSpanIsTrackedWithoutJumps) {
+  IM_REQUIRE_SHARED_DATA("euroc/groundtruth/V1_01_easy.txt");
+  test::TempDir tmp;
+  sim::ScenarioOptions o = sim::LoadScenario(SourceDir() / "configs/sim/vicon_room_stereo.yaml");
+  o.camera.stereo = false;
+  // The start pose of the real V1_01 flight (raised as the scenario does), then 1.5 s
+  // along the camera's x axis (0.45 m), then 2.5 s of +-25 deg about its y axis.
+  const Trajectory v101 = ReadTrajectory(test::SharedDataDir() / "euroc/groundtruth/V1_01_easy.txt");
+  const SE3 start = v101.poses.front().world_from_body;
+  const Eigen::Matrix3d R_bc = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(
+                                   o.camera.body_from_camera.data()).topLeftCorner<3, 3>();
+  const Eigen::Vector3d cam_x = start.rotation().matrix() * R_bc.col(0);
+  const Eigen::Vector3d cam_y = start.rotation().matrix() * R_bc.col(1);
+  Trajectory motion;
+  const TimeNs t0 = v101.poses.front().t_ns;
+  for (int k = 0; k <= 800; ++k) {  // 200 Hz, 4 s
+    const double t = k / 200.0;
+    TrajectoryPose p;
+    p.t_ns = t0 + static_cast<TimeNs>(k) * 5000000;
+    const double s = std::min(t, 1.5) / 1.5;
+    const double along = 0.45 * (s * s * (3 - 2 * s));  // smooth start and stop
+    const double yaw = t <= 1.5 ? 0.0 : 25.0 * M_PI / 180.0 * std::sin(2 * M_PI * (t - 1.5) / 2.5);
+    p.world_from_body = SE3(SO3::Exp(cam_y * yaw) * start.rotation(),
+                            start.translation() + Eigen::Vector3d(0, 0, 0.3) + cam_x * along);
+    motion.poses.push_back(p);
+  }
+  WriteTrajectory(tmp.path() / "motion.txt", motion, TrajectoryFormat::kTum);
+  o.trajectory.replay_file = (tmp.path() / "motion.txt").string();
+  o.trajectory.replay_offset = {0, 0, 0};
+  o.trajectory.replay_start_s = 0;
+  o.duration_s = 4.0;
+  sim::Simulate(o, tmp.path() / "run");
+  const auto ds = OpenDataset(tmp.path() / "run");
+  const SlamRunResult r = RunSlam(*ds, SlamRunOptions::ForSystem(DepthSource::kMono));
+  ASSERT_GT(r.tracked, 0) << (r.log.empty() ? "" : r.log.back());
+  const TimeNs s0 = ds->ground_truth().value().poses.front().t_ns;  // the simulated run's clock
+  // Scale-free (a line and a turn on the spot cannot be Sim(3)-aligned): positions in the
+  // turn measured from the estimate at the end of the move, relative to the move's length.
+  const auto at = [&](double t_s) -> const StampedPose* {
+    const StampedPose* best = nullptr;
+    for (const StampedPose& p : r.trajectory)
+      if (!best || std::abs(p.t_ns - s0 - SecondsToNs(t_s)) < std::abs(best->t_ns - s0 - SecondsToNs(t_s))) best = &p;
+    return best;
+  };
+  const StampedPose* first = &r.trajectory.front();
+  const StampedPose* moved = at(1.5);
+  ASSERT_LT(std::abs(moved->t_ns - s0 - SecondsToNs(1.5)), SecondsToNs(0.06)) << "the end of the move is not tracked";
+  const double move = (moved->T_wc.translation() - first->T_wc.translation()).norm();
+  ASSERT_GT(move, 0);
+  int rotation_frames = 0;
+  double worst = 0, turned_deg = 0;
+  for (const StampedPose& p : r.trajectory) {
+    if (p.t_ns - s0 <= SecondsToNs(1.6)) continue;
+    ++rotation_frames;
+    worst = std::max(worst, (p.T_wc.translation() - moved->T_wc.translation()).norm() / move);
+    turned_deg = std::max(turned_deg, (moved->T_wc.rotation().inverse() * p.T_wc.rotation()).Log().norm() * 180 / M_PI);
+  }
+  std::printf("pure rotation after a 0.45 m sideways move, mono: %lld of %lld frames tracked, %d in the turn; "
+              "largest displacement in the turn %.1f %% of the move (%.1f mm at the true scale), largest "
+              "turn %.1f deg (true 25)\n",
+              static_cast<long long>(r.tracked), static_cast<long long>(r.pairs), rotation_frames, 100 * worst,
+              450 * worst, turned_deg);
+  EXPECT_GT(rotation_frames, 20);  // the turn is tracked, not only lost
+  EXPECT_LT(worst, 0.08);  // measured 0.052: no jump, the camera stays where it turned
+  EXPECT_NEAR(turned_deg, 25.0, 2.0);  // measured 25.3
 }
 
 // A camera that does not move never initialises: reported, no poses.

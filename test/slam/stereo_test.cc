@@ -35,7 +35,11 @@ class SimulatedViconStereo : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new test::TempDir();
+    if (!fs::exists(test::SharedDataDir() / "euroc/groundtruth/V1_01_easy.txt")) return;  // SetUp() skips
     sim::ScenarioOptions o = sim::LoadScenario(SourceDir() / "configs/sim/vicon_room_stereo.yaml");
+    // The real motion from the shared data (wherever it is; the scenario's relative path
+    // assumes ../shared/data beside the source tree).
+    o.trajectory.replay_file = (test::SharedDataDir() / "euroc/groundtruth/V1_01_easy.txt").string();
     o.duration_s = 6.0;
     o.trajectory.replay_start_s = 10.0;
     sim::Simulate(o, dir_->path() / "run");
@@ -44,6 +48,7 @@ class SimulatedViconStereo : public ::testing::Test {
     delete dir_;
     dir_ = nullptr;
   }
+  void SetUp() override { IM_REQUIRE_SHARED_DATA("euroc/groundtruth/V1_01_easy.txt"); }
   fs::path Copy(const std::string& name) const {
     const fs::path out = tmp_.path() / name;
     fs::copy(dir_->path() / "run", out, fs::copy_options::recursive);
