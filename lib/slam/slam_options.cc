@@ -96,6 +96,10 @@ SlamOptions DefaultSlamOptions(DepthSource source) {
   // two per keyframe): at most one keyframe in three frames while tracking is healthy.
   o.keyframes.min_frames = 2;
   o.mapping.ba_iterations = 5;
+  // 8 fixed keyframes anchor the local BA (RGB-D: 20): on the suite equal or better
+  // (KITTI 0.287 -> 0.258 m, stereo 30 s 6.0 -> 5.6 mm, mono 35.4 -> 35.3 mm) and 15 %
+  // less local-BA time.
+  o.mapping.ba_fixed_keyframes = 8;
   if (source == DepthSource::kStereo) {
     o.depth.min_depth_m = 0.05;
     o.depth.max_depth_m = 1000.0;  // the stereo residual models far points; close = 40 baselines

@@ -45,7 +45,7 @@ TEST(MonoRun, RealKitti07Slice) {
               e.ate_trans_m.rmse, e.scale, static_cast<long long>(r.tracked), r.map.keyframes.size(),
               r.map.points.size());
   EXPECT_GE(r.tracked, 158);
-  EXPECT_LT(e.ate_trans_m.rmse, 0.31);  // measured 0.287; ORB-SLAM3 0.325 on its keyframes
+  EXPECT_LT(e.ate_trans_m.rmse, 0.285);  // measured 0.2575; ORB-SLAM3 0.325 on its keyframes
 }
 
 // 6 s of the real V1_01_easy motion from 10 s in, cam0 of the simulated stereo rig.
@@ -66,7 +66,7 @@ TEST(MonoRun, SimulatedViconReplay) {
               e.ate_trans_m.rmse, e.scale, static_cast<long long>(r.tracked), static_cast<long long>(r.pairs),
               r.map.keyframes.size());
   EXPECT_GE(r.tracked, r.pairs - 10);
-  EXPECT_LT(e.ate_trans_m.rmse, 0.04);  // measured 0.027
+  EXPECT_LT(e.ate_trans_m.rmse, 0.04);  // measured 0.0270
 }
 
 // A sideways move (to start the map), then the camera turns on the spot: the rotation

@@ -80,7 +80,7 @@ TEST_F(SimulatedViconStereo, AutoPicksStereoAndTracksEveryFrame) {
               "%.0f stereo matches per frame\n",
               ate, r.map.keyframes.size(), r.map.points.size(), with_depth / 121.0);
   EXPECT_GT(with_depth / 121.0, 300);
-  EXPECT_LT(ate, 0.006);  // measured 0.0034 (issue goal: 0.02 on a 30 s replay)
+  EXPECT_LT(ate, 0.006);  // measured 0.0031 (issue goal: 0.02 on a 30 s replay)
 }
 
 TEST_F(SimulatedViconStereo, Deterministic) {
