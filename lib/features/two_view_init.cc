@@ -647,8 +647,12 @@ TwoViewInitResult InitializeTwoView(const CameraModel& camera,
     return result;
   }
   if (e.parallax_deg < options.min_parallax_deg) {
-    result.failure = Format(options.parallax_rank > 0 ? "low parallax %.2f deg (a high-rank parallax of %d points, need %.2f)" : "low parallax %.2f deg (median of %d points, need %.2f)",
-                            e.parallax_deg, e.good, options.min_parallax_deg);
+    result.failure =
+        options.parallax_rank > 0
+            ? Format("low parallax %.2f deg (rank %d of %d points by parallax, need %.2f)", e.parallax_deg,
+                     options.parallax_rank, e.good, options.min_parallax_deg)
+            : Format("low parallax %.2f deg (median of %d points, need %.2f)", e.parallax_deg, e.good,
+                     options.min_parallax_deg);
     return result;
   }
   const int min_good =

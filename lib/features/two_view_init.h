@@ -106,8 +106,8 @@ struct TwoViewInitResult {
   std::vector<char> triangulated;
   int num_triangulated = 0;  // Number of 1s in `triangulated`.
   int inliers = 0;           // Inliers of the selected model (its RANSAC gate).
-  // Median parallax of the chosen pose's good points among those inliers [deg] (also
-  // set on a parallax or support failure).
+  // The parallax of rank parallax_rank (or the median) of the chosen pose's good points
+  // among those inliers [deg] (also set on a parallax or support failure).
   double parallax_deg = 0;
 };
 
