@@ -33,6 +33,33 @@ void PoseToParams(const SE3& pose, double* x);
 // Reads the 7 doubles at `x` (the quaternion is normalised).
 SE3 PoseFromParams(const double* x);
 
+// A world point in a camera, for residuals on a (pose, point) block pair: p_c =
+// T_wc^-1 p_w from the 7 pose doubles and the 3 point doubles; R_cw is returned too.
+inline Eigen::Vector3d CameraPointFromParams(const double* pose, const double* point, Eigen::Matrix3d* R_cw) {
+  const Eigen::Map<const Eigen::Vector3d> t_wc(pose);
+  const Eigen::Quaterniond q_wc(pose[6], pose[3], pose[4], pose[5]);
+  *R_cw = q_wc.normalized().toRotationMatrix().transpose();
+  return *R_cw * (Eigen::Map<const Eigen::Vector3d>(point) - t_wc);
+}
+
+// The Jacobians of a 3-row residual on (pose, point) from J_c = d r / d p_c, as the
+// residuals of this module write them: the pose block lifted (3x7, last column zero;
+// p_c(T Exp(d)) = Exp(d)^-1 p_c ~ p_c - rho + [p_c]x phi), the point block 3x3. Either
+// pointer of `jacobians` may be null.
+inline void WritePosePointJacobians(const Eigen::Matrix3d& J_c, const Eigen::Vector3d& p_c,
+                                    const Eigen::Matrix3d& R_cw, double** jacobians) {
+  if (jacobians[0]) {
+    Eigen::Map<Eigen::Matrix<double, 3, 7, Eigen::RowMajor>> J(jacobians[0]);
+    J.leftCols<3>() = -J_c;
+    J.middleCols<3>(3) = J_c * Hat(p_c);
+    J.col(6).setZero();
+  }
+  if (jacobians[1]) {
+    Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> J(jacobians[1]);
+    J = J_c * R_cw;
+  }
+}
+
 class SE3Manifold final : public ceres::Manifold {
  public:
   int AmbientSize() const override { return kPoseSize; }

@@ -18,12 +18,8 @@ RgbdResidual::RgbdResidual(const CameraModel* camera, const Eigen::Vector2d& uv,
 
 bool RgbdResidual::Evaluate(double const* const* parameters, double* residuals,
                             double** jacobians) const {
-  const Eigen::Map<const Eigen::Vector3d> t_wc(parameters[0]);
-  const Eigen::Quaterniond q_wc(parameters[0][6], parameters[0][3], parameters[0][4],
-                                parameters[0][5]);
-  const Eigen::Map<const Eigen::Vector3d> p_w(parameters[1]);
-  const Eigen::Matrix3d R_cw = q_wc.normalized().toRotationMatrix().transpose();
-  const Eigen::Vector3d p_c = R_cw * (p_w - t_wc);
+  Eigen::Matrix3d R_cw;
+  const Eigen::Vector3d p_c = CameraPointFromParams(parameters[0], parameters[1], &R_cw);
 
   Eigen::Vector2d uv;
   Eigen::Matrix<double, 2, 3> J_proj;
@@ -41,17 +37,7 @@ bool RgbdResidual::Evaluate(double const* const* parameters, double* residuals,
   J_c.row(2).setZero();
   if (has_depth) J_c(2, 2) = -inv_z * inv_z * inv_sigma_inv_depth_;
 
-  if (jacobians[0]) {
-    // p_c(T Exp(d)) = Exp(d)^-1 p_c ~ p_c - rho + [p_c]x phi.
-    Eigen::Map<Eigen::Matrix<double, 3, 7, Eigen::RowMajor>> J(jacobians[0]);
-    J.leftCols<3>() = -J_c;
-    J.middleCols<3>(3) = J_c * Hat(p_c);
-    J.col(6).setZero();
-  }
-  if (jacobians[1]) {
-    Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> J(jacobians[1]);
-    J = J_c * R_cw;
-  }
+  WritePosePointJacobians(J_c, p_c, R_cw, jacobians);
   return true;
 }
 

@@ -36,8 +36,8 @@ using slam::ObservationResidual;
 
 namespace {
 
-constexpr double kChi2Depth = slam::kChi2Depth;
-constexpr double kChi2Mono = slam::kChi2Mono;
+using slam::kChi2Depth;
+using slam::kChi2Mono;
 
 double MsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -133,8 +133,8 @@ struct KeyframeTracker::Impl {
   SlamOptions options;
   TrackerSetup setup;
   OrbExtractor orb;
-  std::vector<double> level_scale;
   ObservationModel model;
+  const std::vector<double>& level_scale = model.level_scale();
   slam::WorkingMap map;
   TrackState state = TrackState::kNotInitialised;
   Frame last;
@@ -160,9 +160,7 @@ struct KeyframeTracker::Impl {
         options(o),
         setup(su),
         orb(o.orb),
-        model(cam, o, su.source == DepthSource::kStereo ? cam.fx() * su.baseline_m : 0.0) {
-    level_scale = model.level_scale();
-  }
+        model(cam, o, su.source == DepthSource::kStereo ? cam.fx() * su.baseline_m : 0.0) {}
 
   bool mono() const { return setup.source == DepthSource::kMono; }
   bool stereo() const { return setup.source == DepthSource::kStereo; }
@@ -412,8 +410,6 @@ struct KeyframeTracker::Impl {
                          bool count_visible) {
     const TrackingOptions& t = options.tracking;
     const SE3 T_cw = f.T_wc.inverse();
-    const int levels = static_cast<int>(level_scale.size());
-    const double log_scale = std::log(options.orb.scale_factor);
     std::vector<int> best_dist(f.kps.size(), 1 << 30);
     for (size_t k = 0; k < f.kps.size(); ++k)
       if (f.point_ids[k] >= 0) best_dist[k] = -1;  // keep earlier matches
@@ -429,9 +425,7 @@ struct KeyframeTracker::Impl {
       if (!camera.Project(p_c, &uv) || !camera.InImage(uv)) continue;
       const double dist = p_c.norm();
       if (count_visible) ++lm.visible;
-      int level = lm.reference_octave +
-                  static_cast<int>(std::lround(std::log(lm.reference_distance / dist) / log_scale));
-      level = std::clamp(level, 0, levels - 1);
+      const int level = PredictLevel(lm, dist);
       const double r = radius_px * level_scale[static_cast<size_t>(level)];
       int best = 1 << 30, second = 1 << 30, best_i = -1;
       f.grid.Query(uv.x(), uv.y(), r, [&](int i) {
@@ -672,21 +666,10 @@ struct KeyframeTracker::Impl {
         continue;
       }
       ++created;
-      Landmark lm;
-      lm.id = map.next_landmark_id++;
       const Eigen::Vector3d p_c = BackProject(f, static_cast<int>(i));
-      lm.p_w = f.T_wc * p_c;
-      std::memcpy(lm.descriptor.data(), f.desc.ptr<uint8_t>(static_cast<int>(i)), 32);
-      lm.rgb = f.rgb[i];
-      lm.first_keyframe = kf_id;
-      lm.reference_keyframe = kf_id;
-      lm.reference_distance = static_cast<float>(p_c.norm());
-      lm.reference_octave = Octave(f.kps[i]);
-      const int64_t lm_id = lm.id;
-      map.landmarks.emplace(lm_id, std::move(lm));
+      const int64_t lm_id = NewLandmark(map.keyframes.at(kf_id), static_cast<int>(i), f.T_wc * p_c, p_c.norm());
       map.AddObservation(lm_id, kf_id, static_cast<int>(i));
       f.SetMatch(static_cast<int>(i), lm_id);
-      recent_landmarks.push_back(lm_id);
     }
     map.UpdateCovisibility(kf_id);
     reference_kf = kf_id;
@@ -800,7 +783,9 @@ struct KeyframeTracker::Impl {
     return z[z.size() / 2];
   }
 
-  int64_t NewLandmark(const Keyframe& kf, int kp, const Eigen::Vector3d& p_w) {
+  // A landmark at p_w first seen at keypoint `kp` of `kf`, `distance` [m] from its camera
+  // (observations are the caller's). Returns its id.
+  int64_t NewLandmark(const Keyframe& kf, int kp, const Eigen::Vector3d& p_w, double distance) {
     Landmark lm;
     lm.id = map.next_landmark_id++;
     lm.p_w = p_w;
@@ -808,7 +793,7 @@ struct KeyframeTracker::Impl {
     lm.rgb = kf.rgb.empty() ? std::array<uint8_t, 3>{128, 128, 128} : kf.rgb[static_cast<size_t>(kp)];
     lm.first_keyframe = kf.id;
     lm.reference_keyframe = kf.id;
-    lm.reference_distance = static_cast<float>((p_w - kf.T_wc.translation()).norm());
+    lm.reference_distance = static_cast<float>(distance);
     lm.reference_octave = Octave(kf.keypoints[static_cast<size_t>(kp)]);
     const int64_t id = lm.id;
     map.landmarks.emplace(id, std::move(lm));
@@ -911,7 +896,7 @@ struct KeyframeTracker::Impl {
         const double ratio_octave = level_scale[static_cast<size_t>(Octave(k1.keypoints[i]))] /
                                     level_scale[static_cast<size_t>(Octave(k2.keypoints[static_cast<size_t>(j)]))];
         if (ratio_dist * 1.5 < ratio_octave || ratio_dist > ratio_octave * 1.5) continue;
-        const int64_t id = NewLandmark(k1, static_cast<int>(i), *p);
+        const int64_t id = NewLandmark(k1, static_cast<int>(i), *p, r1.norm());
         map.AddObservation(id, kf_id, static_cast<int>(i));
         map.AddObservation(id, n_id, j);
         map.UpdateDescriptor(id);
@@ -1110,7 +1095,7 @@ struct KeyframeTracker::Impl {
     for (size_t k = 0; k < matches.size(); ++k) {
       if (!tv.triangulated[k]) continue;
       const int i0 = matches[k].queryIdx, i1 = matches[k].trainIdx;
-      const int64_t id = NewLandmark(map.keyframes.at(kf0), i0, tv.points_cam1[k]);
+      const int64_t id = NewLandmark(map.keyframes.at(kf0), i0, tv.points_cam1[k], tv.points_cam1[k].norm());
       map.AddObservation(id, kf0, i0);
       map.AddObservation(id, kf1, i1);
       map.UpdateDescriptor(id);
