@@ -10,7 +10,7 @@ target_sources(inspectmap PRIVATE baseline_command.cc)
 target_link_libraries(inspectmap PRIVATE inspectmap::baselines)
 # `inspectmap track`: the RGB-D system (lib/rgbd).
 target_sources(inspectmap PRIVATE track_command.cc)
-target_link_libraries(inspectmap PRIVATE inspectmap::slam)
+target_link_libraries(inspectmap PRIVATE inspectmap::slam inspectmap::estimator)
 # `inspectmap export`: map exports (lib/export, docs/exports.md).
 target_sources(inspectmap PRIVATE export_command.cc)
 target_link_libraries(inspectmap PRIVATE inspectmap::export)

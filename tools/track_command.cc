@@ -1,6 +1,7 @@
-// inspectmap track --dataset DIR --out RUN [--system rgbd|stereo|mono]: the keyframe
+// inspectmap track --dataset DIR --out RUN [--system rgbd|stereo|mono|vio]: the keyframe
 // SLAM core (lib/slam) over a data set: RGB-D (TUM, inspection runs with depth),
-// stereo (EuRoC, KITTI with image_1, inspection runs) or monocular (any camera).
+// stereo (EuRoC, KITTI with image_1, inspection runs) or monocular (any camera); or the
+// sliding-window visual-inertial odometry (lib/estimator, cam0 + imu0).
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <iostream>
@@ -9,6 +10,7 @@
 #include "commands.h"
 #include "export/export.h"
 #include "io/dataset.h"
+#include "estimator/vio_run.h"
 #include "slam/slam_run.h"
 #include "util/options.h"
 #include "util/atomic_file.h"
@@ -22,13 +24,49 @@ struct TrackSection {
   std::string system = "auto";
   int64_t max_frames = 0;
   void Visit(OptionVisitor& v) {
-    v.Field("system", &system, "rgbd, stereo, mono or auto");
+    v.Field("system", &system, "rgbd, stereo, mono, vio or auto");
     v.Field("max_frames", &max_frames, "process at most this many frames (0 = all)");
   }
   void Check() const {
     CheckOption(max_frames >= 0, "track.max_frames", "must be >= 0");
   }
 };
+
+// `track --system vio`: the sliding-window VIO (config section `vio:`).
+int RunVioTrack(const Dataset& dataset, const std::string& config_file,
+                const std::vector<std::string>& overrides, int64_t max_frames, const std::string& out,
+                bool force, bool quiet) {
+  VioRunOptions options;
+  options.max_frames = max_frames;
+  if (!config_file.empty()) ReadOptionsFile(config_file, "vio", &options.vio);
+  ApplyOverrides(overrides, "--set", &options.vio);
+  options.Check();
+  AtomicOutputDir run_dir(out, force);
+  Progress progress("track", quiet);
+  const VioRunResult result =
+      RunVio(dataset, options, [&](int64_t done, int64_t total) { progress.Update(done, total); });
+  progress.Finish();
+  WriteVioRun(result, options, run_dir.temp_path());
+  ExportOptions cloud_options;
+  ExportMap(result.map, {"ply"}, run_dir.temp_path(), cloud_options);
+  run_dir.Commit();
+  double ms = 0;
+  for (const VioFrameResult& f : result.frames) ms += f.ms_total;
+  std::printf(
+      "vio: %lld of %lld images with a pose (%lld IMU-only), %lld initialising, %lld skipped, %d resets, "
+      "%zu keyframes, %.1f ms per frame, %.1f s\n",
+      static_cast<long long>(result.tracked + result.imu_only), static_cast<long long>(result.images),
+      static_cast<long long>(result.imu_only), static_cast<long long>(result.initialising),
+      static_cast<long long>(result.skipped), result.resets, result.map.keyframes.size(),
+      result.frames.empty() ? 0.0 : ms / result.frames.size(), result.wall_s);
+  if (result.init.done)
+    std::printf("initialised %s at %.3f s\n", result.init.method.c_str(), NsToSeconds(result.init.t_ns));
+  else
+    std::printf("never initialised (see %s/log.txt)\n", out.c_str());
+  std::printf("wrote %s (evaluate: inspectmap eval --est %s/trajectory.txt --ref GROUND_TRUTH)\n",
+              out.c_str(), out.c_str());
+  return result.tracked > 0 ? kExitOk : kExitFailure;
+}
 
 }  // namespace
 
@@ -50,8 +88,8 @@ int RunTrack(int argc, char** argv) {
                  "data set folder (TUM, EuRoC, KITTI, inspection run, simulated run)")
       ->required();
   app.add_option("--system", system,
-                 "rgbd, stereo, mono or auto (default: the config's track.system, else auto: rgbd "
-                 "with a depth stream, stereo with two cameras, else mono)");
+                 "rgbd, stereo, mono, vio or auto (default: the config's track.system, else auto: rgbd "
+                 "with a depth stream, stereo with two cameras, else mono; vio: cam0 + imu0)");
   app.add_option("--out", out, "run folder to write")->required();
   AddDatasetOptions(app, &dataset_options);
   app.add_option("--set", overrides,
@@ -74,6 +112,7 @@ int RunTrack(int argc, char** argv) {
   if (max_frames >= 0) track.max_frames = max_frames;
   const auto dataset = OpenDataset(dataset_path, dataset_options);
   for (const std::string& w : dataset->warnings()) std::cerr << "warning: " << w << "\n";
+  if (track.system == "vio") return RunVioTrack(*dataset, config_file, overrides, track.max_frames, out, force, quiet);
   const DepthSource source = ResolveSystem(*dataset, track.system);
   options.system = ToString(source);
   options.max_frames = track.max_frames;

@@ -16,6 +16,7 @@
 #include <tbb/task_group.h>
 #endif
 
+#include "io/dataset_readers.h"
 #include "io/trajectory.h"
 #include "sim/random.h"
 #include "sim/world.h"
@@ -198,12 +199,17 @@ void ImuSimOptions::Visit(OptionVisitor& v) {
   v.Section("noise", &noise);
   v.Field("initial_gyro_bias", &initial_gyro_bias, "[rad/s]");
   v.Field("initial_accel_bias", &initial_accel_bias, "[m/s^2]");
+  v.Field("replay_file", &replay_file,
+          "real IMU stream (EuRoC imu0 csv, relative to the scenario) instead of a synthetic one; "
+          "needs trajectory.profile replay");
+  v.Field("replay_time_offset_s", &replay_time_offset_s, "added to the mapped real stamps [s]");
 }
 void ImuSimOptions::Check() const {
   CheckOption(rate_hz > 0 && rate_hz <= 100000, "imu.rate_hz", "must be in (0, 100000]");
   noise.Check();
   CheckOption(initial_gyro_bias.size() == 3 && initial_accel_bias.size() == 3,
               "imu.initial_gyro_bias", "and initial_accel_bias must be 3 numbers");
+  CheckOption(std::isfinite(replay_time_offset_s), "imu.replay_time_offset_s", "must be finite");
 }
 void WheelSimOptions::Visit(OptionVisitor& v) {
   v.Field("enabled", &enabled, "write wheel0 (inspection layout)");
@@ -258,6 +264,8 @@ void ScenarioOptions::Check() const {
   render.Check();
   depth.Check();
   imu.Check();
+  CheckOption(imu.replay_file.empty() || trajectory.profile == "replay", "imu.replay_file",
+              "needs trajectory.profile replay (the real IMU belongs to the replayed motion)");
   wheel.Check();
   if (format == "kitti")
     CheckOption(camera.model == "pinhole" && camera.body_from_camera.empty(), "camera.model",
@@ -271,6 +279,8 @@ ScenarioOptions LoadScenario(const fs::path& path) {
   if (fs::path(o.world).is_relative()) o.world = (dir / o.world).lexically_normal().string();
   if (!o.trajectory.replay_file.empty() && fs::path(o.trajectory.replay_file).is_relative())
     o.trajectory.replay_file = (dir / o.trajectory.replay_file).lexically_normal().string();
+  if (!o.imu.replay_file.empty() && fs::path(o.imu.replay_file).is_relative())
+    o.imu.replay_file = (dir / o.imu.replay_file).lexically_normal().string();
   return o;
 }
 
@@ -358,7 +368,24 @@ SimulationReport Simulate(const ScenarioOptions& o, const fs::path& out) {
     csv << "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],"
            "a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]\n";
     csv << std::setprecision(17);
-    for (TimeNs t = t0; t <= end; t += imu_dt) {
+    if (!o.imu.replay_file.empty()) {
+      // The real stream over the replayed motion (see ImuSimOptions::replay_file).
+      const Trajectory replay = ReadTrajectory(o.trajectory.replay_file);
+      const TimeNs shift = t0 - replay.start_ns() -
+                           static_cast<TimeNs>(std::llround(o.trajectory.replay_start_s * 1e9)) +
+                           static_cast<TimeNs>(std::llround(o.imu.replay_time_offset_s * 1e9));
+      for (const ImuSample& m : internal::ReadAslImu(o.imu.replay_file)) {
+        const TimeNs t = m.t_ns + shift;
+        if (t < t0 || t > end) continue;
+        imu_t.push_back(t);
+        csv << t << "," << m.gyro_rad_s.x() << "," << m.gyro_rad_s.y() << "," << m.gyro_rad_s.z()
+            << "," << m.accel_m_s2.x() << "," << m.accel_m_s2.y() << "," << m.accel_m_s2.z() << "\n";
+      }
+      if (imu_t.size() < 2)
+        throw InputError(o.imu.replay_file, 0,
+                         "the real IMU stream does not cover the simulated time span");
+    }
+    for (TimeNs t = t0; o.imu.replay_file.empty() && t <= end; t += imu_dt) {
       const MotionState s = motion->At(seconds(t));
       Eigen::Vector3d w = s.omega_body + bg;
       Eigen::Vector3d a = s.world_from_body.rotation().inverse() *
@@ -397,9 +424,11 @@ SimulationReport Simulate(const ScenarioOptions& o, const fs::path& out) {
     p.t_ns = t;
     p.world_from_body = s.world_from_body;
     p.velocity_in_world = s.velocity_world;
-    const size_t k = std::min(imu_t.size() - 1, static_cast<size_t>((t - t0) / imu_dt));
-    p.gyro_bias = gyro_bias[k];
-    p.accel_bias = accel_bias[k];
+    if (!gyro_bias.empty()) {  // synthetic IMU: its true biases
+      const size_t k = std::min(gyro_bias.size() - 1, static_cast<size_t>((t - t0) / imu_dt));
+      p.gyro_bias = gyro_bias[k];
+      p.accel_bias = accel_bias[k];
+    }
     gt.poses.push_back(p);
   }
   report.ground_truth_poses = static_cast<int64_t>(gt.size());

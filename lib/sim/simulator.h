@@ -61,6 +61,14 @@ struct ImuSimOptions {
   ImuNoise noise;        // densities and random walks (EuRoC ADIS16448 defaults)
   std::vector<double> initial_gyro_bias = {0.002, -0.001, 0.0015};  // [rad/s]
   std::vector<double> initial_accel_bias = {0.03, -0.02, 0.05};     // [m/s^2]
+  // A REAL IMU stream (EuRoC imu0/data.csv, relative to the scenario) written instead of
+  // the synthetic one, so that a replayed motion is seen through the real sensor's noise,
+  // biases and vibration. Needs trajectory.profile replay: real stamp t maps to
+  // start_time_ns + (t - first stamp of the replay file - replay_start_s) + replay_time_offset_s,
+  // the samples keep their own (real) timing, and rate_hz/noise only describe the sensor in
+  // sensor.yaml. The ground truth then has no bias columns (the real biases are unknown).
+  std::string replay_file;
+  double replay_time_offset_s = 0;  // added to the mapped stamps [s]
 
   void Visit(OptionVisitor& v);
   void Check() const;

@@ -1,0 +1,665 @@
+#include "estimator/sliding_window.h"
+
+#include <ceres/ceres.h>
+#include <fmt/format.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "estimator/vio_init.h"
+#include "inertial/static_init.h"
+#include "optim/imu_residual.h"
+#include "optim/inverse_depth_residual.h"
+#include "optim/pose_manifold.h"
+#include "util/error.h"
+
+namespace inspectmap {
+
+constexpr double kGravity = 9.81;
+
+struct SlidingWindowVio::Frame {
+  int64_t index = 0;
+  TimeNs t_ns = 0;
+  double pose[7] = {0, 0, 0, 0, 0, 0, 1};
+  double vel[3] = {0, 0, 0};
+  double bias[6] = {0, 0, 0, 0, 0, 0};
+  bool has_pim = false;  // pim integrates from the previous window frame
+  PreintegratedImu pim;
+  std::map<int64_t, Eigen::Vector2d> obs;  // track id -> normalised coordinates
+  bool keyframe = false;
+  bool still = false;
+
+  SE3 Pose() const { return PoseFromParams(pose); }
+  ImuBias Bias() const { return ImuBias::FromVector(Eigen::Map<const Vector6d>(bias)); }
+  Eigen::Vector3d Velocity() const { return Eigen::Map<const Eigen::Vector3d>(vel); }
+  void SetState(const NavState& s, const ImuBias& b) {
+    PoseToParams(s.world_from_imu, pose);
+    Eigen::Map<Eigen::Vector3d> v(vel);
+    v = s.velocity_in_world;
+    Eigen::Map<Vector6d> bb(bias);
+    bb = b.vector();
+  }
+  NavState Nav() const { return {Pose(), Velocity()}; }
+};
+
+struct SlidingWindowVio::Landmark {
+  Frame* anchor = nullptr;
+  double rho[1] = {0.2};
+  bool initialised = false;
+};
+
+namespace {
+
+double Ms(std::chrono::steady_clock::time_point a) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count();
+}
+
+// Zero velocity: r = v / sigma.
+struct ZeroVelocityCost {
+  explicit ZeroVelocityCost(double sigma) : inv_sigma(1.0 / sigma) {}
+  template <typename T>
+  bool operator()(const T* v, T* r) const {
+    for (int i = 0; i < 3; ++i) r[i] = v[i] * inv_sigma;
+    return true;
+  }
+  double inv_sigma;
+};
+
+}  // namespace
+
+std::string ToString(VioStatus status) {
+  switch (status) {
+    case VioStatus::kInitialising: return "initialising";
+    case VioStatus::kTracking: return "tracking";
+    case VioStatus::kImuOnly: return "imu_only";
+    case VioStatus::kReset: return "reset";
+    case VioStatus::kSkipped: return "skipped";
+  }
+  return "?";
+}
+
+SlidingWindowVio::SlidingWindowVio(const CameraCalibration& camera, const SE3& body_from_imu,
+                                   std::span<const ImuSample> imu, const VioOptions& options)
+    : camera_(camera),
+      imu_from_body_(body_from_imu.inverse()),
+      imu_from_camera_(body_from_imu.inverse() * camera.body_from_camera),
+      imu_(imu),
+      options_((options.Check(), options)),
+      frontend_(camera.camera, options.frontend),
+      preintegrator_([&] {
+        ImuPreintegratorOptions p = options.preintegration;
+        p.noise.gyro_noise_density *= options.imu_noise_scale;
+        p.noise.accel_noise_density *= options.imu_noise_scale;
+        p.noise.gyro_random_walk *= options.imu_walk_scale;
+        p.noise.accel_random_walk *= options.imu_walk_scale;
+        p.max_sample_gap_s = 0;  // gaps are checked here (LargestImuGap)
+        return p;
+      }()),
+      gravity_(0, 0, -kGravity) {
+  const double f = 0.5 * (camera.camera->fx() + camera.camera->fy());
+  sqrt_info_ = f / options_.pixel_sigma_px;
+}
+
+SlidingWindowVio::~SlidingWindowVio() = default;
+
+bool SlidingWindowVio::ImuCovers(TimeNs t0, TimeNs t1) const {
+  return !imu_.empty() && imu_.front().t_ns <= t0 && imu_.back().t_ns >= t1;
+}
+
+double SlidingWindowVio::LargestImuGap(TimeNs t0, TimeNs t1) const {
+  auto lo = std::lower_bound(imu_.begin(), imu_.end(), t0,
+                             [](const ImuSample& s, TimeNs t) { return s.t_ns < t; });
+  if (lo != imu_.begin()) --lo;
+  double gap = 0;
+  for (auto it = lo; it + 1 != imu_.end() && it->t_ns < t1; ++it)
+    gap = std::max(gap, NsToSeconds((it + 1)->t_ns - it->t_ns));
+  return gap;
+}
+
+PreintegratedImu SlidingWindowVio::Integrate(TimeNs t0, TimeNs t1, const ImuBias& bias) {
+  auto lo = std::lower_bound(imu_.begin(), imu_.end(), t0,
+                             [](const ImuSample& s, TimeNs t) { return s.t_ns < t; });
+  auto hi = std::lower_bound(imu_.begin(), imu_.end(), t1,
+                             [](const ImuSample& s, TimeNs t) { return s.t_ns < t; });
+  // One sample beyond each end (bracketing, and RK4's interpolation).
+  for (int k = 0; k < 2 && lo != imu_.begin(); ++k) --lo;
+  for (int k = 0; k < 2 && hi != imu_.end(); ++k) ++hi;
+  preintegrator_.Integrate(std::span<const ImuSample>(&*lo, static_cast<size_t>(hi - lo)), t0, t1, bias);
+  return preintegrator_.result();
+}
+
+SE3 SlidingWindowVio::CameraPose(const Frame& f) const { return f.Pose() * imu_from_camera_; }
+
+void SlidingWindowVio::Reset(const std::string& why, TimeNs t_ns) {
+  log_.push_back(fmt::format("{:.3f} s: reset: {}", NsToSeconds(t_ns), why));
+  ++resets_;
+  for (const auto& f : window_)
+    if (f->keyframe) EmitKeyframe(*f);
+  window_.clear();
+  pending_.clear();
+  landmarks_.clear();
+  prior_.reset();
+  initialised_ = false;
+  lost_since_ns_ = -1;
+  frontend_.Reset();
+}
+
+bool SlidingWindowVio::TryStillInit(TimeNs t_ns, const FrameFeatures& features) {
+  const StaticInitOptions& so = options_.init.still;
+  const TimeNs span = static_cast<TimeNs>(std::llround(so.min_still_s * 1e9));
+  // The past min_still_s, or (at the start of a recording, offline) the next.
+  std::optional<StaticInitResult> still;
+  for (TimeNs from : {t_ns - span, t_ns}) {
+    if (!ImuCovers(from, from + span)) continue;
+    auto lo = std::lower_bound(imu_.begin(), imu_.end(), from,
+                               [](const ImuSample& s, TimeNs t) { return s.t_ns < t; });
+    still = DetectStaticStart(std::span<const ImuSample>(&*lo, static_cast<size_t>(imu_.end() - lo)), so);
+    if (still && still->end_ns >= std::min(t_ns, from + span) && still->start_ns <= t_ns) break;
+    still.reset();
+  }
+  if (!still) return false;
+  // The estimate over the still samples around this frame.
+  auto f = std::make_unique<Frame>();
+  f->index = frames_;
+  f->t_ns = t_ns;
+  f->keyframe = true;
+  for (const FeatureObservation& o : features.features) f->obs[o.id] = o.normalised;
+  ImuBias b;
+  b.gyro = still->gyro_bias;
+  b.accel = so.AccelBiasPrior();
+  f->SetState({SE3(still->world_from_imu, Eigen::Vector3d::Zero()), Eigen::Vector3d::Zero()}, b);
+  // The initial prior: position and heading (gauge), roll/pitch within static_init's
+  // uncertainty, zero velocity, the gyro bias and a loose accelerometer bias.
+  SetInitialPrior(*f, std::max(still->gravity_direction_std_deg, 0.05), options_.init.velocity_std_m_s);
+  for (const auto& [id, x] : f->obs) landmarks_[id].anchor = f.get();
+  window_.push_back(std::move(f));
+  initialised_ = true;
+  init_report_.done = true;
+  init_report_.method = "still";
+  init_report_.t_ns = t_ns;
+  init_report_.gravity_in_imu = still->world_from_imu.inverse() * Eigen::Vector3d(0, 0, -kGravity);
+  init_report_.gyro_bias = still->gyro_bias;
+  init_report_.gravity_direction_std_deg = still->gravity_direction_std_deg;
+  log_.push_back(fmt::format(
+      "{:.3f} s: initialised from a still start ({:.2f} s of IMU, gyro bias [{:.5f} {:.5f} {:.5f}] rad/s, "
+      "gravity direction 1-sigma {:.2f} deg)",
+      NsToSeconds(t_ns), NsToSeconds(still->end_ns - still->start_ns), b.gyro.x(), b.gyro.y(),
+      b.gyro.z(), still->gravity_direction_std_deg));
+  return true;
+}
+
+void SlidingWindowVio::SetInitialPrior(Frame& f, double roll_pitch_std_deg, double velocity_std_m_s) {
+  const VioInitOptions& io = options_.init;
+  auto prior = std::make_shared<MarginalizationPrior>();
+  const double rp_std = roll_pitch_std_deg * M_PI / 180;
+  const Eigen::Matrix3d R = f.Pose().rotation().matrix();
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(15, 15);
+  // Position and rotation errors in the world frame: the right perturbations turned by R.
+  J.block<3, 3>(0, 0) = R / io.position_std_m;
+  J.block<3, 3>(3, 3) = Eigen::Vector3d(1 / rp_std, 1 / rp_std, 1 / (io.yaw_std_deg * M_PI / 180))
+                            .asDiagonal() * R;
+  J.block<3, 3>(6, 6) = Eigen::Matrix3d::Identity() / velocity_std_m_s;
+  J.block<3, 3>(9, 9) = Eigen::Matrix3d::Identity() / io.gyro_bias_std_rad_s;
+  J.block<3, 3>(12, 12) = Eigen::Matrix3d::Identity() / io.accel_bias_std_m_s2;
+  prior->J = J;
+  prior->r = Eigen::VectorXd::Zero(15);
+  prior->blocks = {f.pose, f.vel, f.bias};
+  prior->ambient_sizes = {7, 3, 6};
+  prior->tangent_sizes = {6, 3, 6};
+  prior->x0 = {std::vector<double>(f.pose, f.pose + 7), std::vector<double>(f.vel, f.vel + 3),
+               std::vector<double>(f.bias, f.bias + 6)};
+  prior_ = prior;
+}
+
+bool SlidingWindowVio::TryInMotionInit() {
+  std::vector<InitFrame> frames;
+  for (const auto& p : pending_) frames.push_back({p->t_ns, p->obs, p->pim});
+  const InMotionInitResult r = InitialiseInMotion(
+      frames, imu_from_camera_, kGravity, options_.init, [&](size_t k, const ImuBias& b) {
+        return Integrate(pending_[k - 1]->t_ns, pending_[k]->t_ns, b);
+      });
+  if (!r.ok) {
+    if (r.why != last_init_failure_)
+      log_.push_back(fmt::format("{:.3f} s: in-motion initialisation not yet: {}",
+                                 NsToSeconds(pending_.back()->t_ns), r.why));
+    last_init_failure_ = r.why;
+    return false;
+  }
+  ImuBias bias;
+  bias.gyro = r.gyro_bias;
+  for (size_t k = 0; k < pending_.size(); ++k) {
+    Frame& f = *pending_[k];
+    f.SetState(r.states[k], bias);
+    f.keyframe = true;
+    f.has_pim = k > 0;
+    if (k > 0) f.pim = frames[k].pim;
+  }
+  for (auto& p : pending_) window_.push_back(std::move(p));
+  pending_.clear();
+  landmarks_.clear();
+  for (const auto& f : window_)
+    for (const auto& [id, x] : f->obs)
+      if (Landmark& lm = landmarks_[id]; !lm.anchor) lm.anchor = f.get();
+  SetInitialPrior(*window_.front(), options_.init.in_motion_roll_pitch_std_deg,
+                  options_.init.in_motion_velocity_std_m_s);
+  TriangulateNew();
+  VioFrameResult scratch;
+  const int iterations = options_.solver_iterations;
+  options_.solver_iterations = 3 * iterations;
+  Solve(&scratch);
+  options_.solver_iterations = iterations;
+  RemoveBadLandmarks();
+  initialised_ = true;
+  init_report_.done = true;
+  init_report_.method = "in_motion";
+  init_report_.t_ns = window_.back()->t_ns;
+  init_report_.scale = r.scale;
+  init_report_.gravity_in_imu = r.gravity_in_first_imu;
+  init_report_.gyro_bias = r.gyro_bias;
+  log_.push_back(fmt::format("{:.3f} s: initialised in motion: {}", NsToSeconds(window_.back()->t_ns), r.why));
+  int keyframes = static_cast<int>(window_.size());
+  while (keyframes-- > options_.window_size) MarginalizeOldest();
+  return true;
+}
+
+bool SlidingWindowVio::IsKeyframe(const Frame& f) const {
+  const Frame* last = nullptr;
+  for (auto it = window_.rbegin(); it != window_.rend(); ++it)
+    if ((*it)->keyframe) {
+      last = it->get();
+      break;
+    }
+  if (!last) return true;
+  if (NsToSeconds(f.t_ns - last->t_ns) >= options_.keyframe_max_interval_s) return true;
+  // Rotation-compensated parallax of the shared tracks.
+  const Eigen::Matrix3d R_f_last =
+      (CameraPose(f).rotation().inverse() * CameraPose(*last).rotation()).matrix();
+  double sum = 0;
+  int n = 0;
+  for (const auto& [id, x] : f.obs) {
+    auto it = last->obs.find(id);
+    if (it == last->obs.end()) continue;
+    const Eigen::Vector3d r = R_f_last * it->second.homogeneous();
+    sum += (r.head<2>() / r.z() - x).norm();
+    ++n;
+  }
+  if (n < options_.keyframe_min_tracked) return true;
+  const double f_px = camera_.camera->fx();
+  return f_px * sum / n >= options_.keyframe_parallax_px;
+}
+
+void SlidingWindowVio::TriangulateNew() {
+  for (auto& [id, lm] : landmarks_) {
+    if (lm.initialised) continue;
+    // All observations in the window (DLT over every view).
+    Eigen::MatrixXd A(0, 4);
+    int views = 0;
+    const SE3 cam_from_world_anchor = CameraPose(*lm.anchor).inverse();
+    for (const auto& f : window_) {
+      auto it = f->obs.find(id);
+      if (it == f->obs.end()) continue;
+      const Eigen::Matrix<double, 3, 4> P = (CameraPose(*f).inverse()).matrix3x4();
+      A.conservativeResize(A.rows() + 2, 4);
+      A.row(A.rows() - 2) = it->second.x() * P.row(2) - P.row(0);
+      A.row(A.rows() - 1) = it->second.y() * P.row(2) - P.row(1);
+      ++views;
+    }
+    if (views < options_.min_track_frames) continue;
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
+    const Eigen::Vector4d X = svd.matrixV().col(3);
+    double depth = options_.default_depth_m;
+    if (std::abs(X[3]) > 1e-12) {
+      const Eigen::Vector3d p_c = cam_from_world_anchor * Eigen::Vector3d(X.head<3>() / X[3]);
+      if (p_c.z() > options_.min_depth_m && p_c.z() < options_.max_depth_m) depth = p_c.z();
+    }
+    lm.rho[0] = 1.0 / depth;
+    lm.initialised = true;
+  }
+}
+
+int SlidingWindowVio::Solve(VioFrameResult* out) {
+  ceres::Problem::Options po;
+  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  SE3Manifold manifold;
+  ceres::CauchyLoss cauchy(options_.cauchy_px);
+  for (const auto& f : window_) {
+    problem.AddParameterBlock(f->pose, 7, &manifold);
+    problem.AddParameterBlock(f->vel, 3);
+    problem.AddParameterBlock(f->bias, 6);
+  }
+  if (prior_) problem.AddResidualBlock(new MarginalizationCost(prior_), nullptr,
+                                       std::vector<double*>(prior_->blocks));
+  for (size_t k = 1; k < window_.size(); ++k) {
+    Frame& a = *window_[k - 1];
+    Frame& b = *window_[k];
+    if (!b.has_pim) continue;
+    if (preintegrator_.options().reintegrate_gyro_bias_rad_s > 0) {
+      const ImuBias ba = a.Bias();
+      if ((ba.gyro - b.pim.bias.gyro).norm() > preintegrator_.options().reintegrate_gyro_bias_rad_s ||
+          (ba.accel - b.pim.bias.accel).norm() > preintegrator_.options().reintegrate_accel_bias_m_s2)
+        b.pim = Integrate(b.pim.t0_ns, b.pim.t1_ns, ba);
+    }
+    problem.AddResidualBlock(new ImuResidual(b.pim, gravity_), nullptr, a.pose, a.vel, a.bias, b.pose,
+                             b.vel, b.bias);
+  }
+  for (const auto& f : window_)
+    if (f->still)
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ZeroVelocityCost, 3, 3>(
+                                   new ZeroVelocityCost(options_.zupt_velocity_std_m_s)),
+                               nullptr, f->vel);
+  int points = 0;
+  for (auto& [id, lm] : landmarks_) {
+    if (!lm.initialised) continue;
+    const Eigen::Vector2d& xi = lm.anchor->obs.at(id);
+    int added = 0;
+    for (const auto& f : window_) {
+      if (f.get() == lm.anchor) continue;
+      auto it = f->obs.find(id);
+      if (it == f->obs.end()) continue;
+      problem.AddResidualBlock(new InverseDepthResidual(xi, it->second, imu_from_camera_, sqrt_info_),
+                               &cauchy, lm.anchor->pose, f->pose, lm.rho);
+      ++added;
+    }
+    if (added > 0) ++points;
+  }
+  out->landmarks = points;
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_SCHUR;
+  so.trust_region_strategy_type = ceres::DOGLEG;
+  so.max_num_iterations = options_.solver_iterations;
+  so.max_solver_time_in_seconds = options_.solver_max_time_s;
+  so.num_threads = 1;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  if (summary.termination_type == ceres::FAILURE && getenv("VIO_DEBUG"))
+    log_.push_back("solver failure: " + summary.message);
+  return static_cast<int>(summary.iterations.size());
+}
+
+void SlidingWindowVio::RemoveBadLandmarks() {
+  const double rho_min = 1.0 / options_.max_depth_m, rho_max = 1.0 / options_.min_depth_m;
+  for (auto it = landmarks_.begin(); it != landmarks_.end();) {
+    const Landmark& lm = it->second;
+    if (lm.initialised && !(lm.rho[0] > rho_min && lm.rho[0] < rho_max))
+      it = landmarks_.erase(it);
+    else
+      ++it;
+  }
+}
+
+// Moves a landmark's anchor off `removed` to its next observing frame, keeping its
+// world position; erases it when no other frame observes it.
+void SlidingWindowVio::TransferAnchor(int64_t id, Landmark& lm, const Frame* removed) {
+  Frame* next = nullptr;
+  for (const auto& f : window_)
+    if (f.get() != removed && f->obs.count(id)) {
+      next = f.get();
+      break;
+    }
+  if (!next) {
+    lm.anchor = nullptr;
+    return;
+  }
+  if (lm.initialised) {
+    const Eigen::Vector3d p_w = CameraPose(*removed) * (removed->obs.at(id).homogeneous() / lm.rho[0]);
+    const double z = (CameraPose(*next).inverse() * p_w).z();
+    if (z > options_.min_depth_m && z < options_.max_depth_m)
+      lm.rho[0] = 1.0 / z;
+    else
+      lm.initialised = false;
+  }
+  lm.anchor = next;
+}
+
+void SlidingWindowVio::DropSecondNewest() {
+  if (window_.size() < 3) return;
+  Frame* p = window_[window_.size() - 2].get();
+  if (p->keyframe) return;
+  Frame* before = window_[window_.size() - 3].get();
+  Frame* newest = window_.back().get();
+  for (auto it = landmarks_.begin(); it != landmarks_.end();) {
+    if (it->second.anchor == p) TransferAnchor(it->first, it->second, p);
+    it = it->second.anchor ? std::next(it) : landmarks_.erase(it);
+  }
+  // Merge the IMU intervals before -> p -> newest by re-integration.
+  if (newest->has_pim && p->has_pim) newest->pim = Integrate(before->t_ns, newest->t_ns, before->Bias());
+  else newest->has_pim = false;
+  window_.erase(window_.end() - 2);
+}
+
+void SlidingWindowVio::EmitKeyframe(const Frame& f) {
+  VioKeyframe k;
+  k.index = f.index;
+  k.t_ns = f.t_ns;
+  k.world_from_camera = CameraPose(f);
+  for (const auto& [id, lm] : landmarks_)
+    if (lm.anchor == &f && lm.initialised)
+      k.points.emplace_back(id, k.world_from_camera * (f.obs.at(id).homogeneous() / lm.rho[0]));
+  keyframes_out_.push_back(std::move(k));
+}
+
+void SlidingWindowVio::Finish() {
+  for (const auto& f : window_)
+    if (f->keyframe) EmitKeyframe(*f);
+  window_.clear();
+  landmarks_.clear();
+  prior_.reset();
+  initialised_ = false;
+}
+
+void SlidingWindowVio::MarginalizeOldest() {
+  const auto start = std::chrono::steady_clock::now();
+  Frame* old = window_.front().get();
+  Frame* next = window_[1].get();
+  std::vector<std::unique_ptr<ceres::CostFunction>> costs;
+  std::vector<MarginalizationTerm> terms;
+  ceres::CauchyLoss cauchy(options_.cauchy_px);
+  if (prior_) {
+    costs.push_back(std::make_unique<MarginalizationCost>(prior_));
+    MarginalizationTerm t{costs.back().get(), nullptr, prior_->blocks, {}};
+    for (size_t k = 0; k < prior_->blocks.size(); ++k)
+      if (prior_->blocks[k] == old->pose || prior_->blocks[k] == old->vel || prior_->blocks[k] == old->bias)
+        t.drop.push_back(static_cast<int>(k));
+    terms.push_back(t);
+  }
+  if (next->has_pim) {
+    costs.push_back(std::make_unique<ImuResidual>(next->pim, gravity_));
+    terms.push_back({costs.back().get(), nullptr,
+                     {old->pose, old->vel, old->bias, next->pose, next->vel, next->bias}, {0, 1, 2}});
+  }
+  for (auto& [id, lm] : landmarks_) {
+    if (lm.anchor != old || !lm.initialised) continue;
+    const Eigen::Vector2d& xi = old->obs.at(id);
+    for (const auto& f : window_) {
+      if (f.get() == old) continue;
+      auto it = f->obs.find(id);
+      if (it == f->obs.end()) continue;
+      costs.push_back(std::make_unique<InverseDepthResidual>(xi, it->second, imu_from_camera_, sqrt_info_));
+      terms.push_back({costs.back().get(), &cauchy, {old->pose, f->pose, lm.rho}, {0, 2}});
+    }
+  }
+  std::vector<const double*> poses;
+  for (const auto& f : window_) poses.push_back(f->pose);
+  std::shared_ptr<const MarginalizationPrior> prior = Marginalize(terms, poses);
+  prior_ = prior;
+  EmitKeyframe(*old);
+  for (auto it = landmarks_.begin(); it != landmarks_.end();) {
+    if (it->second.anchor == old) TransferAnchor(it->first, it->second, old);
+    it = it->second.anchor ? std::next(it) : landmarks_.erase(it);
+  }
+  next->has_pim = false;
+  window_.pop_front();
+  marg_ms_.push_back(Ms(start));
+}
+
+bool SlidingWindowVio::AddPending(TimeNs t_ns, const FrameFeatures& feats) {
+  auto f = std::make_unique<Frame>();
+  f->index = frames_ - 1;
+  f->t_ns = t_ns;
+  for (const FeatureObservation& o : feats.features) f->obs[o.id] = o.normalised;
+  if (!pending_.empty()) {
+    const Frame& last = *pending_.back();
+    if (LargestImuGap(last.t_ns, t_ns) > options_.max_imu_gap_s) {
+      pending_.clear();
+    } else {
+      // Keyframe-like spacing by raw parallax (no states yet) or time.
+      double sum = 0;
+      int n = 0;
+      for (const auto& [id, x] : f->obs)
+        if (auto it = last.obs.find(id); it != last.obs.end()) sum += (x - it->second).norm(), ++n;
+      const bool spaced = n < options_.keyframe_min_tracked ||
+                          camera_.camera->fx() * sum / std::max(n, 1) >= options_.keyframe_parallax_px ||
+                          NsToSeconds(t_ns - last.t_ns) >= options_.keyframe_max_interval_s;
+      if (!spaced) return false;
+      f->pim = Integrate(last.t_ns, t_ns, ImuBias{});
+      f->has_pim = true;
+    }
+  }
+  pending_.push_back(std::move(f));
+  while (static_cast<int>(pending_.size()) > options_.window_size + 1) {
+    pending_.pop_front();
+    pending_.front()->has_pim = false;
+  }
+  return static_cast<int>(pending_.size()) == options_.window_size + 1;
+}
+
+VioFrameResult SlidingWindowVio::Process(const cv::Mat& gray, TimeNs t_ns) {
+  const auto start = std::chrono::steady_clock::now();
+  VioFrameResult out;
+  out.index = frames_;
+  out.t_ns = t_ns;
+  const int64_t index = frames_++;
+  if (!ImuCovers(t_ns, t_ns)) {
+    out.status = VioStatus::kSkipped;
+    out.note = "no IMU at this time";
+    return out;
+  }
+  const Frame* last = window_.empty() ? nullptr : window_.back().get();
+  if (initialised_ && LargestImuGap(last->t_ns, t_ns) > options_.max_imu_gap_s) {
+    Reset(fmt::format("IMU gap of {:.3f} s (max_imu_gap_s {:.3f})", LargestImuGap(last->t_ns, t_ns),
+                      options_.max_imu_gap_s),
+          t_ns);
+    last = nullptr;
+  }
+  // The gyro's rotation since the previous image, for the front end.
+  std::optional<SO3> cam_rotation;
+  PreintegratedImu pim;
+  NavState predicted;
+  if (initialised_) {
+    pim = Integrate(last->t_ns, t_ns, last->Bias());
+    predicted = PredictNavState(last->Nav(), pim, last->Bias(), gravity_);
+    const SO3 R_last_now = last->Pose().rotation().inverse() * predicted.world_from_imu.rotation();
+    cam_rotation = imu_from_camera_.rotation().inverse() * R_last_now * imu_from_camera_.rotation();
+  } else if (prev_image_t_ns_ >= 0 && ImuCovers(prev_image_t_ns_, t_ns) &&
+             LargestImuGap(prev_image_t_ns_, t_ns) <= options_.max_imu_gap_s) {
+    const SO3 R_prev_now = Integrate(prev_image_t_ns_, t_ns, ImuBias{}).delta_R;
+    cam_rotation = imu_from_camera_.rotation().inverse() * R_prev_now * imu_from_camera_.rotation();
+  }
+  FrameFeatures feats = frontend_.Process(gray, t_ns, cam_rotation);
+  prev_image_t_ns_ = t_ns;
+  out.ms_frontend = feats.ms;
+  out.features = static_cast<int>(feats.features.size());
+
+  if (!initialised_) {
+    bool done = TryStillInit(t_ns, feats);
+    if (!done && options_.init.in_motion) done = AddPending(t_ns, feats) && TryInMotionInit();
+    if (done) {
+      const Frame& f = *window_.back();
+      out.status = VioStatus::kTracking;
+      out.has_pose = true;
+      out.keyframe = true;
+      out.world_from_body = f.Pose() * imu_from_body_;
+      out.velocity = f.Velocity();
+      out.bias = f.Bias();
+      out.note = "initialised (" + init_report_.method + ")";
+    } else {
+      out.status = VioStatus::kInitialising;
+    }
+    out.ms_total = Ms(start);
+    return out;
+  }
+
+  if (static_cast<int>(feats.features.size()) < options_.min_features) {
+    // Visual loss: IMU-only propagation, no window update.
+    if (lost_since_ns_ < 0) {
+      lost_since_ns_ = t_ns;
+      log_.push_back(fmt::format("{:.3f} s: visual loss ({} tracks), propagating with the IMU",
+                                 NsToSeconds(t_ns), feats.features.size()));
+    }
+    if (NsToSeconds(t_ns - lost_since_ns_) > options_.max_imu_only_s) {
+      Reset(fmt::format("visual loss longer than max_imu_only_s ({:.2f} s)", options_.max_imu_only_s), t_ns);
+      out.status = VioStatus::kReset;
+      out.ms_total = Ms(start);
+      return out;
+    }
+    out.status = VioStatus::kImuOnly;
+    out.has_pose = true;
+    out.world_from_body = predicted.world_from_imu * imu_from_body_;
+    out.velocity = predicted.velocity_in_world;
+    out.bias = last->Bias();
+    out.ms_total = Ms(start);
+    return out;
+  }
+  if (lost_since_ns_ >= 0) {
+    log_.push_back(fmt::format("{:.3f} s: visual tracking back after {:.2f} s", NsToSeconds(t_ns),
+                               NsToSeconds(t_ns - lost_since_ns_)));
+    lost_since_ns_ = -1;
+  }
+
+  auto f = std::make_unique<Frame>();
+  f->index = index;
+  f->t_ns = t_ns;
+  f->SetState(predicted, last->Bias());
+  f->has_pim = true;
+  f->pim = pim;
+  for (const FeatureObservation& o : feats.features) f->obs[o.id] = o.normalised;
+  f->still = options_.zupt_flow_px > 0 && feats.median_unrotated_flow_px < options_.zupt_flow_px &&
+             feats.median_flow_px < 2 * options_.zupt_flow_px;
+  f->keyframe = IsKeyframe(*f);
+  Frame* fp = f.get();
+  window_.push_back(std::move(f));
+  for (const auto& [id, x] : fp->obs) {
+    auto [it, inserted] = landmarks_.try_emplace(id);
+    if (inserted || !it->second.anchor) it->second = Landmark{fp, {0.2}, false};
+  }
+  TriangulateNew();
+  const auto solve_start = std::chrono::steady_clock::now();
+  out.solver_iterations = Solve(&out);
+  out.ms_solve = Ms(solve_start);
+  RemoveBadLandmarks();
+
+  const Eigen::Vector3d v = fp->Velocity();
+  const ImuBias b = fp->Bias();
+  out.status = VioStatus::kTracking;
+  out.has_pose = true;
+  out.keyframe = fp->keyframe;
+  out.still = fp->still;
+  out.world_from_body = fp->Pose() * imu_from_body_;
+  out.velocity = v;
+  out.bias = b;
+  if (!v.allFinite() || v.norm() > options_.max_velocity_m_s || b.gyro.norm() > options_.max_gyro_bias_rad_s ||
+      b.accel.norm() > options_.max_accel_bias_m_s2 || !fp->Pose().translation().allFinite()) {
+    Reset(fmt::format("divergence: |v| {:.2f} m/s, |bg| {:.4f} rad/s, |ba| {:.3f} m/s^2", v.norm(),
+                      b.gyro.norm(), b.accel.norm()),
+          t_ns);
+    out.status = VioStatus::kReset;
+    out.has_pose = false;
+    out.ms_total = Ms(start);
+    return out;
+  }
+  const auto marg_start = std::chrono::steady_clock::now();
+  DropSecondNewest();
+  int keyframes = 0;
+  for (const auto& w : window_) keyframes += w->keyframe ? 1 : 0;
+  if (keyframes > options_.window_size) MarginalizeOldest();
+  out.ms_marginalization = Ms(marg_start);
+  out.ms_total = Ms(start);
+  return out;
+}
+
+}  // namespace inspectmap

@@ -1,0 +1,97 @@
+// Options of the sliding-window visual-inertial odometry (issue 15): front end, IMU
+// preintegration, initialisation, window, robust kernels, failure handling.
+#pragma once
+
+#include <string>
+
+#include "frontend/feature_frontend.h"
+#include "inertial/imu_preintegration.h"
+#include "inertial/static_init.h"
+#include "util/options.h"
+
+namespace inspectmap {
+
+struct VioInitOptions {
+  // Still start: inertial/static_init on the IMU from the first image on.
+  StaticInitOptions still;
+  // 1-sigma of the initial state prior (the first frame after initialisation).
+  double position_std_m = 1e-3;      // [m]
+  double yaw_std_deg = 0.1;          // heading (a gauge freedom) [deg]
+  double velocity_std_m_s = 0.02;    // still start: at rest [m/s]
+  double gyro_bias_std_rad_s = 0.005;  // around the static estimate [rad/s]
+  // Around zero: the still start cannot separate it from tilt (static_init.h), so the
+  // window estimates it once there is motion [m/s^2].
+  double accel_bias_std_m_s2 = 0.3;
+  // In motion (no still start): visual SfM over the first window, gyro bias, then
+  // velocity, gravity and scale by the visual-inertial alignment.
+  bool in_motion = true;
+  int sfm_min_parallax_px = 30;     // mean parallax of the SfM's two seed frames [px]
+  int sfm_min_matches = 30;         // common tracks of the two seed frames [-]
+  double min_accel_excitation_m_s2 = 0.25;  // std of |accel| over the window [m/s^2]
+  double max_gravity_error_m_s2 = 1.0;  // | |g_est| - 9.81 | before refinement [m/s^2]
+  double min_scale = 1e-3;          // SfM scale below this is a failure [-]
+  double in_motion_roll_pitch_std_deg = 2.0;  // prior on the aligned gravity direction [deg]
+  double in_motion_velocity_std_m_s = 0.2;    // prior on the aligned first velocity [m/s]
+
+  void Visit(OptionVisitor& v) {
+    v.Section("still", &still);
+    v.Field("position_std_m", &position_std_m, "initial state prior: position [m]");
+    v.Field("yaw_std_deg", &yaw_std_deg, "initial state prior: heading [deg]");
+    v.Field("velocity_std_m_s", &velocity_std_m_s, "initial state prior at rest: velocity [m/s]");
+    v.Field("gyro_bias_std_rad_s", &gyro_bias_std_rad_s, "initial prior: gyro bias [rad/s]");
+    v.Field("accel_bias_std_m_s2", &accel_bias_std_m_s2,
+            "initial prior: accelerometer bias around zero [m/s^2]");
+    v.Field("in_motion", &in_motion, "initialise in motion (visual SfM + alignment) without a still start");
+    v.Field("sfm_min_parallax_px", &sfm_min_parallax_px, "SfM seed pair: mean parallax [px]");
+    v.Field("sfm_min_matches", &sfm_min_matches, "SfM seed pair: common tracks");
+    v.Field("min_accel_excitation_m_s2", &min_accel_excitation_m_s2,
+            "in-motion init: std of |accel| over the window at least [m/s^2]");
+    v.Field("max_gravity_error_m_s2", &max_gravity_error_m_s2,
+            "in-motion init: largest | |g| - 9.81 | of the linear alignment [m/s^2]");
+    v.Field("min_scale", &min_scale, "in-motion init: smallest accepted scale");
+    v.Field("in_motion_roll_pitch_std_deg", &in_motion_roll_pitch_std_deg,
+            "in-motion init: prior on the aligned gravity direction [deg]");
+    v.Field("in_motion_velocity_std_m_s", &in_motion_velocity_std_m_s,
+            "in-motion init: prior on the aligned first velocity [m/s]");
+  }
+  void Check() const;
+};
+
+struct VioOptions {
+  FeatureFrontendOptions frontend;
+  ImuPreintegratorOptions preintegration;  // noise: from the rig's sensor.yaml, times noise_scale
+  double imu_noise_scale = 4.0;  // white-noise densities are multiplied by this (vibration) [-]
+  double imu_walk_scale = 4.0;   // bias random walks are multiplied by this [-]
+  VioInitOptions init;
+  int window_size = 10;              // keyframes in the window [-]
+  double keyframe_parallax_px = 10;  // rotation-compensated mean parallax to the last keyframe [px]
+  int keyframe_min_tracked = 30;     // fewer tracks shared with the last keyframe: keyframe [-]
+  double keyframe_max_interval_s = 0.5;  // [s]
+  double pixel_sigma_px = 1.5;       // reprojection noise [px]
+  double cauchy_px = 1.0;            // Cauchy kernel scale on whitened reprojection [-]
+  int min_track_frames = 2;          // frames a track needs before it enters the window [-]
+  double min_depth_m = 0.1;          // closer points are dropped [m]
+  double max_depth_m = 80;           // farther points are dropped [m]
+  double default_depth_m = 5;        // depth when triangulation fails [m]
+  int solver_iterations = 8;         // Ceres iterations per frame [-]
+  double solver_max_time_s = 0.05;   // Ceres time per frame at most [s]
+  // Zero-velocity update: a frame whose rotation-compensated median flow is below this
+  // gets a velocity prior of zero (still platform) [px]; 0 disables.
+  double zupt_flow_px = 0.15;
+  double zupt_velocity_std_m_s = 0.005;  // [m/s]
+  // Visual loss: IMU-only propagation for at most this long, then re-initialisation [s].
+  double max_imu_only_s = 1.0;
+  int min_features = 15;             // fewer tracks in a frame: visual loss [-]
+  // Divergence: any of these exceeded resets the estimator (logged).
+  double max_velocity_m_s = 15;
+  double max_gyro_bias_rad_s = 0.5;
+  double max_accel_bias_m_s2 = 2.0;
+  // Largest gap between IMU samples integrated across; longer is a break [s].
+  double max_imu_gap_s = 0.05;
+
+  void Visit(OptionVisitor& v);
+  // Throws InputError naming the first bad option.
+  void Check() const;
+};
+
+}  // namespace inspectmap

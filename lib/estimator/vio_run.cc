@@ -1,0 +1,241 @@
+#include "estimator/vio_run.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <sstream>
+
+#include "io/image_io.h"
+#include "map/map.h"
+#include "util/atomic_file.h"
+#include "util/error.h"
+#include "util/sha256.h"
+
+namespace inspectmap {
+namespace {
+
+double Mean(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return v.empty() ? 0.0 : s / static_cast<double>(v.size());
+}
+
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())))];
+}
+
+}  // namespace
+
+void VioRunOptions::Check() const {
+  vio.Check();
+  CheckOption(max_frames >= 0, "max_frames", "must be >= 0");
+  CheckOption(accel_saturation_m_s2 > 0, "accel_saturation_m_s2", "must be > 0");
+  CheckOption(imu_rate_tolerance > 0, "imu_rate_tolerance", "must be > 0");
+}
+
+VioRunResult RunVio(const Dataset& dataset, const VioRunOptions& options,
+                    const std::function<void(int64_t, int64_t)>& progress) {
+  options.Check();
+  const auto start = std::chrono::steady_clock::now();
+  if (dataset.cameras().empty() || dataset.rig().cameras.empty())
+    throw InputError(dataset.root().string(), 0, "the data set has no camera (the VIO needs cam0)");
+  if (dataset.imu().empty() || !dataset.rig().imu)
+    throw InputError(dataset.root().string(), 0, "the data set has no IMU stream (the VIO needs imu0)");
+  const ImageStream& stream = dataset.cameras()[0];
+  if (stream.records.empty()) throw InputError(stream.index.string(), 0, "no images to track");
+  const std::vector<ImuSample>& imu = dataset.imu();
+  VioRunResult out;
+
+  // IMU checks: rate against sensor.yaml, saturation.
+  {
+    std::vector<double> dts;
+    for (size_t k = 1; k < imu.size(); ++k) dts.push_back(NsToSeconds(imu[k].t_ns - imu[k - 1].t_ns));
+    const double median_dt = Quantile(dts, 0.5);
+    out.imu_rate_hz = median_dt > 0 ? 1.0 / median_dt : 0.0;
+    const double nominal = dataset.rig().imu->rate_hz;
+    if (nominal > 0 && std::abs(out.imu_rate_hz - nominal) > options.imu_rate_tolerance * nominal)
+      out.log.push_back(fmt::format("warning: measured IMU rate {:.1f} Hz differs from sensor.yaml's {:.1f} Hz",
+                                    out.imu_rate_hz, nominal));
+    for (const ImuSample& s : imu)
+      if (s.accel_m_s2.cwiseAbs().maxCoeff() >= options.accel_saturation_m_s2) ++out.saturated_samples;
+    if (out.saturated_samples > 0)
+      out.log.push_back(fmt::format("warning: {} accelerometer samples at or beyond {:.0f} m/s^2 (saturated)",
+                                    out.saturated_samples, options.accel_saturation_m_s2));
+  }
+
+  VioOptions vo = options.vio;
+  vo.preintegration.noise = dataset.rig().imu->noise;
+  SlidingWindowVio vio(dataset.rig().cameras[0], dataset.rig().imu->body_from_imu, imu, vo);
+  const int64_t total = options.max_frames > 0
+                            ? std::min<int64_t>(options.max_frames, static_cast<int64_t>(stream.records.size()))
+                            : static_cast<int64_t>(stream.records.size());
+  int64_t before_imu = 0, after_imu = 0;
+  for (int64_t k = 0; k < total; ++k) {
+    const ImageRecord& rec = stream.records[static_cast<size_t>(k)];
+    VioFrameResult r;
+    if (rec.t_ns < imu.front().t_ns || rec.t_ns > imu.back().t_ns) {
+      r.index = k;
+      r.t_ns = rec.t_ns;
+      r.status = VioStatus::kSkipped;
+      r.note = "outside the IMU stream";
+      (rec.t_ns < imu.front().t_ns ? before_imu : after_imu)++;
+    } else {
+      try {
+        if (!rec.present) throw InputError(rec.path.string(), 0, "listed image is missing");
+        const cv::Mat gray = LoadImage(rec.path, ImageLoadMode::kGray);
+        r = vio.Process(gray, rec.t_ns);
+        r.index = k;
+      } catch (const InputError& e) {
+        ++out.unreadable;
+        out.log.push_back(fmt::format("frame {} ({:.3f} s) skipped: {}", k, NsToSeconds(rec.t_ns), e.what()));
+        r = VioFrameResult{};
+        r.index = k;
+        r.t_ns = rec.t_ns;
+        r.status = VioStatus::kSkipped;
+        r.note = std::string("unreadable: ") + e.what();
+      }
+    }
+    switch (r.status) {
+      case VioStatus::kTracking: ++out.tracked; break;
+      case VioStatus::kImuOnly: ++out.imu_only; break;
+      case VioStatus::kInitialising: ++out.initialising; break;
+      case VioStatus::kSkipped: ++out.skipped; break;
+      case VioStatus::kReset: break;
+    }
+    if (r.has_pose) {
+      TrajectoryPose p;
+      p.t_ns = r.t_ns;
+      p.world_from_body = r.world_from_body;
+      p.velocity_in_world = r.velocity;
+      p.gyro_bias = r.bias.gyro;
+      p.accel_bias = r.bias.accel;
+      out.trajectory.poses.push_back(p);
+    }
+    out.frames.push_back(r);
+    if (progress) progress(k + 1, total);
+  }
+  if (before_imu + after_imu > 0)
+    out.log.push_back(fmt::format("{} images before the first and {} after the last IMU sample skipped",
+                                  before_imu, after_imu));
+  vio.Finish();
+  out.images = total;
+  out.resets = vio.resets();
+  out.init = vio.init_report();
+  out.marginalization_ms = vio.marginalization_ms();
+  for (const std::string& l : vio.log()) out.log.push_back(l);
+
+  // The map: keyframes (camera poses, image paths) and the points anchored in them.
+  const CameraModel& cam = *dataset.rig().cameras[0].camera;
+  MapCamera mc;
+  mc.model = ToString(cam.type());
+  mc.width = cam.width();
+  mc.height = cam.height();
+  mc.fx = cam.fx(), mc.fy = cam.fy(), mc.cx = cam.cx(), mc.cy = cam.cy();
+  mc.distortion = cam.distortion();
+  out.map.cameras.push_back(mc);
+  std::vector<VioKeyframe> kfs = vio.keyframes();
+  std::sort(kfs.begin(), kfs.end(), [](const VioKeyframe& a, const VioKeyframe& b) { return a.t_ns < b.t_ns; });
+  const SE3 camera_from_body = dataset.rig().cameras[0].body_from_camera.inverse();
+  int64_t point_id = 0;
+  for (size_t i = 0; i < kfs.size(); ++i) {
+    const VioKeyframe& k = kfs[i];
+    MapKeyframe mk;
+    mk.id = static_cast<int64_t>(i);
+    mk.t_ns = k.t_ns;
+    mk.T_world_cam = k.world_from_camera;
+    if (k.index >= 0 && k.index < static_cast<int64_t>(stream.records.size()))
+      mk.image_path = stream.records[static_cast<size_t>(k.index)].path.string();
+    out.map.keyframes.push_back(mk);
+    TrajectoryPose p;
+    p.t_ns = k.t_ns;
+    p.world_from_body = k.world_from_camera * camera_from_body;
+    out.keyframes.poses.push_back(p);
+    for (const auto& [id, pw] : k.points) {
+      MapPoint mp;
+      mp.id = point_id++;
+      mp.position = pw;
+      out.map.points.push_back(mp);
+    }
+  }
+  out.map.metadata["dataset"] = dataset.root().string();
+  out.map.metadata["system"] = "vio";
+  out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+void WriteVioRun(const VioRunResult& r, const VioRunOptions& options, const std::filesystem::path& dir) {
+  WriteTrajectory(dir / "trajectory.txt", r.trajectory, TrajectoryFormat::kTum);
+  WriteTrajectory(dir / "keyframes.txt", r.keyframes, TrajectoryFormat::kTum);
+  WriteMap(r.map, dir / "map.bin");
+  std::ostringstream states, timing;
+  states << "t_s,status,vx,vy,vz,bgx,bgy,bgz,bax,bay,baz\n";
+  timing << "index,t_s,status,keyframe,still,features,landmarks,iterations,ms_frontend,ms_solve,"
+            "ms_marginalization,ms_total,note\n";
+  std::vector<double> front, solve, marg, tot;
+  for (const VioFrameResult& f : r.frames) {
+    timing << fmt::format("{},{:.9f},{},{},{},{},{},{},{:.3f},{:.3f},{:.3f},{:.3f},\"{}\"\n", f.index,
+                          NsToSeconds(f.t_ns), ToString(f.status), int(f.keyframe), int(f.still), f.features,
+                          f.landmarks, f.solver_iterations, f.ms_frontend, f.ms_solve, f.ms_marginalization,
+                          f.ms_total, f.note);
+    if (f.status == VioStatus::kSkipped) continue;
+    front.push_back(f.ms_frontend), solve.push_back(f.ms_solve), marg.push_back(f.ms_marginalization);
+    tot.push_back(f.ms_total);
+    if (!f.has_pose) continue;
+    states << fmt::format("{:.9f},{},{:.6f},{:.6f},{:.6f},{:.7f},{:.7f},{:.7f},{:.6f},{:.6f},{:.6f}\n",
+                          NsToSeconds(f.t_ns), ToString(f.status), f.velocity.x(), f.velocity.y(),
+                          f.velocity.z(), f.bias.gyro.x(), f.bias.gyro.y(), f.bias.gyro.z(), f.bias.accel.x(),
+                          f.bias.accel.y(), f.bias.accel.z());
+  }
+  WriteFileAtomic(dir / "states.csv", states.str());
+  WriteFileAtomic(dir / "timing.csv", timing.str());
+  std::ostringstream log;
+  for (const std::string& l : r.log) log << l << "\n";
+  WriteFileAtomic(dir / "log.txt", log.str());
+
+  nlohmann::json j;
+  j["system"] = "vio";
+  j["images"] = r.images;
+  j["tracked"] = r.tracked;
+  j["imu_only"] = r.imu_only;
+  j["initialising"] = r.initialising;
+  j["skipped"] = r.skipped;
+  j["unreadable"] = r.unreadable;
+  j["resets"] = r.resets;
+  j["keyframes"] = r.map.keyframes.size();
+  j["map_points"] = r.map.points.size();
+  j["imu_rate_hz"] = r.imu_rate_hz;
+  j["saturated_accel_samples"] = r.saturated_samples;
+  j["init"] = {{"done", r.init.done},
+               {"method", r.init.method},
+               {"t_s", NsToSeconds(r.init.t_ns)},
+               {"scale", r.init.scale},
+               {"gravity_in_imu", {r.init.gravity_in_imu.x(), r.init.gravity_in_imu.y(), r.init.gravity_in_imu.z()}},
+               {"gyro_bias", {r.init.gyro_bias.x(), r.init.gyro_bias.y(), r.init.gyro_bias.z()}},
+               {"gravity_direction_std_deg", r.init.gravity_direction_std_deg}};
+  j["ms_per_frame"] = {{"frontend_mean", Mean(front)},           {"solve_mean", Mean(solve)},
+                       {"marginalization_mean", Mean(marg)},     {"total_mean", Mean(tot)},
+                       {"total_median", Quantile(tot, 0.5)},    {"total_p95", Quantile(tot, 0.95)},
+                       {"marginalization_per_keyframe_mean", Mean(r.marginalization_ms)}};
+  j["wall_s"] = r.wall_s;
+  WriteFileAtomic(dir / "summary.json", j.dump(2) + "\n");
+  const std::string config = OptionsToYaml(options);
+  WriteFileAtomic(dir / "config.yaml", config);
+  nlohmann::json m;
+  m["producer"] = "inspectmap track (vio)";
+  m["system"] = "vio";
+  m["inspectmap_version"] = INSPECTMAP_VERSION;
+  m["dataset"] = r.map.metadata.count("dataset") ? r.map.metadata.at("dataset") : "";
+  m["config_sha256"] = Sha256Hex(config);
+  m["deterministic"] = true;
+  m["outputs"] = {"trajectory.txt", "keyframes.txt", "map.bin", "states.csv", "timing.csv",
+                  "log.txt",        "summary.json",  "config.yaml"};
+  m["wall_s"] = r.wall_s;
+  WriteFileAtomic(dir / "manifest.json", m.dump(2) + "\n");
+}
+
+}  // namespace inspectmap

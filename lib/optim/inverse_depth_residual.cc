@@ -1,0 +1,81 @@
+#include "optim/inverse_depth_residual.h"
+
+#include <Eigen/Geometry>
+
+#include "geometry/so3.h"
+#include "optim/pose_manifold.h"
+
+namespace inspectmap {
+namespace {
+
+void ReadPose(const double* x, Eigen::Matrix3d* R, Eigen::Vector3d* t) {
+  *t = Eigen::Map<const Eigen::Vector3d>(x);
+  *R = Eigen::Quaterniond(x[6], x[3], x[4], x[5]).normalized().toRotationMatrix();
+}
+
+}  // namespace
+
+InverseDepthResidual::InverseDepthResidual(const Eigen::Vector2d& obs_i, const Eigen::Vector2d& obs_j,
+                                           const SE3& body_from_camera, double sqrt_info)
+    : m_i_(obs_i.x(), obs_i.y(), 1.0),
+      obs_j_(obs_j),
+      R_bc_(body_from_camera.rotation().matrix()),
+      t_bc_(body_from_camera.translation()),
+      sqrt_info_(sqrt_info) {}
+
+Eigen::Vector3d InverseDepthResidual::PointInCameraJ(const double* pose_i, const double* pose_j,
+                                                     double rho) const {
+  Eigen::Matrix3d R_i, R_j;
+  Eigen::Vector3d t_i, t_j;
+  ReadPose(pose_i, &R_i, &t_i);
+  ReadPose(pose_j, &R_j, &t_j);
+  const Eigen::Vector3d p_w = R_i * (R_bc_ * (m_i_ / rho) + t_bc_) + t_i;
+  return R_bc_.transpose() * (R_j.transpose() * (p_w - t_j) - t_bc_);
+}
+
+bool InverseDepthResidual::Evaluate(double const* const* parameters, double* residuals,
+                                    double** jacobians) const {
+  Eigen::Matrix3d R_i, R_j;
+  Eigen::Vector3d t_i, t_j;
+  ReadPose(parameters[0], &R_i, &t_i);
+  ReadPose(parameters[1], &R_j, &t_j);
+  const double rho = parameters[2][0];
+  if (!(rho > 0.0)) return false;
+  const Eigen::Vector3d p_ci = m_i_ / rho;
+  const Eigen::Vector3d p_bi = R_bc_ * p_ci + t_bc_;
+  const Eigen::Vector3d p_w = R_i * p_bi + t_i;
+  const Eigen::Vector3d p_bj = R_j.transpose() * (p_w - t_j);
+  const Eigen::Vector3d p_cj = R_bc_.transpose() * (p_bj - t_bc_);
+  const double z = p_cj.z();
+  if (std::abs(z) < 1e-9) return false;
+  Eigen::Map<Eigen::Vector2d> r(residuals);
+  r = sqrt_info_ * (p_cj.head<2>() / z - obs_j_);
+  if (!jacobians) return true;
+
+  Eigen::Matrix<double, 2, 3> reduce;
+  reduce << 1.0 / z, 0.0, -p_cj.x() / (z * z), 0.0, 1.0 / z, -p_cj.y() / (z * z);
+  reduce *= sqrt_info_;
+  const Eigen::Matrix3d R_cb = R_bc_.transpose();
+  const Eigen::Matrix3d dpc_dpw = R_cb * R_j.transpose();
+  if (jacobians[0]) {
+    // p_w(T_i Exp(d)) ~ p_w + R_i rho + R_i [phi]x p_bi = p_w + R_i rho - R_i [p_bi]x phi.
+    Eigen::Map<Eigen::Matrix<double, 2, 7, Eigen::RowMajor>> J(jacobians[0]);
+    J.leftCols<3>() = reduce * dpc_dpw * R_i;
+    J.middleCols<3>(3) = -reduce * dpc_dpw * R_i * Hat(p_bi);
+    J.col(6).setZero();
+  }
+  if (jacobians[1]) {
+    // p_bj(T_j Exp(d)) ~ p_bj - rho + [p_bj]x phi.
+    Eigen::Map<Eigen::Matrix<double, 2, 7, Eigen::RowMajor>> J(jacobians[1]);
+    J.leftCols<3>() = -reduce * R_cb;
+    J.middleCols<3>(3) = reduce * R_cb * Hat(p_bj);
+    J.col(6).setZero();
+  }
+  if (jacobians[2]) {
+    Eigen::Map<Eigen::Vector2d> J(jacobians[2]);
+    J = reduce * dpc_dpw * R_i * R_bc_ * (-m_i_ / (rho * rho));
+  }
+  return true;
+}
+
+}  // namespace inspectmap
