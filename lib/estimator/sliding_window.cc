@@ -309,11 +309,18 @@ void SlidingWindowVio::TriangulateNew() {
     if (views < options_.min_track_frames) continue;
     Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
     const Eigen::Vector4d X = svd.matrixV().col(3);
-    double depth = options_.default_depth_m;
-    if (std::abs(X[3]) > 1e-12) {
-      const Eigen::Vector3d p_c = cam_from_world_anchor * Eigen::Vector3d(X.head<3>() / X[3]);
-      if (p_c.z() > options_.min_depth_m && p_c.z() < options_.max_depth_m) depth = p_c.z();
-    }
+    if (std::abs(X[3]) < 1e-12) continue;
+    const Eigen::Vector3d p_w = X.head<3>() / X[3];
+    const double depth = (cam_from_world_anchor * p_w).z();
+    if (!(depth > options_.min_depth_m && depth < options_.max_depth_m)) continue;
+    // Parallax: the widest angle between the rays of two views (cheap: against the anchor).
+    const Eigen::Vector3d ray_a = (p_w - CameraPose(*lm.anchor).translation()).normalized();
+    double max_angle = 0;
+    for (const auto& f : window_)
+      if (f->obs.count(id))
+        max_angle = std::max(max_angle, std::acos(std::clamp(
+                                            ray_a.dot((p_w - CameraPose(*f).translation()).normalized()), -1.0, 1.0)));
+    if (max_angle * 180 / M_PI < options_.min_triangulation_angle_deg) continue;
     lm.rho[0] = 1.0 / depth;
     lm.initialised = true;
   }

@@ -35,7 +35,8 @@ void VioOptions::Visit(OptionVisitor& v) {
   v.Field("min_track_frames", &min_track_frames, "frames a track needs to enter the window");
   v.Field("min_depth_m", &min_depth_m, "closer points are dropped [m]");
   v.Field("max_depth_m", &max_depth_m, "farther points are dropped [m]");
-  v.Field("default_depth_m", &default_depth_m, "depth of a point whose triangulation fails [m]");
+  v.Field("min_triangulation_angle_deg", &min_triangulation_angle_deg,
+          "a point enters the window once two of its rays meet at this angle [deg]");
   v.Field("solver_iterations", &solver_iterations, "Ceres iterations per frame");
   v.Field("solver_max_time_s", &solver_max_time_s, "Ceres time per frame at most [s]");
   v.Field("zupt_flow_px", &zupt_flow_px,
@@ -62,9 +63,10 @@ void VioOptions::Check() const {
               "vio.keyframe_parallax_px", "must be > 0 (keyframe_max_interval_s > 0)");
   CheckOption(pixel_sigma_px > 0 && cauchy_px > 0, "vio.pixel_sigma_px", "must be > 0 (cauchy_px too)");
   CheckOption(min_track_frames >= 2, "vio.min_track_frames", "must be >= 2");
-  CheckOption(min_depth_m > 0 && max_depth_m > min_depth_m && default_depth_m > min_depth_m &&
-                  default_depth_m < max_depth_m,
-              "vio.min_depth_m", "must satisfy 0 < min_depth_m < default_depth_m < max_depth_m");
+  CheckOption(min_depth_m > 0 && max_depth_m > min_depth_m, "vio.min_depth_m",
+              "must satisfy 0 < min_depth_m < max_depth_m");
+  CheckOption(min_triangulation_angle_deg >= 0 && min_triangulation_angle_deg < 90,
+              "vio.min_triangulation_angle_deg", "must be in [0, 90)");
   CheckOption(solver_iterations >= 1 && solver_max_time_s > 0, "vio.solver_iterations",
               "must be >= 1 (solver_max_time_s > 0)");
   CheckOption(zupt_flow_px >= 0 && zupt_velocity_std_m_s > 0, "vio.zupt_flow_px",

@@ -72,7 +72,8 @@ struct VioOptions {
   int min_track_frames = 2;          // frames a track needs before it enters the window [-]
   double min_depth_m = 0.1;          // closer points are dropped [m]
   double max_depth_m = 80;           // farther points are dropped [m]
-  double default_depth_m = 5;        // depth when triangulation fails [m]
+  // A point enters the window once two of its rays meet at this angle [deg].
+  double min_triangulation_angle_deg = 1.0;
   int solver_iterations = 8;         // Ceres iterations per frame [-]
   double solver_max_time_s = 0.05;   // Ceres time per frame at most [s]
   // Zero-velocity update: a frame whose rotation-compensated median flow is below this

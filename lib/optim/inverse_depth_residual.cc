@@ -40,40 +40,40 @@ bool InverseDepthResidual::Evaluate(double const* const* parameters, double* res
   ReadPose(parameters[0], &R_i, &t_i);
   ReadPose(parameters[1], &R_j, &t_j);
   const double rho = parameters[2][0];
-  if (!(rho > 0.0)) return false;
-  const Eigen::Vector3d p_ci = m_i_ / rho;
-  const Eigen::Vector3d p_bi = R_bc_ * p_ci + t_bc_;
-  const Eigen::Vector3d p_w = R_i * p_bi + t_i;
-  const Eigen::Vector3d p_bj = R_j.transpose() * (p_w - t_j);
-  const Eigen::Vector3d p_cj = R_bc_.transpose() * (p_bj - t_bc_);
-  const double z = p_cj.z();
-  if (std::abs(z) < 1e-9) return false;
+  // Homogeneous form (the point times rho), defined for rho -> 0 (a point at infinity):
+  //   q = R_cb (R_j^T (R_i (R_bc m + t_bc rho) + (t_i - t_j) rho) - t_bc rho) = rho p_cj.
+  const Eigen::Vector3d p_bi = R_bc_ * m_i_ + t_bc_ * rho;
+  const Eigen::Vector3d p_w = R_i * p_bi + t_i * rho;
+  const Eigen::Vector3d p_bj = R_j.transpose() * (p_w - t_j * rho);
+  const Eigen::Matrix3d R_cb = R_bc_.transpose();
+  const Eigen::Vector3d q = R_cb * (p_bj - t_bc_ * rho);
+  const double z = q.z();
+  if (std::abs(z) < 1e-12) return false;
   Eigen::Map<Eigen::Vector2d> r(residuals);
-  r = sqrt_info_ * (p_cj.head<2>() / z - obs_j_);
+  r = sqrt_info_ * (q.head<2>() / z - obs_j_);
   if (!jacobians) return true;
 
   Eigen::Matrix<double, 2, 3> reduce;
-  reduce << 1.0 / z, 0.0, -p_cj.x() / (z * z), 0.0, 1.0 / z, -p_cj.y() / (z * z);
+  reduce << 1.0 / z, 0.0, -q.x() / (z * z), 0.0, 1.0 / z, -q.y() / (z * z);
   reduce *= sqrt_info_;
-  const Eigen::Matrix3d R_cb = R_bc_.transpose();
-  const Eigen::Matrix3d dpc_dpw = R_cb * R_j.transpose();
+  const Eigen::Matrix3d dq_dpw = R_cb * R_j.transpose();
   if (jacobians[0]) {
-    // p_w(T_i Exp(d)) ~ p_w + R_i rho + R_i [phi]x p_bi = p_w + R_i rho - R_i [p_bi]x phi.
+    // T_i Exp(d): p_w ~ p_w + R_i rho_t rho - R_i [p_bi]x phi.
     Eigen::Map<Eigen::Matrix<double, 2, 7, Eigen::RowMajor>> J(jacobians[0]);
-    J.leftCols<3>() = reduce * dpc_dpw * R_i;
-    J.middleCols<3>(3) = -reduce * dpc_dpw * R_i * Hat(p_bi);
+    J.leftCols<3>() = reduce * dq_dpw * R_i * rho;
+    J.middleCols<3>(3) = -reduce * dq_dpw * R_i * Hat(p_bi);
     J.col(6).setZero();
   }
   if (jacobians[1]) {
-    // p_bj(T_j Exp(d)) ~ p_bj - rho + [p_bj]x phi.
+    // T_j Exp(d): p_bj ~ p_bj - rho_t rho + [p_bj]x phi.
     Eigen::Map<Eigen::Matrix<double, 2, 7, Eigen::RowMajor>> J(jacobians[1]);
-    J.leftCols<3>() = -reduce * R_cb;
+    J.leftCols<3>() = -reduce * R_cb * rho;
     J.middleCols<3>(3) = reduce * R_cb * Hat(p_bj);
     J.col(6).setZero();
   }
   if (jacobians[2]) {
     Eigen::Map<Eigen::Vector2d> J(jacobians[2]);
-    J = reduce * dpc_dpw * R_i * R_bc_ * (-m_i_ / (rho * rho));
+    J = reduce * (dq_dpw * (R_i * t_bc_ + t_i - t_j) - R_cb * t_bc_);
   }
   return true;
 }

@@ -11,9 +11,10 @@
 //   p_ci = m_i / rho, p_w = T_wbi T_bc p_ci, p_cj = (T_wbj T_bc)^-1 p_w,
 //   r = sqrt_info * (p_cj.xy / p_cj.z - (x_j, y_j))            (2 rows)
 // Pose Jacobians are lifted (pose_manifold.h): right perturbations [rho; phi] in the
-// first 6 columns, the 7th zero. Evaluate returns false (Ceres rejects the step) for a
-// non-positive inverse depth or a point on the plane z = 0 of camera j; a point behind
-// camera j is evaluated as is (the estimator drops such points between solves).
+// first 6 columns, the 7th zero. The projection is computed in homogeneous form,
+// q = rho * p_cj, so it stays defined for rho -> 0 (a point at infinity) and a step that
+// makes rho negative is not rejected by the residual (such points are dropped by the
+// estimator between solves); Evaluate returns false only on the plane z = 0 of camera j.
 #pragma once
 
 #include <ceres/sized_cost_function.h>

@@ -1,6 +1,6 @@
 // Inverse-depth reprojection residual of the VIO window: zero at the truth, whitening,
-// numerical Jacobians of the three blocks through the SE3 manifold, failure for a
-// non-positive inverse depth.
+// numerical Jacobians of the three blocks through the SE3 manifold, a point at infinity
+// (rho = 0).
 #include "optim/inverse_depth_residual.h"
 
 #include <gtest/gtest.h>
@@ -56,15 +56,20 @@ TEST(InverseDepthResidual, JacobiansMatchNumericalDifferences) {
   }
 }
 
-TEST(InverseDepthResidual, RejectsNonPositiveInverseDepth) {
+TEST(InverseDepthResidual, PointAtInfinityProjectsByRotationOnly) {
   Scene s;
-  InverseDepthResidual r(s.obs_i(), s.obs_j(), s.T_bc, 300.0);
-  for (double rho : {0.0, -0.5}) {
-    auto p = Params(s.T_wi, s.T_wj, rho);
-    const double* ptrs[3] = {p[0].data(), p[1].data(), p[2].data()};
-    Eigen::Vector2d res;
-    EXPECT_FALSE(r.Evaluate(ptrs, res.data(), nullptr));
-  }
+  // rho = 0: the ray of camera i rotated into camera j.
+  const Eigen::Vector3d ray_j = ((s.T_wj * s.T_bc).rotation().inverse() * (s.T_wi * s.T_bc).rotation()) *
+                                s.obs_i().homogeneous();
+  InverseDepthResidual r(s.obs_i(), ray_j.head<2>() / ray_j.z(), s.T_bc, 300.0);
+  auto p = Params(s.T_wi, s.T_wj, 0.0);
+  const double* ptrs[3] = {p[0].data(), p[1].data(), p[2].data()};
+  Eigen::Vector2d res;
+  ASSERT_TRUE(r.Evaluate(ptrs, res.data(), nullptr));
+  EXPECT_LT(res.norm(), 1e-9);
+  SE3Manifold manifold;
+  EXPECT_LT(test::CheckCostFunctionJacobians(r, Params(s.T_wi, s.T_wj, 0.0), {&manifold, &manifold, nullptr}, 1e-5),
+            1e-5);
 }
 
 }  // namespace
