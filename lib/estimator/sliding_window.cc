@@ -156,7 +156,10 @@ bool SlidingWindowVio::TryStillInit(TimeNs t_ns, const FrameFeatures& features) 
     auto lo = std::lower_bound(imu_.begin(), imu_.end(), from,
                                [](const ImuSample& s, TimeNs t) { return s.t_ns < t; });
     still = DetectStaticStart(std::span<const ImuSample>(&*lo, static_cast<size_t>(imu_.end() - lo)), so);
-    if (still && still->end_ns >= std::min(t_ns, from + span) && still->start_ns <= t_ns) break;
+    // The still span must hold this frame (its first sample may follow the image by one period).
+    if (still && still->end_ns >= std::min(t_ns, from + span) &&
+        still->start_ns <= t_ns + static_cast<TimeNs>(0.02e9))
+      break;
     still.reset();
   }
   if (!still) return false;
@@ -248,7 +251,7 @@ bool SlidingWindowVio::TryInMotionInit() {
   VioFrameResult scratch;
   const int iterations = options_.solver_iterations;
   options_.solver_iterations = 3 * iterations;
-  Solve(&scratch);
+  Solve(&scratch, true);
   options_.solver_iterations = iterations;
   RemoveBadLandmarks();
   initialised_ = true;
@@ -326,35 +329,39 @@ void SlidingWindowVio::TriangulateNew() {
   }
 }
 
-int SlidingWindowVio::Solve(VioFrameResult* out) {
+int SlidingWindowVio::Solve(VioFrameResult* out, bool whole_window) {
   ceres::Problem::Options po;
   po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(po);
   SE3Manifold manifold;
   ceres::CauchyLoss cauchy(options_.cauchy_px);
+  // Newest-frame solve: only the newest state moves, against the IMU term from the
+  // previous frame and the points of the window held fixed.
+  const Frame* newest = window_.back().get();
+  const Frame* previous = window_.size() >= 2 ? window_[window_.size() - 2].get() : nullptr;
+  auto involved = [&](const Frame* f) { return whole_window || f == newest || f == previous; };
   for (const auto& f : window_) {
+    if (!involved(f.get())) continue;
     problem.AddParameterBlock(f->pose, 7, &manifold);
     problem.AddParameterBlock(f->vel, 3);
     problem.AddParameterBlock(f->bias, 6);
   }
-  if (prior_) problem.AddResidualBlock(new MarginalizationCost(prior_), nullptr,
-                                       std::vector<double*>(prior_->blocks));
+  if (prior_ && whole_window)
+    problem.AddResidualBlock(new MarginalizationCost(prior_), nullptr, std::vector<double*>(prior_->blocks));
   for (size_t k = 1; k < window_.size(); ++k) {
     Frame& a = *window_[k - 1];
     Frame& b = *window_[k];
-    if (!b.has_pim) continue;
-    if (preintegrator_.options().reintegrate_gyro_bias_rad_s > 0) {
-      const ImuBias ba = a.Bias();
-      if ((ba.gyro - b.pim.bias.gyro).norm() > preintegrator_.options().reintegrate_gyro_bias_rad_s ||
-          (ba.accel - b.pim.bias.accel).norm() > preintegrator_.options().reintegrate_accel_bias_m_s2)
-        b.pim = Integrate(b.pim.t0_ns, b.pim.t1_ns, ba);
-    }
+    if (!b.has_pim || !(whole_window || &b == newest)) continue;
+    const ImuBias ba = a.Bias();
+    if ((ba.gyro - b.pim.bias.gyro).norm() > preintegrator_.options().reintegrate_gyro_bias_rad_s ||
+        (ba.accel - b.pim.bias.accel).norm() > preintegrator_.options().reintegrate_accel_bias_m_s2)
+      b.pim = Integrate(b.pim.t0_ns, b.pim.t1_ns, ba);
     problem.AddResidualBlock(new ImuResidual(b.pim, gravity_), nullptr, a.pose, a.vel, a.bias, b.pose,
                              b.vel, b.bias);
   }
   for (const auto& f : window_)
-    if (f->still)
+    if (f->still && involved(f.get()))
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ZeroVelocityCost, 3, 3>(
                                    new ZeroVelocityCost(options_.zupt_velocity_std_m_s)),
                                nullptr, f->vel);
@@ -364,27 +371,35 @@ int SlidingWindowVio::Solve(VioFrameResult* out) {
     const Eigen::Vector2d& xi = lm.anchor->obs.at(id);
     int added = 0;
     for (const auto& f : window_) {
-      if (f.get() == lm.anchor) continue;
+      if (f.get() == lm.anchor || !(whole_window || f.get() == newest)) continue;
       auto it = f->obs.find(id);
       if (it == f->obs.end()) continue;
       problem.AddResidualBlock(new InverseDepthResidual(xi, it->second, imu_from_camera_, sqrt_info_),
                                &cauchy, lm.anchor->pose, f->pose, lm.rho);
       ++added;
     }
-    if (added > 0) ++points;
+    if (added == 0) continue;
+    ++points;
+    if (!whole_window) {
+      problem.SetParameterBlockConstant(lm.rho);
+      if (lm.anchor != newest) problem.SetParameterBlockConstant(lm.anchor->pose);
+    }
+  }
+  if (!whole_window && previous) {
+    problem.SetParameterBlockConstant(previous->pose);
+    problem.SetParameterBlockConstant(previous->vel);
+    problem.SetParameterBlockConstant(previous->bias);
   }
   out->landmarks = points;
   ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_SCHUR;
+  so.linear_solver_type = whole_window ? ceres::DENSE_SCHUR : ceres::DENSE_QR;
   so.trust_region_strategy_type = ceres::DOGLEG;
   so.max_num_iterations = options_.solver_iterations;
-  so.max_solver_time_in_seconds = options_.solver_max_time_s;
+  if (options_.solver_max_time_s > 0) so.max_solver_time_in_seconds = options_.solver_max_time_s;
   so.num_threads = 1;
   so.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
-  if (summary.termination_type == ceres::FAILURE && getenv("VIO_DEBUG"))
-    log_.push_back("solver failure: " + summary.message);
   return static_cast<int>(summary.iterations.size());
 }
 
@@ -532,7 +547,7 @@ bool SlidingWindowVio::AddPending(TimeNs t_ns, const FrameFeatures& feats) {
     pending_.pop_front();
     pending_.front()->has_pim = false;
   }
-  return static_cast<int>(pending_.size()) == options_.window_size + 1;
+  return static_cast<int>(pending_.size()) >= std::min(options_.init.min_frames, options_.window_size + 1);
 }
 
 VioFrameResult SlidingWindowVio::Process(const cv::Mat& gray, TimeNs t_ns) {
@@ -636,7 +651,7 @@ VioFrameResult SlidingWindowVio::Process(const cv::Mat& gray, TimeNs t_ns) {
   }
   TriangulateNew();
   const auto solve_start = std::chrono::steady_clock::now();
-  out.solver_iterations = Solve(&out);
+  out.solver_iterations = Solve(&out, fp->keyframe || options_.solve_window_every_frame);
   out.ms_solve = Ms(solve_start);
   RemoveBadLandmarks();
 

@@ -114,12 +114,13 @@ class SlidingWindowVio {
   PreintegratedImu Integrate(TimeNs t0, TimeNs t1, const ImuBias& bias);
   bool TryStillInit(TimeNs t_ns, const FrameFeatures& features);
   bool TryInMotionInit();
-  bool AddPending(TimeNs t_ns, const FrameFeatures& features);  // true: the window is full
+  bool AddPending(TimeNs t_ns, const FrameFeatures& features);  // true: enough frames to try
   void SetInitialPrior(Frame& f, double roll_pitch_std_deg, double velocity_std_m_s);
   void Reset(const std::string& why, TimeNs t_ns);
   bool IsKeyframe(const Frame& f) const;
   void TriangulateNew();
-  int Solve(VioFrameResult* out);
+  // Solves the window (or only the newest frame's state); returns Ceres' iterations.
+  int Solve(VioFrameResult* out, bool whole_window);
   void RemoveBadLandmarks();
   void DropSecondNewest();
   void MarginalizeOldest();

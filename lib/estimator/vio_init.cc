@@ -157,7 +157,9 @@ bool RunSfm(const std::vector<InitFrame>& frames, const VioInitOptions& o, doubl
     const Eigen::Vector3d& tt = sfm->cam_from_world[k]->translation();
     t[k] = {tt.x(), tt.y(), tt.z()};
   }
-  ceres::Problem problem;
+  ceres::Problem::Options po;
+  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
   ceres::HuberLoss huber(1.0);
   for (auto& [id, p] : sfm->points)
     for (size_t k = 0; k <= n; ++k) {

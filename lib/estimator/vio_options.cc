@@ -11,6 +11,7 @@ void VioInitOptions::Check() const {
   CheckOption(position_std_m > 0 && yaw_std_deg > 0 && velocity_std_m_s > 0 &&
                   gyro_bias_std_rad_s > 0 && accel_bias_std_m_s2 > 0,
               "vio.init.position_std_m", "and the other prior sigmas must be > 0");
+  CheckOption(min_frames >= 4, "vio.init.min_frames", "must be >= 4");
   CheckOption(sfm_min_parallax_px > 0 && sfm_min_matches >= 8, "vio.init.sfm_min_parallax_px",
               "must be > 0 (sfm_min_matches >= 8)");
   CheckOption(min_accel_excitation_m_s2 >= 0 && max_gravity_error_m_s2 > 0 && min_scale > 0,
@@ -38,7 +39,10 @@ void VioOptions::Visit(OptionVisitor& v) {
   v.Field("min_triangulation_angle_deg", &min_triangulation_angle_deg,
           "a point enters the window once two of its rays meet at this angle [deg]");
   v.Field("solver_iterations", &solver_iterations, "Ceres iterations per frame");
-  v.Field("solver_max_time_s", &solver_max_time_s, "Ceres time per frame at most [s]");
+  v.Field("solver_max_time_s", &solver_max_time_s,
+          "Ceres time per solve at most [s] (0 = no limit; a limit is not deterministic)");
+  v.Field("solve_window_every_frame", &solve_window_every_frame,
+          "solve the whole window on every frame; off: at keyframes only, non-keyframes alone");
   v.Field("zupt_flow_px", &zupt_flow_px,
           "zero-velocity update below this rotation-compensated median flow [px] (0 = off)");
   v.Field("zupt_velocity_std_m_s", &zupt_velocity_std_m_s, "zero-velocity update sigma [m/s]");
@@ -67,8 +71,8 @@ void VioOptions::Check() const {
               "must satisfy 0 < min_depth_m < max_depth_m");
   CheckOption(min_triangulation_angle_deg >= 0 && min_triangulation_angle_deg < 90,
               "vio.min_triangulation_angle_deg", "must be in [0, 90)");
-  CheckOption(solver_iterations >= 1 && solver_max_time_s > 0, "vio.solver_iterations",
-              "must be >= 1 (solver_max_time_s > 0)");
+  CheckOption(solver_iterations >= 1 && solver_max_time_s >= 0, "vio.solver_iterations",
+              "must be >= 1 (solver_max_time_s >= 0)");
   CheckOption(zupt_flow_px >= 0 && zupt_velocity_std_m_s > 0, "vio.zupt_flow_px",
               "must be >= 0 (zupt_velocity_std_m_s > 0)");
   CheckOption(max_imu_only_s > 0 && min_features >= 5, "vio.max_imu_only_s",

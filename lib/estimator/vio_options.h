@@ -25,6 +25,7 @@ struct VioInitOptions {
   // In motion (no still start): visual SfM over the first window, gyro bias, then
   // velocity, gravity and scale by the visual-inertial alignment.
   bool in_motion = true;
+  int min_frames = 6;               // keyframe-spaced frames before the first attempt [-]
   int sfm_min_parallax_px = 30;     // mean parallax of the SfM's two seed frames [px]
   int sfm_min_matches = 30;         // common tracks of the two seed frames [-]
   double min_accel_excitation_m_s2 = 0.25;  // std of |accel| over the window [m/s^2]
@@ -42,6 +43,7 @@ struct VioInitOptions {
     v.Field("accel_bias_std_m_s2", &accel_bias_std_m_s2,
             "initial prior: accelerometer bias around zero [m/s^2]");
     v.Field("in_motion", &in_motion, "initialise in motion (visual SfM + alignment) without a still start");
+    v.Field("min_frames", &min_frames, "in-motion init: keyframe-spaced frames before the first attempt");
     v.Field("sfm_min_parallax_px", &sfm_min_parallax_px, "SfM seed pair: mean parallax [px]");
     v.Field("sfm_min_matches", &sfm_min_matches, "SfM seed pair: common tracks");
     v.Field("min_accel_excitation_m_s2", &min_accel_excitation_m_s2,
@@ -75,7 +77,12 @@ struct VioOptions {
   // A point enters the window once two of its rays meet at this angle [deg].
   double min_triangulation_angle_deg = 1.0;
   int solver_iterations = 8;         // Ceres iterations per frame [-]
-  double solver_max_time_s = 0.05;   // Ceres time per frame at most [s]
+  // Ceres time per solve at most [s]; 0 = no limit. A limit makes results depend on the
+  // machine's speed (not deterministic), so it is off by default.
+  double solver_max_time_s = 0;
+  // Solve the whole window on every frame (VINS); off: only at keyframes, and a
+  // non-keyframe solves its own state against the IMU and the window's fixed points.
+  bool solve_window_every_frame = false;
   // Zero-velocity update: a frame whose rotation-compensated median flow is below this
   // gets a velocity prior of zero (still platform) [px]; 0 disables.
   double zupt_flow_px = 0.15;

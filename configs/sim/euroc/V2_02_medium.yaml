@@ -1,0 +1,31 @@
+# EuRoC V2_02_medium replayed (placeholder)
+# No real IMU stream of V2_02_medium is stored, so there is no real-IMU variant.
+world: ../worlds/vicon_room.yaml
+format: euroc
+seed: 1
+duration_s: 60
+trajectory:
+  profile: replay
+  replay_file: ../../../../shared/data/euroc/groundtruth/V2_02_medium.txt
+  replay_start_s: 0
+  replay_offset: [-0.05, -0.05, 0.55]  # placeholder
+camera:
+  model: radtan
+  width: 752
+  height: 480
+  intrinsics: [458.654, 457.296, 367.215, 248.375]
+  distortion: [-0.28340811, 0.07395907, 0.00019359, 1.76187114e-05]
+  rate_hz: 20
+  stereo: false
+  baseline_m: 0.11
+  body_from_camera: [0.0148655429818, -0.999880929698, 0.00414029679422, -0.0216401454975,
+                     0.999557249008, 0.0149672133247, 0.025715529948, -0.064676986768,
+                     -0.0257744366974, 0.00375618835797, 0.999660727178, 0.00981073058949,
+                     0, 0, 0, 1]
+imu:
+  rate_hz: 200
+  noise:
+    gyro_noise_density: 1.6968e-04
+    gyro_random_walk: 1.9393e-05
+    accel_noise_density: 2.0e-3
+    accel_random_walk: 3.0e-3
