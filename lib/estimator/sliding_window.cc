@@ -143,11 +143,21 @@ void SlidingWindowVio::Reset(const std::string& why, TimeNs t_ns) {
   prior_.reset();
   initialised_ = false;
   lost_since_ns_ = -1;
+  camera_still_frames_ = 0;
   frontend_.Reset();
 }
 
 bool SlidingWindowVio::TryStillInit(TimeNs t_ns, const FrameFeatures& features) {
-  const StaticInitOptions& so = options_.init.still;
+  // The camera's view: consecutive frames whose tracks did not move.
+  camera_still_frames_ = frames_ == 1 || (features.median_flow_px < options_.init.still_flow_px &&
+                                          features.stats.tracked > options_.min_features)
+                             ? camera_still_frames_ + 1
+                             : 0;
+  StaticInitOptions so = options_.init.still;
+  if (camera_still_frames_ >= options_.init.still_frames) {
+    so.max_gyro_std_rad_s *= options_.init.vibration_scale;
+    so.max_accel_std_m_s2 *= options_.init.vibration_scale;
+  }
   const TimeNs span = static_cast<TimeNs>(std::llround(so.min_still_s * 1e9));
   // The past min_still_s, or (at the start of a recording, offline) the next.
   std::optional<StaticInitResult> still;
@@ -172,6 +182,8 @@ bool SlidingWindowVio::TryStillInit(TimeNs t_ns, const FrameFeatures& features) 
   ImuBias b;
   b.gyro = still->gyro_bias;
   b.accel = so.AccelBiasPrior();
+  const bool by_camera = camera_still_frames_ >= options_.init.still_frames;
+  camera_still_frames_ = 0;
   f->SetState({SE3(still->world_from_imu, Eigen::Vector3d::Zero()), Eigen::Vector3d::Zero()}, b);
   // The initial prior: position and heading (gauge), roll/pitch within static_init's
   // uncertainty, zero velocity, the gyro bias and a loose accelerometer bias.
@@ -186,9 +198,10 @@ bool SlidingWindowVio::TryStillInit(TimeNs t_ns, const FrameFeatures& features) 
   init_report_.gyro_bias = still->gyro_bias;
   init_report_.gravity_direction_std_deg = still->gravity_direction_std_deg;
   log_.push_back(fmt::format(
-      "{:.3f} s: initialised from a still start ({:.2f} s of IMU, gyro bias [{:.5f} {:.5f} {:.5f}] rad/s, "
+      "{:.3f} s: initialised from a still start{} ({:.2f} s of IMU, gyro bias [{:.5f} {:.5f} {:.5f}] rad/s, "
       "gravity direction 1-sigma {:.2f} deg)",
-      NsToSeconds(t_ns), NsToSeconds(still->end_ns - still->start_ns), b.gyro.x(), b.gyro.y(),
+      NsToSeconds(t_ns), by_camera ? " (confirmed by the camera)" : "",
+      NsToSeconds(still->end_ns - still->start_ns), b.gyro.x(), b.gyro.y(),
       b.gyro.z(), still->gravity_direction_std_deg));
   return true;
 }
@@ -224,10 +237,12 @@ bool SlidingWindowVio::TryInMotionInit() {
         return Integrate(pending_[k - 1]->t_ns, pending_[k]->t_ns, b);
       });
   if (!r.ok) {
-    if (r.why != last_init_failure_)
+    // One line per second at most.
+    if (last_init_log_ns_ < 0 || pending_.back()->t_ns - last_init_log_ns_ >= SecondsToNs(1.0)) {
       log_.push_back(fmt::format("{:.3f} s: in-motion initialisation not yet: {}",
                                  NsToSeconds(pending_.back()->t_ns), r.why));
-    last_init_failure_ = r.why;
+      last_init_log_ns_ = pending_.back()->t_ns;
+    }
     return false;
   }
   ImuBias bias;
@@ -259,7 +274,8 @@ bool SlidingWindowVio::TryInMotionInit() {
   init_report_.method = "in_motion";
   init_report_.t_ns = window_.back()->t_ns;
   init_report_.scale = r.scale;
-  init_report_.gravity_in_imu = r.gravity_in_first_imu;
+  // Gravity in the IMU frame at the initialisation (the newest frame, after the window BA).
+  init_report_.gravity_in_imu = window_.back()->Pose().rotation().inverse() * Eigen::Vector3d(0, 0, -kGravity);
   init_report_.gyro_bias = r.gyro_bias;
   log_.push_back(fmt::format("{:.3f} s: initialised in motion: {}", NsToSeconds(window_.back()->t_ns), r.why));
   int keyframes = static_cast<int>(window_.size());
@@ -640,7 +656,9 @@ VioFrameResult SlidingWindowVio::Process(const cv::Mat& gray, TimeNs t_ns) {
   f->has_pim = true;
   f->pim = pim;
   for (const FeatureObservation& o : feats.features) f->obs[o.id] = o.normalised;
-  f->still = options_.zupt_flow_px > 0 && feats.median_unrotated_flow_px < options_.zupt_flow_px &&
+  // Still only with tracks that have a previous position (after a loss all are new).
+  f->still = options_.zupt_flow_px > 0 && feats.stats.tracked - feats.ransac_outliers >= options_.min_features &&
+             feats.median_unrotated_flow_px < options_.zupt_flow_px &&
              feats.median_flow_px < 2 * options_.zupt_flow_px;
   f->keyframe = IsKeyframe(*f);
   Frame* fp = f.get();

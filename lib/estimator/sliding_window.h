@@ -70,7 +70,7 @@ struct VioInitReport {
   std::string method;  // "still" or "in_motion"
   TimeNs t_ns = 0;
   double scale = 1;  // in motion: metric / SfM scale
-  Eigen::Vector3d gravity_in_imu = Eigen::Vector3d::Zero();  // at the first frame [m/s^2]
+  Eigen::Vector3d gravity_in_imu = Eigen::Vector3d::Zero();  // at the init frame t_ns [m/s^2]
   Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();
   double gravity_direction_std_deg = 0;  // still start: static_init's uncertainty
 };
@@ -150,8 +150,9 @@ class SlidingWindowVio {
   VioInitReport init_report_;
   // Frames waiting for the in-motion initialisation (observations only).
   std::deque<std::unique_ptr<Frame>> pending_;
-  std::string last_init_failure_;
+  TimeNs last_init_log_ns_ = -1;
   TimeNs prev_image_t_ns_ = -1;
+  int camera_still_frames_ = 0;
 };
 
 }  // namespace inspectmap

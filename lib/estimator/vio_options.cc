@@ -11,6 +11,8 @@ void VioInitOptions::Check() const {
   CheckOption(position_std_m > 0 && yaw_std_deg > 0 && velocity_std_m_s > 0 &&
                   gyro_bias_std_rad_s > 0 && accel_bias_std_m_s2 > 0,
               "vio.init.position_std_m", "and the other prior sigmas must be > 0");
+  CheckOption(vibration_scale >= 1 && still_flow_px > 0 && still_frames >= 1, "vio.init.vibration_scale",
+              "must be >= 1 (still_flow_px > 0, still_frames >= 1)");
   CheckOption(min_frames >= 4, "vio.init.min_frames", "must be >= 4");
   CheckOption(sfm_min_parallax_px > 0 && sfm_min_matches >= 8, "vio.init.sfm_min_parallax_px",
               "must be > 0 (sfm_min_matches >= 8)");

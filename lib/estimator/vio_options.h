@@ -12,8 +12,16 @@
 namespace inspectmap {
 
 struct VioInitOptions {
-  // Still start: inertial/static_init on the IMU from the first image on.
+  // Still start: inertial/static_init on the IMU around the image (the past min_still_s,
+  // or at the start of a recording the next).
   StaticInitOptions still;
+  // When the camera confirms the platform is still (median track flow below
+  // still_flow_px on still_frames consecutive frames), the IMU's spread thresholds are
+  // multiplied by this: a MAV on the ground with spinning rotors vibrates (EuRoC V1_01:
+  // gyro spread 0.11 rad/s, accelerometer 1.5 m/s^2 in its first second) without moving.
+  double vibration_scale = 4.0;
+  double still_flow_px = 0.5;  // [px]
+  int still_frames = 3;        // [-]
   // 1-sigma of the initial state prior (the first frame after initialisation).
   double position_std_m = 1e-3;      // [m]
   double yaw_std_deg = 0.1;          // heading (a gauge freedom) [deg]
@@ -28,7 +36,7 @@ struct VioInitOptions {
   int min_frames = 6;               // keyframe-spaced frames before the first attempt [-]
   int sfm_min_parallax_px = 30;     // mean parallax of the SfM's two seed frames [px]
   int sfm_min_matches = 30;         // common tracks of the two seed frames [-]
-  double min_accel_excitation_m_s2 = 0.25;  // std of |accel| over the window [m/s^2]
+  double min_accel_excitation_m_s2 = 0.15;  // std of |accel| over the window [m/s^2]
   double max_gravity_error_m_s2 = 1.0;  // | |g_est| - 9.81 | before refinement [m/s^2]
   double min_scale = 1e-3;          // SfM scale below this is a failure [-]
   double in_motion_roll_pitch_std_deg = 2.0;  // prior on the aligned gravity direction [deg]
@@ -36,6 +44,10 @@ struct VioInitOptions {
 
   void Visit(OptionVisitor& v) {
     v.Section("still", &still);
+    v.Field("vibration_scale", &vibration_scale,
+            "still start confirmed by the camera: factor on the IMU spread thresholds");
+    v.Field("still_flow_px", &still_flow_px, "camera still below this median track flow [px]");
+    v.Field("still_frames", &still_frames, "consecutive still frames that confirm a still camera");
     v.Field("position_std_m", &position_std_m, "initial state prior: position [m]");
     v.Field("yaw_std_deg", &yaw_std_deg, "initial state prior: heading [deg]");
     v.Field("velocity_std_m_s", &velocity_std_m_s, "initial state prior at rest: velocity [m/s]");

@@ -1,5 +1,7 @@
-# EuRoC MH_01_easy replayed (placeholder)
-# No real IMU stream of MH_01_easy is stored, so there is no real-IMU variant.
+# EuRoC MH_01_easy replayed for the VIO (issue 15): the first 60 s of the real motion
+# (ground truth, spline-fitted) in the simulated machine hall; camera and IMU as in V1_01_easy.yaml.
+# Offset [0, 0, 0]: the EuRoC frame already fits the hall (x -0.4..5, y -2.1..3.5, z 0.57..1.17):
+# >= 0.57 m from the floor, 1.3 m from the tank (scripts/check_replay_clearance.py).
 world: ../worlds/machine_hall.yaml
 format: euroc
 seed: 1
@@ -8,7 +10,7 @@ trajectory:
   profile: replay
   replay_file: ../../../../shared/data/euroc/groundtruth/MH_01_easy.txt
   replay_start_s: 0
-  replay_offset: [0, 0, 0]  # placeholder
+  replay_offset: [0, 0, 0]  # none needed: >= 0.57 m from everything
 camera:
   model: radtan
   width: 752

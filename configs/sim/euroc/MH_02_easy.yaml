@@ -1,5 +1,7 @@
-# EuRoC MH_02_easy replayed (placeholder)
-# No real IMU stream of MH_02_easy is stored, so there is no real-IMU variant.
+# EuRoC MH_02_easy replayed for the VIO (issue 15): the first 60 s of the real motion
+# (ground truth, spline-fitted) in the simulated machine hall; camera and IMU as in V1_01_easy.yaml.
+# Offset [0.1, 0, 0]: unshifted, the end of the span (60 s) passes 0.26 m from the crate at (-3,
+# 6); this smallest shift (scripts/check_replay_clearance.py --search) keeps >= 0.36 m.
 world: ../worlds/machine_hall.yaml
 format: euroc
 seed: 1
@@ -8,7 +10,7 @@ trajectory:
   profile: replay
   replay_file: ../../../../shared/data/euroc/groundtruth/MH_02_easy.txt
   replay_start_s: 0
-  replay_offset: [0.1, 0, 0]  # placeholder
+  replay_offset: [0.1, 0, 0]  # +0.1 m x: 0.36 m from the crate at (-3, 6)
 camera:
   model: radtan
   width: 752

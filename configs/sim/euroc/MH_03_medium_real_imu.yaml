@@ -1,5 +1,9 @@
-# EuRoC MH_03_medium replayed (placeholder)
-# This variant takes the REAL MH_03_medium IMU stream (imu.replay_file) instead of a synthetic one.
+# EuRoC MH_03_medium replayed for the VIO (issue 15): the first 60 s of the real motion
+# (ground truth, spline-fitted) in the simulated machine hall; camera and IMU as in V1_01_easy.yaml.
+# Offset [-3.6, -2.95, 2.35]: the EuRoC frame leaves the hall (x to 12.1), dips below its floor (z
+# to -0.79) and crosses the machine at (6, 5); this smallest shift (check_replay_clearance.py
+# --search) keeps >= 0.32 m (column at (8, -1)).
+# This variant takes the REAL MH_03_medium IMU stream (imu.replay_file), not a synthetic one.
 world: ../worlds/machine_hall.yaml
 format: euroc
 seed: 1
@@ -8,7 +12,7 @@ trajectory:
   profile: replay
   replay_file: ../../../../shared/data/euroc/groundtruth/MH_03_medium.txt
   replay_start_s: 0
-  replay_offset: [-3.6, -2.95, 2.35]  # placeholder
+  replay_offset: [-3.6, -2.95, 2.35]  # smallest shift into the hall: >= 0.32 m
 camera:
   model: radtan
   width: 752

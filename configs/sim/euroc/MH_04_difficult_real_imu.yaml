@@ -1,14 +1,17 @@
-# EuRoC MH_04_difficult replayed (placeholder)
-# This variant takes the REAL MH_04_difficult IMU stream (imu.replay_file) instead of a synthetic one.
+# EuRoC MH_04_difficult replayed for the VIO (issue 15): the first 58 s of the real motion
+# (ground truth, spline-fitted) in the simulated machine hall; camera and IMU as in V1_01_easy.yaml.
+# 58 s, not 60: the first 60 s span 19.44 m in x, too long to keep 0.3 m from both walls of
+# the 20 m hall; the first 58 s fit with [-6.3, -2.1, 1.3] (check_replay_clearance.py).
+# This variant takes the REAL MH_04_difficult IMU stream (imu.replay_file), not a synthetic one.
 world: ../worlds/machine_hall.yaml
 format: euroc
 seed: 1
-duration_s: 60
+duration_s: 58
 trajectory:
   profile: replay
   replay_file: ../../../../shared/data/euroc/groundtruth/MH_04_difficult.txt
   replay_start_s: 0
-  replay_offset: [-7.9, -2, 3.75]  # placeholder
+  replay_offset: [-6.3, -2.1, 1.3]
 camera:
   model: radtan
   width: 752

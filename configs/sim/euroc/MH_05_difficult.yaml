@@ -1,4 +1,8 @@
-# EuRoC MH_05_difficult replayed (placeholder)
+# EuRoC MH_05_difficult replayed for the VIO (issue 15): the first 60 s of the real motion
+# (ground truth, spline-fitted) in the simulated machine hall; camera and IMU as in V1_01_easy.yaml.
+# Offset [-5.15, -1.9, 1.6]: the EuRoC frame leaves the hall (x to 14.8) and crosses the tank at
+# (0, 6); this smallest shift (scripts/check_replay_clearance.py --search) keeps >= 0.34 m (x+
+# wall at 60 s).
 # The real-IMU variant is MH_05_difficult_real_imu.yaml.
 world: ../worlds/machine_hall.yaml
 format: euroc
@@ -8,7 +12,7 @@ trajectory:
   profile: replay
   replay_file: ../../../../shared/data/euroc/groundtruth/MH_05_difficult.txt
   replay_start_s: 0
-  replay_offset: [-5.15, -1.9, 1.6]  # placeholder
+  replay_offset: [-5.15, -1.9, 1.6]  # smallest shift into the hall: >= 0.34 m
 camera:
   model: radtan
   width: 752

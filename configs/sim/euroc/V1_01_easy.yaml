@@ -10,7 +10,7 @@ trajectory:
   profile: replay
   replay_file: ../../../../shared/data/euroc/groundtruth/V1_01_easy.txt
   replay_start_s: 0
-  replay_offset: [0, 0, 0.3]  # raised 0.3 m: the recorded take-off passes through the room's box (vicon_room_stereo.yaml)
+  replay_offset: [0, 0, 0.4]  # raised: the recorded take-off passes through the room's box (0.36 m clearance)
 camera:
   model: radtan
   width: 752

@@ -1,5 +1,9 @@
-# EuRoC V1_02_medium replayed (placeholder)
-# This variant takes the REAL V1_02_medium IMU stream (imu.replay_file) instead of a synthetic one.
+# EuRoC V1_02_medium replayed for the VIO (issue 15): the first 60 s of the real motion
+# (ground truth, spline-fitted) in the simulated vicon room; camera and IMU as in V1_01_easy.yaml.
+# Offset [0, 0, 0.05]: unshifted, the flight passes 0.304 m from the crate at (-3, 2.5) at 59 s,
+# inside the 2 cm margin kept for the spline fit; raised 5 cm: >= 0.35 m
+# (scripts/check_replay_clearance.py).
+# This variant takes the REAL V1_02_medium IMU stream (imu.replay_file), not a synthetic one.
 world: ../worlds/vicon_room.yaml
 format: euroc
 seed: 1
@@ -8,7 +12,7 @@ trajectory:
   profile: replay
   replay_file: ../../../../shared/data/euroc/groundtruth/V1_02_medium.txt
   replay_start_s: 0
-  replay_offset: [0, 0, 0.05]  # placeholder
+  replay_offset: [0, 0, 0.05]  # raised 5 cm: 0.35 m from the crate at (-3, 2.5)
 camera:
   model: radtan
   width: 752

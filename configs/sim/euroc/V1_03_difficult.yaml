@@ -1,4 +1,7 @@
-# EuRoC V1_03_difficult replayed (placeholder)
+# EuRoC V1_03_difficult replayed for the VIO (issue 15): the first 60 s of the real motion
+# (ground truth, spline-fitted) in the simulated vicon room; camera and IMU as in V1_01_easy.yaml.
+# Offset [0, 0, 0]: the flight keeps >= 0.44 m from every object (the small box on the crate at
+# (-3, 2.5, 1)) and 0.53 m from the walls (scripts/check_replay_clearance.py).
 # The real-IMU variant is V1_03_difficult_real_imu.yaml.
 world: ../worlds/vicon_room.yaml
 format: euroc
@@ -8,7 +11,7 @@ trajectory:
   profile: replay
   replay_file: ../../../../shared/data/euroc/groundtruth/V1_03_difficult.txt
   replay_start_s: 0
-  replay_offset: [0, 0, 0]  # placeholder
+  replay_offset: [0, 0, 0]  # none needed: >= 0.44 m from everything
 camera:
   model: radtan
   width: 752

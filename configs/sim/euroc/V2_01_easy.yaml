@@ -1,4 +1,7 @@
-# EuRoC V2_01_easy replayed (placeholder)
+# EuRoC V2_01_easy replayed for the VIO (issue 15): the first 60 s of the real motion
+# (ground truth, spline-fitted) in the simulated vicon room of V1; camera and IMU as in V1_01_easy.yaml.
+# Offset [0, 0, 0.3]: unshifted, the 19.8 s pass comes 0.04 m from the small box on the crate at
+# (-3, 2.5, 1) (top z 1.2); raised 0.3 m: >= 0.33 m (scripts/check_replay_clearance.py --search).
 # The real-IMU variant is V2_01_easy_real_imu.yaml.
 world: ../worlds/vicon_room.yaml
 format: euroc
@@ -8,7 +11,7 @@ trajectory:
   profile: replay
   replay_file: ../../../../shared/data/euroc/groundtruth/V2_01_easy.txt
   replay_start_s: 0
-  replay_offset: [0, 0, 0.3]  # placeholder
+  replay_offset: [0, 0, 0.3]  # raised 0.3 m: 0.33 m above the box at (-3, 2.5, 1)
 camera:
   model: radtan
   width: 752

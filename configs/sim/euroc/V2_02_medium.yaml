@@ -1,5 +1,7 @@
-# EuRoC V2_02_medium replayed (placeholder)
-# No real IMU stream of V2_02_medium is stored, so there is no real-IMU variant.
+# EuRoC V2_02_medium replayed for the VIO (issue 15): the first 60 s of the real motion
+# (ground truth, spline-fitted) in the simulated vicon room of V1; camera and IMU as in V1_01_easy.yaml.
+# Offset [-0.05, -0.05, 0.55]: unshifted, the 37 s pass goes 0.2 m into the box at (2.8, 2.8) (top
+# z 1.0); this smallest shift (scripts/check_replay_clearance.py --search) keeps >= 0.32 m.
 world: ../worlds/vicon_room.yaml
 format: euroc
 seed: 1
@@ -8,7 +10,7 @@ trajectory:
   profile: replay
   replay_file: ../../../../shared/data/euroc/groundtruth/V2_02_medium.txt
   replay_start_s: 0
-  replay_offset: [-0.05, -0.05, 0.55]  # placeholder
+  replay_offset: [-0.05, -0.05, 0.55]  # smallest shift: 0.32 m over the box at (2.8, 2.8)
 camera:
   model: radtan
   width: 752

@@ -1,5 +1,8 @@
-# EuRoC V2_03_difficult replayed (placeholder)
-# No real IMU stream of V2_03_difficult is stored, so there is no real-IMU variant.
+# EuRoC V2_03_difficult replayed for the VIO (issue 15): the first 60 s of the real motion
+# (ground truth, spline-fitted) in the simulated vicon room of V1; camera and IMU as in V1_01_easy.yaml.
+# Offset [0.05, -0.15, 0.2]: unshifted, the flight passes 0.09 m from the small box on the crate
+# at (-3, 2.5, 1) (56 s) and 0.27 m from the x- wall; this smallest shift
+# (check_replay_clearance.py --search): >= 0.32 m.
 world: ../worlds/vicon_room.yaml
 format: euroc
 seed: 1
@@ -8,7 +11,7 @@ trajectory:
   profile: replay
   replay_file: ../../../../shared/data/euroc/groundtruth/V2_03_difficult.txt
   replay_start_s: 0
-  replay_offset: [0.05, -0.15, 0.2]  # placeholder
+  replay_offset: [0.05, -0.15, 0.2]  # smallest shift: 0.33 m from the box at (-3, 2.5, 1), 0.32 m from the wall
 camera:
   model: radtan
   width: 752

@@ -1,0 +1,251 @@
+// The sliding-window VIO end to end: simulated EuRoC-layout runs replaying the real
+// V1_01_easy motion in the vicon room (a still start; and in motion, from 15 s in),
+// exact ground truth; the real EuRoC V1_01 slice (the MAV stands still); failure
+// handling (IMU gaps, black frames) and bad input (no IMU, images outside the IMU,
+// unsorted IMU stamps).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+
+#include "estimator/vio_run.h"
+#include "eval/evaluate.h"
+#include "io/dataset.h"
+#include "io/trajectory.h"
+#include "sim/simulator.h"
+#include "support/test_support.h"
+#include "util/error.h"
+
+namespace inspectmap {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path SourceDir() { return fs::path(INSPECTMAP_SOURCE_DIR); }
+
+double AteRmse(const Trajectory& ref, const Trajectory& est, const std::string& align = "se3") {
+  EvalOptions eo;
+  eo.align = align;
+  eo.interpolate_ref = true;
+  return Evaluate(ref, est, eo).ate_trans_m.rmse;
+}
+
+// Rewrites mav0/imu0/data.csv keeping the rows `keep` accepts.
+void FilterImu(const fs::path& run, const std::function<bool(TimeNs)>& keep) {
+  const fs::path csv = run / "mav0/imu0/data.csv";
+  std::ifstream in(csv);
+  std::ostringstream out;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#' || keep(std::stoll(line.substr(0, line.find(','))))) out << line << "\n";
+  }
+  in.close();
+  test::WriteText(csv, out.str());
+}
+
+// Replaces the cam0 images with index in [first, last] by black images.
+void BlackOut(const fs::path& run, int first, int last) {
+  std::vector<fs::path> images;
+  for (const auto& e : fs::directory_iterator(run / "mav0/cam0/data")) images.push_back(e.path());
+  std::sort(images.begin(), images.end());
+  const cv::Mat probe = cv::imread(images.front().string(), cv::IMREAD_UNCHANGED);
+  for (int k = first; k <= last; ++k)
+    cv::imwrite(images[static_cast<size_t>(k)].string(), cv::Mat::zeros(probe.size(), probe.type()));
+}
+
+// 20 s of the real V1_01 motion from its start (the MAV stands still for ~4 s, then
+// flies), and 8 s from 15 s in (flying from the first image); rendered once.
+class SimulatedV101 : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new test::TempDir();
+    if (!fs::exists(test::SharedDataDir() / "euroc/groundtruth/V1_01_easy.txt")) return;  // SetUp() skips
+    sim::ScenarioOptions o = sim::LoadScenario(SourceDir() / "configs/sim/euroc/V1_01_easy.yaml");
+    o.trajectory.replay_file = (test::SharedDataDir() / "euroc/groundtruth/V1_01_easy.txt").string();
+    o.duration_s = 20.0;
+    sim::Simulate(o, dir_->path() / "still");
+    o.duration_s = 8.0;
+    o.trajectory.replay_start_s = 15.0;
+    sim::Simulate(o, dir_->path() / "moving");
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    dir_ = nullptr;
+  }
+  void SetUp() override { IM_REQUIRE_SHARED_DATA("euroc/groundtruth/V1_01_easy.txt"); }
+  fs::path Copy(const std::string& which) const {
+    const fs::path out = tmp_.path() / which;
+    fs::copy(dir_->path() / which, out, fs::copy_options::recursive);
+    return out;
+  }
+  static fs::path Run(const std::string& which) { return dir_->path() / which; }
+  static test::TempDir* dir_;
+  test::TempDir tmp_;
+};
+test::TempDir* SimulatedV101::dir_ = nullptr;
+
+TEST_F(SimulatedV101, StillStartTracksEveryFrameWithMetricScale) {
+  const auto ds = OpenDataset(Run("still"));
+  const VioRunResult r = RunVio(*ds, {});
+  const Trajectory& gt = ds->ground_truth().value();
+  const double ate = AteRmse(gt, r.trajectory);
+  const double ate_posyaw = AteRmse(gt, r.trajectory, "posyaw");
+  std::printf("V1_01 replay 20 s (still start): ATE %.4f m (posyaw %.4f), %lld of %lld with a pose, %zu keyframes\n",
+              ate, ate_posyaw, static_cast<long long>(r.tracked), static_cast<long long>(r.images),
+              r.map.keyframes.size());
+  EXPECT_EQ(r.images, 401);
+  EXPECT_EQ(r.tracked, 401);
+  EXPECT_EQ(r.resets, 0);
+  ASSERT_TRUE(r.init.done);
+  EXPECT_EQ(r.init.method, "still");
+  EXPECT_LT(ate, 0.02);  // measured 0.0096 m
+  EXPECT_LT(ate_posyaw, 0.02);
+  // The biases at the end against the simulated truth.
+  const TrajectoryPose& last = r.trajectory.poses.back();
+  const TrajectoryPose& truth = gt.poses.back();
+  EXPECT_LT((*last.gyro_bias - *truth.gyro_bias).norm(), 1e-3);
+  EXPECT_LT((*last.accel_bias - *truth.accel_bias).norm(), 0.08);
+  EXPECT_NO_THROW(r.map.Validate());
+  EXPECT_GT(r.map.points.size(), 100u);
+}
+
+TEST_F(SimulatedV101, InMotionInitialisationEstimatesScaleAndGravity) {
+  const auto ds = OpenDataset(Run("moving"));
+  const VioRunResult r = RunVio(*ds, {});
+  const Trajectory& gt = ds->ground_truth().value();
+  ASSERT_TRUE(r.init.done);
+  EXPECT_EQ(r.init.method, "in_motion");
+  const double ate = AteRmse(gt, r.trajectory);
+  // Gravity in the IMU frame at the initialisation against the truth (nearest pose).
+  auto it = std::lower_bound(gt.poses.begin(), gt.poses.end(), r.init.t_ns,
+                             [](const TrajectoryPose& p, TimeNs t) { return p.t_ns < t; });
+  ASSERT_NE(it, gt.poses.end());
+  const Eigen::Vector3d g_true = it->world_from_body.rotation().inverse() * Eigen::Vector3d(0, 0, -9.81);
+  const double g_err_deg =
+      std::acos(std::clamp(g_true.normalized().dot(r.init.gravity_in_imu.normalized()), -1.0, 1.0)) * 180 / M_PI;
+  std::printf("V1_01 replay 8 s in motion: init at %.2f s (scale %.4f, gravity error %.2f deg), ATE %.4f m, "
+              "%lld of %lld with a pose\n",
+              NsToSeconds(r.init.t_ns - ds->cameras()[0].records.front().t_ns), r.init.scale, g_err_deg, ate,
+              static_cast<long long>(r.tracked), static_cast<long long>(r.images));
+  EXPECT_GE(r.tracked, 150);  // of 161
+  EXPECT_EQ(r.resets, 0);
+  EXPECT_LT(ate, 0.03);
+  EXPECT_LT(g_err_deg, 1.0);
+}
+
+TEST_F(SimulatedV101, Deterministic) {
+  const auto ds = OpenDataset(Run("moving"));
+  VioRunOptions o;
+  o.max_frames = 60;
+  const VioRunResult a = RunVio(*ds, o), b = RunVio(*ds, o);
+  ASSERT_EQ(a.trajectory.size(), b.trajectory.size());
+  for (size_t k = 0; k < a.trajectory.size(); ++k) {
+    EXPECT_EQ(a.trajectory.poses[k].world_from_body.translation(), b.trajectory.poses[k].world_from_body.translation());
+    EXPECT_EQ(a.trajectory.poses[k].world_from_body.quaternion().coeffs(),
+              b.trajectory.poses[k].world_from_body.quaternion().coeffs());
+  }
+}
+
+TEST_F(SimulatedV101, ShortVisualLossIsBridgedByTheImu) {
+  const fs::path run = Copy("moving");
+  BlackOut(run, 80, 85);  // 0.3 s
+  const VioRunResult r = RunVio(*OpenDataset(run), {});
+  EXPECT_EQ(r.resets, 0);
+  EXPECT_EQ(r.imu_only, 6);
+  for (int k = 80; k <= 85; ++k) EXPECT_EQ(r.frames[static_cast<size_t>(k)].status, VioStatus::kImuOnly) << k;
+  EXPECT_EQ(r.frames[90].status, VioStatus::kTracking);
+  const double ate = AteRmse(OpenDataset(run)->ground_truth().value(), r.trajectory);
+  EXPECT_LT(ate, 0.05);
+}
+
+TEST_F(SimulatedV101, LongVisualLossResetsWithALogLine) {
+  const fs::path run = Copy("moving");
+  BlackOut(run, 60, 100);  // 2 s > max_imu_only_s
+  const VioRunResult r = RunVio(*OpenDataset(run), {});
+  EXPECT_EQ(r.resets, 1);
+  bool logged = false;
+  for (const std::string& l : r.log) logged |= l.find("reset: visual loss") != std::string::npos;
+  EXPECT_TRUE(logged);
+  // Re-initialised in motion after the loss.
+  EXPECT_EQ(r.frames.back().status, VioStatus::kTracking);
+}
+
+TEST_F(SimulatedV101, ImuGapBreaksAndReinitialises) {
+  const fs::path run = Copy("moving");
+  const TimeNs t0 = OpenDataset(run)->cameras()[0].records.front().t_ns;
+  FilterImu(run, [&](TimeNs t) { return t < t0 + SecondsToNs(4.0) || t > t0 + SecondsToNs(4.3); });
+  const VioRunResult r = RunVio(*OpenDataset(run), {});
+  EXPECT_EQ(r.resets, 1);
+  bool logged = false;
+  for (const std::string& l : r.log) logged |= l.find("reset: IMU gap") != std::string::npos;
+  EXPECT_TRUE(logged);
+  EXPECT_EQ(r.frames.back().status, VioStatus::kTracking);
+}
+
+TEST_F(SimulatedV101, ImagesOutsideTheImuAreSkippedAndCounted) {
+  const fs::path run = Copy("moving");
+  const TimeNs t0 = OpenDataset(run)->cameras()[0].records.front().t_ns;
+  FilterImu(run, [&](TimeNs t) { return t >= t0 + SecondsToNs(0.98); });
+  const VioRunResult r = RunVio(*OpenDataset(run), {});
+  EXPECT_EQ(r.skipped, 20);
+  EXPECT_EQ(r.frames[0].status, VioStatus::kSkipped);
+  EXPECT_GT(r.tracked, 100);  // of 141 with IMU (measured 121: the in-motion init waits for excitation)
+}
+
+TEST_F(SimulatedV101, NoImuIsOneClearError) {
+  const fs::path run = Copy("moving");
+  fs::remove_all(run / "mav0/imu0");
+  try {
+    RunVio(*OpenDataset(run), {});
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no IMU"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(SimulatedV101, UnsortedImuStampsNameTheFileAndLine) {
+  const fs::path run = Copy("moving");
+  const fs::path csv = run / "mav0/imu0/data.csv";
+  std::ifstream in(csv);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  in.close();
+  std::swap(lines[10], lines[11]);
+  std::string text;
+  for (const auto& l : lines) text += l + "\n";
+  test::WriteText(csv, text);
+  try {
+    OpenDataset(run);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("data.csv"), std::string::npos) << e.what();
+    EXPECT_EQ(e.line(), 12) << e.what();
+  }
+}
+
+TEST(VioRun, RealEurocV101StaticSliceHoldsStill) {
+  IM_REQUIRE_SHARED_DATA("euroc/V1_01_easy_first95");
+  const auto ds = OpenDataset(test::SharedDataDir() / "euroc/V1_01_easy_first95");
+  const VioRunResult r = RunVio(*ds, {});
+  ASSERT_TRUE(r.init.done);
+  EXPECT_EQ(r.init.method, "still");
+  EXPECT_EQ(r.resets, 0);
+  EXPECT_GE(r.tracked, 90);
+  const SE3& first = r.trajectory.poses.front().world_from_body;
+  double drift = 0, rot = 0;
+  for (const TrajectoryPose& p : r.trajectory.poses) {
+    const SE3 d = first.inverse() * p.world_from_body;
+    drift = std::max(drift, d.translation().norm());
+    rot = std::max(rot, d.rotation().angle() * 180 / M_PI);
+  }
+  std::printf("real V1_01 slice (still): %lld of %lld with a pose, largest drift %.4f m, %.3f deg\n",
+              static_cast<long long>(r.tracked), static_cast<long long>(r.images), drift, rot);
+  EXPECT_LT(drift, 0.02);
+  EXPECT_LT(rot, 0.5);
+}
+
+}  // namespace
+}  // namespace inspectmap
