@@ -9,6 +9,8 @@
 # Heavy (renders up to 18 x 60 s of 752x480 images, ~1 h on 2 cores): not part of the tests.
 #   scripts/vio_bench.sh OUT_DIR [SCENARIO_NAME ...]   (default: all of configs/sim/euroc)
 # Writes OUT_DIR/results.md and OUT_DIR/results.csv; the runs stay in OUT_DIR/<name>/.
+# INSPECTMAP_BENCH_SET="key=value ..." passes --set options to the tracker (defaults
+# sweeps); INSPECTMAP_BENCH_SIM_DIR=DIR reuses the simulated runs of an earlier OUT_DIR.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bin="${INSPECTMAP_BIN:-$here/build/tools/inspectmap}"
@@ -19,6 +21,9 @@ shift
 mkdir -p "$out"
 out="$(cd "$out" && pwd)"
 names=("$@")
+sim_root="${INSPECTMAP_BENCH_SIM_DIR:-$out}"
+track_set=()
+for kv in ${INSPECTMAP_BENCH_SET:-}; do track_set+=(--set "$kv"); done
 if [ ${#names[@]} -eq 0 ]; then
   for f in "$here"/configs/sim/euroc/*.yaml; do names+=("$(basename "$f" .yaml)"); done
 fi
@@ -26,7 +31,8 @@ fi
 run_case() {  # name dataset reference
   local name="$1" ds="$2" ref="$3" run="$out/$1/run"
   if ! taskset -c "$cores" /usr/bin/time -f "%M" -o "$out/$name/rss" \
-       "$bin" track --quiet --system vio --dataset "$ds" --out "$run" --force > "$out/$name/track.log" 2>&1; then
+       "$bin" track --quiet --system vio --dataset "$ds" --out "$run" --force "${track_set[@]}" \
+       > "$out/$name/track.log" 2>&1; then
     echo "vio_bench: $name failed:"; tail -3 "$out/$name/track.log"; return 0
   fi
   [ -n "$ref" ] || return 0
@@ -37,14 +43,14 @@ run_case() {  # name dataset reference
 }
 
 for name in "${names[@]}"; do
-  mkdir -p "$out/$name"
-  sim="$out/$name/sim"
+  mkdir -p "$out/$name" "$sim_root/$name"
+  sim="$sim_root/$name/sim"
   if [ ! -f "$sim/.done" ]; then
     # The scenario's paths are relative to configs/sim/euroc; run a copy with absolute ones.
     sed -e "s#world: ../worlds/#world: $here/configs/sim/worlds/#" \
         -e "s#: ../../../../shared/data#: $data#" \
-        "$here/configs/sim/euroc/$name.yaml" > "$out/$name/scenario.yaml"
-    "$bin" simulate --scenario "$out/$name/scenario.yaml" --out "$sim" --force > "$out/$name/sim.log"
+        "$here/configs/sim/euroc/$name.yaml" > "$sim_root/$name/scenario.yaml"
+    "$bin" simulate --scenario "$sim_root/$name/scenario.yaml" --out "$sim" --force > "$sim_root/$name/sim.log"
     touch "$sim/.done"
   fi
   run_case "$name" "$sim" "$sim/mav0/state_groundtruth_estimate0/data.csv"
@@ -53,9 +59,9 @@ done
 mkdir -p "$out/real_V1_01_first95"
 run_case real_V1_01_first95 "$data/euroc/V1_01_easy_first95" ""
 
-/usr/bin/python3 - "$out" "${names[@]}" <<'PY'
+/usr/bin/python3 - "$out" "$sim_root" "${names[@]}" <<'PY'
 import json, math, os, sys
-out, names = sys.argv[1], sys.argv[2:]
+out, sim_root, names = sys.argv[1], sys.argv[2], sys.argv[3:]
 def load(p):
     try:
         return json.load(open(p))
@@ -74,7 +80,7 @@ for name in names + ["real_V1_01_first95"]:
     with_pose = (s["tracked"] + s["imu_only"]) / max(s["images"], 1) * 100
     g_err = ""
     init = s["init"]
-    gt = os.path.join(out, name, "sim", "mav0", "state_groundtruth_estimate0", "data.csv")
+    gt = os.path.join(sim_root, name, "sim", "mav0", "state_groundtruth_estimate0", "data.csv")
     if init["done"] and os.path.exists(gt):
         best = None
         for line in open(gt):

@@ -13,6 +13,7 @@
 #include "optim/imu_residual.h"
 #include "optim/inverse_depth_residual.h"
 #include "optim/pose_manifold.h"
+#include "optim/relative_pose_residual.h"
 #include "util/error.h"
 
 namespace inspectmap {
@@ -376,11 +377,20 @@ int SlidingWindowVio::Solve(VioFrameResult* out, bool whole_window) {
     problem.AddResidualBlock(new ImuResidual(b.pim, gravity_), nullptr, a.pose, a.vel, a.bias, b.pose,
                              b.vel, b.bias);
   }
-  for (const auto& f : window_)
-    if (f->still && involved(f.get()))
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ZeroVelocityCost, 3, 3>(
-                                   new ZeroVelocityCost(options_.zupt_velocity_std_m_s)),
-                               nullptr, f->vel);
+  for (size_t k = 0; k < window_.size(); ++k) {
+    Frame& f = *window_[k];
+    if (!f.still || !involved(&f)) continue;
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ZeroVelocityCost, 3, 3>(
+                                 new ZeroVelocityCost(options_.zupt_velocity_std_m_s)),
+                             nullptr, f.vel);
+    // Zero rotation between two still frames (the camera saw no motion in between).
+    if (k > 0 && window_[k - 1]->still && involved(window_[k - 1].get())) {
+      Eigen::Matrix<double, 6, 6> info = Eigen::Matrix<double, 6, 6>::Identity() * 1e-12;
+      info.bottomRightCorner<3, 3>() = Eigen::Matrix3d::Identity() /
+                                       (options_.zupt_rotation_std_rad * options_.zupt_rotation_std_rad);
+      problem.AddResidualBlock(new RelativePoseResidual(SE3(), info), nullptr, window_[k - 1]->pose, f.pose);
+    }
+  }
   int points = 0;
   for (auto& [id, lm] : landmarks_) {
     if (!lm.initialised) continue;

@@ -48,6 +48,8 @@ void VioOptions::Visit(OptionVisitor& v) {
   v.Field("zupt_flow_px", &zupt_flow_px,
           "zero-velocity update below this rotation-compensated median flow [px] (0 = off)");
   v.Field("zupt_velocity_std_m_s", &zupt_velocity_std_m_s, "zero-velocity update sigma [m/s]");
+  v.Field("zupt_rotation_std_rad", &zupt_rotation_std_rad,
+          "zero relative rotation between consecutive still frames, sigma [rad]");
   v.Field("max_imu_only_s", &max_imu_only_s,
           "visual loss: IMU-only propagation at most this long, then re-initialisation [s]");
   v.Field("min_features", &min_features, "fewer tracks in a frame is a visual loss");
@@ -75,8 +77,8 @@ void VioOptions::Check() const {
               "vio.min_triangulation_angle_deg", "must be in [0, 90)");
   CheckOption(solver_iterations >= 1 && solver_max_time_s >= 0, "vio.solver_iterations",
               "must be >= 1 (solver_max_time_s >= 0)");
-  CheckOption(zupt_flow_px >= 0 && zupt_velocity_std_m_s > 0, "vio.zupt_flow_px",
-              "must be >= 0 (zupt_velocity_std_m_s > 0)");
+  CheckOption(zupt_flow_px >= 0 && zupt_velocity_std_m_s > 0 && zupt_rotation_std_rad > 0, "vio.zupt_flow_px",
+              "must be >= 0 (zupt_velocity_std_m_s, zupt_rotation_std_rad > 0)");
   CheckOption(max_imu_only_s > 0 && min_features >= 5, "vio.max_imu_only_s",
               "must be > 0 (min_features >= 5)");
   CheckOption(max_velocity_m_s > 0 && max_gyro_bias_rad_s > 0 && max_accel_bias_m_s2 > 0,

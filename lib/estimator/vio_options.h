@@ -99,9 +99,11 @@ struct VioOptions {
   // gets a velocity prior of zero (still platform) [px]; 0 disables.
   double zupt_flow_px = 0.15;
   double zupt_velocity_std_m_s = 0.005;  // [m/s]
+  // ... and a zero relative rotation between two consecutive still frames [rad].
+  double zupt_rotation_std_rad = 0.001;
   // Visual loss: IMU-only propagation for at most this long, then re-initialisation [s].
-  double max_imu_only_s = 1.0;
-  int min_features = 15;             // fewer tracks in a frame: visual loss [-]
+  double max_imu_only_s = 2.0;
+  int min_features = 10;             // fewer tracks in a frame: visual loss [-]
   // Divergence: any of these exceeded resets the estimator (logged).
   double max_velocity_m_s = 15;
   double max_gyro_bias_rad_s = 0.5;

@@ -33,6 +33,11 @@ double AteRmse(const Trajectory& ref, const Trajectory& est, const std::string& 
   return Evaluate(ref, est, eo).ate_trans_m.rmse;
 }
 
+std::string ReadText(const fs::path& p) {
+  std::ifstream in(p);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
 // Rewrites mav0/imu0/data.csv keeping the rows `keep` accepts.
 void FilterImu(const fs::path& run, const std::function<bool(TimeNs)>& keep) {
   const fs::path csv = run / "mav0/imu0/data.csv";
@@ -163,7 +168,7 @@ TEST_F(SimulatedV101, ShortVisualLossIsBridgedByTheImu) {
 
 TEST_F(SimulatedV101, LongVisualLossResetsWithALogLine) {
   const fs::path run = Copy("moving");
-  BlackOut(run, 60, 100);  // 2 s > max_imu_only_s
+  BlackOut(run, 60, 120);  // 3 s > max_imu_only_s (2 s)
   const VioRunResult r = RunVio(*OpenDataset(run), {});
   EXPECT_EQ(r.resets, 1);
   bool logged = false;
@@ -193,6 +198,33 @@ TEST_F(SimulatedV101, ImagesOutsideTheImuAreSkippedAndCounted) {
   EXPECT_EQ(r.skipped, 20);
   EXPECT_EQ(r.frames[0].status, VioStatus::kSkipped);
   EXPECT_GT(r.tracked, 100);  // of 141 with IMU (measured 121: the in-motion init waits for excitation)
+}
+
+TEST_F(SimulatedV101, ImuRateAndSaturationAreWarnedAbout) {
+  const fs::path run = Copy("moving");
+  // sensor.yaml says 100 Hz; the stream is 200 Hz.
+  std::string yaml = ReadText(run / "mav0/imu0/sensor.yaml");
+  yaml.replace(yaml.find("rate_hz: 200"), 12, "rate_hz: 100");
+  test::WriteText(run / "mav0/imu0/sensor.yaml", yaml);
+  // Three readings at the ADIS16448's 18 g.
+  std::ifstream in(run / "mav0/imu0/data.csv");
+  std::ostringstream out;
+  int k = 0;
+  for (std::string l; std::getline(in, l); ++k) {
+    if (k >= 500 && k < 503) l = l.substr(0, l.rfind(',')) + ",176.6";
+    out << l << "\n";
+  }
+  in.close();
+  test::WriteText(run / "mav0/imu0/data.csv", out.str());
+  VioRunOptions o;
+  o.max_frames = 20;
+  const VioRunResult r = RunVio(*OpenDataset(run), o);
+  EXPECT_NEAR(r.imu_rate_hz, 200.0, 1.0);
+  EXPECT_EQ(r.saturated_samples, 3);
+  std::string log;
+  for (const std::string& l : r.log) log += l + "\n";
+  EXPECT_NE(log.find("measured IMU rate 200.0 Hz differs from sensor.yaml's 100.0 Hz"), std::string::npos) << log;
+  EXPECT_NE(log.find("3 accelerometer samples at or beyond 176 m/s^2"), std::string::npos) << log;
 }
 
 TEST_F(SimulatedV101, NoImuIsOneClearError) {

@@ -333,7 +333,7 @@ TEST(PipelineFile, LoadReadsTheFileAndHashesIt) {
 TEST(PipelineFile, ShippedPipelinesLoad) {
   const fs::path src = InspectmapSourceDir();
   for (const char* f : {"pipelines/demo.yaml", "pipelines/tum_rgbd.yaml", "pipelines/kitti_mono.yaml",
-                        "pipelines/euroc_stereo.yaml"}) {
+                        "pipelines/euroc_stereo.yaml", "pipelines/euroc_vio.yaml"}) {
     const Pipeline p = LoadPipeline(src / f);
     EXPECT_FALSE(p.stages.empty()) << f;
     EXPECT_EQ(p.stages.back().command, "report") << f;
@@ -347,7 +347,8 @@ TEST(PipelineFile, ShippedPipelinesLoad) {
   EXPECT_NE(std::find(eval.begin(), eval.end(), "R/simulate/mav0/state_groundtruth_estimate0/data.csv"),
             eval.end());
   // The TUM, KITTI and EuRoC pipelines need --dataset.
-  for (const char* f : {"pipelines/tum_rgbd.yaml", "pipelines/kitti_mono.yaml", "pipelines/euroc_stereo.yaml"})
+  for (const char* f : {"pipelines/tum_rgbd.yaml", "pipelines/kitti_mono.yaml", "pipelines/euroc_stereo.yaml",
+                        "pipelines/euroc_vio.yaml"})
     EXPECT_THROW(ResolvePipeline(LoadPipeline(src / f), s), InputError) << f;
   // The KITTI pipeline evaluates with Sim(3) and the sequence's times.
   TempDir seq;

@@ -78,5 +78,30 @@ TEST(TrackCli, BadInputIsOneLineAndExit2) {
   EXPECT_NE(still.out.find("not initialised"), std::string::npos) << still.out;
 }
 
+// The VIO on the real V1_01 slice (the MAV stands still): exit 0, the VIO's files; a
+// data set without an IMU is one line and exit 2.
+TEST(TrackCli, VioOnTheRealV101SliceAndNoImuIsExit2) {
+  IM_REQUIRE_SHARED_DATA("euroc/V1_01_easy_first95");
+  test::TempDir tmp;
+  const std::string ds = test::Shared("euroc/V1_01_easy_first95");
+  const auto r = RunCli("track --quiet --system vio --dataset " + ds + " --config " +
+                        std::string(INSPECTMAP_SOURCE_DIR) + "/configs/vio/euroc.yaml --out " + (tmp / "v").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("initialised still"), std::string::npos) << r.out;
+  for (const char* f : {"trajectory.txt", "keyframes.txt", "states.csv", "map.bin", "map.ply", "timing.csv",
+                        "log.txt", "summary.json", "config.yaml", "manifest.json"})
+    EXPECT_TRUE(fs::exists(tmp / "v" / f)) << f;
+  EXPECT_NE(test::ReadText(tmp / "v/config.yaml").find("window_size: 10"), std::string::npos);
+  // A KITTI sequence has no IMU.
+  IM_REQUIRE_SHARED_DATA("kitti/07_first160");
+  const auto no_imu = RunCli("track --system vio --dataset " + test::Shared("kitti/07_first160") + " --out " +
+                             (tmp / "k").string());
+  EXPECT_EQ(no_imu.code, 2) << no_imu.out;
+  EXPECT_NE(no_imu.out.find("no IMU"), std::string::npos) << no_imu.out;
+  // One error line (the reader's warning about the slice's times.txt may precede it).
+  EXPECT_EQ(no_imu.out.find("error:"), no_imu.out.rfind("error:")) << no_imu.out;
+  EXPECT_FALSE(fs::exists(tmp / "k"));
+}
+
 }  // namespace
 }  // namespace inspectmap
