@@ -7,8 +7,8 @@ track:
 vio:
   window_size: 10
   keyframe_parallax_px: 10
-  imu_noise_scale: 4
-  imu_walk_scale: 4
+  imu_noise_scale: 2
+  imu_walk_scale: 2
   pixel_sigma_px: 1.5
   solver_iterations: 8
   frontend:

@@ -74,8 +74,8 @@ struct VioInitOptions {
 struct VioOptions {
   FeatureFrontendOptions frontend;
   ImuPreintegratorOptions preintegration;  // noise: from the rig's sensor.yaml, times noise_scale
-  double imu_noise_scale = 4.0;  // white-noise densities are multiplied by this (vibration) [-]
-  double imu_walk_scale = 4.0;   // bias random walks are multiplied by this [-]
+  double imu_noise_scale = 2.0;  // white-noise densities are multiplied by this (vibration) [-]
+  double imu_walk_scale = 2.0;   // bias random walks are multiplied by this [-]
   VioInitOptions init;
   int window_size = 10;              // keyframes in the window [-]
   double keyframe_parallax_px = 10;  // rotation-compensated mean parallax to the last keyframe [px]
@@ -102,7 +102,7 @@ struct VioOptions {
   // ... and a zero relative rotation between two consecutive still frames [rad].
   double zupt_rotation_std_rad = 0.001;
   // Visual loss: IMU-only propagation for at most this long, then re-initialisation [s].
-  double max_imu_only_s = 2.0;
+  double max_imu_only_s = 5.0;  // ORB-SLAM3 keeps an IMU-only "recently lost" state for 5 s
   int min_features = 10;             // fewer tracks in a frame: visual loss [-]
   // Divergence: any of these exceeded resets the estimator (logged).
   double max_velocity_m_s = 15;
