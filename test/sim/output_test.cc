@@ -4,6 +4,8 @@
 #include <map>
 
 #include "io/dataset.h"
+#include "io/trajectory.h"
+#include <algorithm>
 #include "sim/motion.h"
 #include "sim/simulator.h"
 #include "sim_test_util.h"
@@ -161,6 +163,45 @@ TEST(Scenario, ShippedScenariosLoadAndCheck) {
     EXPECT_NO_THROW(o.Check()) << name;
     EXPECT_TRUE(fs::is_regular_file(o.world)) << name;
   }
+}
+
+TEST(Scenario, EurocReplayScenariosLoadAndCheck) {
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(test::ConfigsDir() / "sim" / "euroc")) {
+    const ScenarioOptions o = LoadScenario(e.path());
+    EXPECT_NO_THROW(o.Check()) << e.path();
+    EXPECT_TRUE(fs::is_regular_file(o.world)) << e.path();
+    EXPECT_EQ(o.trajectory.profile, "replay") << e.path();
+    ++n;
+  }
+  EXPECT_EQ(n, 18);  // 11 synthetic-IMU + 7 real-IMU scenarios
+}
+
+// imu.replay_file: the REAL V1_01 IMU samples over the replayed motion, mapped so that
+// the ground truth's first stamp falls on t = 0; only for replay trajectories.
+TEST(Scenario, RealImuStreamReplacesTheSyntheticOne) {
+  IM_REQUIRE_SHARED_DATA("euroc/V1_01_easy_first95/mav0/imu0/data.csv");
+  TempDir dir;
+  ScenarioOptions o = LoadScenario(test::ConfigsDir() / "sim" / "euroc" / "V1_01_easy_real_imu.yaml");
+  o.trajectory.replay_file = (::inspectmap::test::SharedDataDir() / "euroc/groundtruth/V1_01_easy.txt").string();
+  o.imu.replay_file = (::inspectmap::test::SharedDataDir() / "euroc/V1_01_easy_first95/mav0/imu0/data.csv").string();
+  o.duration_s = 0.5;
+  o.camera.rate_hz = 4;
+  const SimulationReport r = Simulate(o, dir / "run");
+  EXPECT_NEAR(static_cast<double>(r.imu_samples), 100, 1);  // 0.5 s at 200 Hz
+  const auto ds = OpenDataset(dir / "run");
+  // The real first-sample values appear at the mapped stamps.
+  const auto real = OpenDataset(::inspectmap::test::SharedDataDir() / "euroc/V1_01_easy_first95")->imu();
+  const TimeNs gt0 = ReadTrajectory(o.trajectory.replay_file).start_ns();
+  const ImuSample& s = ds->imu().front();
+  auto it = std::find_if(real.begin(), real.end(),
+                         [&](const ImuSample& m) { return m.t_ns - gt0 + o.start_time_ns == s.t_ns; });
+  ASSERT_NE(it, real.end());
+  EXPECT_EQ(it->accel_m_s2, s.accel_m_s2);
+  EXPECT_FALSE(ds->ground_truth()->poses.front().accel_bias.has_value());
+  // Not for a synthetic motion.
+  o.trajectory.profile = "mav";
+  EXPECT_THROW(o.Check(), InputError);
 }
 
 TEST(Scenario, UnknownKeyIsAnError) {
