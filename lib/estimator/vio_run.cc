@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <future>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <sstream>
@@ -75,10 +76,23 @@ VioRunResult RunVio(const Dataset& dataset, const VioRunOptions& options,
                             ? std::min<int64_t>(options.max_frames, static_cast<int64_t>(stream.records.size()))
                             : static_cast<int64_t>(stream.records.size());
   int64_t before_imu = 0, after_imu = 0;
+  // The next image is decoded on a second thread while this one is processed (PNG
+  // decoding is ~17 % of a run's instructions); the results do not depend on it.
+  auto in_imu = [&](const ImageRecord& rec) { return rec.t_ns >= imu.front().t_ns && rec.t_ns <= imu.back().t_ns; };
+  auto load = [&](int64_t k) {
+    const ImageRecord& rec = stream.records[static_cast<size_t>(k)];
+    if (!in_imu(rec)) return cv::Mat();
+    if (!rec.present) throw InputError(rec.path.string(), 0, "listed image is missing");
+    return LoadImage(rec.path, ImageLoadMode::kGray);
+  };
+  std::future<cv::Mat> next = std::async(std::launch::async, load, int64_t{0});
   for (int64_t k = 0; k < total; ++k) {
     const ImageRecord& rec = stream.records[static_cast<size_t>(k)];
+    std::future<cv::Mat> current = std::move(next);
+    if (k + 1 < total) next = std::async(std::launch::async, load, k + 1);
     VioFrameResult r;
-    if (rec.t_ns < imu.front().t_ns || rec.t_ns > imu.back().t_ns) {
+    if (!in_imu(rec)) {
+      current.wait();
       r.index = k;
       r.t_ns = rec.t_ns;
       r.status = VioStatus::kSkipped;
@@ -86,8 +100,7 @@ VioRunResult RunVio(const Dataset& dataset, const VioRunOptions& options,
       (rec.t_ns < imu.front().t_ns ? before_imu : after_imu)++;
     } else {
       try {
-        if (!rec.present) throw InputError(rec.path.string(), 0, "listed image is missing");
-        const cv::Mat gray = LoadImage(rec.path, ImageLoadMode::kGray);
+        const cv::Mat gray = current.get();  // rethrows the loader's InputError
         r = vio.Process(gray, rec.t_ns);
         r.index = k;
       } catch (const InputError& e) {

@@ -168,8 +168,10 @@ TEST_F(SimulatedV101, ShortVisualLossIsBridgedByTheImu) {
 
 TEST_F(SimulatedV101, LongVisualLossResetsWithALogLine) {
   const fs::path run = Copy("moving");
-  BlackOut(run, 60, 120);  // 3 s > max_imu_only_s (2 s)
-  const VioRunResult r = RunVio(*OpenDataset(run), {});
+  BlackOut(run, 60, 120);  // 3 s
+  VioRunOptions o;
+  o.vio.max_imu_only_s = 1.0;  // the default (5 s, ORB-SLAM3's) is longer than this run allows
+  const VioRunResult r = RunVio(*OpenDataset(run), o);
   EXPECT_EQ(r.resets, 1);
   bool logged = false;
   for (const std::string& l : r.log) logged |= l.find("reset: visual loss") != std::string::npos;
