@@ -18,8 +18,6 @@
 
 namespace inspectmap {
 
-constexpr double kGravity = 9.81;
-
 struct SlidingWindowVio::Frame {
   int64_t index = 0;
   TimeNs t_ns = 0;
@@ -52,6 +50,23 @@ struct SlidingWindowVio::Landmark {
 };
 
 namespace {
+
+// Tracks seen in both frames and the sum of their parallax in normalised coordinates
+// after rotating the older observations by R_now_before (identity: the raw parallax).
+std::pair<int, double> SharedParallax(const std::map<int64_t, Eigen::Vector2d>& now,
+                                      const std::map<int64_t, Eigen::Vector2d>& before,
+                                      const Eigen::Matrix3d& R_now_before) {
+  double sum = 0;
+  int n = 0;
+  for (const auto& [id, x] : now) {
+    auto it = before.find(id);
+    if (it == before.end()) continue;
+    const Eigen::Vector3d r = R_now_before * it->second.homogeneous();
+    sum += (r.head<2>() / r.z() - x).norm();
+    ++n;
+  }
+  return {n, sum};
+}
 
 double Ms(std::chrono::steady_clock::time_point a) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count();
@@ -98,20 +113,23 @@ SlidingWindowVio::SlidingWindowVio(const CameraCalibration& camera, const SE3& b
         p.max_sample_gap_s = 0;  // gaps are checked here (LargestImuGap)
         return p;
       }()),
-      gravity_(0, 0, -kGravity) {
+      gravity_(0, 0, -options.init.still.gravity_m_s2) {
   const double f = 0.5 * (camera.camera->fx() + camera.camera->fy());
   sqrt_info_ = f / options_.pixel_sigma_px;
 }
 
 SlidingWindowVio::~SlidingWindowVio() = default;
 
+std::span<const ImuSample>::iterator SlidingWindowVio::FirstImuAt(TimeNs t) const {
+  return std::lower_bound(imu_.begin(), imu_.end(), t, [](const ImuSample& s, TimeNs x) { return s.t_ns < x; });
+}
+
 bool SlidingWindowVio::ImuCovers(TimeNs t0, TimeNs t1) const {
   return !imu_.empty() && imu_.front().t_ns <= t0 && imu_.back().t_ns >= t1;
 }
 
 double SlidingWindowVio::LargestImuGap(TimeNs t0, TimeNs t1) const {
-  auto lo = std::lower_bound(imu_.begin(), imu_.end(), t0,
-                             [](const ImuSample& s, TimeNs t) { return s.t_ns < t; });
+  auto lo = FirstImuAt(t0);
   if (lo != imu_.begin()) --lo;
   double gap = 0;
   for (auto it = lo; it + 1 != imu_.end() && it->t_ns < t1; ++it)
@@ -120,10 +138,8 @@ double SlidingWindowVio::LargestImuGap(TimeNs t0, TimeNs t1) const {
 }
 
 PreintegratedImu SlidingWindowVio::Integrate(TimeNs t0, TimeNs t1, const ImuBias& bias) {
-  auto lo = std::lower_bound(imu_.begin(), imu_.end(), t0,
-                             [](const ImuSample& s, TimeNs t) { return s.t_ns < t; });
-  auto hi = std::lower_bound(imu_.begin(), imu_.end(), t1,
-                             [](const ImuSample& s, TimeNs t) { return s.t_ns < t; });
+  auto lo = FirstImuAt(t0);
+  auto hi = FirstImuAt(t1);
   // One sample beyond each end (bracketing, and RK4's interpolation).
   for (int k = 0; k < 2 && lo != imu_.begin(); ++k) --lo;
   for (int k = 0; k < 2 && hi != imu_.end(); ++k) ++hi;
@@ -164,8 +180,7 @@ bool SlidingWindowVio::TryStillInit(TimeNs t_ns, const FrameFeatures& features) 
   std::optional<StaticInitResult> still;
   for (TimeNs from : {t_ns - span, t_ns}) {
     if (!ImuCovers(from, from + span)) continue;
-    auto lo = std::lower_bound(imu_.begin(), imu_.end(), from,
-                               [](const ImuSample& s, TimeNs t) { return s.t_ns < t; });
+    auto lo = FirstImuAt(from);
     still = DetectStaticStart(std::span<const ImuSample>(&*lo, static_cast<size_t>(imu_.end() - lo)), so);
     // The still span must hold this frame (its first sample may follow the image by one period).
     if (still && still->end_ns >= std::min(t_ns, from + span) &&
@@ -195,7 +210,7 @@ bool SlidingWindowVio::TryStillInit(TimeNs t_ns, const FrameFeatures& features) 
   init_report_.done = true;
   init_report_.method = "still";
   init_report_.t_ns = t_ns;
-  init_report_.gravity_in_imu = still->world_from_imu.inverse() * Eigen::Vector3d(0, 0, -kGravity);
+  init_report_.gravity_in_imu = still->world_from_imu.inverse() * gravity_;
   init_report_.gyro_bias = still->gyro_bias;
   init_report_.gravity_direction_std_deg = still->gravity_direction_std_deg;
   log_.push_back(fmt::format(
@@ -234,7 +249,7 @@ bool SlidingWindowVio::TryInMotionInit() {
   std::vector<InitFrame> frames;
   for (const auto& p : pending_) frames.push_back({p->t_ns, p->obs, p->pim});
   const InMotionInitResult r = InitialiseInMotion(
-      frames, imu_from_camera_, kGravity, options_.init, [&](size_t k, const ImuBias& b) {
+      frames, imu_from_camera_, -gravity_.z(), options_.init, [&](size_t k, const ImuBias& b) {
         return Integrate(pending_[k - 1]->t_ns, pending_[k]->t_ns, b);
       });
   if (!r.ok) {
@@ -276,7 +291,7 @@ bool SlidingWindowVio::TryInMotionInit() {
   init_report_.t_ns = window_.back()->t_ns;
   init_report_.scale = r.scale;
   // Gravity in the IMU frame at the initialisation (the newest frame, after the window BA).
-  init_report_.gravity_in_imu = window_.back()->Pose().rotation().inverse() * Eigen::Vector3d(0, 0, -kGravity);
+  init_report_.gravity_in_imu = window_.back()->Pose().rotation().inverse() * gravity_;
   init_report_.gyro_bias = r.gyro_bias;
   log_.push_back(fmt::format("{:.3f} s: initialised in motion: {}", NsToSeconds(window_.back()->t_ns), r.why));
   int keyframes = static_cast<int>(window_.size());
@@ -296,31 +311,36 @@ bool SlidingWindowVio::IsKeyframe(const Frame& f) const {
   // Rotation-compensated parallax of the shared tracks.
   const Eigen::Matrix3d R_f_last =
       (CameraPose(f).rotation().inverse() * CameraPose(*last).rotation()).matrix();
-  double sum = 0;
-  int n = 0;
-  for (const auto& [id, x] : f.obs) {
-    auto it = last->obs.find(id);
-    if (it == last->obs.end()) continue;
-    const Eigen::Vector3d r = R_f_last * it->second.homogeneous();
-    sum += (r.head<2>() / r.z() - x).norm();
-    ++n;
-  }
+  const auto [n, sum] = SharedParallax(f.obs, last->obs, R_f_last);
   if (n < options_.keyframe_min_tracked) return true;
-  const double f_px = camera_.camera->fx();
-  return f_px * sum / n >= options_.keyframe_parallax_px;
+  return camera_.camera->fx() * sum / n >= options_.keyframe_parallax_px;
 }
 
 void SlidingWindowVio::TriangulateNew() {
+  // world_from_camera, its inverse and that as 3x4 of every window frame, once per pass.
+  std::vector<SE3> T_wc, T_cw;
+  std::vector<Eigen::Matrix<double, 3, 4>> P_cw;
+  for (const auto& f : window_) {
+    T_wc.push_back(CameraPose(*f));
+    T_cw.push_back(T_wc.back().inverse());
+    P_cw.push_back(T_cw.back().matrix3x4());
+  }
+  auto index_of = [&](const Frame* f) {
+    for (size_t k = 0; k < window_.size(); ++k)
+      if (window_[k].get() == f) return k;
+    return window_.size();
+  };
   for (auto& [id, lm] : landmarks_) {
     if (lm.initialised) continue;
     // All observations in the window (DLT over every view).
     Eigen::MatrixXd A(0, 4);
     int views = 0;
-    const SE3 cam_from_world_anchor = CameraPose(*lm.anchor).inverse();
-    for (const auto& f : window_) {
-      auto it = f->obs.find(id);
-      if (it == f->obs.end()) continue;
-      const Eigen::Matrix<double, 3, 4> P = (CameraPose(*f).inverse()).matrix3x4();
+    const size_t a = index_of(lm.anchor);
+    if (a == window_.size()) continue;  // anchors are window frames (TransferAnchor)
+    for (size_t k = 0; k < window_.size(); ++k) {
+      auto it = window_[k]->obs.find(id);
+      if (it == window_[k]->obs.end()) continue;
+      const Eigen::Matrix<double, 3, 4>& P = P_cw[k];
       A.conservativeResize(A.rows() + 2, 4);
       A.row(A.rows() - 2) = it->second.x() * P.row(2) - P.row(0);
       A.row(A.rows() - 1) = it->second.y() * P.row(2) - P.row(1);
@@ -331,15 +351,15 @@ void SlidingWindowVio::TriangulateNew() {
     const Eigen::Vector4d X = svd.matrixV().col(3);
     if (std::abs(X[3]) < 1e-12) continue;
     const Eigen::Vector3d p_w = X.head<3>() / X[3];
-    const double depth = (cam_from_world_anchor * p_w).z();
+    const double depth = (T_cw[a] * p_w).z();
     if (!(depth > options_.min_depth_m && depth < options_.max_depth_m)) continue;
     // Parallax: the widest angle between the rays of two views (cheap: against the anchor).
-    const Eigen::Vector3d ray_a = (p_w - CameraPose(*lm.anchor).translation()).normalized();
+    const Eigen::Vector3d ray_a = (p_w - T_wc[a].translation()).normalized();
     double max_angle = 0;
-    for (const auto& f : window_)
-      if (f->obs.count(id))
+    for (size_t k = 0; k < window_.size(); ++k)
+      if (window_[k]->obs.count(id))
         max_angle = std::max(max_angle, std::acos(std::clamp(
-                                            ray_a.dot((p_w - CameraPose(*f).translation()).normalized()), -1.0, 1.0)));
+                                            ray_a.dot((p_w - T_wc[k].translation()).normalized()), -1.0, 1.0)));
     if (max_angle * 180 / M_PI < options_.min_triangulation_angle_deg) continue;
     lm.rho[0] = 1.0 / depth;
     lm.initialised = true;
@@ -556,10 +576,7 @@ bool SlidingWindowVio::AddPending(TimeNs t_ns, const FrameFeatures& feats) {
       pending_.clear();
     } else {
       // Keyframe-like spacing by raw parallax (no states yet) or time.
-      double sum = 0;
-      int n = 0;
-      for (const auto& [id, x] : f->obs)
-        if (auto it = last.obs.find(id); it != last.obs.end()) sum += (x - it->second).norm(), ++n;
+      const auto [n, sum] = SharedParallax(f->obs, last.obs, Eigen::Matrix3d::Identity());
       const bool spaced = n < options_.keyframe_min_tracked ||
                           camera_.camera->fx() * sum / std::max(n, 1) >= options_.keyframe_parallax_px ||
                           NsToSeconds(t_ns - last.t_ns) >= options_.keyframe_max_interval_s;

@@ -109,6 +109,8 @@ class SlidingWindowVio {
   struct Landmark;
 
  private:
+  // The first IMU sample at or after t.
+  std::span<const ImuSample>::iterator FirstImuAt(TimeNs t) const;
   bool ImuCovers(TimeNs t0, TimeNs t1) const;
   double LargestImuGap(TimeNs t0, TimeNs t1) const;
   PreintegratedImu Integrate(TimeNs t0, TimeNs t1, const ImuBias& bias);

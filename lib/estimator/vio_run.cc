@@ -14,24 +14,9 @@
 #include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/sha256.h"
+#include "util/stats.h"
 
 namespace inspectmap {
-namespace {
-
-double Mean(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return v.empty() ? 0.0 : s / static_cast<double>(v.size());
-}
-
-double Quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())))];
-}
-
-}  // namespace
-
 void VioRunOptions::Check() const {
   vio.Check();
   CheckOption(max_frames >= 0, "max_frames", "must be >= 0");
@@ -56,7 +41,7 @@ VioRunResult RunVio(const Dataset& dataset, const VioRunOptions& options,
   {
     std::vector<double> dts;
     for (size_t k = 1; k < imu.size(); ++k) dts.push_back(NsToSeconds(imu[k].t_ns - imu[k - 1].t_ns));
-    const double median_dt = Quantile(dts, 0.5);
+    const double median_dt = Percentile(dts, 0.5);
     out.imu_rate_hz = median_dt > 0 ? 1.0 / median_dt : 0.0;
     const double nominal = dataset.rig().imu->rate_hz;
     if (nominal > 0 && std::abs(out.imu_rate_hz - nominal) > options.imu_rate_tolerance * nominal)
@@ -232,7 +217,7 @@ void WriteVioRun(const VioRunResult& r, const VioRunOptions& options, const std:
                {"gravity_direction_std_deg", r.init.gravity_direction_std_deg}};
   j["ms_per_frame"] = {{"frontend_mean", Mean(front)},           {"solve_mean", Mean(solve)},
                        {"marginalization_mean", Mean(marg)},     {"total_mean", Mean(tot)},
-                       {"total_median", Quantile(tot, 0.5)},    {"total_p95", Quantile(tot, 0.95)},
+                       {"total_median", Percentile(tot, 0.5)},    {"total_p95", Percentile(tot, 0.95)},
                        {"marginalization_per_keyframe_mean", Mean(r.marginalization_ms)}};
   j["wall_s"] = r.wall_s;
   WriteFileAtomic(dir / "summary.json", j.dump(2) + "\n");

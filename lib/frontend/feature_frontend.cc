@@ -6,19 +6,9 @@
 #include <unordered_map>
 
 #include "util/error.h"
+#include "util/stats.h"
 
 namespace inspectmap {
-namespace {
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  const size_t k = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-  return v[k];
-}
-
-}  // namespace
-
 void FeatureFrontendOptions::Check() const {
   tracker.Check();
   CheckOption(ransac_threshold_px > 0, "frontend.ransac_threshold_px", "must be > 0");
@@ -103,8 +93,8 @@ FrameFeatures FeatureFrontend::Process(const cv::Mat& gray, TimeNs t_ns,
     }
   }
   tracker_.RemoveTracks(drop);
-  out.median_flow_px = Median(flow);
-  out.median_unrotated_flow_px = Median(unrotated);
+  out.median_flow_px = Percentile(flow, 0.5);
+  out.median_unrotated_flow_px = Percentile(unrotated, 0.5);
   out.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return out;
 }

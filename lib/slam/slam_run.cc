@@ -17,6 +17,7 @@
 #include "io/trajectory.h"
 #include "sensors/rectification.h"
 #include "util/atomic_file.h"
+#include "util/stats.h"
 #include "util/sha256.h"
 #include "util/error.h"
 #include "util/time.h"
@@ -277,16 +278,6 @@ Trajectory ToTrajectory(const std::vector<StampedPose>& poses) {
   return t;
 }
 
-namespace {
-
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5))];
-}
-
-}  // namespace
-
 void WriteSlamRun(const SlamRunResult& r, const SlamRunOptions& options,
                   const std::filesystem::path& dir) {
   WriteTrajectory(dir / "trajectory.txt", ToTrajectory(r.trajectory), TrajectoryFormat::kTum);
@@ -316,11 +307,6 @@ void WriteSlamRun(const SlamRunResult& r, const SlamRunOptions& options,
   for (const std::string& line : r.log) log << line << "\n";
   WriteFileAtomic(dir / "log.txt", log.str());
 
-  auto mean = [](const std::vector<double>& v) {
-    double s = 0;
-    for (double x : v) s += x;
-    return v.empty() ? 0.0 : s / static_cast<double>(v.size());
-  };
   nlohmann::json j;
   j["system"] = ToString(r.system);
   j["pairs"] = r.pairs;
@@ -341,8 +327,8 @@ void WriteSlamRun(const SlamRunResult& r, const SlamRunOptions& options,
     j["lost_spans"].push_back({{"first_index", s.first_index}, {"last_index", s.last_index},
                                {"first_t_s", NsToSeconds(s.first_t_ns)}, {"last_t_s", NsToSeconds(s.last_t_ns)},
                                {"reason", s.reason}});
-  j["ms_per_frame"] = {{"features_mean", mean(feat_ms)}, {"tracking_mean", mean(track_ms)},
-                       {"mapping_mean", mean(map_ms)}, {"total_mean", mean(total_ms)},
+  j["ms_per_frame"] = {{"features_mean", Mean(feat_ms)}, {"tracking_mean", Mean(track_ms)},
+                       {"mapping_mean", Mean(map_ms)}, {"total_mean", Mean(total_ms)},
                        {"total_median", Percentile(total_ms, 0.5)}, {"total_p95", Percentile(total_ms, 0.95)}};
   j["wall_s"] = r.wall_s;
   WriteFileAtomic(dir / "summary.json", j.dump(2) + "\n");

@@ -33,11 +33,6 @@ double AteRmse(const Trajectory& ref, const Trajectory& est, const std::string& 
   return Evaluate(ref, est, eo).ate_trans_m.rmse;
 }
 
-std::string ReadText(const fs::path& p) {
-  std::ifstream in(p);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
 // Rewrites mav0/imu0/data.csv keeping the rows `keep` accepts.
 void FilterImu(const fs::path& run, const std::function<bool(TimeNs)>& keep) {
   const fs::path csv = run / "mav0/imu0/data.csv";
@@ -205,7 +200,7 @@ TEST_F(SimulatedV101, ImagesOutsideTheImuAreSkippedAndCounted) {
 TEST_F(SimulatedV101, ImuRateAndSaturationAreWarnedAbout) {
   const fs::path run = Copy("moving");
   // sensor.yaml says 100 Hz; the stream is 200 Hz.
-  std::string yaml = ReadText(run / "mav0/imu0/sensor.yaml");
+  std::string yaml = test::ReadText(run / "mav0/imu0/sensor.yaml");
   yaml.replace(yaml.find("rate_hz: 200"), 12, "rate_hz: 100");
   test::WriteText(run / "mav0/imu0/sensor.yaml", yaml);
   // Three readings at the ADIS16448's 18 g.

@@ -43,6 +43,9 @@ class TempDir {
 // Writes `content` to `path` (creating parent folders).
 void WriteText(const std::filesystem::path& path, const std::string& content);
 
+// Whole file as text ("" if absent).
+std::string ReadText(const std::filesystem::path& path);
+
 // Central-difference Jacobian of f: R^N -> R^M at x0.
 template <int M, int N>
 Eigen::Matrix<double, M, N> NumericalJacobian(

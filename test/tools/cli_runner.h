@@ -43,12 +43,4 @@ inline size_t Lines(const std::string& s) {
 // A path inside the shared data folder, as a string for command lines.
 inline std::string Shared(const std::string& rel) { return (SharedDataDir() / rel).string(); }
 
-// Whole file as text ("" if absent).
-inline std::string ReadText(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 }  // namespace inspectmap::test
