@@ -1,7 +1,8 @@
-// inspectmap track --dataset DIR --out RUN [--system rgbd|stereo|mono|vio]: the keyframe
-// SLAM core (lib/slam) over a data set: RGB-D (TUM, inspection runs with depth),
-// stereo (EuRoC, KITTI with image_1, inspection runs) or monocular (any camera); or the
-// sliding-window visual-inertial odometry (lib/estimator, cam0 + imu0).
+// inspectmap track --dataset DIR --out RUN [--system rgbd|stereo|mono|vio|wheel-rgbd|...]: the
+// keyframe SLAM core (lib/slam) over a data set: RGB-D (TUM, inspection runs with depth),
+// stereo (EuRoC, KITTI with image_1, inspection runs) or monocular (any camera), each also
+// fused with the wheel odometry (wheel-*, seed 3); or the sliding-window visual-inertial
+// odometry (lib/estimator, cam0 + imu0).
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <iostream>
@@ -24,7 +25,7 @@ struct TrackSection {
   std::string system = "auto";
   int64_t max_frames = 0;
   void Visit(OptionVisitor& v) {
-    v.Field("system", &system, "rgbd, stereo, mono, vio or auto");
+    v.Field("system", &system, "rgbd, stereo, mono, vio, wheel-rgbd, wheel-stereo, wheel-mono or auto");
     v.Field("max_frames", &max_frames, "process at most this many frames (0 = all)");
   }
   void Check() const {
@@ -88,8 +89,9 @@ int RunTrack(int argc, char** argv) {
                  "data set folder (TUM, EuRoC, KITTI, inspection run, simulated run)")
       ->required();
   app.add_option("--system", system,
-                 "rgbd, stereo, mono, vio or auto (default: the config's track.system, else auto: rgbd "
-                 "with a depth stream, stereo with two cameras, else mono; vio: cam0 + imu0)");
+                 "rgbd, stereo, mono, vio, wheel-rgbd, wheel-stereo, wheel-mono or auto (default: the "
+                 "config's track.system, else auto: rgbd with a depth stream, stereo with two cameras, "
+                 "else mono; vio: cam0 + imu0; wheel-*: that camera fused with wheel0/)");
   app.add_option("--out", out, "run folder to write")->required();
   AddDatasetOptions(app, &dataset_options);
   app.add_option("--set", overrides,
@@ -114,9 +116,10 @@ int RunTrack(int argc, char** argv) {
   for (const std::string& w : dataset->warnings()) std::cerr << "warning: " << w << "\n";
   if (track.system == "vio") return RunVioTrack(*dataset, config_file, overrides, track.max_frames, out, force, quiet);
   const DepthSource source = ResolveSystem(*dataset, track.system);
-  options.system = ToString(source);
+  const bool wheels = IsWheelSystem(track.system);
+  options.system = (wheels ? "wheel-" : "") + ToString(source);
   options.max_frames = track.max_frames;
-  options.slam = DefaultSlamOptions(source);
+  options.slam = DefaultSlamOptions(source, wheels);
   if (!config_file.empty()) {
     ReadOptionsFile(config_file, "rgbd", &options.slam);
     ReadOptionsFile(config_file, "slam", &options.slam);

@@ -2,6 +2,7 @@
 #include "inertial/wheel_preintegration.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -39,6 +40,94 @@ void WheelPreintegratorOptions::Check() const {
   CheckOption(positive(lateral_slip_noise), "lateral_slip_noise", "must be finite and > 0");
   CheckOption(std::isfinite(max_sample_gap_s) && max_sample_gap_s >= 0, "max_sample_gap_s",
               "must be finite and >= 0");
+}
+
+CleanedWheelStream CleanWheelSamples(std::span<const WheelSample> samples, const WheelCalibration& calibration,
+                                     double max_speed_rad_s) {
+  CleanedWheelStream out;
+  out.samples.reserve(samples.size());
+  auto event = [&](const std::string& line) {
+    if (out.events.size() < 20) out.events.push_back(line);
+  };
+  const bool ticks = calibration.ticks_per_revolution > 0;
+  const double rad_per_tick = ticks ? 2.0 * std::numbers::pi / calibration.ticks_per_revolution : 0.0;
+  // Ticks: speed of one wheel between two (offset-corrected) counts [rad/s].
+  auto speed = [&](double c0, double c1, TimeNs t0, TimeNs t1) {
+    return rad_per_tick * (c1 - c0) / NsToSeconds(t1 - t0);
+  };
+  std::array<double, 2> offset = {0, 0};  // added to the raw counts
+  for (size_t k = 0; k < samples.size(); ++k) {
+    WheelSample s = samples[k];
+    if (!std::isfinite(s.left) || !std::isfinite(s.right)) {
+      ++out.dropped;
+      event("wheel sample at " + Stamp(s.t_ns) + " is not finite: dropped");
+      continue;
+    }
+    if (!ticks) {
+      if (std::abs(s.left) > max_speed_rad_s || std::abs(s.right) > max_speed_rad_s) {
+        ++out.dropped;
+        event("wheel sample at " + Stamp(s.t_ns) + " reads an implausible speed: dropped");
+        continue;
+      }
+      out.samples.push_back(s);
+      continue;
+    }
+    if (out.samples.empty()) {
+      out.samples.push_back(s);
+      continue;
+    }
+    const WheelSample& p = out.samples.back();
+    std::array<double, 2> raw = {s.left, s.right};
+    const std::array<double, 2> prev = {p.left, p.right};
+    bool bad = false;
+    for (int w = 0; w < 2; ++w) {
+      double c = raw[w] + offset[w];
+      if (std::abs(speed(prev[w], c, p.t_ns, s.t_ns)) <= max_speed_rad_s) continue;
+      // A wrap-around of a 16- or 32-bit counter (signed or unsigned).
+      bool fixed = false;
+      for (double range : {65536.0, 4294967296.0}) {
+        for (double sign : {1.0, -1.0}) {
+          if (std::abs(speed(prev[w], c + sign * range, p.t_ns, s.t_ns)) <= max_speed_rad_s) {
+            offset[w] += sign * range;
+            ++out.unwrapped;
+            event("wheel counter wrap-around at " + Stamp(s.t_ns) + ": unwrapped");
+            fixed = true;
+            break;
+          }
+        }
+        if (fixed) break;
+      }
+      if (fixed) continue;
+      // A jump: a reset if the next sample continues from the jumped count, else a
+      // one-sample glitch.
+      const bool persistent =
+          k + 1 < samples.size() &&
+          std::abs(speed(c, (w == 0 ? samples[k + 1].left : samples[k + 1].right) + offset[w], s.t_ns,
+                         samples[k + 1].t_ns)) <= max_speed_rad_s;
+      if (!persistent) {
+        bad = true;
+      } else {
+        // Re-base: this interval continues at the previous interval's tick rate.
+        double rate = 0;
+        if (out.samples.size() >= 2) {
+          const WheelSample& q = out.samples[out.samples.size() - 2];
+          rate = ((w == 0 ? p.left : p.right) - (w == 0 ? q.left : q.right)) / NsToSeconds(p.t_ns - q.t_ns);
+        }
+        offset[w] += prev[w] + rate * NsToSeconds(s.t_ns - p.t_ns) - c;
+        ++out.rebased;
+        event("wheel counter jump at " + Stamp(s.t_ns) + ": re-based");
+      }
+    }
+    if (bad) {
+      ++out.dropped;
+      event("wheel sample at " + Stamp(s.t_ns) + " jumps: dropped");
+      continue;
+    }
+    s.left = raw[0] + offset[0];
+    s.right = raw[1] + offset[1];
+    out.samples.push_back(s);
+  }
+  return out;
 }
 
 SO3 PreintegratedWheel::CorrectedDeltaR(const Eigen::Vector3d& c) const {

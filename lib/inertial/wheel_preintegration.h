@@ -37,6 +37,7 @@
 
 #include <Eigen/Core>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "geometry/se3.h"
@@ -93,6 +94,21 @@ struct PreintegratedWheel {
     return SE3(CorrectedDeltaR(c), CorrectedDeltaP(c));
   }
 };
+
+// A wheel stream made fit for preintegration: encoder tick counters that wrap around
+// (16- or 32-bit) are unwrapped, and a sample whose implied speed exceeds
+// max_speed_rad_s (a tick jump, a glitch, a corrupt speed) is dropped; a counter that
+// jumps and stays there (a reset) is re-based so the jump counts as one interval at
+// the previous speed. Samples must already be strictly increasing (the readers check).
+struct CleanedWheelStream {
+  std::vector<WheelSample> samples;
+  int dropped = 0;     // implausible samples removed
+  int unwrapped = 0;   // counter wrap-arounds undone
+  int rebased = 0;     // persistent counter jumps re-based
+  std::vector<std::string> events;  // one line per repair (the first 20)
+};
+CleanedWheelStream CleanWheelSamples(std::span<const WheelSample> samples, const WheelCalibration& calibration,
+                                     double max_speed_rad_s);
 
 class WheelPreintegrator {
  public:

@@ -3,9 +3,9 @@
 inspectmap_module(slam
   SOURCES slam_options.cc working_map.cc observation.cc keyframe_tracker.cc local_ba.cc
           slam_run.cc
-  PUBLIC_DEPS inspectmap::rgbd inspectmap::features inspectmap::map inspectmap::io opencv_core
+  PUBLIC_DEPS inspectmap::rgbd inspectmap::features inspectmap::map inspectmap::io inspectmap::optim opencv_core
               Ceres::ceres
-  PRIVATE_DEPS inspectmap::optim inspectmap::sensors opencv_calib3d opencv_imgproc fmt::fmt
+  PRIVATE_DEPS inspectmap::sensors opencv_calib3d opencv_imgproc fmt::fmt
                nlohmann_json::nlohmann_json)
 target_compile_definitions(inspectmap_slam PRIVATE INSPECTMAP_VERSION="${PROJECT_VERSION}"
                            INSPECTMAP_BUILD_TYPE="${CMAKE_BUILD_TYPE}")

@@ -20,6 +20,7 @@
 #include "features/two_view_init.h"
 #include "geometry/triangulation.h"
 #include "optim/pose_manifold.h"
+#include "optim/wheel_residual.h"
 #include "rgbd/dense_depth.h"
 #include "slam/local_ba.h"
 #include "slam/observation.h"
@@ -78,6 +79,7 @@ struct Frame {
   SE3 T_c_d;        // colour camera (colour stamp) from depth camera (depth stamp)
   int64_t dense_reference = -1;  // keyframe the dense refinement aligned to (-1: none)
   Eigen::Matrix<double, 6, 6> dense_information = Eigen::Matrix<double, 6, 6>::Zero();
+  bool wheel_only = false;  // posed by the wheels alone
 
   void ClearMatches() {
     std::fill(point_ids.begin(), point_ids.end(), -1);
@@ -108,6 +110,12 @@ struct PoseObservation {
   float u_right = -1;
   int octave = 0;
   Eigen::Vector3d p_w;
+};
+
+// The wheel odometry since the previous frame as a prior of the motion-only solve.
+struct WheelPrior {
+  SE3 T_wc_previous;
+  PreintegratedWheel pim;
 };
 
 // A tracked frame's inlier match, kept for the final pose refinement.
@@ -154,13 +162,61 @@ struct KeyframeTracker::Impl {
   std::optional<Frame> init_reference;
   std::vector<cv::Point2f> init_predicted;
   std::vector<Frame> init_pending;  // frames after the reference, localised once the map exists
+  // Visual-wheel state.
+  SE3 camera_from_wheel;
+  Eigen::Vector3d wheel_calib = Eigen::Vector3d::Zero();  // [d r_l, d r_r, d b] [m]
+  WheelReport wheel_stats;
+  std::optional<WheelPrior> motion_prior;  // of the frame being tracked
+  TimeNs wheel_only_since = -1;            // start of the current wheel-only span
 
   Impl(const CameraModel& cam, const SlamOptions& o, const TrackerSetup& su)
       : camera(cam),
         options(o),
         setup(su),
         orb(o.orb),
-        model(cam, o, su.source == DepthSource::kStereo ? cam.fx() * su.baseline_m : 0.0) {}
+        model(cam, o, su.source == DepthSource::kStereo ? cam.fx() * su.baseline_m : 0.0) {
+    if (su.wheel_calibration) camera_from_wheel = su.body_from_camera.inverse() * su.wheel_calibration->body_from_wheel;
+    wheel_stats.used = wheels();
+  }
+
+  bool wheels() const { return options.wheel.enabled && setup.wheel_calibration && setup.wheel.size() >= 2; }
+
+  // The preintegrated wheel odometry over [t0, t1], or nothing where the stream does not
+  // cover it (or has a gap beyond wheel.preintegration.max_sample_gap_s).
+  std::optional<PreintegratedWheel> IntegrateWheel(TimeNs t0, TimeNs t1) const {
+    if (!wheels() || t1 <= t0) return std::nullopt;
+    const std::span<const WheelSample> w = setup.wheel;
+    if (w.front().t_ns > t0 || w.back().t_ns < t1) return std::nullopt;
+    const auto by_time = [](const WheelSample& a, TimeNs t) { return a.t_ns < t; };
+    size_t k0 = static_cast<size_t>(std::lower_bound(w.begin(), w.end(), t0, by_time) - w.begin());
+    if (k0 > 0) --k0;
+    size_t k1 = static_cast<size_t>(std::lower_bound(w.begin() + static_cast<std::ptrdiff_t>(k0), w.end(), t1,
+                                                     by_time) - w.begin());
+    k1 = std::min(k1 + 1, w.size());
+    try {
+      WheelPreintegrator pre(*setup.wheel_calibration, options.wheel.preintegration);
+      pre.Integrate(w.subspan(k0, k1 - k0), t0, t1, wheel_calib);
+      return pre.result();
+    } catch (const InputError&) {
+      return std::nullopt;  // a gap in the stream: this span is visual only
+    }
+  }
+
+  // The camera's motion camera_t0_from_camera_t1 by the wheels.
+  SE3 CameraMotion(const PreintegratedWheel& pim) const {
+    return camera_from_wheel * pim.CorrectedDelta(wheel_calib) * camera_from_wheel.inverse();
+  }
+
+  slam::WheelBaTerms WheelTerms(bool estimate, Eigen::Matrix3d* covariance) {
+    slam::WheelBaTerms t;
+    t.options = &options.wheel;
+    t.camera_from_wheel = camera_from_wheel;
+    t.nominal = *setup.wheel_calibration;
+    t.calibration = &wheel_calib;
+    t.estimate_calibration = estimate && options.wheel.online_calibration;
+    t.calibration_covariance = covariance;
+    return t;
+  }
 
   bool mono() const { return setup.source == DepthSource::kMono; }
   bool stereo() const { return setup.source == DepthSource::kStereo; }
@@ -324,7 +380,7 @@ struct KeyframeTracker::Impl {
   // outlier rounds (robust Huber, then chi-square classification; the last round
   // without the robust kernel, as ORB-SLAM). `outlier` is in/out (one per observation).
   SE3 SolvePose(const SE3& initial, const std::vector<PoseObservation>& obs,
-                std::vector<char>* outlier, int rounds) const {
+                std::vector<char>* outlier, int rounds, const WheelPrior* prior = nullptr) const {
     const TrackingOptions& t = options.tracking;
     std::array<double, 7> pose;
     PoseToParams(initial, pose.data());
@@ -360,6 +416,20 @@ struct KeyframeTracker::Impl {
         ++used;
       }
       if (used < 3) break;
+      // The wheel odometry since the previous frame (robust: a slipping wheel).
+      std::array<double, 7> previous;
+      std::array<double, 3> calib = {wheel_calib[0], wheel_calib[1], wheel_calib[2]};
+      std::unique_ptr<WheelResidual> wheel_cost;
+      if (prior) {
+        PoseToParams(prior->T_wc_previous, previous.data());
+        wheel_cost = std::make_unique<WheelResidual>(prior->pim, camera_from_wheel);
+        problem.AddParameterBlock(previous.data(), 7, &manifold);
+        problem.SetParameterBlockConstant(previous.data());
+        problem.AddParameterBlock(calib.data(), 3);
+        problem.SetParameterBlockConstant(calib.data());
+        problem.AddResidualBlock(wheel_cost.get(), new ceres::HuberLoss(std::sqrt(options.wheel.slip_chi2)),
+                                 previous.data(), pose.data(), calib.data());
+      }
       ceres::Solver::Options so;
       so.linear_solver_type = ceres::DENSE_QR;
       so.max_num_iterations = t.iterations_per_round;
@@ -396,7 +466,8 @@ struct KeyframeTracker::Impl {
     }
     if (idx.size() < 3) return 0;
     std::vector<char> outlier(obs.size(), 0);
-    f.T_wc = SolvePose(f.T_wc, obs, &outlier, options.tracking.optimisation_rounds);
+    f.T_wc = SolvePose(f.T_wc, obs, &outlier, options.tracking.optimisation_rounds,
+                       motion_prior ? &*motion_prior : nullptr);
     int inliers = 0;
     for (size_t k = 0; k < idx.size(); ++k) {
       f.outlier[idx[k]] = outlier[k];
@@ -584,6 +655,33 @@ struct KeyframeTracker::Impl {
     return false;
   }
 
+  // Visual-wheel: the reference keyframe's local map projected at the wheel-predicted
+  // pose (after the motion model failed, e.g. when features return after a wheel-only span).
+  bool TrackLocalMapFrom(Frame& f, const SE3& prediction) {
+    if (reference_kf < 0 || !map.keyframes.count(reference_kf)) return false;
+    std::vector<int64_t> kfs = map.BestCovisible(reference_kf, options.tracking.local_keyframes);
+    kfs.insert(kfs.begin(), reference_kf);
+    std::vector<int64_t> ids;
+    std::set<int64_t> seen;
+    for (int64_t kf_id : kfs)
+      for (int64_t lm : map.keyframes.at(kf_id).point_ids)
+        if (lm >= 0 && map.landmarks.count(lm) && seen.insert(lm).second) ids.push_back(lm);
+    f.ClearMatches();
+    f.T_wc = prediction;
+    if (SearchByProjection(f, ids, options.tracking.last_frame_radius_px * 2, false) < options.tracking.min_matches)
+      return false;
+    return OptimizePose(f) >= options.tracking.min_matches;
+  }
+
+  // A wheel-posed frame becomes a keyframe (so vision re-attaches there) when it has
+  // enough keypoints with depth (RGB-D, stereo) or keypoints to triangulate (mono), at
+  // most every third frame (mono: fifth).
+  bool NeedWheelKeyframe(const Frame& f, int with_depth) const {
+    if (mono())
+      return static_cast<int>(f.kps.size()) >= options.mono.init_min_matches && f.index - last_kf_frame >= 5;
+    return with_depth >= options.wheel.reattach_min_depth_points && f.index - last_kf_frame >= 3;
+  }
+
   void Initialise(Frame& f) {
     f.T_wc = SE3();
     CreateKeyframe(f);
@@ -644,6 +742,15 @@ struct KeyframeTracker::Impl {
       kf.T_ref_kf = map.keyframes.at(f.dense_reference).T_wc.inverse() * f.T_wc;
       kf.dense_information = f.dense_information;
     }
+    if (wheels() && !map.keyframes.empty()) {
+      const Keyframe& previous = map.keyframes.rbegin()->second;
+      kf.wheel = IntegrateWheel(previous.t_ns, kf.t_ns);
+      if (kf.wheel) {
+        kf.wheel_previous = previous.id;
+        ++wheel_stats.wheel_factors;
+      }
+    }
+    kf.wheel_only = f.wheel_only;
     const int64_t kf_id = kf.id;
     map.keyframes.emplace(kf_id, std::move(kf));
     for (size_t i = 0; i < f.kps.size(); ++i) {
@@ -819,7 +926,17 @@ struct KeyframeTracker::Impl {
   // within the chi2 bound in both and consistent pyramid levels. Returns the count.
   int TriangulateNewPoints(int64_t kf_id) {
     const MappingOptions& mo = options.mapping;
-    const std::vector<int64_t> neighbours = map.BestCovisible(kf_id, mo.triangulation_keyframes);
+    std::vector<int64_t> neighbours = map.BestCovisible(kf_id, mo.triangulation_keyframes);
+    if (wheels()) {
+      // The previous keyframes in time too: after a wheel-only span a new keyframe shares
+      // no landmarks yet, and its wheel-posed predecessors give the baseline.
+      auto it = map.keyframes.find(kf_id);
+      for (int k = 0; k < 2 && it != map.keyframes.begin(); ++k) {
+        --it;
+        if (std::find(neighbours.begin(), neighbours.end(), it->first) == neighbours.end())
+          neighbours.push_back(it->first);
+      }
+    }
     const double cos_min_parallax = std::cos(mo.min_parallax_deg * M_PI / 180.0);
     const double fx = camera.fx();
     int created = 0;
@@ -999,10 +1116,18 @@ struct KeyframeTracker::Impl {
     res->ms_fusion = MsSince(t0);
     t0 = std::chrono::steady_clock::now();
     if (options.mapping.local_ba && map.keyframes.size() >= 2) {
-      if (static_cast<int>(map.keyframes.size()) <= options.mapping.early_global_ba_keyframes)
-        slam::GlobalBundleAdjust(model, options, 20, &map);
-      else
-        slam::LocalBundleAdjust(model, options, kf_id, &map);
+      slam::WheelBaTerms terms;
+      if (wheels()) terms = WheelTerms(true, nullptr);
+      const slam::WheelBaTerms* w = wheels() ? &terms : nullptr;
+      const slam::LocalBaStats st =
+          static_cast<int>(map.keyframes.size()) <= options.mapping.early_global_ba_keyframes
+              ? slam::GlobalBundleAdjust(model, options, 20, &map, w)
+              : slam::LocalBundleAdjust(model, options, kf_id, &map, w);
+      for (int64_t id : st.new_slips) {
+        ++wheel_stats.slips;
+        if (!res->note.empty()) res->note += "; ";
+        res->note += "wheel slip before keyframe " + std::to_string(id) + " (factor down-weighted)";
+      }
     }
     res->ms_local_ba = MsSince(t0);
     return created;
@@ -1112,8 +1237,17 @@ struct KeyframeTracker::Impl {
       reference_kf = -1;
       return new_reference("only " + std::to_string(tracked) + " points after the initial BA");
     }
-    const double scale = 1.0 / median;
+    double scale = 1.0 / median;
     Keyframe& k1 = map.keyframes.at(kf1);
+    // Visual-wheel: metric scale from the wheels' distance between the two frames.
+    if (const std::optional<PreintegratedWheel> w = IntegrateWheel(f0.t_ns, f.t_ns)) {
+      const double metric = CameraMotion(*w).translation().norm();
+      const double visual = k1.T_wc.translation().norm();
+      if (metric > 0.02 && visual > 0) {
+        scale = metric / visual;
+        res->note = "metric scale from the wheels (" + std::to_string(metric).substr(0, 5) + " m); ";
+      }
+    }
     k1.T_wc = SE3(k1.T_wc.quaternion(), k1.T_wc.translation() * scale);
     for (auto& [id, lm] : map.landmarks) {
       lm.p_w *= scale;
@@ -1134,7 +1268,7 @@ struct KeyframeTracker::Impl {
     init_reference.reset();
     res->features_with_depth = tracked;
     res->new_points = static_cast<int>(map.landmarks.size());
-    res->note = "initialised (" + tv.model + ", parallax " + std::to_string(tv.parallax_deg).substr(0, 4) +
+    res->note += "initialised (" + tv.model + ", parallax " + std::to_string(tv.parallax_deg).substr(0, 4) +
                 " deg) from frame " + std::to_string(f0.index);
     return true;
   }
@@ -1196,10 +1330,23 @@ struct KeyframeTracker::Impl {
     }
 
     bool ok = false;
-    if (state == TrackState::kTracking) {
-      const SE3 prediction = has_velocity ? last.T_wc * velocity : last.T_wc;
+    // Visual-wheel: the wheel odometry since the last posed frame is the prediction (in
+    // place of constant velocity, and across lost frames) and the motion-only prior.
+    std::optional<SE3> wheel_prediction;
+    motion_prior.reset();
+    if (wheels() && last.index >= 0) {
+      if (const std::optional<PreintegratedWheel> delta = IntegrateWheel(last.t_ns, f.t_ns)) {
+        wheel_prediction = last.T_wc * CameraMotion(*delta);
+        if (options.wheel.motion_prior) motion_prior = WheelPrior{last.T_wc, *delta};
+      } else {
+        ++wheel_stats.uncovered_frames;
+      }
+    }
+    if (state == TrackState::kTracking || wheel_prediction) {
+      const SE3 prediction = wheel_prediction ? *wheel_prediction : has_velocity ? last.T_wc * velocity : last.T_wc;
       ok = TrackWithMotionModel(f, prediction);
     }
+    if (!ok && wheel_prediction) ok = TrackLocalMapFrom(f, *wheel_prediction);
     if (!ok) {
       ok = Relocalise(f);
       res.relocalised = ok;
@@ -1214,12 +1361,28 @@ struct KeyframeTracker::Impl {
     res.inliers = inliers;
     res.ms_tracking = MsSince(t0);
     if (!ok) {
-      res.note = f.kps.size() < 10 ? "lost: no features (" + std::to_string(f.kps.size()) + ")"
-                                   : "lost: " + std::to_string(inliers) + " inliers";
+      const std::string why = f.kps.size() < 10 ? "no features (" + std::to_string(f.kps.size()) + ")"
+                                                : std::to_string(inliers) + " inliers";
+      const bool bridge = wheel_prediction && options.wheel.max_wheel_only_s > 0 &&
+                          (wheel_only_since < 0 ||
+                           NsToSeconds(f.t_ns - wheel_only_since) <= options.wheel.max_wheel_only_s);
       res.relocalised = false;
-      state = TrackState::kLost;
-      has_velocity = false;
-      return res;
+      if (!bridge) {
+        res.note = "lost: " + why;
+        state = TrackState::kLost;
+        has_velocity = false;
+        return res;
+      }
+      // The wheels carry the pose until vision re-attaches.
+      if (wheel_only_since < 0) wheel_only_since = f.t_ns;
+      f.ClearMatches();
+      f.T_wc = *wheel_prediction;
+      f.wheel_only = true;
+      res.wheel_only = true;
+      res.note = "wheel only: " + why;
+      ++wheel_stats.wheel_only_frames;
+    } else {
+      wheel_only_since = -1;
     }
     if (state == TrackState::kTracking && last.index >= 0) {
       velocity = last.T_wc.inverse() * f.T_wc;
@@ -1230,7 +1393,7 @@ struct KeyframeTracker::Impl {
     res.tracked = true;
 
     t0 = std::chrono::steady_clock::now();
-    if (NeedKeyframe(f, inliers)) {
+    if (f.wheel_only ? NeedWheelKeyframe(f, res.features_with_depth) : NeedKeyframe(f, inliers)) {
       res.new_points = CreateKeyframe(f);
       const int64_t kf_id = reference_kf;
       res.new_points += Map(kf_id, &res);
@@ -1275,8 +1438,22 @@ KeyframeTracker::~KeyframeTracker() = default;
 FrameResult KeyframeTracker::Process(const TrackerInput& frame) { return impl_->Process(frame); }
 TrackState KeyframeTracker::state() const { return impl_->state; }
 void KeyframeTracker::Finish() {
-  if (impl_->options.mapping.final_ba_iterations > 0)
-    slam::GlobalBundleAdjust(impl_->model, impl_->options, impl_->options.mapping.final_ba_iterations, &impl_->map);
+  Impl& m = *impl_;
+  if (m.options.mapping.final_ba_iterations <= 0) return;
+  if (m.wheels()) {
+    slam::WheelBaTerms terms = m.WheelTerms(true, &m.wheel_stats.covariance);
+    const slam::LocalBaStats st =
+        slam::GlobalBundleAdjust(m.model, m.options, m.options.mapping.final_ba_iterations, &m.map, &terms);
+    m.wheel_stats.slips += static_cast<int>(st.new_slips.size());
+  } else {
+    slam::GlobalBundleAdjust(m.model, m.options, m.options.mapping.final_ba_iterations, &m.map);
+  }
+}
+
+WheelReport KeyframeTracker::wheel_report() const {
+  WheelReport r = impl_->wheel_stats;
+  r.correction = impl_->wheel_calib;
+  return r;
 }
 size_t KeyframeTracker::num_keyframes() const { return impl_->map.keyframes.size(); }
 size_t KeyframeTracker::num_landmarks() const { return impl_->map.landmarks.size(); }

@@ -27,11 +27,16 @@
 
 #include <opencv2/core.hpp>
 
+#include <limits>
 #include <memory>
+#include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "geometry/se3.h"
+#include "io/dataset.h"
+#include "sensors/calibration.h"
 #include "map/map.h"
 #include "sensors/camera.h"
 #include "slam/slam_options.h"
@@ -60,6 +65,7 @@ struct FrameResult {
   bool keyframe = false;      // became a keyframe
   bool initialised = false;   // started the map
   bool relocalised = false;   // recovered by relocalisation
+  bool wheel_only = false;    // posed by the wheel odometry alone (visual tracking failed)
   SE3 T_wc;                   // valid if tracked
   int features = 0;           // keypoints
   int features_with_depth = 0;  // with a depth (depth image or stereo match)
@@ -84,6 +90,26 @@ struct StampedPose {
 struct TrackerSetup {
   DepthSource source = DepthSource::kDepthImage;
   double baseline_m = 0;  // stereo only: distance of the rectified optical centres [m]
+  // Visual-wheel systems (options.wheel.enabled): the wheel stream (strictly increasing,
+  // finite; it must outlive the tracker), its calibration, and the tracked camera's pose
+  // in the body frame (the wheel frame is body_from_wheel in it). Without samples or a
+  // calibration the tracker runs visual-only.
+  std::span<const WheelSample> wheel;
+  std::optional<WheelCalibration> wheel_calibration;
+  SE3 body_from_camera;
+};
+
+// What the visual-wheel system learnt about the wheels (KeyframeTracker::wheel_report).
+struct WheelReport {
+  bool used = false;
+  // Calibration correction [d r_l, d r_r, d b] [m] to the nominal calibration, and its
+  // covariance [m^2] from the final BA (NaN when not computed).
+  Eigen::Vector3d correction = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  int wheel_factors = 0;       // keyframes with a wheel factor to their predecessor
+  int slips = 0;               // wheel factors found slipping
+  int wheel_only_frames = 0;   // frames posed by the wheels alone (vision failed)
+  int uncovered_frames = 0;    // frames the wheel stream did not cover (visual only)
 };
 
 class KeyframeTracker {
@@ -110,6 +136,8 @@ class KeyframeTracker {
   // The map in the exchange format (map/map.h).
   Map ToMap() const;
   size_t num_keyframes() const;
+  // The wheels' part (visual-wheel systems): calibration estimate, slips, wheel-only frames.
+  WheelReport wheel_report() const;
   size_t num_landmarks() const;
 
  private:

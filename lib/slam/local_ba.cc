@@ -8,10 +8,12 @@
 #include <cmath>
 #include <map>
 #include <memory>
+#include <limits>
 #include <set>
 
 #include "optim/pose_manifold.h"
 #include "optim/relative_pose_residual.h"
+#include "optim/wheel_residual.h"
 
 namespace inspectmap::slam {
 namespace {
@@ -20,6 +22,35 @@ struct Obs {
   int64_t lm, kf;
   int kp;
 };
+
+// Prior on the wheel calibration correction: c / sigma.
+class CalibrationPrior final : public ceres::SizedCostFunction<3, 3> {
+ public:
+  explicit CalibrationPrior(const Eigen::Vector3d& sigma) : inv_sigma_(sigma.cwiseInverse()) {}
+  bool Evaluate(double const* const* p, double* r, double** j) const override {
+    for (int i = 0; i < 3; ++i) r[i] = p[0][i] * inv_sigma_[i];
+    if (j && j[0]) {
+      for (int i = 0; i < 9; ++i) j[0][i] = 0;
+      for (int i = 0; i < 3; ++i) j[0][i * 3 + i] = inv_sigma_[i];
+    }
+    return true;
+  }
+
+ private:
+  Eigen::Vector3d inv_sigma_;
+};
+
+// The whitened squared error of keyframe `kf`'s wheel factor (not inflated).
+double WheelChi2(const Keyframe& kf, const SE3& camera_from_wheel, const double* pose_prev,
+                 const double* pose, const double* calib) {
+  const WheelResidual r(*kf.wheel, camera_from_wheel);
+  const double* params[] = {pose_prev, pose, calib};
+  double e[6];
+  r.Evaluate(params, e, nullptr);
+  double chi2 = 0;
+  for (double x : e) chi2 += x * x;
+  return chi2;
+}
 
 }  // namespace
 
@@ -31,7 +62,7 @@ namespace {
 // `complete_fixed` is false.
 LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
                     const std::vector<int64_t>& local, std::set<int64_t> fixed_in, bool complete_fixed,
-                    int iterations, WorkingMap* map) {
+                    int iterations, WorkingMap* map, const WheelBaTerms* wheel) {
   LocalBaStats stats;
   const MappingOptions& mo = options.mapping;
   const std::set<int64_t> local_set(local.begin(), local.end());
@@ -97,7 +128,9 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
     chi2_of(k, &ok);
     use[k] = ok;
   }
-  auto solve = [&](const std::vector<char>& use) {
+  std::array<double, 3> calib{0, 0, 0};
+  if (wheel && wheel->calibration) calib = {(*wheel->calibration)[0], (*wheel->calibration)[1], (*wheel->calibration)[2]};
+  auto solve = [&](const std::vector<char>& use, bool last) {
     ceres::Problem::Options po;
     po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
     po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -125,6 +158,40 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
       dense.emplace_back(new RelativePoseResidual(kf.T_ref_kf, kf.dense_information));
       problem.AddResidualBlock(dense.back().get(), nullptr, poses[kf.dense_reference].data(), p.data());
     }
+    // Wheel factors between temporally consecutive keyframes of the problem.
+    std::vector<std::unique_ptr<ceres::CostFunction>> wheel_costs;
+    if (wheel && wheel->calibration) {
+      const WheelFusionOptions& wo = *wheel->options;
+      problem.AddParameterBlock(calib.data(), 3);
+      bool any = false;
+      for (auto& [id, p] : poses) {
+        const Keyframe& kf = map->keyframes.at(id);
+        if (!kf.wheel || !poses.count(kf.wheel_previous)) continue;
+        const bool free_pose = local_set.count(id) && !fixed.count(id);
+        const bool free_prev = local_set.count(kf.wheel_previous) && !fixed.count(kf.wheel_previous);
+        if (!free_pose && !free_prev && !wheel->estimate_calibration) continue;
+        PreintegratedWheel pim = *kf.wheel;
+        if (kf.wheel_slip) pim.covariance *= wo.slip_inflation;
+        wheel_costs.emplace_back(new WheelResidual(pim, wheel->camera_from_wheel));
+        problem.AddResidualBlock(wheel_costs.back().get(), nullptr, poses[kf.wheel_previous].data(), p.data(),
+                                 calib.data());
+        if (wo.planar_sigma_z_m > 0 && wo.planar_sigma_tilt_rad > 0 && (free_pose || free_prev)) {
+          wheel_costs.emplace_back(
+              new PlanarMotionResidual(wheel->camera_from_wheel, wo.planar_sigma_z_m, wo.planar_sigma_tilt_rad));
+          problem.AddResidualBlock(wheel_costs.back().get(), nullptr, poses[kf.wheel_previous].data(), p.data());
+        }
+        any = true;
+        ++n;
+      }
+      if (any && wheel->estimate_calibration) {
+        const WheelCalibration& c = wheel->nominal;
+        wheel_costs.emplace_back(new CalibrationPrior(
+            wo.calibration_prior_rel * Eigen::Vector3d(c.radius_left_m, c.radius_right_m, c.baseline_m)));
+        problem.AddResidualBlock(wheel_costs.back().get(), nullptr, calib.data());
+      } else {
+        problem.SetParameterBlockConstant(calib.data());
+      }
+    }
     if (n == 0) return;
     ceres::Solver::Options so;
     so.linear_solver_type = ceres::DENSE_SCHUR;
@@ -135,9 +202,40 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
     ceres::Solve(so, &problem, &summary);
     if (stats.initial_cost == 0) stats.initial_cost = summary.initial_cost;
     stats.final_cost = summary.final_cost;
+    stats.wheel_factors = 0;
+    for (const auto& c : wheel_costs) stats.wheel_factors += dynamic_cast<WheelResidual*>(c.get()) != nullptr;
+    if (last && wheel && wheel->calibration_covariance && wheel->estimate_calibration &&
+        problem.HasParameterBlock(calib.data()) && !problem.IsParameterBlockConstant(calib.data())) {
+      wheel->calibration_covariance->setConstant(std::numeric_limits<double>::quiet_NaN());
+      ceres::Covariance::Options co;
+      co.algorithm_type = ceres::SPARSE_QR;
+      co.num_threads = 1;
+      ceres::Covariance covariance(co);
+      const std::vector<std::pair<const double*, const double*>> blocks = {{calib.data(), calib.data()}};
+      if (covariance.Compute(blocks, &problem)) {
+        double cov[9];
+        covariance.GetCovarianceBlock(calib.data(), calib.data(), cov);
+        *wheel->calibration_covariance = Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(cov);
+      }
+    }
   };
 
-  solve(use);
+  solve(use, false);
+  // Wheel factors beyond their covariance: slips, inflated from now on.
+  int new_slips = 0;
+  if (wheel && wheel->calibration) {
+    for (auto& [id, p] : poses) {
+      Keyframe& kf = map->keyframes.at(id);
+      if (!kf.wheel || kf.wheel_slip || !poses.count(kf.wheel_previous)) continue;
+      if (!local_set.count(id) || fixed.count(id)) continue;
+      if (WheelChi2(kf, wheel->camera_from_wheel, poses[kf.wheel_previous].data(), p.data(), calib.data()) >
+          wheel->options->slip_chi2) {
+        kf.wheel_slip = true;
+        stats.new_slips.push_back(id);
+        ++new_slips;
+      }
+    }
+  }
   // Classify observations with the solved values.
   std::vector<char> bad(obs.size(), 0);
   for (size_t k = 0; k < obs.size(); ++k) {
@@ -152,7 +250,9 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
     use[k] = !bad[k];
     n_bad += bad[k];
   }
-  if (n_bad > 0) solve(use);
+  const bool want_covariance = wheel && wheel->calibration_covariance;
+  if (n_bad > 0 || new_slips > 0 || want_covariance) solve(use, true);
+  if (wheel && wheel->calibration) *wheel->calibration = Eigen::Vector3d(calib[0], calib[1], calib[2]);
 
   // Write back.
   for (int64_t id : local)
@@ -176,18 +276,29 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
 }  // namespace
 
 LocalBaStats LocalBundleAdjust(const ObservationModel& model, const SlamOptions& options,
-                               int64_t keyframe_id, WorkingMap* map) {
+                               int64_t keyframe_id, WorkingMap* map, const WheelBaTerms* wheel) {
   std::vector<int64_t> local = {keyframe_id};
   for (int64_t id : map->BestCovisible(keyframe_id, options.mapping.ba_keyframes)) local.push_back(id);
-  return Adjust(model, options, local, {}, true, options.mapping.ba_iterations, map);
+  std::set<int64_t> fixed;
+  if (wheel) {
+    // The latest keyframes in time (the wheel chain), and the one before them fixed.
+    std::set<int64_t> have(local.begin(), local.end());
+    auto it = map->keyframes.find(keyframe_id);
+    for (int k = 0; k < wheel->options->temporal_keyframes && it != map->keyframes.begin(); ++k) {
+      --it;
+      if (have.insert(it->first).second) local.push_back(it->first);
+    }
+    if (it != map->keyframes.begin()) fixed.insert(std::prev(it)->first);
+  }
+  return Adjust(model, options, local, fixed, true, options.mapping.ba_iterations, map, wheel);
 }
 
 LocalBaStats GlobalBundleAdjust(const ObservationModel& model, const SlamOptions& options, int iterations,
-                                WorkingMap* map) {
+                                WorkingMap* map, const WheelBaTerms* wheel) {
   if (map->keyframes.size() < 2) return {};
   std::vector<int64_t> all;
   for (const auto& [id, kf] : map->keyframes) all.push_back(id);
-  return Adjust(model, options, all, {all.front()}, false, iterations, map);
+  return Adjust(model, options, all, {all.front()}, false, iterations, map, wheel);
 }
 
 }  // namespace inspectmap::slam

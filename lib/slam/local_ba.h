@@ -20,15 +20,35 @@ namespace inspectmap::slam {
 struct LocalBaStats {
   int keyframes = 0, fixed_keyframes = 0, landmarks = 0, observations = 0;
   int removed_observations = 0;
+  int wheel_factors = 0;
+  std::vector<int64_t> new_slips;  // keyframes whose wheel factor was found slipping
   double initial_cost = 0, final_cost = 0;
+};
+
+// The wheel part of a visual-wheel BA (slam.wheel, seed 3): a wheel preintegration factor
+// from each keyframe's temporal predecessor (optim/wheel_residual.h; covariance inflated
+// once it was found slipping), the planar-motion prior between them, and the calibration
+// correction [d r_l, d r_r, d b] [m] (estimated with a prior on the nominal values when
+// `estimate_calibration`). A factor whose whitened squared error exceeds slip_chi2 after
+// the first solve is marked as slipping (Keyframe::wheel_slip).
+struct WheelBaTerms {
+  const WheelFusionOptions* options = nullptr;
+  SE3 camera_from_wheel;
+  WheelCalibration nominal;
+  Eigen::Vector3d* calibration = nullptr;  // in/out
+  bool estimate_calibration = false;
+  // Out (global BA): the calibration's covariance [m^2]; NaN if it could not be computed.
+  Eigen::Matrix3d* calibration_covariance = nullptr;
 };
 
 // Every keyframe and landmark, the first keyframe fixed (the gauge; a monocular map's
 // scale stays free, as ORB-SLAM's global BA), with the same outlier rule.
 LocalBaStats GlobalBundleAdjust(const ObservationModel& model, const SlamOptions& options, int iterations,
-                                WorkingMap* map);
+                                WorkingMap* map, const WheelBaTerms* wheel = nullptr);
 
+// With `wheel`, the wheel.temporal_keyframes latest keyframes join the covisible ones and
+// the keyframe before them is held fixed.
 LocalBaStats LocalBundleAdjust(const ObservationModel& model, const SlamOptions& options,
-                               int64_t keyframe_id, WorkingMap* map);
+                               int64_t keyframe_id, WorkingMap* map, const WheelBaTerms* wheel = nullptr);
 
 }  // namespace inspectmap::slam

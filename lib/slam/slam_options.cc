@@ -85,7 +85,38 @@ DepthSource DepthSourceFromString(const std::string& name, const std::string& or
   throw InputError(origin, 0, "unknown system '" + name + "' (rgbd, stereo or mono)");
 }
 
-SlamOptions DefaultSlamOptions(DepthSource source) {
+void WheelFusionOptions::Check() const {
+  preintegration.Check();
+  const auto finite_nonneg = [](double x) { return std::isfinite(x) && x >= 0; };
+  CheckOption(finite_nonneg(planar_sigma_z_m) && finite_nonneg(planar_sigma_tilt_rad),
+              "wheel.planar_sigma_z_m", "planar_sigma_z_m and planar_sigma_tilt_rad must be finite and >= 0");
+  CheckOption(std::isfinite(calibration_prior_rel) && calibration_prior_rel > 0, "wheel.calibration_prior_rel",
+              "must be finite and > 0");
+  CheckOption(temporal_keyframes >= 0, "wheel.temporal_keyframes", "must be >= 0");
+  CheckOption(std::isfinite(slip_chi2) && slip_chi2 > 0, "wheel.slip_chi2", "must be finite and > 0");
+  CheckOption(std::isfinite(slip_inflation) && slip_inflation >= 1, "wheel.slip_inflation", "must be >= 1");
+  CheckOption(finite_nonneg(max_wheel_only_s), "wheel.max_wheel_only_s", "must be finite and >= 0");
+  CheckOption(reattach_min_depth_points >= 0, "wheel.reattach_min_depth_points", "must be >= 0");
+  CheckOption(std::isfinite(max_speed_rad_s) && max_speed_rad_s > 0, "wheel.max_speed_rad_s",
+              "must be finite and > 0");
+}
+
+namespace {
+SlamOptions VisualDefaults(DepthSource source);
+}  // namespace
+
+SlamOptions DefaultSlamOptions(DepthSource source, bool wheels) {
+  SlamOptions o = VisualDefaults(source);
+  if (!wheels) return o;
+  o.wheel.enabled = true;
+  // The final MAP over every keyframe with the visual, wheel and planar factors, which
+  // also gives the calibration's estimate and uncertainty.
+  o.mapping.final_ba_iterations = 30;
+  return o;
+}
+
+namespace {
+SlamOptions VisualDefaults(DepthSource source) {
   SlamOptions o;
   if (source == DepthSource::kDepthImage) return o;
   o.mapping.triangulate = true;
@@ -117,6 +148,7 @@ SlamOptions DefaultSlamOptions(DepthSource source) {
   }
   return o;
 }
+}  // namespace
 
 void SlamOptions::Check() const {
   orb.Check();
@@ -127,6 +159,7 @@ void SlamOptions::Check() const {
   keyframes.Check();
   mapping.Check();
   dense.Check();
+  wheel.Check();
 }
 
 }  // namespace inspectmap

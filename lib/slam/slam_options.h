@@ -10,6 +10,7 @@
 #include "features/orb_extractor.h"
 #include "features/stereo_matching.h"
 #include "features/two_view_init.h"
+#include "inertial/wheel_preintegration.h"
 #include "rgbd/rgbd_options.h"
 #include "util/options.h"
 
@@ -200,6 +201,63 @@ struct MonoOptions {
   void Check() const;
 };
 
+// Wheel odometry in the keyframe core (the visual-wheel system, seed 3 / W-VSLAM;
+// systems wheel-rgbd, wheel-stereo, wheel-mono). Wheel preintegration factors
+// (optim/wheel_residual.h) between consecutive keyframes in the local and the final
+// BA, the planar-motion prior, the wheel motion as the tracker's prediction and prior,
+// online calibration of the radii and the baseline, slip detection, and wheel-only
+// poses where vision fails.
+struct WheelFusionOptions {
+  bool enabled = false;  // Set by the wheel-* systems (or slam.wheel.enabled).
+  WheelPreintegratorOptions preintegration;
+  // Planar-motion prior between consecutive keyframes: height change [m] and tilt
+  // [rad] of the wheel frame; a non-flat floor wants larger values; 0 = no prior.
+  double planar_sigma_z_m = 0.02;
+  double planar_sigma_tilt_rad = 0.01;
+  // The wheel delta as a prior in the motion-only solve (else only the prediction).
+  bool motion_prior = true;
+  // Estimate the left/right radius and baseline corrections in the local and final BA.
+  bool online_calibration = true;
+  // Prior on the calibration corrections: sigma as a share of the nominal value [-].
+  double calibration_prior_rel = 0.05;
+  // Keyframes the wheel-system local BA optimises along time (besides the covisible ones) [-].
+  int temporal_keyframes = 10;
+  // A wheel factor whose whitened squared error exceeds this after a BA is a slip: its
+  // covariance is inflated by slip_inflation for later solves (6-dof chi-square 99.9 %).
+  double slip_chi2 = 22.46;
+  double slip_inflation = 100.0;
+  // Longest span the wheels alone carry the pose when vision fails [s]; 0 = never.
+  double max_wheel_only_s = 120.0;
+  // Keypoints with depth a wheel-posed frame needs to become a keyframe (RGB-D, stereo),
+  // so vision re-attaches there [-].
+  int reattach_min_depth_points = 80;
+  // Largest plausible wheel speed [rad/s]: a tick jump implying more is dropped.
+  double max_speed_rad_s = 200.0;
+  void Visit(OptionVisitor& v) {
+    v.Field("enabled", &enabled, "fuse the wheel stream (set by the wheel-* systems)");
+    v.Section("preintegration", &preintegration);
+    v.Field("planar_sigma_z_m", &planar_sigma_z_m,
+            "planar prior between consecutive keyframes: height change [m] (0 = no prior)");
+    v.Field("planar_sigma_tilt_rad", &planar_sigma_tilt_rad,
+            "planar prior: tilt of the wheel frame [rad] (0 = no prior)");
+    v.Field("motion_prior", &motion_prior, "the wheel delta as a prior in the motion-only solve");
+    v.Field("online_calibration", &online_calibration,
+            "estimate the wheel radii and baseline in the local and final BA");
+    v.Field("calibration_prior_rel", &calibration_prior_rel,
+            "prior sigma of the calibration corrections, share of the nominal value");
+    v.Field("temporal_keyframes", &temporal_keyframes,
+            "keyframes the local BA optimises along time besides the covisible ones");
+    v.Field("slip_chi2", &slip_chi2, "a wheel factor beyond this whitened squared error is a slip");
+    v.Field("slip_inflation", &slip_inflation, "covariance factor of a slipping wheel factor");
+    v.Field("max_wheel_only_s", &max_wheel_only_s,
+            "longest span the wheels alone carry the pose when vision fails [s] (0 = never)");
+    v.Field("reattach_min_depth_points", &reattach_min_depth_points,
+            "keypoints with depth a wheel-posed frame needs to become a keyframe");
+    v.Field("max_speed_rad_s", &max_speed_rad_s, "largest plausible wheel speed; faster jumps are dropped");
+  }
+  void Check() const;
+};
+
 struct SlamOptions {
   OrbExtractorOptions orb;
   RgbdDepthOptions depth;
@@ -209,6 +267,7 @@ struct SlamOptions {
   KeyframeOptions keyframes;
   MappingOptions mapping;
   RgbdDenseOptions dense;
+  WheelFusionOptions wheel;
   void Visit(OptionVisitor& v) {
     v.Section("orb", &orb);
     v.Section("depth", &depth);
@@ -218,6 +277,7 @@ struct SlamOptions {
     v.Section("keyframes", &keyframes);
     v.Section("mapping", &mapping);
     v.Section("dense", &dense);
+    v.Section("wheel", &wheel);
   }
   void Check() const;
 };
@@ -225,6 +285,8 @@ struct SlamOptions {
 // The defaults of one system: SlamOptions{} is the RGB-D system's (issue 6, unchanged);
 // stereo and mono turn on triangulation and fusion, mono asks for keyframes at 90 %
 // tracked (ORB-SLAM's monocular ratio) and drops the depth range's lower bound.
-SlamOptions DefaultSlamOptions(DepthSource source);
+// With `wheels`, the visual-wheel system on that source (wheel.enabled, a final global
+// BA with the wheel factors and the calibration).
+SlamOptions DefaultSlamOptions(DepthSource source, bool wheels = false);
 
 }  // namespace inspectmap

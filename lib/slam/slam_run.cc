@@ -24,14 +24,19 @@
 
 namespace inspectmap {
 
+bool IsWheelSystem(const std::string& system) { return system.rfind("wheel-", 0) == 0; }
+
 void SlamRunOptions::Check() const {
-  CheckOption(system == "auto" || system == "rgbd" || system == "stereo" || system == "mono", "system",
-              "must be auto, rgbd, stereo or mono");
+  const std::string camera = IsWheelSystem(system) ? system.substr(6) : system;
+  CheckOption((camera == "auto" && !IsWheelSystem(system)) || camera == "rgbd" || camera == "stereo" ||
+                  camera == "mono",
+              "system", "must be auto, rgbd, stereo, mono, wheel-rgbd, wheel-stereo or wheel-mono");
   slam.Check();
   CheckOption(max_frames >= 0, "max_frames", "must be >= 0");
 }
 
-DepthSource ResolveSystem(const Dataset& dataset, const std::string& requested) {
+DepthSource ResolveSystem(const Dataset& dataset, const std::string& requested_system) {
+  const std::string requested = IsWheelSystem(requested_system) ? requested_system.substr(6) : requested_system;
   const std::string root = dataset.root().string();
   auto has_images = [](const ImageStream& s) {
     for (const ImageRecord& r : s.records)
@@ -103,6 +108,8 @@ SlamRunResult RunSlam(const Dataset& dataset, const SlamRunOptions& options, dou
 
   SlamRunResult out;
   out.system = system;
+  out.wheels = IsWheelSystem(options.system) || options.slam.wheel.enabled;
+  out.system_name = (out.wheels ? "wheel-" : "") + ToString(system);
   std::vector<FrameJob> jobs;
   // The tracked camera and its body_from_camera.
   std::shared_ptr<const CameraModel> camera = dataset.rig().cameras[0].camera;
@@ -153,7 +160,38 @@ SlamRunResult RunSlam(const Dataset& dataset, const SlamRunOptions& options, dou
                      : system == DepthSource::kStereo   ? "no left/right image pairs to track"
                                                         : "no images to track");
 
-  KeyframeTracker tracker(*camera, options.slam, setup);
+  // Visual-wheel: the cleaned wheel stream and its calibration; spans it does not cover
+  // run visual only.
+  SlamOptions slam_options = options.slam;
+  slam_options.wheel.enabled = out.wheels;
+  CleanedWheelStream wheel_stream;
+  setup.body_from_camera = T_bc;
+  if (out.wheels) {
+    if (dataset.wheel().size() < 2 || !dataset.rig().wheel) {
+      out.log.push_back(dataset.wheel().size() < 2 ? "no wheel stream (wheel0/): the run is visual only"
+                                                   : "no wheel calibration: the run is visual only");
+    } else {
+      out.wheel_nominal = *dataset.rig().wheel;
+      wheel_stream = CleanWheelSamples(dataset.wheel(), *dataset.rig().wheel, slam_options.wheel.max_speed_rad_s);
+      for (const std::string& e : wheel_stream.events) out.log.push_back(e);
+      if (wheel_stream.dropped + wheel_stream.unwrapped + wheel_stream.rebased > 0)
+        out.log.push_back(fmt::format("wheel stream: {} samples dropped, {} wrap-arounds undone, {} jumps re-based",
+                                      wheel_stream.dropped, wheel_stream.unwrapped, wheel_stream.rebased));
+      setup.wheel = wheel_stream.samples;
+      setup.wheel_calibration = *dataset.rig().wheel;
+      const TimeNs w0 = wheel_stream.samples.front().t_ns, w1 = wheel_stream.samples.back().t_ns;
+      const TimeNs c0 = jobs.front().image->t_ns, c1 = jobs.back().image->t_ns;
+      out.log.push_back(fmt::format("wheels: {} samples over {:.3f}..{:.3f} s, radii {} / {} m, baseline {} m",
+                                    wheel_stream.samples.size(), NsToSeconds(w0), NsToSeconds(w1),
+                                    out.wheel_nominal.radius_left_m, out.wheel_nominal.radius_right_m,
+                                    out.wheel_nominal.baseline_m));
+      if (w0 > c0 || w1 < c1)
+        out.log.push_back(fmt::format("the wheel stream does not cover the camera's {:.3f}..{:.3f} s: frames "
+                                      "outside it are tracked visual only",
+                                      NsToSeconds(c0), NsToSeconds(c1)));
+    }
+  }
+  KeyframeTracker tracker(*camera, slam_options, setup);
   const bool colour_images = system == DepthSource::kDepthImage;
   const int64_t total = static_cast<int64_t>(jobs.size());
   bool initialised = false;
@@ -211,6 +249,14 @@ SlamRunResult RunSlam(const Dataset& dataset, const SlamRunOptions& options, dou
                             : fmt::format("frame {} ({:.3f} s): map initialised, {} keypoints with depth", k,
                                           NsToSeconds(c.t_ns), r.features_with_depth));
     }
+    if (r.wheel_only && (k == 0 || !out.frames.back().wheel_only))
+      out.log.push_back(fmt::format("frame {} ({:.3f} s): {}; the wheels carry the pose", k, NsToSeconds(c.t_ns),
+                                    r.note));
+    if (r.wheel_only == false && k > 0 && !out.frames.empty() && out.frames.back().wheel_only && r.tracked)
+      out.log.push_back(fmt::format("frame {} ({:.3f} s): vision re-attached, {} inliers", k, NsToSeconds(c.t_ns),
+                                    r.inliers));
+    if (r.note.find("wheel slip") != std::string::npos)
+      out.log.push_back(fmt::format("frame {} ({:.3f} s): {}", k, NsToSeconds(c.t_ns), r.note));
     if (r.relocalised) {
       ++out.relocalised;
       out.log.push_back(fmt::format("frame {} ({:.3f} s): relocalised, {} inliers", k, NsToSeconds(c.t_ns), r.inliers));
@@ -261,8 +307,22 @@ SlamRunResult RunSlam(const Dataset& dataset, const SlamRunOptions& options, dou
   for (MapKeyframe& kf : out.map.keyframes) kf.T_world_cam = T_bc * kf.T_world_cam;
   for (MapPoint& p : out.map.points) p.position = T_bc * p.position;
   out.map.metadata["dataset"] = dataset.root().string();
-  out.map.metadata["producer"] = "inspectmap track (" + ToString(system) + ")";
-  out.map.metadata["system"] = ToString(system);
+  out.map.metadata["producer"] = "inspectmap track (" + out.system_name + ")";
+  out.map.metadata["system"] = out.system_name;
+  if (out.wheels) {
+    out.wheel = tracker.wheel_report();
+    if (out.wheel.used) {
+      const WheelCalibration& n = out.wheel_nominal;
+      const Eigen::Vector3d& c = out.wheel.correction;
+      const Eigen::Vector3d sd = out.wheel.covariance.diagonal().cwiseSqrt();
+      out.log.push_back(fmt::format(
+          "wheel calibration: radius left {:.5f} +- {:.5f} m, right {:.5f} +- {:.5f} m, baseline {:.5f} +- {:.5f} m "
+          "(nominal {} / {} / {}); {} wheel factors, {} slips, {} wheel-only frames, {} frames without wheel data",
+          n.radius_left_m + c[0], sd[0], n.radius_right_m + c[1], sd[1], n.baseline_m + c[2], sd[2], n.radius_left_m,
+          n.radius_right_m, n.baseline_m, out.wheel.wheel_factors, out.wheel.slips, out.wheel.wheel_only_frames,
+          out.wheel.uncovered_frames));
+    }
+  }
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return out;
 }
@@ -285,14 +345,15 @@ void WriteSlamRun(const SlamRunResult& r, const SlamRunOptions& options,
   WriteMap(r.map, dir / "map.bin");
 
   std::ostringstream csv;
-  csv << "index,t_s,tracked,keyframe,relocalised,features,features_with_depth,matches,inliers,"
+  csv << "index,t_s,tracked,keyframe,relocalised,wheel_only,features,features_with_depth,matches,inliers,"
          "dense_points,new_points,ms_features,ms_tracking,ms_mapping,ms_total,ms_triangulation,ms_fusion,"
          "ms_local_ba,note\n";
   std::vector<double> total_ms, feat_ms, track_ms, map_ms;
   for (const FrameResult& f : r.frames) {
     const double tot = f.ms_features + f.ms_tracking + f.ms_mapping;
-    csv << fmt::format("{},{:.9f},{},{},{},{},{},{},{},{},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},\"{}\"\n",
+    csv << fmt::format("{},{:.9f},{},{},{},{},{},{},{},{},{},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},\"{}\"\n",
                        f.index, NsToSeconds(f.t_ns), int(f.tracked), int(f.keyframe), int(f.relocalised),
+                       int(f.wheel_only),
                        f.features, f.features_with_depth, f.matches, f.inliers, f.dense_points, f.new_points,
                        f.ms_features, f.ms_tracking, f.ms_mapping, tot, f.ms_triangulation, f.ms_fusion,
                        f.ms_local_ba, f.note);
@@ -308,7 +369,27 @@ void WriteSlamRun(const SlamRunResult& r, const SlamRunOptions& options,
   WriteFileAtomic(dir / "log.txt", log.str());
 
   nlohmann::json j;
-  j["system"] = ToString(r.system);
+  j["system"] = r.system_name.empty() ? ToString(r.system) : r.system_name;
+  if (r.wheels) {
+    nlohmann::json w;
+    w["used"] = r.wheel.used;
+    if (r.wheel.used) {
+      const WheelCalibration& n = r.wheel_nominal;
+      const Eigen::Vector3d& c = r.wheel.correction;
+      auto num = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
+      w["radius_left_m"] = {{"nominal", n.radius_left_m}, {"estimate", n.radius_left_m + c[0]},
+                            {"std", num(std::sqrt(r.wheel.covariance(0, 0)))}};
+      w["radius_right_m"] = {{"nominal", n.radius_right_m}, {"estimate", n.radius_right_m + c[1]},
+                             {"std", num(std::sqrt(r.wheel.covariance(1, 1)))}};
+      w["baseline_m"] = {{"nominal", n.baseline_m}, {"estimate", n.baseline_m + c[2]},
+                         {"std", num(std::sqrt(r.wheel.covariance(2, 2)))}};
+      w["wheel_factors"] = r.wheel.wheel_factors;
+      w["slips"] = r.wheel.slips;
+      w["wheel_only_frames"] = r.wheel.wheel_only_frames;
+      w["frames_without_wheel_data"] = r.wheel.uncovered_frames;
+    }
+    j["wheel"] = w;
+  }
   j["pairs"] = r.pairs;
   j["frames_processed"] = r.frames.size();
   j["tracked"] = r.tracked;
@@ -337,8 +418,9 @@ void WriteSlamRun(const SlamRunResult& r, const SlamRunOptions& options,
 
   // manifest.json: what produced this run, so it can be reproduced and compared.
   nlohmann::json m;
-  m["producer"] = "inspectmap track (" + ToString(r.system) + ")";
-  m["system"] = ToString(r.system);
+  const std::string name = r.system_name.empty() ? ToString(r.system) : r.system_name;
+  m["producer"] = "inspectmap track (" + name + ")";
+  m["system"] = name;
   m["inspectmap_version"] = INSPECTMAP_VERSION;
   m["compiler"] = fmt::format("{} {}", __VERSION__, INSPECTMAP_BUILD_TYPE);
   m["dataset"] = r.map.metadata.count("dataset") ? r.map.metadata.at("dataset") : "";

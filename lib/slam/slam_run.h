@@ -24,26 +24,33 @@
 namespace inspectmap {
 
 struct SlamRunOptions {
-  std::string system = "auto";  // rgbd | stereo | mono | auto (by the data set's streams)
+  // rgbd | stereo | mono | auto (by the data set's streams); wheel-rgbd | wheel-stereo |
+  // wheel-mono: the visual-wheel system (seed 3) on that camera, with wheel0/.
+  std::string system = "auto";
   SlamOptions slam;             // start from DefaultSlamOptions(system)
   int64_t max_frames = 0;       // Process at most this many frames (0 = all) [-].
   void Visit(OptionVisitor& v) {
-    v.Field("system", &system, "rgbd, stereo, mono or auto (by the data set's streams)");
+    v.Field("system", &system,
+            "rgbd, stereo, mono or auto (by the data set's streams); wheel-rgbd, wheel-stereo, wheel-mono");
     v.Section("slam", &slam);
     v.Field("max_frames", &max_frames, "process at most this many frames (0 = all)");
   }
   void Check() const;
   // A system's run options: `system` with that system's tracker defaults
   // (DefaultSlamOptions). SlamRunOptions{} is "auto" with the RGB-D defaults.
-  static SlamRunOptions ForSystem(DepthSource source) {
+  static SlamRunOptions ForSystem(DepthSource source, bool wheels = false) {
     SlamRunOptions o;
-    o.system = ToString(source);
-    o.slam = DefaultSlamOptions(source);
+    o.system = (wheels ? "wheel-" : "") + ToString(source);
+    o.slam = DefaultSlamOptions(source, wheels);
     return o;
   }
 };
 
-// The system `requested` ("auto", "rgbd", "stereo", "mono") resolves to for `dataset`:
+// True for the visual-wheel systems ("wheel-rgbd", "wheel-stereo", "wheel-mono").
+bool IsWheelSystem(const std::string& system);
+
+// The camera system `requested` ("auto", "rgbd", "stereo", "mono"; a "wheel-" prefix is
+// ignored here) resolves to for `dataset`:
 // auto -> rgbd with a depth stream, else stereo with two calibrated cameras whose
 // second stream has images, else mono. Throws InputError when the data set cannot
 // feed the requested system (no depth stream for rgbd, one camera for stereo).
@@ -58,6 +65,10 @@ struct LostSpan {
 
 struct SlamRunResult {
   DepthSource system = DepthSource::kDepthImage;
+  bool wheels = false;  // the visual-wheel system (wheel-*)
+  std::string system_name;  // as written: rgbd, stereo, mono, wheel-rgbd, ...
+  WheelReport wheel;        // wheels only
+  WheelCalibration wheel_nominal;
   std::vector<FrameResult> frames;
   // World = the body frame at the first tracked frame (the rig's body_from_camera
   // of camera 0 relates them; TUM: body = camera). Poses are world_from_body.

@@ -13,10 +13,12 @@
 #include <cstring>
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "geometry/se3.h"
+#include "inertial/wheel_preintegration.h"
 #include "util/time.h"
 
 namespace inspectmap::slam {
@@ -85,6 +87,13 @@ struct Keyframe {
   int64_t dense_reference = -1;
   SE3 T_ref_kf;                                 // dense_reference_from_this
   Eigen::Matrix<double, 6, 6> dense_information = Eigen::Matrix<double, 6, 6>::Zero();
+  // Visual-wheel systems: the wheel odometry from the previous keyframe in time
+  // (wheel_previous < 0 or no `wheel`: none, e.g. a span without wheel samples), and
+  // whether a BA found it slipping (its covariance is inflated from then on).
+  int64_t wheel_previous = -1;
+  std::optional<PreintegratedWheel> wheel;
+  bool wheel_slip = false;
+  bool wheel_only = false;  // posed by the wheels alone (vision had failed)
 };
 
 struct Landmark {

@@ -187,5 +187,71 @@ TEST(WheelPreintegration, BadInputThrowsInputError) {
   EXPECT_THROW(WheelPreintegrator(Calib(), bad_options), InputError);
 }
 
+// A ticks stream of both wheels turning at 10 rad/s (1024 ticks per turn), 100 Hz.
+std::vector<WheelSample> TickStream(int n, double start = 0) {
+  std::vector<WheelSample> s;
+  const double per_sample = 10.0 * 0.01 * 1024 / (2 * std::numbers::pi);
+  for (int k = 0; k < n; ++k) s.push_back({k * kSec / 100, start + k * per_sample, start + k * per_sample});
+  return s;
+}
+
+TEST(WheelStreamCleaning, CleanStreamIsUnchanged) {
+  WheelCalibration c = Calib();
+  c.ticks_per_revolution = 1024;
+  const auto s = TickStream(50);
+  const CleanedWheelStream out = CleanWheelSamples(s, c, 200);
+  ASSERT_EQ(out.samples.size(), s.size());
+  EXPECT_EQ(out.dropped + out.unwrapped + out.rebased, 0);
+  for (size_t k = 0; k < s.size(); ++k) EXPECT_EQ(out.samples[k].left, s[k].left);
+}
+
+TEST(WheelStreamCleaning, SixteenBitWrapAroundIsUnwrapped) {
+  WheelCalibration c = Calib();
+  c.ticks_per_revolution = 1024;
+  auto s = TickStream(50, 65000);
+  for (auto& x : s)
+    if (x.left >= 65536) x.left -= 65536;  // the left counter wraps at 2^16
+  const CleanedWheelStream out = CleanWheelSamples(s, c, 200);
+  ASSERT_EQ(out.samples.size(), s.size());
+  EXPECT_EQ(out.unwrapped, 1);
+  EXPECT_EQ(out.dropped, 0);
+  const auto truth = TickStream(50, 65000);
+  for (size_t k = 0; k < s.size(); ++k) EXPECT_NEAR(out.samples[k].left, truth[k].left, 1e-9);
+}
+
+TEST(WheelStreamCleaning, OneSampleGlitchIsDroppedAndResetIsRebased) {
+  WheelCalibration c = Calib();
+  c.ticks_per_revolution = 1024;
+  auto glitch = TickStream(50);
+  glitch[20].right += 5000;  // one corrupt reading
+  CleanedWheelStream out = CleanWheelSamples(glitch, c, 200);
+  EXPECT_EQ(out.dropped, 1);
+  EXPECT_EQ(out.samples.size(), 49u);
+  ASSERT_FALSE(out.events.empty());
+  EXPECT_NE(out.events[0].find("dropped"), std::string::npos);
+
+  auto reset = TickStream(50);
+  const double base = reset[30].left;
+  for (size_t k = 30; k < reset.size(); ++k) reset[k].left -= base;  // counter reset to 0
+  out = CleanWheelSamples(reset, c, 200);
+  EXPECT_EQ(out.rebased, 1);
+  ASSERT_EQ(out.samples.size(), 50u);
+  // The distance over the stream is what the wheel turned (the reset interval at the
+  // previous rate).
+  const auto truth = TickStream(50);
+  EXPECT_NEAR(out.samples.back().left - out.samples.front().left, truth.back().left - truth.front().left, 1e-6);
+}
+
+TEST(WheelStreamCleaning, ImplausibleSpeedsAreDropped) {
+  const WheelCalibration c = Calib();  // speeds input
+  std::vector<WheelSample> s;
+  for (int k = 0; k < 10; ++k) s.push_back({k * kSec / 100, 5.0, 5.0});
+  s[4].left = 1e6;
+  s[6].right = std::numeric_limits<double>::quiet_NaN();
+  const CleanedWheelStream out = CleanWheelSamples(s, c, 200);
+  EXPECT_EQ(out.dropped, 2);
+  EXPECT_EQ(out.samples.size(), 8u);
+}
+
 }  // namespace
 }  // namespace inspectmap

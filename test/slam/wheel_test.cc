@@ -1,0 +1,226 @@
+// The visual-wheel system (seed 3, W-VSLAM) on a short simulated corridor run (exact
+// ground truth; the simulated wheels have radius and baseline errors and slip): accuracy
+// against the camera alone, wheel-only bridging of a blackout, metric monocular scale,
+// the calibration estimate, and the bad inputs of the wheel stream.
+#include "slam/slam_run.h"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "eval/evaluate.h"
+#include "io/dataset.h"
+#include "io/trajectory.h"
+#include "sim/simulator.h"
+#include "support/test_support.h"
+#include "util/error.h"
+
+namespace inspectmap {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path SourceDir() { return fs::path(INSPECTMAP_SOURCE_DIR); }
+
+double Ate(const Trajectory& ref, const SlamRunResult& r, const std::string& align = "se3") {
+  EvalOptions eo;
+  eo.align = align;
+  return Evaluate(ref, ToTrajectory(r.trajectory), eo).ate_trans_m.rmse;
+}
+
+bool Logged(const SlamRunResult& r, const std::string& what) {
+  for (const std::string& l : r.log)
+    if (l.find(what) != std::string::npos) return true;
+  return false;
+}
+
+// 12.5 s of the corridor robot at 10 Hz: 1 s still, 5 m ahead, a 180 deg turn in place,
+// 3 m back. Rendered once.
+class SimulatedCorridor : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new test::TempDir();
+    sim::ScenarioOptions o = sim::LoadScenario(SourceDir() / "configs/sim/corridor_robot.yaml");
+    o.trajectory.drive = {0, 0, 1, 0.5, 0, 6, 0, 45, 4, 0.5, 0, 6, 0, 0, 0.5};
+    o.duration_s = 12.5;
+    o.camera.rate_hz = 10;
+    sim::Simulate(o, dir_->path() / "run");
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    dir_ = nullptr;
+  }
+  static fs::path Run() { return dir_->path() / "run"; }
+  fs::path Copy(const std::string& name) const {
+    const fs::path out = tmp_.path() / name;
+    fs::copy(Run(), out, fs::copy_options::recursive);
+    return out;
+  }
+  static std::vector<fs::path> Images(const fs::path& run, const std::string& stream) {
+    std::vector<fs::path> files;
+    for (const auto& e : fs::directory_iterator(run / "mav0" / stream / "data")) files.push_back(e.path());
+    std::sort(files.begin(), files.end());
+    return files;
+  }
+  static SlamRunResult Track(const fs::path& run, const std::string& system) {
+    const auto ds = OpenDataset(run);
+    const bool wheels = IsWheelSystem(system);
+    const DepthSource source = ResolveSystem(*ds, system);
+    return RunSlam(*ds, SlamRunOptions::ForSystem(source, wheels));
+  }
+  static Trajectory GroundTruth() {
+    TrajectoryReadOptions ro;
+    ro.format = TrajectoryFormat::kEuroc;
+    return ReadTrajectory(Run() / "mav0/state_groundtruth_estimate0/data.csv", ro);
+  }
+
+  static test::TempDir* dir_;
+  test::TempDir tmp_;
+};
+test::TempDir* SimulatedCorridor::dir_ = nullptr;
+
+TEST_F(SimulatedCorridor, WheelsLowerTheRgbdError) {
+  const SlamRunResult visual = Track(Run(), "rgbd");
+  const SlamRunResult fused = Track(Run(), "wheel-rgbd");
+  EXPECT_EQ(fused.system_name, "wheel-rgbd");
+  EXPECT_EQ(fused.tracked, static_cast<int64_t>(fused.frames.size()));
+  EXPECT_EQ(fused.lost, 0);
+  ASSERT_TRUE(fused.wheel.used);
+  EXPECT_GE(fused.wheel.wheel_factors, static_cast<int>(fused.map.keyframes.size()) - 1);
+  const double a_visual = Ate(GroundTruth(), visual), a_fused = Ate(GroundTruth(), fused);
+  std::printf("corridor 12.5 s: rgbd %.4f m, wheel-rgbd %.4f m; baseline estimate %.4f m (true 0.51)\n", a_visual,
+              a_fused, fused.wheel_nominal.baseline_m + fused.wheel.correction[2]);
+  EXPECT_LT(a_fused, 0.006);  // measured 0.0040 (rgbd 0.0061)
+  EXPECT_LT(a_fused, a_visual);
+  // The calibration's uncertainty comes from the final BA.
+  EXPECT_TRUE(std::isfinite(fused.wheel.covariance(0, 0)));
+  EXPECT_GT(fused.wheel.covariance(0, 0), 0);
+  EXPECT_TRUE(Logged(fused, "wheel calibration: radius left"));
+}
+
+TEST_F(SimulatedCorridor, Deterministic) {
+  const SlamRunResult a = Track(Run(), "wheel-rgbd");
+  const SlamRunResult b = Track(Run(), "wheel-rgbd");
+  ASSERT_EQ(a.trajectory.size(), b.trajectory.size());
+  for (size_t i = 0; i < a.trajectory.size(); ++i)
+    EXPECT_EQ(a.trajectory[i].T_wc.translation(), b.trajectory[i].T_wc.translation());
+  EXPECT_EQ(a.wheel.correction, b.wheel.correction);
+}
+
+TEST_F(SimulatedCorridor, BlackoutIsCarriedByTheWheelsThenVisionReattaches) {
+  const fs::path run = Copy("blackout");
+  const auto rgb = Images(run, "cam0");
+  const auto depth = Images(run, "depth0");
+  for (int k = 40; k < 60; ++k) {  // 2 s of black images without depth, while driving
+    cv::imwrite(rgb[k].string(), cv::Mat(480, 640, CV_8UC3, cv::Scalar::all(0)));
+    cv::imwrite(depth[k].string(), cv::Mat(480, 640, CV_16U, cv::Scalar::all(0)));
+  }
+  const SlamRunResult visual = Track(run, "rgbd");
+  EXPECT_GE(visual.lost, 20);
+  const SlamRunResult fused = Track(run, "wheel-rgbd");
+  EXPECT_EQ(fused.lost, 0);
+  EXPECT_EQ(fused.tracked, static_cast<int64_t>(fused.frames.size()));
+  EXPECT_GE(fused.wheel.wheel_only_frames, 20);
+  for (int k = 40; k < 60; ++k) EXPECT_TRUE(fused.frames[k].wheel_only) << k;
+  EXPECT_TRUE(Logged(fused, "the wheels carry the pose"));
+  EXPECT_TRUE(Logged(fused, "vision re-attached"));
+  const double ate = Ate(GroundTruth(), fused);
+  std::printf("corridor with a 2 s blackout: wheel-rgbd %.4f m over every frame\n", ate);
+  EXPECT_LT(ate, 0.015);  // measured 0.0078
+}
+
+TEST_F(SimulatedCorridor, MonocularScaleIsMetricFromTheWheels) {
+  const SlamRunResult r = Track(Run(), "wheel-mono");
+  ASSERT_GT(r.tracked, 60);
+  // SE(3) alignment, no scale: the wheels give the map its metres.
+  const double ate = Ate(GroundTruth(), r);
+  EvalOptions eo;
+  eo.align = "sim3";
+  const EvalResult sim3 = Evaluate(GroundTruth(), ToTrajectory(r.trajectory), eo);
+  std::printf("corridor wheel-mono: ATE %.4f m (SE3), Sim(3) scale %.4f, %lld of %zu frames\n", ate, sim3.scale,
+              static_cast<long long>(r.tracked), r.frames.size());
+  EXPECT_LT(ate, 0.02);  // measured 0.0084
+  EXPECT_NEAR(sim3.scale, 1.0, 0.02);  // measured 1.0069
+  EXPECT_TRUE(Logged(r, "metric scale from the wheels"));
+}
+
+TEST_F(SimulatedCorridor, MissingWheelStreamRunsVisualOnly) {
+  const fs::path run = Copy("nowheel");
+  fs::remove_all(run / "mav0/wheel0");
+  const SlamRunResult r = Track(run, "wheel-rgbd");
+  EXPECT_FALSE(r.wheel.used);
+  EXPECT_TRUE(Logged(r, "no wheel stream (wheel0/): the run is visual only"));
+  EXPECT_EQ(r.lost, 0);
+}
+
+TEST_F(SimulatedCorridor, ShortWheelStreamLeavesTheRestVisualOnly) {
+  const fs::path run = Copy("short");
+  const fs::path csv = run / "mav0/wheel0/data.csv";
+  std::istringstream in(test::ReadText(csv));
+  std::ostringstream out;
+  int n = 0;
+  for (std::string l; std::getline(in, l);) {
+    if (!l.empty() && l[0] != '#' && ++n > 800) break;  // the first 8 s of 12.5
+    out << l << "\n";
+  }
+  test::WriteText(csv, out.str());
+  const SlamRunResult r = Track(run, "wheel-rgbd");
+  ASSERT_TRUE(r.wheel.used);
+  EXPECT_GT(r.wheel.uncovered_frames, 30);
+  EXPECT_TRUE(Logged(r, "frames outside it are tracked visual only"));
+  EXPECT_EQ(r.lost, 0);
+}
+
+TEST_F(SimulatedCorridor, UnsortedWheelStampsAndMissingCalibrationKeysAreInputErrors) {
+  {
+    const fs::path run = Copy("unsorted");
+    const fs::path csv = run / "mav0/wheel0/data.csv";
+    std::istringstream in(test::ReadText(csv));
+    std::vector<std::string> lines;
+    for (std::string l; std::getline(in, l);) lines.push_back(l);
+    std::swap(lines[10], lines[11]);
+    std::string text;
+    for (const std::string& l : lines) text += l + "\n";
+    test::WriteText(csv, text);
+    try {
+      OpenDataset(run);
+      FAIL() << "unsorted wheel stamps accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("wheel0/data.csv:12"), std::string::npos) << e.what();
+    }
+  }
+  {
+    const fs::path run = Copy("nobaseline");
+    const fs::path yaml = run / "mav0/wheel0/sensor.yaml";
+    std::istringstream in(test::ReadText(yaml));
+    std::string text;
+    for (std::string l; std::getline(in, l);)
+      if (l.rfind("baseline_m", 0) != 0) text += l + "\n";
+    test::WriteText(yaml, text);
+    try {
+      OpenDataset(run);
+      FAIL() << "wheel calibration without a baseline accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("baseline_m"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(WheelSystem, UnknownSystemNamesAreRejected) {
+  SlamRunOptions o;
+  o.system = "wheel-auto";
+  EXPECT_THROW(o.Check(), InputError);
+  o.system = "wheel-rgbd";
+  EXPECT_NO_THROW(o.Check());
+  EXPECT_TRUE(IsWheelSystem("wheel-mono"));
+  EXPECT_FALSE(IsWheelSystem("mono"));
+}
+
+}  // namespace
+}  // namespace inspectmap
