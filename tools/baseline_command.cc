@@ -1,11 +1,13 @@
-// inspectmap baseline opencv-rgbd --dataset DIR --method rgbd|icp|rgbdicp --out RUN: peer
-// systems run on the same frames as inspectmap's own (docs/baselines.md).
+// inspectmap baseline opencv-rgbd --dataset DIR --method rgbd|icp|rgbdicp --out RUN, and
+// inspectmap baseline wheel-odometry --dataset DIR --out RUN: peer systems run on the same
+// frames as inspectmap's own (docs/baselines.md).
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
 
 #include "baselines/opencv_rgbd_odometry.h"
+#include "baselines/wheel_odometry.h"
 #include "cli_util.h"
 #include "commands.h"
 #include "io/dataset.h"
@@ -43,7 +45,30 @@ int RunBaseline(int argc, char** argv) {
                    "stop after this many RGB-D pairs (0 = all)");
   rgbd->add_option("--threads", config.opencv_rgbd.threads, "OpenCV threads")->capture_default_str();
   rgbd->add_flag("--force", force, "replace an existing, non-empty run folder");
+  CLI::App* wheel = app.add_subcommand(
+      "wheel-odometry",
+      "Dead reckoning of the wheel stream (wheel0/) with its nominal calibration, poses at the "
+      "camera stamps: RUN/trajectory.txt (TUM, body poses), log.txt, summary.json.");
+  std::string wheel_dataset, wheel_out;
+  bool wheel_force = false;
+  wheel->add_option("--dataset", wheel_dataset, "data set folder with wheel0/")->required();
+  wheel->add_option("--out", wheel_out, "run folder (written complete or not at all)")->required();
+  wheel->add_flag("--force", wheel_force, "replace an existing, non-empty run folder");
   if (int code = ParseCli(app, argc, argv); code >= 0) return code;
+
+  if (wheel->parsed()) {
+    const auto dataset = OpenDataset(wheel_dataset);
+    AtomicOutputDir run_dir(wheel_out, wheel_force);
+    const WheelOdometryRun run = RunWheelOdometry(*dataset);
+    const Trajectory* gt = dataset->ground_truth() ? &*dataset->ground_truth() : nullptr;
+    WriteWheelOdometryRun(run_dir.temp_path(), run, gt);
+    run_dir.Commit();
+    std::printf("wheel-odometry: %lld of %lld camera stamps covered, %.2f m driven, %d samples dropped\n",
+                static_cast<long long>(run.covered), static_cast<long long>(run.stamps), run.distance_m,
+                run.dropped_samples);
+    std::printf("wrote %s/{trajectory.txt,log.txt,summary.json}\n", wheel_out.c_str());
+    return kExitOk;
+  }
 
   config.Check();
   const auto dataset = OpenDataset(dataset_dir, config.dataset);

@@ -17,9 +17,10 @@ using RowMajor3x7 = Eigen::Matrix<double, 3, 7, Eigen::RowMajor>;
 
 }  // namespace
 
-WheelResidual::WheelResidual(const PreintegratedWheel& pim, const SE3& body_from_wheel)
+WheelResidual::WheelResidual(const PreintegratedWheel& pim, const SE3& body_from_wheel, double nominal_baseline_m)
     : pim_(pim),
       body_from_wheel_(body_from_wheel),
+      nominal_baseline_m_(nominal_baseline_m),
       wheel_from_body_adjoint_(body_from_wheel.inverse().Adjoint()) {
   const Eigen::LLT<Matrix6d> llt(pim.covariance);
   if (!pim.covariance.allFinite() || llt.info() != Eigen::Success)
@@ -43,7 +44,11 @@ Eigen::Matrix<double, 6, 1> WheelResidual::RawResidual(double const* const* para
   Eigen::Matrix<double, 6, 1> r;
   r.head<3>() = (dR_c.inverse() * (T_i.rotation().inverse() * T_j.rotation())).Log();
   r.tail<3>() = d - dp_c;
-  if (jac == nullptr) return r;
+  if (jac == nullptr) {
+    if (nominal_baseline_m_ > 0)
+      r(2) *= (nominal_baseline_m_ + c.z()) / (nominal_baseline_m_ + pim_.calibration_correction.z());
+    return r;
+  }
 
   // Jacobians with respect to right perturbations [rho; phi] of the wheel frames.
   const Eigen::Matrix3d Jl_inv = SO3::LeftJacobianInverse(r.head<3>());
@@ -57,6 +62,17 @@ Eigen::Matrix<double, 6, 1> WheelResidual::RawResidual(double const* const* para
   jac->pose_j = Jj * wheel_from_body_adjoint_;
   jac->calib.topRows<3>() = -Jl_inv * SO3::RightJacobian(dR_dc * dc) * dR_dc;
   jac->calib.bottomRows<3>() = -pim_.dp_dc();
+  if (nominal_baseline_m_ > 0) {
+    // Yaw error in rim-distance units (see the constructor): r_z' = (b / b_lin) r_z.
+    const double b_lin = nominal_baseline_m_ + pim_.calibration_correction.z();
+    const double scale = (nominal_baseline_m_ + c.z()) / b_lin;
+    const double r_z = r(2);
+    r(2) *= scale;
+    jac->pose_i.row(2) *= scale;
+    jac->pose_j.row(2) *= scale;
+    jac->calib.row(2) *= scale;
+    jac->calib(2, 2) += r_z / b_lin;
+  }
   return r;
 }
 

@@ -33,7 +33,16 @@ class WheelResidual final : public ceres::SizedCostFunction<6, 7, 7, 3> {
     Eigen::Matrix<double, 6, 3> calib;
   };
   // Throws InputError if the covariance is not positive definite.
-  WheelResidual(const PreintegratedWheel& pim, const SE3& body_from_wheel);
+  //
+  // nominal_baseline_m > 0 (the WheelCalibration's baseline the corrections refer to)
+  // scales the yaw error by b / b_lin, b = nominal + c_b the current baseline and b_lin
+  // the one the delta was integrated with. The wheel yaw's noise is in the rim speeds, so
+  // its standard deviation goes as 1 / b; with the covariance fixed at b_lin, a baseline
+  // being estimated would grow with the noise of every interval that hardly turns (an
+  // errors-in-variables bias of sum(n^2) / (b sum(yaw^2)): 0.535 m for a true 0.51 m on
+  // the simulated corridor run). The scaled error is the rim-distance error whitened, as
+  // the noise is made, and unbiased. Leave it 0 when the calibration stays constant.
+  WheelResidual(const PreintegratedWheel& pim, const SE3& body_from_wheel, double nominal_baseline_m = 0.0);
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
@@ -44,6 +53,7 @@ class WheelResidual final : public ceres::SizedCostFunction<6, 7, 7, 3> {
  private:
   PreintegratedWheel pim_;
   SE3 body_from_wheel_;
+  double nominal_baseline_m_ = 0.0;
   SE3::Matrix6d wheel_from_body_adjoint_;
   Matrix6d sqrt_information_;
 };

@@ -23,6 +23,7 @@
 #include "optim/wheel_residual.h"
 #include "rgbd/dense_depth.h"
 #include "slam/local_ba.h"
+#include "slam/loop_closure.h"
 #include "slam/observation.h"
 #include "slam/working_map.h"
 #include "util/error.h"
@@ -168,6 +169,8 @@ struct KeyframeTracker::Impl {
   WheelReport wheel_stats;
   std::optional<WheelPrior> motion_prior;  // of the frame being tracked
   TimeNs wheel_only_since = -1;            // start of the current wheel-only span
+  int64_t last_loop_kf = -1000000;         // keyframe that closed the last loop
+  int loops = 0;
 
   Impl(const CameraModel& cam, const SlamOptions& o, const TrackerSetup& su)
       : camera(cam),
@@ -651,6 +654,125 @@ struct KeyframeTracker::Impl {
       const int n = SearchByProjection(f, ids, options.tracking.last_frame_radius_px * factor, false);
       if (n < options.tracking.min_matches) continue;
       if (OptimizePose(f) >= options.tracking.min_matches) return true;
+    }
+    return false;
+  }
+
+  // The landmarks of keyframe `kf_id` and its `n` best covisible keyframes.
+  std::vector<int64_t> LocalLandmarks(int64_t kf_id, int n) const {
+    std::vector<int64_t> kfs = map.BestCovisible(kf_id, n);
+    kfs.insert(kfs.begin(), kf_id);
+    std::vector<int64_t> ids;
+    std::set<int64_t> seen;
+    for (int64_t k : kfs)
+      for (int64_t lm : map.keyframes.at(k).point_ids)
+        if (lm >= 0 && map.landmarks.count(lm) && seen.insert(lm).second) ids.push_back(lm);
+    return ids;
+  }
+
+  // Loop closure at the new keyframe `kf_id` (frame `f`; see LoopOptions and
+  // slam/loop_closure.h): verify the candidates by descriptor matching against their
+  // local maps, PnP-RANSAC and a pose solve, then by projecting the old local map; the
+  // first that holds corrects the map, fuses the re-observed landmarks and runs a
+  // global BA. Returns true if a loop was closed (res->note says which).
+  bool CloseLoop(const Frame& f, int64_t kf_id, FrameResult* res) {
+    const LoopOptions& lo = options.loop;
+    if (!lo.enabled || (mono() && !wheels())) return false;
+    if (kf_id - last_loop_kf < lo.cooldown_keyframes) return false;
+    const std::vector<int64_t> candidates = slam::LoopCandidates(map, kf_id, lo);
+    if (candidates.empty()) return false;
+    const std::optional<WheelPrior> saved_prior = motion_prior;
+    motion_prior.reset();  // the loop pose must not lean on the drifted odometry
+    struct Restore {
+      std::optional<WheelPrior>& target;
+      const std::optional<WheelPrior> value;
+      ~Restore() { target = value; }
+    } restore{motion_prior, saved_prior};
+    for (int64_t cand : candidates) {
+      const std::vector<int64_t> ids = LocalLandmarks(cand, 5);
+      if (static_cast<int>(ids.size()) < lo.min_matches) continue;
+      cv::Mat train(static_cast<int>(ids.size()), 32, CV_8U);
+      for (size_t k = 0; k < ids.size(); ++k)
+        std::memcpy(train.ptr<uint8_t>(static_cast<int>(k)), map.landmarks.at(ids[k]).descriptor.data(), 32);
+      MatchOptions mo;
+      mo.ratio = 0.8;
+      mo.mutual = true;
+      const std::vector<cv::DMatch> matches = MatchDescriptors(f.desc, train, mo);
+      if (static_cast<int>(matches.size()) < lo.min_matches) continue;
+      std::vector<cv::Point3f> obj;
+      std::vector<cv::Point2f> img;
+      for (const cv::DMatch& m : matches) {
+        const Eigen::Vector3d& p = map.landmarks.at(ids[m.trainIdx]).p_w;
+        obj.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
+        const Eigen::Vector3d ray =
+            camera.Unproject(Eigen::Vector2d(f.kps[m.queryIdx].pt.x, f.kps[m.queryIdx].pt.y));
+        img.emplace_back(static_cast<float>(ray.x() / ray.z()), static_cast<float>(ray.y() / ray.z()));
+      }
+      cv::Mat rvec, tvec, inliers;
+      if (!cv::solvePnPRansac(obj, img, cv::Mat::eye(3, 3, CV_64F), cv::Mat(), rvec, tvec, false, 300,
+                              static_cast<float>(4.0 / camera.fx()), 0.99, inliers, cv::SOLVEPNP_EPNP) ||
+          inliers.rows < lo.min_inliers)
+        continue;
+      cv::Mat R;
+      cv::Rodrigues(rvec, R);
+      Eigen::Matrix3d R_cw;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) R_cw(r, c) = R.at<double>(r, c);
+      Frame g = f;  // the keyframe's frame, matched to the old map
+      g.T_wc = SE3(Eigen::Quaterniond(R_cw).normalized(),
+                   Eigen::Vector3d(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2)))
+                   .inverse();
+      g.ClearMatches();
+      for (int r = 0; r < inliers.rows; ++r) {
+        const cv::DMatch& m = matches[static_cast<size_t>(inliers.at<int>(r))];
+        g.SetMatch(m.queryIdx, ids[m.trainIdx]);
+      }
+      if (OptimizePose(g) < lo.min_inliers) continue;
+      // The old local map projected at the loop pose.
+      for (size_t i = 0; i < g.point_ids.size(); ++i)
+        if (g.point_ids[i] >= 0 && g.outlier[i]) g.Unmatch(static_cast<int>(i));
+      const std::vector<int64_t> wide = LocalLandmarks(cand, 10);
+      SearchByProjection(g, wide, options.tracking.local_map_radius_px * 2, false);
+      const int projected = OptimizePose(g);
+      if (projected < lo.min_projected) continue;
+
+      // Accepted: correct, fuse, adjust.
+      const slam::LoopCorrection c = slam::CorrectLoop(kf_id, cand, g.T_wc, lo, &map);
+      Keyframe& kf = map.keyframes.at(kf_id);
+      int fused = 0;
+      for (size_t i = 0; i < g.point_ids.size(); ++i) {
+        const int64_t old_lm = g.point_ids[i];
+        if (old_lm < 0 || g.outlier[i] || !map.landmarks.count(old_lm)) continue;
+        const int64_t mine = kf.point_ids[i];
+        if (mine == old_lm) continue;
+        if (map.landmarks.at(old_lm).observations.count(kf_id)) continue;
+        if (mine >= 0 && map.landmarks.count(mine)) map.ReplaceLandmark(mine, old_lm);
+        else map.AddObservation(old_lm, kf_id, static_cast<int>(i));
+        ++fused;
+      }
+      const std::vector<int64_t> old_ids = LocalLandmarks(cand, 10);
+      std::vector<int64_t> targets = map.BestCovisible(kf_id, 10);
+      targets.insert(targets.begin(), kf_id);
+      for (int64_t t : targets)
+        if (t > cand + lo.min_keyframe_gap / 2) fused += FuseInto(t, old_ids);
+      for (int64_t t : targets) map.UpdateCovisibility(t);
+      map.UpdateCovisibility(cand);
+      if (lo.global_ba_iterations > 0) {
+        if (wheels()) {
+          slam::WheelBaTerms terms = WheelTerms(true, nullptr);
+          slam::GlobalBundleAdjust(model, options, lo.global_ba_iterations, &map, &terms);
+        } else {
+          slam::GlobalBundleAdjust(model, options, lo.global_ba_iterations, &map);
+        }
+      }
+      last_loop_kf = kf_id;
+      ++loops;
+      if (!res->note.empty()) res->note += "; ";
+      res->note += "loop closed with keyframe " + std::to_string(cand) + " (" + std::to_string(projected) +
+                   " inliers, correction " + std::to_string(c.translation_m).substr(0, 5) + " m " +
+                   std::to_string(c.rotation_deg).substr(0, 4) + " deg, " + std::to_string(fused) +
+                   " landmarks fused)";
+      return true;
     }
     return false;
   }
@@ -1397,7 +1519,8 @@ struct KeyframeTracker::Impl {
       res.new_points = CreateKeyframe(f);
       const int64_t kf_id = reference_kf;
       res.new_points += Map(kf_id, &res);
-      f.T_wc = map.keyframes.at(kf_id).T_wc;  // refined by the local BA
+      res.loop_closed = CloseLoop(f, kf_id, &res);
+      f.T_wc = map.keyframes.at(kf_id).T_wc;  // refined by the local BA (and the loop correction)
       // The keyframe's current landmarks are the next frame's candidates.
       const Keyframe& kf = map.keyframes.at(kf_id);
       f.ClearMatches();
@@ -1456,6 +1579,7 @@ WheelReport KeyframeTracker::wheel_report() const {
   return r;
 }
 size_t KeyframeTracker::num_keyframes() const { return impl_->map.keyframes.size(); }
+int KeyframeTracker::num_loops() const { return impl_->loops; }
 size_t KeyframeTracker::num_landmarks() const { return impl_->map.landmarks.size(); }
 
 std::vector<StampedPose> KeyframeTracker::FrameTrajectory() const {

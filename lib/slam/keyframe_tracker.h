@@ -66,6 +66,7 @@ struct FrameResult {
   bool initialised = false;   // started the map
   bool relocalised = false;   // recovered by relocalisation
   bool wheel_only = false;    // posed by the wheel odometry alone (visual tracking failed)
+  bool loop_closed = false;   // this keyframe closed a loop (note says with which)
   SE3 T_wc;                   // valid if tracked
   int features = 0;           // keypoints
   int features_with_depth = 0;  // with a depth (depth image or stereo match)
@@ -136,6 +137,7 @@ class KeyframeTracker {
   // The map in the exchange format (map/map.h).
   Map ToMap() const;
   size_t num_keyframes() const;
+  int num_loops() const;
   // The wheels' part (visual-wheel systems): calibration estimate, slips, wheel-only frames.
   WheelReport wheel_report() const;
   size_t num_landmarks() const;

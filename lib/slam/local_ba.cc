@@ -43,7 +43,7 @@ class CalibrationPrior final : public ceres::SizedCostFunction<3, 3> {
 // The whitened squared error of keyframe `kf`'s wheel factor (not inflated).
 double WheelChi2(const Keyframe& kf, const SE3& camera_from_wheel, const double* pose_prev,
                  const double* pose, const double* calib) {
-  const WheelResidual r(*kf.wheel, camera_from_wheel);
+  const WheelResidual r(*kf.wheel, camera_from_wheel);  // plain yaw: the chi2 at the factor's own baseline
   const double* params[] = {pose_prev, pose, calib};
   double e[6];
   r.Evaluate(params, e, nullptr);
@@ -172,7 +172,8 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
         if (!free_pose && !free_prev && !wheel->estimate_calibration) continue;
         PreintegratedWheel pim = *kf.wheel;
         if (kf.wheel_slip) pim.covariance *= wo.slip_inflation;
-        wheel_costs.emplace_back(new WheelResidual(pim, wheel->camera_from_wheel));
+        wheel_costs.emplace_back(new WheelResidual(pim, wheel->camera_from_wheel,
+                                                   wheel->estimate_calibration ? wheel->nominal.baseline_m : 0.0));
         problem.AddResidualBlock(wheel_costs.back().get(), nullptr, poses[kf.wheel_previous].data(), p.data(),
                                  calib.data());
         if (wo.planar_sigma_z_m > 0 && wo.planar_sigma_tilt_rad > 0 && (free_pose || free_prev)) {

@@ -101,12 +101,28 @@ void WheelFusionOptions::Check() const {
               "must be finite and > 0");
 }
 
+void LoopOptions::Check() const {
+  CheckOption(min_keyframe_gap >= 1 && std::isfinite(min_time_gap_s) && min_time_gap_s >= 0, "loop.min_keyframe_gap",
+              "min_keyframe_gap must be >= 1 and min_time_gap_s >= 0");
+  CheckOption(std::isfinite(search_radius_m) && search_radius_m > 0, "loop.search_radius_m", "must be > 0");
+  CheckOption(max_view_angle_deg > 0 && max_view_angle_deg <= 180, "loop.max_view_angle_deg", "must be in (0, 180]");
+  CheckOption(max_candidates >= 1, "loop.max_candidates", "must be >= 1");
+  CheckOption(min_matches >= 6 && min_inliers >= 6 && min_projected >= 6, "loop.min_matches",
+              "min_matches, min_inliers and min_projected must be >= 6");
+  CheckOption(covisibility_edge_min >= 1, "loop.covisibility_edge_min", "must be >= 1");
+  CheckOption(std::isfinite(loop_edge_weight) && loop_edge_weight > 0, "loop.loop_edge_weight", "must be > 0");
+  CheckOption(global_ba_iterations >= 0 && cooldown_keyframes >= 0, "loop.global_ba_iterations",
+              "global_ba_iterations and cooldown_keyframes must be >= 0");
+}
+
 namespace {
 SlamOptions VisualDefaults(DepthSource source);
 }  // namespace
 
 SlamOptions DefaultSlamOptions(DepthSource source, bool wheels) {
   SlamOptions o = VisualDefaults(source);
+  // Loop correction is SE(3): a monocular map's scale drifts (Sim(3) loops: issue 18).
+  if (source == DepthSource::kMono && !wheels) o.loop.enabled = false;
   if (!wheels) return o;
   o.wheel.enabled = true;
   // The final MAP over every keyframe with the visual, wheel and planar factors, which
@@ -160,6 +176,7 @@ void SlamOptions::Check() const {
   mapping.Check();
   dense.Check();
   wheel.Check();
+  loop.Check();
 }
 
 }  // namespace inspectmap

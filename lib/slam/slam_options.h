@@ -258,6 +258,47 @@ struct WheelFusionOptions {
   void Check() const;
 };
 
+// Loop closure in the keyframe core (issue 17's co-visibility constraints; issue 18 adds
+// place recognition by bag of words): each new keyframe is matched against older
+// keyframes near its estimated position that look the same way (descriptor matching +
+// PnP-RANSAC + projection of the old local map); an accepted loop corrects the
+// keyframes since the old one by an SE(3) pose graph (temporal, covisibility and loop
+// edges), moves the landmarks with their keyframes, fuses the re-observed landmarks
+// (so the old and new keyframes share them in every later BA) and runs a global BA.
+// Needs metric poses: on for RGB-D, stereo and the wheel systems, off for mono.
+struct LoopOptions {
+  bool enabled = true;
+  int min_keyframe_gap = 30;        // Keyframes between a loop's two ends, at least [-].
+  double min_time_gap_s = 20.0;     // ... and seconds [s].
+  double search_radius_m = 3.0;     // Candidates within this distance of the estimate [m].
+  double max_view_angle_deg = 45.0; // ... whose optical axes differ by less [deg].
+  int max_candidates = 3;           // Nearest candidates verified per keyframe [-].
+  int min_matches = 40;             // Descriptor matches to try PnP [-].
+  int min_inliers = 40;             // PnP + pose solve inliers [-].
+  int min_projected = 80;           // Inliers after projecting the old local map [-].
+  int covisibility_edge_min = 100;  // Shared landmarks for a pose-graph covisibility edge [-].
+  double loop_edge_weight = 10.0;   // Information of the loop edge relative to the others [-].
+  int global_ba_iterations = 10;    // Global BA after a correction (0 = none) [-].
+  int cooldown_keyframes = 10;      // Keyframes after a loop before the next is searched [-].
+  void Visit(OptionVisitor& v) {
+    v.Field("enabled", &enabled, "detect and close loops (RGB-D, stereo, wheel systems)");
+    v.Field("min_keyframe_gap", &min_keyframe_gap, "keyframes between a loop's two ends, at least");
+    v.Field("min_time_gap_s", &min_time_gap_s, "seconds between a loop's two ends, at least [s]");
+    v.Field("search_radius_m", &search_radius_m, "candidates within this distance of the estimate [m]");
+    v.Field("max_view_angle_deg", &max_view_angle_deg, "candidates whose optical axes differ by less [deg]");
+    v.Field("max_candidates", &max_candidates, "nearest candidates verified per keyframe");
+    v.Field("min_matches", &min_matches, "descriptor matches to try PnP");
+    v.Field("min_inliers", &min_inliers, "inliers of the PnP and pose solve");
+    v.Field("min_projected", &min_projected, "inliers after projecting the old local map");
+    v.Field("covisibility_edge_min", &covisibility_edge_min,
+            "shared landmarks for a covisibility edge of the pose graph");
+    v.Field("loop_edge_weight", &loop_edge_weight, "information of the loop edge relative to the others");
+    v.Field("global_ba_iterations", &global_ba_iterations, "global BA iterations after a correction (0 = none)");
+    v.Field("cooldown_keyframes", &cooldown_keyframes, "keyframes after a loop before the next is searched");
+  }
+  void Check() const;
+};
+
 struct SlamOptions {
   OrbExtractorOptions orb;
   RgbdDepthOptions depth;
@@ -268,6 +309,7 @@ struct SlamOptions {
   MappingOptions mapping;
   RgbdDenseOptions dense;
   WheelFusionOptions wheel;
+  LoopOptions loop;
   void Visit(OptionVisitor& v) {
     v.Section("orb", &orb);
     v.Section("depth", &depth);
@@ -278,6 +320,7 @@ struct SlamOptions {
     v.Section("mapping", &mapping);
     v.Section("dense", &dense);
     v.Section("wheel", &wheel);
+    v.Section("loop", &loop);
   }
   void Check() const;
 };

@@ -255,6 +255,10 @@ SlamRunResult RunSlam(const Dataset& dataset, const SlamRunOptions& options, dou
     if (r.wheel_only == false && k > 0 && !out.frames.empty() && out.frames.back().wheel_only && r.tracked)
       out.log.push_back(fmt::format("frame {} ({:.3f} s): vision re-attached, {} inliers", k, NsToSeconds(c.t_ns),
                                     r.inliers));
+    if (r.loop_closed) {
+      ++out.loops;
+      out.log.push_back(fmt::format("frame {} ({:.3f} s): {}", k, NsToSeconds(c.t_ns), r.note));
+    }
     if (r.note.find("wheel slip") != std::string::npos)
       out.log.push_back(fmt::format("frame {} ({:.3f} s): {}", k, NsToSeconds(c.t_ns), r.note));
     if (r.relocalised) {
@@ -345,15 +349,15 @@ void WriteSlamRun(const SlamRunResult& r, const SlamRunOptions& options,
   WriteMap(r.map, dir / "map.bin");
 
   std::ostringstream csv;
-  csv << "index,t_s,tracked,keyframe,relocalised,wheel_only,features,features_with_depth,matches,inliers,"
+  csv << "index,t_s,tracked,keyframe,relocalised,wheel_only,loop,features,features_with_depth,matches,inliers,"
          "dense_points,new_points,ms_features,ms_tracking,ms_mapping,ms_total,ms_triangulation,ms_fusion,"
          "ms_local_ba,note\n";
   std::vector<double> total_ms, feat_ms, track_ms, map_ms;
   for (const FrameResult& f : r.frames) {
     const double tot = f.ms_features + f.ms_tracking + f.ms_mapping;
-    csv << fmt::format("{},{:.9f},{},{},{},{},{},{},{},{},{},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},\"{}\"\n",
+    csv << fmt::format("{},{:.9f},{},{},{},{},{},{},{},{},{},{},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},\"{}\"\n",
                        f.index, NsToSeconds(f.t_ns), int(f.tracked), int(f.keyframe), int(f.relocalised),
-                       int(f.wheel_only),
+                       int(f.wheel_only), int(f.loop_closed),
                        f.features, f.features_with_depth, f.matches, f.inliers, f.dense_points, f.new_points,
                        f.ms_features, f.ms_tracking, f.ms_mapping, tot, f.ms_triangulation, f.ms_fusion,
                        f.ms_local_ba, f.note);
@@ -395,6 +399,7 @@ void WriteSlamRun(const SlamRunResult& r, const SlamRunOptions& options,
   j["tracked"] = r.tracked;
   j["lost"] = r.lost;
   j["relocalised"] = r.relocalised;
+  j["loops"] = r.loops;
   j["colour_without_depth"] = r.colour_without_depth;
   j["unreadable"] = r.unreadable;
   if (r.system == DepthSource::kStereo) {

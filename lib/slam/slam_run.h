@@ -83,6 +83,7 @@ struct SlamRunResult {
   double baseline_m = 0;          // stereo: rectified baseline [m]
   int64_t unreadable = 0;         // pairs whose images could not be loaded
   int64_t tracked = 0, lost = 0, relocalised = 0;
+  int64_t loops = 0;  // loops closed (slam.loop)
   double wall_s = 0;
 };
 

@@ -72,8 +72,16 @@ TEST_F(WheelResidualTest, AnalyticJacobiansMatchNumericThroughManifold) {
   const double worst = test::CheckCostFunctionJacobians(cost, {pi, pj, c}, {&se3, &se3, nullptr}, 1e-5);
   const PlanarMotionResidual planar(Calib().body_from_wheel, 0.02, 0.01);
   const double worst_planar = test::CheckCostFunctionJacobians(planar, {pi, pj}, {&se3, &se3}, 1e-5);
-  std::printf("wheel residual: worst relative Jacobian error %.2e, planar prior %.2e\n", worst,
-              worst_planar);
+  // The yaw error in rim-distance units (estimated baseline): its Jacobians too, and it
+  // is the plain yaw error scaled by b / b_lin.
+  const WheelResidual scaled(pim_, Calib().body_from_wheel, Calib().baseline_m);
+  const double worst_scaled = test::CheckCostFunctionJacobians(scaled, {pi, pj, c}, {&se3, &se3, nullptr}, 1e-5);
+  const double* p[3] = {pi.data(), pj.data(), c.data()};
+  const Eigen::Matrix<double, 6, 1> r0 = cost.RawResidual(p), r1 = scaled.RawResidual(p);
+  EXPECT_NEAR(r1(2), r0(2) * (Calib().baseline_m + c[2]) / Calib().baseline_m, 1e-12);
+  EXPECT_EQ(r1.tail<3>(), r0.tail<3>());
+  std::printf("wheel residual: worst relative Jacobian error %.2e (yaw scaled %.2e), planar prior %.2e\n", worst,
+              worst_scaled, worst_planar);
 }
 
 TEST_F(WheelResidualTest, CalibrationCorrectionExplainsARadiusError) {

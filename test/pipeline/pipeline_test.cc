@@ -333,7 +333,8 @@ TEST(PipelineFile, LoadReadsTheFileAndHashesIt) {
 TEST(PipelineFile, ShippedPipelinesLoad) {
   const fs::path src = InspectmapSourceDir();
   for (const char* f : {"pipelines/demo.yaml", "pipelines/tum_rgbd.yaml", "pipelines/kitti_mono.yaml",
-                        "pipelines/euroc_stereo.yaml", "pipelines/euroc_vio.yaml"}) {
+                        "pipelines/euroc_stereo.yaml", "pipelines/euroc_vio.yaml",
+                        "pipelines/inspection_wvslam.yaml"}) {
     const Pipeline p = LoadPipeline(src / f);
     EXPECT_FALSE(p.stages.empty()) << f;
     EXPECT_EQ(p.stages.back().command, "report") << f;
@@ -348,7 +349,7 @@ TEST(PipelineFile, ShippedPipelinesLoad) {
             eval.end());
   // The TUM, KITTI and EuRoC pipelines need --dataset.
   for (const char* f : {"pipelines/tum_rgbd.yaml", "pipelines/kitti_mono.yaml", "pipelines/euroc_stereo.yaml",
-                        "pipelines/euroc_vio.yaml"})
+                        "pipelines/euroc_vio.yaml", "pipelines/inspection_wvslam.yaml"})
     EXPECT_THROW(ResolvePipeline(LoadPipeline(src / f), s), InputError) << f;
   // The KITTI pipeline evaluates with Sim(3) and the sequence's times.
   TempDir seq;
@@ -358,6 +359,17 @@ TEST(PipelineFile, ShippedPipelinesLoad) {
   const auto& keval = kitti.Find("eval")->argv;
   EXPECT_NE(std::find(keval.begin(), keval.end(), "sim3"), keval.end());
   EXPECT_NE(std::find(keval.begin(), keval.end(), (seq.path() / "times.txt").string()), keval.end());
+  // The inspection pipeline tracks with the visual-wheel system and evaluates against the
+  // run's own ground truth.
+  fs::create_directories(seq.path() / "mav0/state_groundtruth_estimate0");
+  WriteText(seq.path() / "mav0/state_groundtruth_estimate0/data.csv", "0,0,0,0,1,0,0,0\n");
+  const ResolvedPipeline wv = ResolvePipeline(LoadPipeline(src / "pipelines/inspection_wvslam.yaml"), s);
+  const auto& track = wv.Find("track")->argv;
+  EXPECT_NE(std::find(track.begin(), track.end(), "wheel-rgbd"), track.end());
+  const auto& weval = wv.Find("eval")->argv;
+  EXPECT_NE(std::find(weval.begin(), weval.end(),
+                      seq.path().string() + "/mav0/state_groundtruth_estimate0/data.csv"),
+            weval.end());
 }
 
 }  // namespace

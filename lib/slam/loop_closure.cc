@@ -1,0 +1,113 @@
+// Loop closure: candidates and the pose-graph correction (see loop_closure.h).
+#include "slam/loop_closure.h"
+
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <memory>
+
+#include "optim/pose_manifold.h"
+#include "optim/relative_pose_residual.h"
+
+namespace inspectmap::slam {
+
+std::vector<int64_t> LoopCandidates(const WorkingMap& map, int64_t kf_id, const LoopOptions& o) {
+  const Keyframe& kf = map.keyframes.at(kf_id);
+  const Eigen::Vector3d c = kf.T_wc.translation();
+  const Eigen::Vector3d axis = kf.T_wc.rotation() * Eigen::Vector3d::UnitZ();
+  const double cos_max = std::cos(o.max_view_angle_deg * M_PI / 180.0);
+  const TimeNs min_gap_ns = static_cast<TimeNs>(o.min_time_gap_s * 1e9);
+  std::vector<std::pair<double, int64_t>> found;
+  for (const auto& [id, other] : map.keyframes) {
+    if (id > kf_id - o.min_keyframe_gap) break;  // ids grow with time
+    if (kf.t_ns - other.t_ns < min_gap_ns || kf.covisible.count(id)) continue;
+    const double d = (other.T_wc.translation() - c).norm();
+    if (d > o.search_radius_m) continue;
+    if ((other.T_wc.rotation() * Eigen::Vector3d::UnitZ()).dot(axis) < cos_max) continue;
+    found.emplace_back(d, id);
+  }
+  std::sort(found.begin(), found.end());
+  std::vector<int64_t> out;
+  for (const auto& [d, id] : found) {
+    if (static_cast<int>(out.size()) >= o.max_candidates) break;
+    out.push_back(id);
+  }
+  return out;
+}
+
+LoopCorrection CorrectLoop(int64_t kf_id, int64_t loop_kf, const SE3& T_wc_corrected, const LoopOptions& o,
+                           WorkingMap* map) {
+  LoopCorrection out;
+  const SE3 before = map->keyframes.at(kf_id).T_wc;
+  const SE3 correction = T_wc_corrected * before.inverse();  // world correction at kf_id
+  out.translation_m = (T_wc_corrected.translation() - before.translation()).norm();
+  out.rotation_deg = correction.rotation().Log().norm() * 180.0 / M_PI;
+
+  // Measurements: the relative poses before the correction.
+  std::map<int64_t, SE3> old_pose;
+  for (const auto& [id, kf] : map->keyframes) old_pose[id] = kf.T_wc;
+  struct Edge {
+    int64_t a, b;
+    SE3 a_from_b;
+    double weight;
+  };
+  std::vector<Edge> edges;
+  int64_t previous = -1;
+  for (const auto& [id, kf] : map->keyframes) {
+    if (previous >= 0) edges.push_back({previous, id, old_pose[previous].inverse() * kf.T_wc, 1.0});
+    previous = id;
+    for (const auto& [other, n] : kf.covisible)
+      if (other < id && n >= o.covisibility_edge_min && map->keyframes.count(other))
+        edges.push_back({other, id, old_pose[other].inverse() * kf.T_wc, 1.0});
+  }
+  edges.push_back({loop_kf, kf_id, old_pose[loop_kf].inverse() * T_wc_corrected, o.loop_edge_weight});
+
+  // Initial values: the correction spread along the chain after the old keyframe.
+  const SE3::Tangent xi = correction.Log();
+  const double span = static_cast<double>(std::max<int64_t>(1, kf_id - loop_kf));
+  std::map<int64_t, std::array<double, 7>> params;
+  for (const auto& [id, kf] : map->keyframes) {
+    SE3 T = kf.T_wc;
+    if (id > loop_kf) T = SE3::Exp(xi * (std::min(1.0, static_cast<double>(id - loop_kf) / span))) * T;
+    PoseToParams(T, params[id].data());
+  }
+  ceres::Problem::Options po;
+  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  SE3Manifold manifold;
+  for (auto& [id, p] : params) problem.AddParameterBlock(p.data(), 7, &manifold);
+  problem.SetParameterBlockConstant(params.begin()->second.data());
+  for (const Edge& e : edges) {
+    const Eigen::Matrix<double, 6, 6> info = e.weight * Eigen::Matrix<double, 6, 6>::Identity();
+    problem.AddResidualBlock(new RelativePoseResidual(e.a_from_b, info), nullptr, params[e.a].data(),
+                             params[e.b].data());
+  }
+  out.edges = static_cast<int>(edges.size());
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  so.max_num_iterations = 20;
+  so.num_threads = 1;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+
+  // Keyframes and their landmarks.
+  std::map<int64_t, SE3> moved;  // new_from_old world transform per keyframe
+  for (auto& [id, kf] : map->keyframes) {
+    const SE3 T = PoseFromParams(params[id].data());
+    moved[id] = T * old_pose[id].inverse();
+    if ((T.translation() - kf.T_wc.translation()).norm() > 1e-9) ++out.keyframes_moved;
+    kf.T_wc = T;
+    // A dense depth constraint is a measurement: it stays.
+  }
+  for (auto& [lid, lm] : map->landmarks) {
+    auto it = moved.find(lm.reference_keyframe);
+    if (it != moved.end()) lm.p_w = it->second * lm.p_w;
+  }
+  return out;
+}
+
+}  // namespace inspectmap::slam

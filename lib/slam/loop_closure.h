@@ -1,0 +1,41 @@
+// Loop closure of the keyframe core (slam.loop, see LoopOptions): the geometric part,
+// candidate selection and the SE(3) pose-graph correction. The tracker verifies a
+// candidate (descriptor matching, PnP, projection of the old local map) and fuses the
+// landmarks; see keyframe_tracker.cc.
+//
+// Written for inspectmap (ORB-SLAM's loop closing without its bag of words and Sim(3):
+// the systems that use it have metric poses; issue 18 adds place recognition).
+#pragma once
+
+#include <vector>
+
+#include "geometry/se3.h"
+#include "slam/slam_options.h"
+#include "slam/working_map.h"
+
+namespace inspectmap::slam {
+
+// Older keyframes that may close a loop with `kf_id`: at least min_keyframe_gap keyframes
+// and min_time_gap_s older, not covisible with it, within search_radius_m of its
+// position and looking the same way (optical axes within max_view_angle_deg); nearest
+// first, at most max_candidates.
+std::vector<int64_t> LoopCandidates(const WorkingMap& map, int64_t kf_id, const LoopOptions& options);
+
+struct LoopCorrection {
+  int keyframes_moved = 0;
+  int edges = 0;
+  double translation_m = 0;  // of the current keyframe
+  double rotation_deg = 0;
+};
+
+// Corrects the map for a loop between `kf_id` (the newest keyframe) and `loop_kf`, where
+// `T_wc_corrected` is kf_id's pose in loop_kf's frame of the map. The keyframes after
+// loop_kf start from the correction spread along the chain; an SE(3) pose graph
+// (temporal edges, covisibility edges with >= covisibility_edge_min shared landmarks,
+// all from the current relative poses, and the loop edge weighted loop_edge_weight)
+// with the first keyframe fixed then settles them; each landmark moves with the
+// keyframe that created it.
+LoopCorrection CorrectLoop(int64_t kf_id, int64_t loop_kf, const SE3& T_wc_corrected, const LoopOptions& options,
+                           WorkingMap* map);
+
+}  // namespace inspectmap::slam
