@@ -217,6 +217,7 @@ struct KeyframeTracker::Impl {
     t.nominal = *setup.wheel_calibration;
     t.calibration = &wheel_calib;
     t.estimate_calibration = estimate && options.wheel.online_calibration;
+    t.hold_mean_radius = mono();
     t.calibration_covariance = covariance;
     return t;
   }

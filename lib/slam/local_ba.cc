@@ -40,6 +40,24 @@ class CalibrationPrior final : public ceres::SizedCostFunction<3, 3> {
   Eigen::Vector3d inv_sigma_;
 };
 
+// Holds the mean relative radius correction (c_l / r_l + c_r / r_r) / 2 at zero.
+class MeanRadiusPrior final : public ceres::SizedCostFunction<1, 3> {
+ public:
+  MeanRadiusPrior(double r_l, double r_r, double sigma) : a_(0.5 / (r_l * sigma)), b_(0.5 / (r_r * sigma)) {}
+  bool Evaluate(double const* const* p, double* r, double** j) const override {
+    r[0] = a_ * p[0][0] + b_ * p[0][1];
+    if (j && j[0]) {
+      j[0][0] = a_;
+      j[0][1] = b_;
+      j[0][2] = 0;
+    }
+    return true;
+  }
+
+ private:
+  double a_, b_;
+};
+
 // The whitened squared error of keyframe `kf`'s wheel factor (not inflated).
 double WheelChi2(const Keyframe& kf, const SE3& camera_from_wheel, const double* pose_prev,
                  const double* pose, const double* calib) {
@@ -189,6 +207,10 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
         wheel_costs.emplace_back(new CalibrationPrior(
             wo.calibration_prior_rel * Eigen::Vector3d(c.radius_left_m, c.radius_right_m, c.baseline_m)));
         problem.AddResidualBlock(wheel_costs.back().get(), nullptr, calib.data());
+        if (wheel->hold_mean_radius) {
+          wheel_costs.emplace_back(new MeanRadiusPrior(c.radius_left_m, c.radius_right_m, 1e-5));
+          problem.AddResidualBlock(wheel_costs.back().get(), nullptr, calib.data());
+        }
       } else {
         problem.SetParameterBlockConstant(calib.data());
       }

@@ -37,6 +37,10 @@ struct WheelBaTerms {
   WheelCalibration nominal;
   Eigen::Vector3d* calibration = nullptr;  // in/out
   bool estimate_calibration = false;
+  // Monocular: the map's scale comes from the wheels, so the radii's common scale is not
+  // observable (only their ratio and the baseline): hold the mean relative radius
+  // correction at zero.
+  bool hold_mean_radius = false;
   // Out (global BA): the calibration's covariance [m^2]; NaN if it could not be computed.
   Eigen::Matrix3d* calibration_covariance = nullptr;
 };

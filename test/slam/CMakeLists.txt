@@ -13,6 +13,6 @@ inspectmap_test(slam mono SOURCES mono_test.cc
                      inspectmap_test_support opencv_imgcodecs opencv_core)
 target_compile_definitions(test_slam_mono PRIVATE INSPECTMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 inspectmap_test(slam wheel SOURCES wheel_test.cc
-                DEPS inspectmap::slam inspectmap::eval inspectmap::sim inspectmap::io
+                DEPS inspectmap::slam inspectmap::baselines inspectmap::eval inspectmap::sim inspectmap::io
                      inspectmap_test_support opencv_imgcodecs opencv_core)
 target_compile_definitions(test_slam_wheel PRIVATE INSPECTMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -14,6 +14,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "baselines/wheel_odometry.h"
 #include "eval/evaluate.h"
 #include "io/dataset.h"
 #include "io/trajectory.h"
@@ -40,8 +41,8 @@ bool Logged(const SlamRunResult& r, const std::string& what) {
   return false;
 }
 
-// 12.5 s of the corridor robot at 10 Hz: 1 s still, 5 m ahead, a 180 deg turn in place,
-// 3 m back. Rendered once.
+// 12.5 s of the corridor robot at 10 Hz: 1 s still, 3 m ahead, a 180 deg turn in place,
+// 1.3 m back (4.25 m driven). Rendered once.
 class SimulatedCorridor : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -102,6 +103,19 @@ TEST_F(SimulatedCorridor, WheelsLowerTheRgbdError) {
   EXPECT_TRUE(std::isfinite(fused.wheel.covariance(0, 0)));
   EXPECT_GT(fused.wheel.covariance(0, 0), 0);
   EXPECT_TRUE(Logged(fused, "wheel calibration: radius left"));
+}
+
+TEST_F(SimulatedCorridor, WheelDeadReckoningDriftsWhereTheFusionDoesNot) {
+  const auto ds = OpenDataset(Run());
+  const WheelOdometryRun wheels = RunWheelOdometry(*ds);
+  EXPECT_EQ(wheels.covered, wheels.stamps);
+  EXPECT_NEAR(wheels.distance_m, 4.25, 0.05);  // measured 4.250 (the radii are within 0.4 %)
+  EvalOptions eo;
+  eo.align = "se3";
+  const double a_wheels = Evaluate(GroundTruth(), wheels.trajectory, eo).ate_trans_m.rmse;
+  const double a_fused = Ate(GroundTruth(), Track(Run(), "wheel-rgbd"));
+  std::printf("corridor 12.5 s: wheel dead reckoning %.4f m, wheel-rgbd %.4f m\n", a_wheels, a_fused);
+  EXPECT_LT(a_fused, 0.5 * a_wheels);
 }
 
 TEST_F(SimulatedCorridor, Deterministic) {
