@@ -103,5 +103,31 @@ TEST(TrackCli, VioOnTheRealV101SliceAndNoImuIsExit2) {
   EXPECT_FALSE(fs::exists(tmp / "k"));
 }
 
+// The visual-wheel system on a data set without wheels runs visual only (logged, exit 0);
+// unknown wheel systems and a wheel baseline without wheels are one line and exit 2.
+TEST(TrackCli, WheelSystemWithoutWheelsAndBadWheelInput) {
+  IM_REQUIRE_SHARED_DATA("tum/rgbd_dataset_freiburg1_xyz");
+  test::TempDir tmp;
+  const std::string ds = test::Shared("tum/rgbd_dataset_freiburg1_xyz");
+  const auto r = RunCli("track --quiet --system wheel-rgbd --dataset " + ds + " --config " +
+                        std::string(INSPECTMAP_SOURCE_DIR) + "/configs/slam/tum_fr1.yaml --out " + (tmp / "w").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("wheel-rgbd: tracked 32 of 32"), std::string::npos) << r.out;
+  EXPECT_NE(test::ReadText(tmp / "w/log.txt").find("no wheel stream (wheel0/): the run is visual only"),
+            std::string::npos);
+  const std::string summary = test::ReadText(tmp / "w/summary.json");
+  EXPECT_NE(summary.find("\"system\": \"wheel-rgbd\""), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"used\": false"), std::string::npos) << summary;
+  const auto bad = RunCli("track --system wheel-lidar --dataset " + ds + " --out " + (tmp / "b").string());
+  EXPECT_EQ(bad.code, 2) << bad.out;
+  EXPECT_NE(bad.out.find("unknown system 'lidar'"), std::string::npos) << bad.out;
+  EXPECT_FALSE(fs::exists(tmp / "b"));
+  const auto odo = RunCli("baseline wheel-odometry --dataset " + ds + " --out " + (tmp / "o").string());
+  EXPECT_EQ(odo.code, 2) << odo.out;
+  EXPECT_NE(odo.out.find("no wheel stream"), std::string::npos) << odo.out;
+  EXPECT_EQ(odo.out.find("error:"), odo.out.rfind("error:")) << odo.out;
+  EXPECT_FALSE(fs::exists(tmp / "o"));
+}
+
 }  // namespace
 }  // namespace inspectmap
