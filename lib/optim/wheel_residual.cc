@@ -17,10 +17,12 @@ using RowMajor3x7 = Eigen::Matrix<double, 3, 7, Eigen::RowMajor>;
 
 }  // namespace
 
-WheelResidual::WheelResidual(const PreintegratedWheel& pim, const SE3& body_from_wheel, double nominal_baseline_m)
+WheelResidual::WheelResidual(const PreintegratedWheel& pim, const SE3& body_from_wheel, double nominal_baseline_m,
+                             double baseline_min_turn_rad)
     : pim_(pim),
       body_from_wheel_(body_from_wheel),
       nominal_baseline_m_(nominal_baseline_m),
+      freeze_baseline_(baseline_min_turn_rad > 0 && std::abs(pim.delta_R.Log().z()) < baseline_min_turn_rad),
       wheel_from_body_adjoint_(body_from_wheel.inverse().Adjoint()) {
   const Eigen::LLT<Matrix6d> llt(pim.covariance);
   if (!pim.covariance.allFinite() || llt.info() != Eigen::Success)
@@ -33,7 +35,8 @@ Eigen::Matrix<double, 6, 1> WheelResidual::RawResidual(double const* const* para
                                                        Jacobians* jac) const {
   const SE3 T_i = PoseFromParams(parameters[0]) * body_from_wheel_;
   const SE3 T_j = PoseFromParams(parameters[1]) * body_from_wheel_;
-  const Eigen::Map<const Eigen::Vector3d> c(parameters[2]);
+  Eigen::Vector3d c = Eigen::Map<const Eigen::Vector3d>(parameters[2]);
+  if (freeze_baseline_) c.z() = pim_.calibration_correction.z();
   const Eigen::Vector3d dc = c - pim_.calibration_correction;
   const Eigen::Matrix3d dR_dc = pim_.dR_dc();
   const SO3 dR_c = pim_.delta_R * SO3::Exp(dR_dc * dc);
@@ -62,6 +65,7 @@ Eigen::Matrix<double, 6, 1> WheelResidual::RawResidual(double const* const* para
   jac->pose_j = Jj * wheel_from_body_adjoint_;
   jac->calib.topRows<3>() = -Jl_inv * SO3::RightJacobian(dR_dc * dc) * dR_dc;
   jac->calib.bottomRows<3>() = -pim_.dp_dc();
+  if (freeze_baseline_) jac->calib.col(2).setZero();
   if (nominal_baseline_m_ > 0) {
     // Yaw error in rim-distance units (see the constructor): r_z' = (b / b_lin) r_z.
     const double b_lin = nominal_baseline_m_ + pim_.calibration_correction.z();
@@ -71,7 +75,7 @@ Eigen::Matrix<double, 6, 1> WheelResidual::RawResidual(double const* const* para
     jac->pose_i.row(2) *= scale;
     jac->pose_j.row(2) *= scale;
     jac->calib.row(2) *= scale;
-    jac->calib(2, 2) += r_z / b_lin;
+    if (!freeze_baseline_) jac->calib(2, 2) += r_z / b_lin;
   }
   return r;
 }

@@ -42,7 +42,13 @@ class WheelResidual final : public ceres::SizedCostFunction<6, 7, 7, 3> {
   // errors-in-variables bias of sum(n^2) / (b sum(yaw^2)): 0.535 m for a true 0.51 m on
   // the simulated corridor run). The scaled error is the rim-distance error whitened, as
   // the noise is made, and unbiased. Leave it 0 when the calibration stays constant.
-  WheelResidual(const PreintegratedWheel& pim, const SE3& body_from_wheel, double nominal_baseline_m = 0.0);
+  //
+  // baseline_min_turn_rad > 0: a delta that turns less than this leaves the baseline
+  // correction out (its Jacobian is zero): such an interval observes the baseline only
+  // through its noise, which pulls the estimate the same way through the lateral
+  // position as through the yaw.
+  WheelResidual(const PreintegratedWheel& pim, const SE3& body_from_wheel, double nominal_baseline_m = 0.0,
+                double baseline_min_turn_rad = 0.0);
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
@@ -54,6 +60,7 @@ class WheelResidual final : public ceres::SizedCostFunction<6, 7, 7, 3> {
   PreintegratedWheel pim_;
   SE3 body_from_wheel_;
   double nominal_baseline_m_ = 0.0;
+  bool freeze_baseline_ = false;
   SE3::Matrix6d wheel_from_body_adjoint_;
   Matrix6d sqrt_information_;
 };

@@ -93,6 +93,7 @@ void WheelFusionOptions::Check() const {
   CheckOption(std::isfinite(calibration_prior_rel) && calibration_prior_rel > 0, "wheel.calibration_prior_rel",
               "must be finite and > 0");
   CheckOption(temporal_keyframes >= 0, "wheel.temporal_keyframes", "must be >= 0");
+  CheckOption(finite_nonneg(baseline_min_turn_rad), "wheel.baseline_min_turn_rad", "must be finite and >= 0");
   CheckOption(std::isfinite(slip_chi2) && slip_chi2 > 0, "wheel.slip_chi2", "must be finite and > 0");
   CheckOption(std::isfinite(slip_inflation) && slip_inflation >= 1, "wheel.slip_inflation", "must be >= 1");
   CheckOption(finite_nonneg(max_wheel_only_s), "wheel.max_wheel_only_s", "must be finite and >= 0");

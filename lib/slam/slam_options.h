@@ -220,6 +220,9 @@ struct WheelFusionOptions {
   bool online_calibration = true;
   // Prior on the calibration corrections: sigma as a share of the nominal value [-].
   double calibration_prior_rel = 0.05;
+  // Wheel factors turning less than this leave the baseline out of the estimate: they
+  // observe it only through their noise (optim/wheel_residual.h) [rad].
+  double baseline_min_turn_rad = 0.2;
   // Keyframes the wheel-system local BA optimises along time (besides the covisible ones) [-].
   int temporal_keyframes = 10;
   // A wheel factor whose whitened squared error exceeds this after a BA is a slip: its
@@ -245,6 +248,8 @@ struct WheelFusionOptions {
             "estimate the wheel radii and baseline in the local and final BA");
     v.Field("calibration_prior_rel", &calibration_prior_rel,
             "prior sigma of the calibration corrections, share of the nominal value");
+    v.Field("baseline_min_turn_rad", &baseline_min_turn_rad,
+            "wheel factors turning less leave the baseline out of the estimate [rad] (0 = none)");
     v.Field("temporal_keyframes", &temporal_keyframes,
             "keyframes the local BA optimises along time besides the covisible ones");
     v.Field("slip_chi2", &slip_chi2, "a wheel factor beyond this whitened squared error is a slip");

@@ -80,6 +80,15 @@ TEST_F(WheelResidualTest, AnalyticJacobiansMatchNumericThroughManifold) {
   const Eigen::Matrix<double, 6, 1> r0 = cost.RawResidual(p), r1 = scaled.RawResidual(p);
   EXPECT_NEAR(r1(2), r0(2) * (Calib().baseline_m + c[2]) / Calib().baseline_m, 1e-12);
   EXPECT_EQ(r1.tail<3>(), r0.tail<3>());
+  // A delta that turns less than the threshold leaves the baseline out: zero column,
+  // Jacobians still exact.
+  const WheelResidual frozen(pim_, Calib().body_from_wheel, Calib().baseline_m, 10.0);
+  const double worst_frozen = test::CheckCostFunctionJacobians(frozen, {pi, pj, c}, {&se3, &se3, nullptr}, 1e-5);
+  EXPECT_LT(worst_frozen, 1e-5);
+  std::vector<double> c2 = c;
+  c2[2] += 0.05;
+  const double* p2[3] = {pi.data(), pj.data(), c2.data()};
+  EXPECT_EQ(frozen.RawResidual(p), frozen.RawResidual(p2));
   std::printf("wheel residual: worst relative Jacobian error %.2e (yaw scaled %.2e), planar prior %.2e\n", worst,
               worst_scaled, worst_planar);
 }
