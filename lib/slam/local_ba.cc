@@ -111,6 +111,13 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
   std::map<int64_t, std::array<double, 7>> poses;
   for (int64_t id : local) PoseToParams(map->keyframes.at(id).T_wc, poses[id].data());
   for (int64_t id : fixed) PoseToParams(map->keyframes.at(id).T_wc, poses[id].data());
+  // The floor plane's anchor: the first keyframe (fixed) for the global planar prior.
+  const bool planar_global = wheel && wheel->calibration && wheel->options->planar_global_sigma_z_m > 0 &&
+                             wheel->options->planar_global_sigma_tilt_rad > 0;
+  if (planar_global && !poses.count(first_kf)) {
+    PoseToParams(map->keyframes.at(first_kf).T_wc, poses[first_kf].data());
+    fixed.insert(first_kf);
+  }
   std::map<int64_t, std::array<double, 3>> points;
   for (int64_t lm : landmark_set) {
     const Eigen::Vector3d& p = map->landmarks.at(lm).p_w;
@@ -202,6 +209,16 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
         }
         any = true;
         ++n;
+      }
+      // The floor is one plane: each free keyframe's wheel frame stays at the first
+      // one's height and tilt (SE(2)-XYZ), within planar_global_sigma_*.
+      if (planar_global) {
+        for (auto& [id, p] : poses) {
+          if (id == first_kf || !local_set.count(id) || fixed.count(id)) continue;
+          wheel_costs.emplace_back(new PlanarMotionResidual(wheel->camera_from_wheel, wo.planar_global_sigma_z_m,
+                                                            wo.planar_global_sigma_tilt_rad));
+          problem.AddResidualBlock(wheel_costs.back().get(), nullptr, poses[first_kf].data(), p.data());
+        }
       }
       if (any && wheel->estimate_calibration) {
         const WheelCalibration& c = wheel->nominal;

@@ -92,6 +92,8 @@ void WheelFusionOptions::Check() const {
               "wheel.planar_sigma_z_m", "planar_sigma_z_m and planar_sigma_tilt_rad must be finite and >= 0");
   CheckOption(std::isfinite(calibration_prior_rel) && calibration_prior_rel > 0, "wheel.calibration_prior_rel",
               "must be finite and > 0");
+  CheckOption(finite_nonneg(planar_global_sigma_z_m) && finite_nonneg(planar_global_sigma_tilt_rad),
+              "wheel.planar_global_sigma_z_m", "planar_global_sigma_z_m and planar_global_sigma_tilt_rad must be finite and >= 0");
   CheckOption(temporal_keyframes >= 0, "wheel.temporal_keyframes", "must be >= 0");
   CheckOption(finite_nonneg(baseline_min_turn_rad), "wheel.baseline_min_turn_rad", "must be finite and >= 0");
   CheckOption(std::isfinite(slip_chi2) && slip_chi2 > 0, "wheel.slip_chi2", "must be finite and > 0");

@@ -214,6 +214,10 @@ struct WheelFusionOptions {
   // [rad] of the wheel frame; a non-flat floor wants larger values; 0 = no prior.
   double planar_sigma_z_m = 0.02;
   double planar_sigma_tilt_rad = 0.01;
+  // The floor as one plane (SE(2)-XYZ): each keyframe's wheel frame keeps the first
+  // keyframe's height [m] and tilt [rad] within these; 0 = off (ramps, several floors).
+  double planar_global_sigma_z_m = 0.05;
+  double planar_global_sigma_tilt_rad = 0.02;
   // The wheel delta as a prior in the motion-only solve (else only the prediction).
   bool motion_prior = true;
   // Estimate the left/right radius and baseline corrections in the local and final BA.
@@ -243,6 +247,10 @@ struct WheelFusionOptions {
             "planar prior between consecutive keyframes: height change [m] (0 = no prior)");
     v.Field("planar_sigma_tilt_rad", &planar_sigma_tilt_rad,
             "planar prior: tilt of the wheel frame [rad] (0 = no prior)");
+    v.Field("planar_global_sigma_z_m", &planar_global_sigma_z_m,
+            "one floor plane: each keyframe's height above the first's [m] (0 = off)");
+    v.Field("planar_global_sigma_tilt_rad", &planar_global_sigma_tilt_rad,
+            "one floor plane: each keyframe's tilt against the first's [rad] (0 = off)");
     v.Field("motion_prior", &motion_prior, "the wheel delta as a prior in the motion-only solve");
     v.Field("online_calibration", &online_calibration,
             "estimate the wheel radii and baseline in the local and final BA");

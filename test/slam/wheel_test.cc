@@ -99,6 +99,11 @@ TEST_F(SimulatedCorridor, WheelsLowerTheRgbdError) {
               a_fused, fused.wheel_nominal.baseline_m + fused.wheel.correction[2]);
   EXPECT_LT(a_fused, 0.006);  // measured 0.0040 (rgbd 0.0061)
   EXPECT_LT(a_fused, a_visual);
+  // One floor plane: the body stays at its start height (world = the first body frame).
+  double z_max = 0;
+  for (const StampedPose& p : fused.trajectory) z_max = std::max(z_max, std::abs(p.T_wc.translation().z()));
+  std::printf("wheel-rgbd largest height change %.4f m\n", z_max);
+  EXPECT_LT(z_max, 0.01);
   // The calibration's uncertainty comes from the final BA.
   EXPECT_TRUE(std::isfinite(fused.wheel.covariance(0, 0)));
   EXPECT_GT(fused.wheel.covariance(0, 0), 0);
