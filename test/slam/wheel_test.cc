@@ -231,6 +231,35 @@ TEST_F(SimulatedCorridor, UnsortedWheelStampsAndMissingCalibrationKeysAreInputEr
   }
 }
 
+// A robot that stands for a minute: the wheels read zero (noise only) and the pose must
+// not drift. 320x240 at 5 Hz keeps the rendering short (~40 s).
+TEST(WheelSystem, StandingStillForAMinuteDoesNotDrift) {
+  test::TempDir tmp;
+  sim::ScenarioOptions o = sim::LoadScenario(SourceDir() / "configs/sim/corridor_robot.yaml");
+  o.trajectory.drive = {0, 0, 60, 0.5, 0, 2, 0, 0, 1};
+  o.duration_s = 63;
+  o.camera.rate_hz = 5;
+  o.camera.width = 320;
+  o.camera.height = 240;
+  o.camera.intrinsics = {200, 200, 159.5, 119.5};
+  sim::Simulate(o, tmp.path() / "run");
+  const auto ds = OpenDataset(tmp.path() / "run");
+  const SlamRunResult r = RunSlam(*ds, SlamRunOptions::ForSystem(DepthSource::kDepthImage, true));
+  EXPECT_EQ(r.lost, 0);
+  ASSERT_GT(r.trajectory.size(), 300u);
+  const TimeNs t0 = r.trajectory.front().t_ns;
+  double still_max = 0;
+  for (const StampedPose& p : r.trajectory)
+    if (p.t_ns - t0 < 59 * kNsPerSecond) still_max = std::max(still_max, p.T_wc.translation().norm());
+  const SlamRunResult v = RunSlam(*ds, SlamRunOptions::ForSystem(DepthSource::kDepthImage, false));
+  double visual_max = 0;
+  for (const StampedPose& p : v.trajectory)
+    if (p.t_ns - t0 < 59 * kNsPerSecond) visual_max = std::max(visual_max, p.T_wc.translation().norm());
+  std::printf("standing 60 s: largest displacement %.5f m (camera alone %.5f m)\n", still_max, visual_max);
+  EXPECT_LT(still_max, 0.006);  // measured 0.0044 m, millimetre jitter that does not grow (camera alone 0.0046)
+  EXPECT_LT(still_max, 1.2 * visual_max);
+}
+
 TEST(WheelSystem, UnknownSystemNamesAreRejected) {
   SlamRunOptions o;
   o.system = "wheel-auto";
