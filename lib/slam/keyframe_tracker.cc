@@ -210,6 +210,14 @@ struct KeyframeTracker::Impl {
     return camera_from_wheel * pim.CorrectedDelta(wheel_calib) * camera_from_wheel.inverse();
   }
 
+  // A bundle adjustment of the whole map, with the wheel terms in the wheel systems
+  // (`covariance`: where the calibration's covariance goes, if wanted).
+  slam::LocalBaStats GlobalBa(int iterations, Eigen::Matrix3d* covariance = nullptr) {
+    slam::WheelBaTerms terms;
+    if (wheels()) terms = WheelTerms(true, covariance);
+    return slam::GlobalBundleAdjust(model, options, iterations, &map, wheels() ? &terms : nullptr);
+  }
+
   slam::WheelBaTerms WheelTerms(bool estimate, Eigen::Matrix3d* covariance) {
     slam::WheelBaTerms t;
     t.options = &options.wheel;
@@ -593,17 +601,11 @@ struct KeyframeTracker::Impl {
     return inliers;
   }
 
-  // Pose from landmarks of the recent keyframes: descriptor matching + PnP-RANSAC.
-  bool Relocalise(Frame& f) {
-    std::vector<int64_t> ids;
-    std::set<int64_t> seen;
-    int taken = 0;
-    for (auto it = map.keyframes.rbegin();
-         it != map.keyframes.rend() && taken < options.tracking.relocalisation_keyframes;
-         ++it, ++taken)
-      for (int64_t lm : it->second.point_ids)
-        if (lm >= 0 && map.landmarks.count(lm) && seen.insert(lm).second) ids.push_back(lm);
-    if (ids.size() < 10 || f.kps.size() < 10) return false;
+  // Matches f's descriptors to landmarks `ids` (ratio 0.8, mutual) and solves its pose by
+  // PnP-RANSAC (EPnP, 4 px): f.T_wc and f's matches become the PnP result and its
+  // inliers. False with fewer than `min_matches` matches or `min_inliers` inliers (f
+  // unchanged then).
+  bool MatchAndSolvePnp(Frame& f, const std::vector<int64_t>& ids, int min_matches, int min_inliers) const {
     cv::Mat train(static_cast<int>(ids.size()), 32, CV_8U);
     for (size_t k = 0; k < ids.size(); ++k)
       std::memcpy(train.ptr<uint8_t>(static_cast<int>(k)), map.landmarks.at(ids[k]).descriptor.data(), 32);
@@ -611,7 +613,7 @@ struct KeyframeTracker::Impl {
     mo.ratio = 0.8;
     mo.mutual = true;
     const std::vector<cv::DMatch> matches = MatchDescriptors(f.desc, train, mo);
-    if (matches.size() < 15) return false;
+    if (static_cast<int>(matches.size()) < min_matches) return false;
     std::vector<cv::Point3f> obj;
     std::vector<cv::Point2f> img;
     for (const cv::DMatch& m : matches) {
@@ -626,7 +628,7 @@ struct KeyframeTracker::Impl {
     const bool ok = cv::solvePnPRansac(obj, img, cv::Mat::eye(3, 3, CV_64F), cv::Mat(), rvec, tvec,
                                        false, 300, static_cast<float>(thr), 0.99, inliers,
                                        cv::SOLVEPNP_EPNP);
-    if (!ok || inliers.rows < 15) return false;
+    if (!ok || inliers.rows < min_inliers) return false;
     cv::Mat R;
     cv::Rodrigues(rvec, R);
     Eigen::Matrix3d R_cw;
@@ -640,6 +642,21 @@ struct KeyframeTracker::Impl {
       const cv::DMatch& m = matches[static_cast<size_t>(inliers.at<int>(r))];
       f.SetMatch(m.queryIdx, ids[m.trainIdx]);
     }
+    return true;
+  }
+
+  // Pose from landmarks of the recent keyframes: descriptor matching + PnP-RANSAC.
+  bool Relocalise(Frame& f) {
+    std::vector<int64_t> ids;
+    std::set<int64_t> seen;
+    int taken = 0;
+    for (auto it = map.keyframes.rbegin();
+         it != map.keyframes.rend() && taken < options.tracking.relocalisation_keyframes;
+         ++it, ++taken)
+      for (int64_t lm : it->second.point_ids)
+        if (lm >= 0 && map.landmarks.count(lm) && seen.insert(lm).second) ids.push_back(lm);
+    if (ids.size() < 10 || f.kps.size() < 10) return false;
+    if (!MatchAndSolvePnp(f, ids, 15, 15)) return false;
     const int n = OptimizePose(f);
     if (n < 15) return false;
     last_reloc_frame = f.index;
@@ -692,42 +709,8 @@ struct KeyframeTracker::Impl {
     for (int64_t cand : candidates) {
       const std::vector<int64_t> ids = LocalLandmarks(cand, 5);
       if (static_cast<int>(ids.size()) < lo.min_matches) continue;
-      cv::Mat train(static_cast<int>(ids.size()), 32, CV_8U);
-      for (size_t k = 0; k < ids.size(); ++k)
-        std::memcpy(train.ptr<uint8_t>(static_cast<int>(k)), map.landmarks.at(ids[k]).descriptor.data(), 32);
-      MatchOptions mo;
-      mo.ratio = 0.8;
-      mo.mutual = true;
-      const std::vector<cv::DMatch> matches = MatchDescriptors(f.desc, train, mo);
-      if (static_cast<int>(matches.size()) < lo.min_matches) continue;
-      std::vector<cv::Point3f> obj;
-      std::vector<cv::Point2f> img;
-      for (const cv::DMatch& m : matches) {
-        const Eigen::Vector3d& p = map.landmarks.at(ids[m.trainIdx]).p_w;
-        obj.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
-        const Eigen::Vector3d ray =
-            camera.Unproject(Eigen::Vector2d(f.kps[m.queryIdx].pt.x, f.kps[m.queryIdx].pt.y));
-        img.emplace_back(static_cast<float>(ray.x() / ray.z()), static_cast<float>(ray.y() / ray.z()));
-      }
-      cv::Mat rvec, tvec, inliers;
-      if (!cv::solvePnPRansac(obj, img, cv::Mat::eye(3, 3, CV_64F), cv::Mat(), rvec, tvec, false, 300,
-                              static_cast<float>(4.0 / camera.fx()), 0.99, inliers, cv::SOLVEPNP_EPNP) ||
-          inliers.rows < lo.min_inliers)
-        continue;
-      cv::Mat R;
-      cv::Rodrigues(rvec, R);
-      Eigen::Matrix3d R_cw;
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) R_cw(r, c) = R.at<double>(r, c);
       Frame g = f;  // the keyframe's frame, matched to the old map
-      g.T_wc = SE3(Eigen::Quaterniond(R_cw).normalized(),
-                   Eigen::Vector3d(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2)))
-                   .inverse();
-      g.ClearMatches();
-      for (int r = 0; r < inliers.rows; ++r) {
-        const cv::DMatch& m = matches[static_cast<size_t>(inliers.at<int>(r))];
-        g.SetMatch(m.queryIdx, ids[m.trainIdx]);
-      }
+      if (!MatchAndSolvePnp(g, ids, lo.min_matches, lo.min_inliers)) continue;
       if (OptimizePose(g) < lo.min_inliers) continue;
       // The old local map projected at the loop pose.
       for (size_t i = 0; i < g.point_ids.size(); ++i)
@@ -758,14 +741,7 @@ struct KeyframeTracker::Impl {
         if (t > cand + lo.min_keyframe_gap / 2) fused += FuseInto(t, old_ids);
       for (int64_t t : targets) map.UpdateCovisibility(t);
       map.UpdateCovisibility(cand);
-      if (lo.global_ba_iterations > 0) {
-        if (wheels()) {
-          slam::WheelBaTerms terms = WheelTerms(true, nullptr);
-          slam::GlobalBundleAdjust(model, options, lo.global_ba_iterations, &map, &terms);
-        } else {
-          slam::GlobalBundleAdjust(model, options, lo.global_ba_iterations, &map);
-        }
-      }
+      if (lo.global_ba_iterations > 0) GlobalBa(lo.global_ba_iterations);
       last_loop_kf = kf_id;
       ++loops;
       if (!res->note.empty()) res->note += "; ";
@@ -782,13 +758,7 @@ struct KeyframeTracker::Impl {
   // pose (after the motion model failed, e.g. when features return after a wheel-only span).
   bool TrackLocalMapFrom(Frame& f, const SE3& prediction) {
     if (reference_kf < 0 || !map.keyframes.count(reference_kf)) return false;
-    std::vector<int64_t> kfs = map.BestCovisible(reference_kf, options.tracking.local_keyframes);
-    kfs.insert(kfs.begin(), reference_kf);
-    std::vector<int64_t> ids;
-    std::set<int64_t> seen;
-    for (int64_t kf_id : kfs)
-      for (int64_t lm : map.keyframes.at(kf_id).point_ids)
-        if (lm >= 0 && map.landmarks.count(lm) && seen.insert(lm).second) ids.push_back(lm);
+    const std::vector<int64_t> ids = LocalLandmarks(reference_kf, options.tracking.local_keyframes);
     f.ClearMatches();
     f.T_wc = prediction;
     if (SearchByProjection(f, ids, options.tracking.last_frame_radius_px * 2, false) < options.tracking.min_matches)
@@ -873,7 +843,6 @@ struct KeyframeTracker::Impl {
         ++wheel_stats.wheel_factors;
       }
     }
-    kf.wheel_only = f.wheel_only;
     const int64_t kf_id = kf.id;
     map.keyframes.emplace(kf_id, std::move(kf));
     for (size_t i = 0; i < f.kps.size(); ++i) {
@@ -1564,14 +1533,9 @@ TrackState KeyframeTracker::state() const { return impl_->state; }
 void KeyframeTracker::Finish() {
   Impl& m = *impl_;
   if (m.options.mapping.final_ba_iterations <= 0) return;
-  if (m.wheels()) {
-    slam::WheelBaTerms terms = m.WheelTerms(true, &m.wheel_stats.covariance);
-    const slam::LocalBaStats st =
-        slam::GlobalBundleAdjust(m.model, m.options, m.options.mapping.final_ba_iterations, &m.map, &terms);
-    m.wheel_stats.slips += static_cast<int>(st.new_slips.size());
-  } else {
-    slam::GlobalBundleAdjust(m.model, m.options, m.options.mapping.final_ba_iterations, &m.map);
-  }
+  const slam::LocalBaStats st =
+      m.GlobalBa(m.options.mapping.final_ba_iterations, m.wheels() ? &m.wheel_stats.covariance : nullptr);
+  m.wheel_stats.slips += static_cast<int>(st.new_slips.size());
 }
 
 WheelReport KeyframeTracker::wheel_report() const {

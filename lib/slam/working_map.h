@@ -93,7 +93,6 @@ struct Keyframe {
   int64_t wheel_previous = -1;
   std::optional<PreintegratedWheel> wheel;
   bool wheel_slip = false;
-  bool wheel_only = false;  // posed by the wheels alone (vision had failed)
 };
 
 struct Landmark {
