@@ -625,10 +625,26 @@ VioFrameResult SlidingWindowVio::Process(const cv::Mat& gray, TimeNs t_ns) {
     const SO3 R_prev_now = Integrate(prev_image_t_ns_, t_ns, ImuBias{}).delta_R;
     cam_rotation = imu_from_camera_.rotation().inverse() * R_prev_now * imu_from_camera_.rotation();
   }
-  FrameFeatures feats = frontend_.Process(gray, t_ns, cam_rotation);
+  // The semi-direct front end aligns the previous image to this one on the points the
+  // window knows: their depths in the previous camera and the IMU's predicted motion.
+  std::optional<SemiDirectPrior> motion;
+  if (frontend_.semi_direct() && initialised_ && last->t_ns == prev_image_t_ns_) {
+    motion.emplace();
+    const SE3 last_from_world = CameraPose(*last).inverse();
+    const SE3 world_from_cam_now = predicted.world_from_imu * imu_from_camera_;
+    motion->cur_from_prev = world_from_cam_now.inverse() * CameraPose(*last);
+    for (const auto& [id, lm] : landmarks_) {
+      if (!lm.initialised || !lm.anchor || !last->obs.count(id)) continue;
+      const Eigen::Vector3d p =
+          last_from_world * (CameraPose(*lm.anchor) * (lm.anchor->obs.at(id).homogeneous() / lm.rho[0]));
+      if (p.z() > 0) motion->depth[id] = p.z();
+    }
+  }
+  FrameFeatures feats = frontend_.Process(gray, t_ns, cam_rotation, motion ? &*motion : nullptr);
   prev_image_t_ns_ = t_ns;
   out.ms_frontend = feats.ms;
   out.features = static_cast<int>(feats.features.size());
+  if (frontend_.semi_direct()) out.semi_direct = feats.semi_direct;
 
   if (!initialised_) {
     bool done = TryStillInit(t_ns, feats);

@@ -30,6 +30,7 @@
 #include <deque>
 #include <map>
 #include <memory>
+#include <optional>
 #include <opencv2/core.hpp>
 #include <span>
 #include <string>
@@ -61,6 +62,7 @@ struct VioFrameResult {
   int landmarks = 0;      // points in the window's problem
   int solver_iterations = 0;
   double ms_frontend = 0, ms_solve = 0, ms_marginalization = 0, ms_total = 0;
+  std::optional<SemiDirectStats> semi_direct;  // frontend.tracking = semi_direct
   std::string note;
 };
 

@@ -219,6 +219,33 @@ void WriteVioRun(const VioRunResult& r, const VioRunOptions& options, const std:
                        {"marginalization_mean", Mean(marg)},     {"total_mean", Mean(tot)},
                        {"total_median", Percentile(tot, 0.5)},    {"total_p95", Percentile(tot, 0.95)},
                        {"marginalization_per_keyframe_mean", Mean(r.marginalization_ms)}};
+  // The semi-direct front end's steps (frontend.tracking = semi_direct).
+  std::vector<double> sd_iter, sd_pyr, sd_align, sd_feat, sd_det, sd_points, sd_before, sd_after, sd_depth, sd_renewed;
+  int sd_frames = 0, sd_aligned = 0;
+  for (const VioFrameResult& f : r.frames) {
+    if (!f.semi_direct) continue;
+    const SemiDirectStats& s = *f.semi_direct;
+    ++sd_frames;
+    sd_pyr.push_back(s.ms_pyramid), sd_align.push_back(s.ms_alignment), sd_feat.push_back(s.ms_features);
+    sd_det.push_back(s.ms_detection), sd_depth.push_back(s.with_depth), sd_renewed.push_back(s.renewed);
+    if (!s.aligned) continue;
+    ++sd_aligned;
+    sd_points.push_back(s.alignment_points), sd_before.push_back(s.rms_before), sd_after.push_back(s.rms_after);
+    sd_iter.push_back(s.alignment_iterations);
+  }
+  if (sd_frames > 0)
+    j["semi_direct"] = {{"frames", sd_frames},
+                        {"aligned_frames", sd_aligned},
+                        {"alignment_points_mean", Mean(sd_points)},
+                        {"alignment_iterations_mean", Mean(sd_iter)},
+                        {"photometric_rms_before_mean", Mean(sd_before)},
+                        {"photometric_rms_after_mean", Mean(sd_after)},
+                        {"tracks_with_depth_mean", Mean(sd_depth)},
+                        {"references_renewed_mean", Mean(sd_renewed)},
+                        {"ms_pyramid_mean", Mean(sd_pyr)},
+                        {"ms_alignment_mean", Mean(sd_align)},
+                        {"ms_feature_alignment_mean", Mean(sd_feat)},
+                        {"ms_detection_mean", Mean(sd_det)}};
   j["wall_s"] = r.wall_s;
   WriteFileAtomic(dir / "summary.json", j.dump(2) + "\n");
   const std::string config = OptionsToYaml(options);

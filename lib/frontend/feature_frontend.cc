@@ -10,7 +10,10 @@
 
 namespace inspectmap {
 void FeatureFrontendOptions::Check() const {
+  CheckOption(tracking == "klt" || tracking == "semi_direct", "frontend.tracking",
+              "must be klt or semi_direct, not '" + tracking + "'");
   tracker.Check();
+  semi_direct.Check();
   CheckOption(ransac_threshold_px > 0, "frontend.ransac_threshold_px", "must be > 0");
   CheckOption(ransac_confidence > 0 && ransac_confidence < 1, "frontend.ransac_confidence",
               "must be in (0, 1)");
@@ -18,7 +21,10 @@ void FeatureFrontendOptions::Check() const {
 
 FeatureFrontend::FeatureFrontend(std::shared_ptr<const CameraModel> camera,
                                  const FeatureFrontendOptions& options)
-    : camera_(std::move(camera)), options_(options), tracker_((options.Check(), options.tracker)) {}
+    : camera_(std::move(camera)), options_(options), tracker_((options.Check(), options.tracker)) {
+  if (options_.tracking == "semi_direct")
+    semi_direct_ = std::make_unique<SemiDirectTracker>(camera_, options_.tracker, options_.semi_direct);
+}
 
 Eigen::Vector2d FeatureFrontend::Normalised(const cv::Point2f& p) const {
   const Eigen::Vector3d b = camera_->Unproject(Eigen::Vector2d(p.x, p.y));
@@ -26,7 +32,8 @@ Eigen::Vector2d FeatureFrontend::Normalised(const cv::Point2f& p) const {
 }
 
 FrameFeatures FeatureFrontend::Process(const cv::Mat& gray, TimeNs t_ns,
-                                       const std::optional<SO3>& camera_rotation) {
+                                       const std::optional<SO3>& camera_rotation,
+                                       const SemiDirectPrior* motion) {
   const auto start = std::chrono::steady_clock::now();
   FrameFeatures out;
   out.t_ns = t_ns;
@@ -34,12 +41,21 @@ FrameFeatures FeatureFrontend::Process(const cv::Mat& gray, TimeNs t_ns,
   // Points move as x_cur ~ K R_cur_prev K^-1 x_prev under a pure rotation.
   Eigen::Matrix3d H = Eigen::Matrix3d::Identity();
   if (camera_rotation) H = K * camera_rotation->matrix().transpose() * K.inverse();
-  const std::vector<PointTrack>& tracks =
-      options_.gyro_prediction && camera_rotation
-          ? tracker_.Track(gray, cv::Matx33d(H(0, 0), H(0, 1), H(0, 2), H(1, 0), H(1, 1), H(1, 2),
-                                             H(2, 0), H(2, 1), H(2, 2)))
-          : tracker_.Track(gray);
-  out.stats = tracker_.last_stats();
+  const std::vector<PointTrack>* tracks_ptr = nullptr;
+  if (semi_direct_) {
+    SemiDirectPrior prior = motion ? *motion : SemiDirectPrior{};
+    if (!prior.prev_from_cur_rotation && options_.gyro_prediction) prior.prev_from_cur_rotation = camera_rotation;
+    tracks_ptr = &semi_direct_->Track(gray, prior);
+    out.stats = semi_direct_->last_stats();
+    out.semi_direct = semi_direct_->last_semi_direct();
+  } else {
+    tracks_ptr = options_.gyro_prediction && camera_rotation
+                     ? &tracker_.Track(gray, cv::Matx33d(H(0, 0), H(0, 1), H(0, 2), H(1, 0), H(1, 1),
+                                                         H(1, 2), H(2, 0), H(2, 1), H(2, 2)))
+                     : &tracker_.Track(gray);
+    out.stats = tracker_.last_stats();
+  }
+  const std::vector<PointTrack>& tracks = *tracks_ptr;
 
   // Normalised coordinates; the old ones for RANSAC and flow.
   std::vector<Eigen::Vector2d> now(tracks.size()), before(tracks.size());
@@ -92,7 +108,10 @@ FrameFeatures FeatureFrontend::Process(const cv::Mat& gray, TimeNs t_ns,
       unrotated.push_back(camera_->fx() * (r.head<2>() / r.z() - now[i]).norm());
     }
   }
-  tracker_.RemoveTracks(drop);
+  if (semi_direct_)
+    semi_direct_->RemoveTracks(drop);
+  else
+    tracker_.RemoveTracks(drop);
   out.median_flow_px = Percentile(flow, 0.5);
   out.median_unrotated_flow_px = Percentile(unrotated, 0.5);
   out.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

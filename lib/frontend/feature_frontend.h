@@ -14,9 +14,12 @@
 #include <memory>
 #include <opencv2/core.hpp>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "features/point_tracker.h"
+#include "frontend/semi_direct_tracker.h"
+#include "geometry/se3.h"
 #include "geometry/so3.h"
 #include "sensors/camera.h"
 #include "util/options.h"
@@ -25,15 +28,21 @@
 namespace inspectmap {
 
 struct FeatureFrontendOptions {
+  // "klt" (pyramidal Lucas-Kanade frame to frame) or "semi_direct" (sparse image
+  // alignment + feature alignment against reference patches, semi_direct_tracker.h).
+  std::string tracking = "klt";
   PointTrackerOptions tracker{.max_tracks = 150,
                               .detection = {.min_threshold = 10, .min_distance_px = 30}};
+  SemiDirectOptions semi_direct;  // used when tracking = semi_direct
   bool gyro_prediction = true;     // start KLT at the gyro-rotated positions
   bool ransac = true;              // fundamental-matrix RANSAC on the tracks
   double ransac_threshold_px = 1.0;  // epipolar distance in undistorted pixels [px]
   double ransac_confidence = 0.99;   // [-]
 
   void Visit(OptionVisitor& v) {
+    v.Field("tracking", &tracking, "klt or semi_direct");
     v.Section("tracker", &tracker);
+    v.Section("semi_direct", &semi_direct);
     v.Field("gyro_prediction", &gyro_prediction, "start KLT at the gyro-rotated positions");
     v.Field("ransac", &ransac, "fundamental-matrix RANSAC on the tracks");
     v.Field("ransac_threshold_px", &ransac_threshold_px,
@@ -56,6 +65,7 @@ struct FrameFeatures {
   TimeNs t_ns = 0;
   std::vector<FeatureObservation> features;
   PointTrackerStats stats;
+  SemiDirectStats semi_direct;  // tracking = semi_direct only
   int ransac_outliers = 0;
   // Median displacement of the tracks from the previous frame, with and without the
   // gyro rotation removed [px] (still-scene detection).
@@ -71,9 +81,16 @@ class FeatureFrontend {
 
   // Tracks into `gray` (8-bit). `camera_rotation` is R_prev_cur (camera at the previous
   // frame from camera now), e.g. from the gyro; without it KLT starts at the old position.
-  FrameFeatures Process(const cv::Mat& gray, TimeNs t_ns, const std::optional<SO3>& camera_rotation);
+  // The semi-direct tracker also uses `motion` when given: the predicted camera motion
+  // cur_from_prev and the depths of tracks in the previous camera (KLT ignores it).
+  FrameFeatures Process(const cv::Mat& gray, TimeNs t_ns, const std::optional<SO3>& camera_rotation,
+                        const SemiDirectPrior* motion = nullptr);
   // Forgets all tracks (after a long visual loss).
-  void Reset() { tracker_.Reset(); }
+  void Reset() {
+    tracker_.Reset();
+    if (semi_direct_) semi_direct_->Reset();
+  }
+  bool semi_direct() const { return semi_direct_ != nullptr; }
   const CameraModel& camera() const { return *camera_; }
 
  private:
@@ -82,6 +99,7 @@ class FeatureFrontend {
   std::shared_ptr<const CameraModel> camera_;
   FeatureFrontendOptions options_;
   PointTracker tracker_;
+  std::unique_ptr<SemiDirectTracker> semi_direct_;  // tracking = semi_direct
 };
 
 }  // namespace inspectmap

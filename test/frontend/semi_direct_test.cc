@@ -1,0 +1,281 @@
+// The semi-direct front end (issue 16): sparse image alignment, feature alignment and the
+// tracker, on a real EuRoC frame warped by known motions (a textured plane seen by a
+// pinhole camera, so every warp is an exact homography), including exposure changes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "features/fast_grid.h"
+#include "frontend/direct_alignment.h"
+#include "frontend/feature_frontend.h"
+#include "frontend/semi_direct_tracker.h"
+#include "io/image_io.h"
+#include "support/test_support.h"
+
+namespace inspectmap {
+namespace {
+
+constexpr double kDepth = 2.5;  // the plane z = kDepth in the first camera [m]
+
+cv::Mat Base() {
+  const auto p = test::SharedDataDir() / "euroc/V1_01_easy_first95/mav0/cam0/data/1403715273262142976.png";
+  if (!std::filesystem::exists(p)) return {};
+  return LoadImage(p, ImageLoadMode::kGray);
+}
+
+std::shared_ptr<const CameraModel> Pinhole() {
+  return MakeCameraModel(CameraModelType::kPinhole, 752, 480, 458.0, 457.0, 367.0, 248.0);
+}
+
+// The image camera `cam_from_first` sees of the plane that the first camera sees as
+// `base`: x_cam ~ K (R + t n^T / d) K^-1 x_first, n = (0, 0, 1).
+cv::Mat View(const cv::Mat& base, const CameraModel& cam, const SE3& cam_from_first, double gain = 1,
+             double offset = 0, double noise = 0, uint64_t seed = 0) {
+  const Eigen::Matrix3d K = cam.K();
+  const Eigen::Matrix3d H = K *
+                            (cam_from_first.rotation().matrix() +
+                             cam_from_first.translation() * Eigen::Vector3d(0, 0, 1).transpose() / kDepth) *
+                            K.inverse();
+  cv::Mat Hcv(3, 3, CV_64F);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) Hcv.at<double>(r, c) = H(r, c);
+  cv::Mat out;
+  cv::warpPerspective(base, out, Hcv, base.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
+  if (gain != 1 || offset != 0) out.convertTo(out, CV_8U, gain, offset);
+  if (noise > 0) {  // sensor noise as the simulator's renders have it
+    cv::RNG rng(seed + 1);
+    cv::Mat n(out.size(), CV_32F), f;
+    rng.fill(n, cv::RNG::NORMAL, 0, noise);
+    out.convertTo(f, CV_32F);
+    f += n;
+    f.convertTo(out, CV_8U);
+  }
+  return out;
+}
+
+// Pixel of `first_px` (first camera, on the plane) in camera cam_from_first.
+Eigen::Vector2d Truth(const CameraModel& cam, const SE3& cam_from_first, const Eigen::Vector2d& first_px) {
+  const Eigen::Vector3d ray = cam.Unproject(first_px);
+  Eigen::Vector2d uv;
+  cam.Project(cam_from_first * (ray / ray.z() * kDepth), &uv);
+  return uv;
+}
+
+SE3 Motion(double yaw_deg, double pitch_deg, const Eigen::Vector3d& t) {
+  const double d = M_PI / 180;
+  return SE3(SO3::Exp(Eigen::Vector3d(pitch_deg * d, yaw_deg * d, 0)), t);
+}
+
+TEST(DirectAlignmentTest, PatchAlignmentFindsAKnownShift) {
+  const cv::Mat base = Base();
+  if (base.empty()) GTEST_SKIP() << "shared EuRoC frame not found";
+  cv::Mat shifted;
+  const cv::Mat m = (cv::Mat_<double>(2, 3) << 1, 0, 1.3, 0, 1, -0.7);
+  cv::warpAffine(base, shifted, m, base.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
+  const auto corners = DetectFastGrid(base, {}, 60);
+  ASSERT_GT(corners.size(), 40u);
+  int ok = 0;
+  double worst = 0;
+  for (const cv::KeyPoint& k : corners) {
+    const Eigen::Vector2d p(k.pt.x, k.pt.y);
+    const ReferenceCrop crop = CropReference(base, p, 10);
+    if (crop.pixels.empty()) continue;
+    const PatchAlignmentResult r = AlignPatch(shifted, crop, Eigen::Matrix2d::Identity(), p, 8, 20, 0.01);
+    if (!r.converged) continue;
+    ++ok;
+    worst = std::max(worst, (r.position - (p + Eigen::Vector2d(1.3, -0.7))).norm());
+  }
+  EXPECT_GE(ok, static_cast<int>(0.9 * corners.size()));
+  EXPECT_LT(worst, 0.1);
+  // A patch near the border has no crop and does not converge.
+  EXPECT_TRUE(CropReference(base, Eigen::Vector2d(3, 3), 10).pixels.empty());
+  EXPECT_FALSE(AlignPatch(shifted, CropReference(base, Eigen::Vector2d(3, 3), 10), Eigen::Matrix2d::Identity(),
+                          Eigen::Vector2d(3, 3), 8, 20, 0.01)
+                   .converged);
+}
+
+struct SparseCase {
+  std::vector<cv::Mat> ref, cur;
+  std::vector<Eigen::Vector3d> points;
+  std::vector<Eigen::Vector2d> pixels;
+};
+
+SparseCase MakeSparseCase(const cv::Mat& base, const CameraModel& cam, const SE3& motion, double gain,
+                          double offset) {
+  SparseCase c;
+  cv::buildPyramid(base, c.ref, 3);
+  cv::buildPyramid(View(base, cam, motion, gain, offset), c.cur, 3);
+  for (const cv::KeyPoint& k : DetectFastGrid(base, {}, 120)) {
+    const Eigen::Vector2d px(k.pt.x, k.pt.y);
+    const Eigen::Vector3d ray = cam.Unproject(px);
+    c.points.push_back(ray / ray.z() * kDepth);
+    c.pixels.push_back(px);
+  }
+  return c;
+}
+
+TEST(DirectAlignmentTest, SparseAlignmentRecoversTheMotionOfAPlane) {
+  const cv::Mat base = Base();
+  if (base.empty()) GTEST_SKIP() << "shared EuRoC frame not found";
+  const auto cam = Pinhole();
+  const SE3 motion = Motion(1.5, -1.0, Eigen::Vector3d(0.04, -0.02, 0.03));
+  const SparseCase c = MakeSparseCase(base, *cam, motion, 1, 0);
+  SparseAlignmentOptions o;
+  o.min_level = 0;
+  const SparseAlignmentResult r = AlignSparse(c.ref, c.cur, *cam, c.points, c.pixels, SE3(), o);
+  ASSERT_TRUE(r.ok) << r.failure;
+  const SE3 err = r.cur_from_ref * motion.inverse();
+  EXPECT_LT(err.translation().norm(), 0.003);
+  EXPECT_LT(err.rotation().angle() * 180 / M_PI, 0.05);
+  EXPECT_LT(r.rms_final, 0.5 * r.rms_initial);
+  EXPECT_NEAR(r.gain, 1.0, 0.02);
+}
+
+TEST(DirectAlignmentTest, SparseAlignmentAbsorbsAnExposureChange) {
+  const cv::Mat base = Base();
+  if (base.empty()) GTEST_SKIP() << "shared EuRoC frame not found";
+  const auto cam = Pinhole();
+  const SE3 motion = Motion(-1.0, 0.5, Eigen::Vector3d(-0.03, 0.01, 0.02));
+  const SparseCase c = MakeSparseCase(base, *cam, motion, 0.7, 20);  // darker, nothing clips
+  SparseAlignmentOptions o;
+  o.min_level = 0;
+  const SparseAlignmentResult r = AlignSparse(c.ref, c.cur, *cam, c.points, c.pixels, SE3(), o);
+  ASSERT_TRUE(r.ok) << r.failure;
+  const SE3 err = r.cur_from_ref * motion.inverse();
+  EXPECT_LT(err.translation().norm(), 0.004);
+  EXPECT_LT(err.rotation().angle() * 180 / M_PI, 0.06);
+  EXPECT_NEAR(r.gain, 0.7, 0.03);
+  EXPECT_NEAR(r.offset, 20, 4);
+  // Without the brightness model the same case ends farther off.
+  o.affine_brightness = false;
+  const SparseAlignmentResult plain = AlignSparse(c.ref, c.cur, *cam, c.points, c.pixels, SE3(), o);
+  EXPECT_GT(plain.rms_final, 2 * r.rms_final);
+}
+
+TEST(DirectAlignmentTest, SparseAlignmentRefusesTooFewPointsAndBadInput) {
+  const cv::Mat base = Base();
+  if (base.empty()) GTEST_SKIP() << "shared EuRoC frame not found";
+  const auto cam = Pinhole();
+  SparseCase c = MakeSparseCase(base, *cam, Motion(0.5, 0, Eigen::Vector3d(0.01, 0, 0)), 1, 0);
+  c.points.resize(5), c.pixels.resize(5);
+  const SparseAlignmentResult r = AlignSparse(c.ref, c.cur, *cam, c.points, c.pixels, SE3(), {});
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.failure.find("too few"), std::string::npos);
+  c.pixels.resize(4);
+  EXPECT_THROW(AlignSparse(c.ref, c.cur, *cam, c.points, c.pixels, SE3(), {}), InputError);
+  SparseAlignmentOptions bad;
+  bad.min_level = 4;
+  bad.max_level = 3;
+  EXPECT_THROW(bad.Check(), InputError);
+}
+
+// A slow motion over the plane; the tracker gets the true motion and, optionally, the
+// true depths (the estimator's role).
+void RunSequence(bool with_depth, double exposure_jump, int* alive, double* worst_px, double* mean_px,
+                 int* aligned, double noise = 0, double speed = 1) {
+  const cv::Mat base = Base();
+  const auto cam = Pinhole();
+  PointTrackerOptions to;
+  to.max_tracks = 120;
+  to.detection.min_distance_px = 25;
+  SemiDirectTracker tracker(cam, to, {});
+  std::map<int64_t, Eigen::Vector2d> first_px;  // track id -> pixel in the first frame
+  SE3 prev;
+  *worst_px = 0, *mean_px = 0, *aligned = 0;
+  int n = 0;
+  for (int k = 0; k <= 12; ++k) {
+    const double a = speed * k;
+    const SE3 pose = Motion(0.4 * a, -0.2 * a, Eigen::Vector3d(0.01 * a, 0.004 * a, 0.008 * a));
+    const double gain = k >= 6 ? exposure_jump : 1.0;
+    SemiDirectPrior prior;
+    prior.cur_from_prev = pose * prev.inverse();
+    if (with_depth)
+      for (const PointTrack& t : tracker.tracks()) {
+        const Eigen::Vector3d p = prev * (cam->Unproject(first_px[t.id]) * kDepth);
+        prior.depth[t.id] = p.z();
+      }
+    const auto& tracks = tracker.Track(View(base, *cam, pose, gain, 0, noise, k), prior);
+    *aligned += tracker.last_semi_direct().aligned ? 1 : 0;
+    for (const PointTrack& t : tracks) {
+      const Eigen::Vector2d px(t.pt.x, t.pt.y);
+      if (t.length == 1) {  // new: where is it in the first frame?
+        const Eigen::Vector3d ray = cam->Unproject(px);
+        // Intersect the ray with the plane z = kDepth of the first camera.
+        const SE3 first_from_cam = pose.inverse();
+        const Eigen::Vector3d o = first_from_cam.translation(), d = first_from_cam.rotation() * ray;
+        const Eigen::Vector3d x = o + d * ((kDepth - o.z()) / d.z());
+        Eigen::Vector2d uv;
+        cam->Project(x, &uv);
+        first_px[t.id] = uv;
+        continue;
+      }
+      const double e = (px - Truth(*cam, pose, first_px[t.id])).norm();
+      *worst_px = std::max(*worst_px, e);
+      *mean_px += e, ++n;
+    }
+    prev = pose;
+    *alive = tracker.last_stats().tracked;
+  }
+  *mean_px /= std::max(n, 1);
+}
+
+TEST(SemiDirectTrackerTest, TracksWithoutDepthStayOnTheirPoints) {
+  if (Base().empty()) GTEST_SKIP() << "shared EuRoC frame not found";
+  int alive = 0, aligned = 0;
+  double worst = 0, mean = 0;
+  RunSequence(false, 1.0, &alive, &worst, &mean, &aligned);
+  EXPECT_GE(alive, 100);
+  EXPECT_LT(mean, 0.15);
+  EXPECT_LT(worst, 1.0);
+  EXPECT_EQ(aligned, 0);  // no depths, no image alignment
+}
+
+TEST(SemiDirectTrackerTest, TracksWithDepthUseTheImageAlignment) {
+  if (Base().empty()) GTEST_SKIP() << "shared EuRoC frame not found";
+  int alive = 0, aligned = 0;
+  double worst = 0, mean = 0;
+  RunSequence(true, 1.0, &alive, &worst, &mean, &aligned);
+  EXPECT_GE(alive, 100);
+  EXPECT_LT(mean, 0.15);
+  EXPECT_LT(worst, 1.0);
+  EXPECT_GE(aligned, 10);  // every frame after the first
+}
+
+TEST(SemiDirectTrackerTest, NoisyNearlyStillFramesKeepTheirTracks) {
+  if (Base().empty()) GTEST_SKIP() << "shared EuRoC frame not found";
+  for (bool depth : {false, true}) {
+    int alive = 0, aligned = 0;
+    double worst = 0, mean = 0;
+    RunSequence(depth, 1.0, &alive, &worst, &mean, &aligned, 3.0, 0.05);
+    EXPECT_GE(alive, 110) << depth;
+    EXPECT_LT(mean, 0.13) << depth;  // 0.107 px at 12 px patches (0.15 at 8 px)
+    EXPECT_LT(worst, 1.5) << depth;
+  }
+}
+
+TEST(SemiDirectTrackerTest, SuddenExposureChangeKeepsTheTracks) {
+  if (Base().empty()) GTEST_SKIP() << "shared EuRoC frame not found";
+  int alive = 0, aligned = 0;
+  double worst = 0, mean = 0;
+  RunSequence(true, 1.5, &alive, &worst, &mean, &aligned);
+  EXPECT_GE(alive, 90);
+  EXPECT_LT(mean, 0.2);
+  EXPECT_GE(aligned, 10);
+}
+
+TEST(SemiDirectTrackerTest, FrontendOptionSelectsTheTrackerAndRejectsUnknownNames) {
+  FeatureFrontendOptions o;
+  o.tracking = "semi_direct";
+  EXPECT_NO_THROW(o.Check());
+  FeatureFrontend f(Pinhole(), o);
+  EXPECT_TRUE(f.semi_direct());
+  o.tracking = "optical_flow";
+  EXPECT_THROW(o.Check(), InputError);
+  cv::Mat black(480, 752, CV_8U, cv::Scalar(0));
+  const FrameFeatures out = f.Process(black, 0, std::nullopt);
+  EXPECT_TRUE(out.features.empty());  // a black frame: nothing to track, no failure
+}
+
+}  // namespace
+}  // namespace inspectmap
