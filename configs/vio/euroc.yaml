@@ -12,5 +12,6 @@ vio:
   pixel_sigma_px: 1.5
   solver_iterations: 8
   frontend:
+    tracking: semi_direct   # or klt (docs/vio.md, "Semi-direct front end")
     tracker:
       max_tracks: 150

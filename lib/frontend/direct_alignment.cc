@@ -265,12 +265,18 @@ PatchAlignmentResult AlignPatch(const cv::Mat& image, const ReferenceCrop& refer
   const int n = patch_size + 2;
   const double half = 0.5 * (patch_size - 1) + 1;
   std::array<float, (kMaxPatch + 2) * (kMaxPatch + 2)> tpl;
-  for (int v = 0; v < n; ++v)
-    for (int u = 0; u < n; ++u) {
-      const Eigen::Vector2d x = reference.centre + Ainv * Eigen::Vector2d(u - half, v - half) - reference.origin;
-      if (!Inside(reference.pixels, x.x(), x.y(), 0)) return out;
-      tpl[v * n + u] = SampleF(reference.pixels, x.x(), x.y());
-    }
+  // The warped grid's corners inside the crop means every sample is (it is convex).
+  const Eigen::Vector2d c0 = reference.centre - reference.origin + Ainv * Eigen::Vector2d(-half, -half);
+  const Eigen::Vector2d du = Ainv.col(0), dv = Ainv.col(1);
+  const std::array<Eigen::Vector2d, 4> corners = {c0, Eigen::Vector2d(c0 + (n - 1) * du),
+                                                   Eigen::Vector2d(c0 + (n - 1) * dv),
+                                                   Eigen::Vector2d(c0 + (n - 1) * (du + dv))};
+  for (const Eigen::Vector2d& corner : corners)
+    if (!Inside(reference.pixels, corner.x(), corner.y(), 0)) return out;
+  for (int v = 0; v < n; ++v) {
+    Eigen::Vector2d x = c0 + v * dv;
+    for (int u = 0; u < n; ++u, x += du) tpl[v * n + u] = SampleF(reference.pixels, x.x(), x.y());
+  }
   const int m = patch_size * patch_size;
   std::array<Eigen::Vector3d, kMaxPatch * kMaxPatch> J;
   std::array<float, kMaxPatch * kMaxPatch> t;

@@ -28,9 +28,11 @@
 namespace inspectmap {
 
 struct FeatureFrontendOptions {
-  // "klt" (pyramidal Lucas-Kanade frame to frame) or "semi_direct" (sparse image
-  // alignment + feature alignment against reference patches, semi_direct_tracker.h).
-  std::string tracking = "klt";
+  // "semi_direct" (sparse image alignment + feature alignment against reference patches,
+  // semi_direct_tracker.h; the default: on the 18 EuRoC replays of docs/vio.md it halves
+  // the front end's time and lowers the ATE) or "klt" (pyramidal Lucas-Kanade frame to
+  // frame).
+  std::string tracking = "semi_direct";
   PointTrackerOptions tracker{.max_tracks = 150,
                               .detection = {.min_threshold = 10, .min_distance_px = 30}};
   SemiDirectOptions semi_direct;  // used when tracking = semi_direct

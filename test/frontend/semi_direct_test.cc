@@ -4,13 +4,17 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 #include <opencv2/imgproc.hpp>
 
 #include "features/fast_grid.h"
 #include "frontend/direct_alignment.h"
 #include "frontend/feature_frontend.h"
 #include "frontend/semi_direct_tracker.h"
+#include "io/dataset.h"
 #include "io/image_io.h"
+#include "io/trajectory.h"
+#include "util/stats.h"
 #include "support/test_support.h"
 
 namespace inspectmap {
@@ -276,6 +280,127 @@ TEST(SemiDirectTrackerTest, FrontendOptionSelectsTheTrackerAndRejectsUnknownName
   const FrameFeatures out = f.Process(black, 0, std::nullopt);
   EXPECT_TRUE(out.features.empty());  // a black frame: nothing to track, no failure
 }
+
+}  // namespace
+}  // namespace inspectmap
+
+namespace inspectmap {
+namespace {
+
+// Real data: the TUM fr1 slices (RGB only for the alignment; their depth images give each
+// aligned patch's true position and the motion capture the true motion). Frame pairs
+// 2 frames (1/15 s) apart across each slice.
+struct TumAlignmentStats {
+  int pairs = 0, converged = 0;
+  std::vector<double> rotation_err_deg, translation_err_m, patch_err_px, model_err_px;
+  std::vector<double> motion_deg, motion_m;  // the true motion of each pair
+  double rms_before = 0, rms_after = 0, rms_truth = 0;
+};
+
+TumAlignmentStats AlignTumPairs(const std::string& name) {
+  TumAlignmentStats st;
+  const auto root = test::SharedDataDir() / "tum" / name;
+  if (!std::filesystem::exists(root)) return st;
+  const auto ds = OpenDataset(root);
+  const CameraModel& cam = *ds->rig().cameras[0].camera;
+  const double depth_factor = ds->rig().depth ? ds->rig().depth->depth_factor : 5000.0;
+  const std::vector<RgbdPair> pairs = ds->AssociateRgbd(0.02);
+  const auto& rgb = ds->cameras()[0].records;
+  const auto& depth = ds->depth()->records;
+  const SE3 body_from_cam = ds->rig().cameras[0].body_from_camera;
+  SemiDirectOptions sd;
+  for (size_t k = 0; k + 2 < pairs.size(); k += 3) {
+    const RgbdPair& a = pairs[k];
+    const RgbdPair& b = pairs[k + 2];
+    const auto gt_a = ds->ground_truth()->PoseAt(rgb[a.color_index].t_ns);
+    const auto gt_b = ds->ground_truth()->PoseAt(rgb[b.color_index].t_ns);
+    if (!gt_a || !gt_b) continue;
+    const SE3 truth = (*gt_b * body_from_cam).inverse() * (*gt_a * body_from_cam);  // cam_b from cam_a
+    const cv::Mat ia = LoadImage(rgb[a.color_index].path, ImageLoadMode::kGray);
+    const cv::Mat ib = LoadImage(rgb[b.color_index].path, ImageLoadMode::kGray);
+    const cv::Mat da = LoadImage(depth[a.depth_index].path, ImageLoadMode::kUnchanged);
+    std::vector<cv::Mat> pa, pb;
+    cv::buildPyramid(ia, pa, 2);
+    cv::buildPyramid(ib, pb, 2);
+    std::vector<Eigen::Vector3d> points;
+    std::vector<Eigen::Vector2d> pixels;
+    for (const cv::KeyPoint& kp : DetectFastGrid(ia, {.min_distance_px = 20}, 150)) {
+      const int u = cvRound(kp.pt.x), v = cvRound(kp.pt.y);
+      const double z = da.at<uint16_t>(v, u) / depth_factor;
+      if (!(z > 0.3 && z < 5)) continue;
+      const Eigen::Vector2d px(kp.pt.x, kp.pt.y);
+      const Eigen::Vector3d ray = cam.Unproject(px);
+      points.push_back(ray / ray.z() * z);
+      pixels.push_back(px);
+    }
+    ++st.pairs;
+    st.motion_deg.push_back(truth.rotation().angle() * 180 / M_PI);
+    st.motion_m.push_back(truth.translation().norm());
+    // The start is the identity: the whole motion (up to ~3 cm, ~2 deg) is found.
+    const SparseAlignmentResult r = AlignSparse(pa, pb, cam, points, pixels, SE3(), sd.alignment);
+    if (!r.ok) continue;
+    ++st.converged;
+    const SE3 err = r.cur_from_ref * truth.inverse();
+    st.rotation_err_deg.push_back(err.rotation().angle() * 180 / M_PI);
+    st.translation_err_m.push_back(err.translation().norm());
+    st.rms_before += r.rms_initial, st.rms_after += r.rms_final;
+    {
+      SparseAlignmentOptions at_truth = sd.alignment;
+      at_truth.max_iterations = 1;
+      const SparseAlignmentResult t = AlignSparse(pa, pb, cam, points, pixels, truth, at_truth);
+      st.rms_truth += t.rms_initial;
+    }
+    // Feature alignment from the aligned pose: each patch against the depth-and-motion-
+    // capture position.
+    for (size_t i = 0; i < points.size(); ++i) {
+      Eigen::Vector2d predicted, truth_px;
+      if (!cam.Project(r.cur_from_ref * points[i], &predicted) || !cam.Project(truth * points[i], &truth_px))
+        continue;
+      const ReferenceCrop crop = CropReference(ia, pixels[i], 10);
+      const PatchAlignmentResult f =
+          AlignPatch(ib, crop, Eigen::Matrix2d::Identity(), predicted, sd.patch_size, sd.max_iterations, 0.03);
+      if (!f.converged || f.rms > sd.max_rms) continue;
+      st.patch_err_px.push_back((f.position - truth_px).norm());
+      st.model_err_px.push_back((f.position - predicted).norm());
+    }
+  }
+  st.rms_before /= std::max(st.converged, 1), st.rms_after /= std::max(st.converged, 1);
+  return st;
+}
+
+class TumAlignment : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(TumAlignment, RealFramesAlignToTheMotionCaptureWithinTolerance) {
+  const TumAlignmentStats st = AlignTumPairs(GetParam());
+  if (st.pairs == 0) GTEST_SKIP() << "TUM slice not found";
+  const double rot = Percentile(st.rotation_err_deg, 0.5), trans = Percentile(st.translation_err_m, 0.5);
+  const double patch = Percentile(st.patch_err_px, 0.5);
+  RecordProperty("pairs", st.pairs);
+  RecordProperty("converged", st.converged);
+  std::cout << GetParam() << ": " << st.converged << "/" << st.pairs << " pairs aligned, median error "
+            << rot << " deg, " << trans * 1000 << " mm; photometric RMS " << st.rms_before << " -> "
+            << st.rms_after << " (at the motion capture's pose " << st.rms_truth / std::max(st.converged, 1)
+            << "); patches " << st.patch_err_px.size() << ", median " << patch << " px, p90 "
+            << Percentile(st.patch_err_px, 0.9) << " px; from the aligned pose "
+            << Percentile(st.model_err_px, 0.5) << " px; true motion " << Percentile(st.motion_deg, 0.5)
+            << " deg, " << Percentile(st.motion_m, 0.5) * 1000 << " mm\n";
+  EXPECT_GE(st.converged, 0.9 * st.pairs);
+  // Frame-to-frame motion capture on TUM is not a sub-pixel reference (its clock and the
+  // hand-eye calibration move the "true" positions by 1-2 px): the images agree better
+  // with the aligned pose than with it. Measured 2026-12-20: fr1/xyz 0.48 deg / 6.5 mm off
+  // the motion capture for motions of 0.9 deg / 26 mm, photometric RMS 12.3 vs 27.8 at
+  // the motion capture's pose; fr1/desk 0.59 deg / 8.2 mm, 10.5 vs 23.0.
+  EXPECT_LT(rot, 1.0);
+  EXPECT_LT(trans, 0.015);
+  EXPECT_LT(st.rms_after, 0.5 * st.rms_before);
+  EXPECT_LT(st.rms_after, st.rms_truth / std::max(st.converged, 1));
+  // Feature alignment lands where the aligned pose and the depth image put the point.
+  EXPECT_LT(Percentile(st.model_err_px, 0.5), 0.8);
+  EXPECT_LT(patch, 2.5);
+}
+
+INSTANTIATE_TEST_SUITE_P(Fr1, TumAlignment,
+                         ::testing::Values("rgbd_dataset_freiburg1_xyz", "rgbd_dataset_freiburg1_desk"));
 
 }  // namespace
 }  // namespace inspectmap
