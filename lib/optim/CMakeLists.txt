@@ -5,4 +5,5 @@
 inspectmap_module(optim
   SOURCES pose_manifold.cc imu_residual.cc wheel_residual.cc rgbd_residual.cc
           relative_pose_residual.cc stereo_residual.cc inverse_depth_residual.cc marginalization.cc
+          line_residual.cc
   PUBLIC_DEPS inspectmap::inertial Ceres::ceres)
