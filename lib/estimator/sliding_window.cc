@@ -12,6 +12,7 @@
 #include "inertial/static_init.h"
 #include "optim/imu_residual.h"
 #include "optim/inverse_depth_residual.h"
+#include "optim/line_residual.h"
 #include "optim/pose_manifold.h"
 #include "optim/relative_pose_residual.h"
 #include "util/error.h"
@@ -27,6 +28,8 @@ struct SlidingWindowVio::Frame {
   bool has_pim = false;  // pim integrates from the previous window frame
   PreintegratedImu pim;
   std::map<int64_t, Eigen::Vector2d> obs;  // track id -> normalised coordinates
+  // Line track id -> the segment's endpoints, normalised (keyframes with lines only).
+  std::map<int64_t, std::pair<Eigen::Vector2d, Eigen::Vector2d>> line_obs;
   bool keyframe = false;
   bool still = false;
 
@@ -47,6 +50,15 @@ struct SlidingWindowVio::Landmark {
   Frame* anchor = nullptr;
   double rho[1] = {0.2};
   bool initialised = false;
+};
+
+// A line landmark: Plücker coordinates in the world once triangulated; `first` is the
+// earliest window frame that observes it (its marginalisation takes the line with it).
+struct SlidingWindowVio::LineLandmark {
+  const Frame* first = nullptr;
+  double plk[6] = {0, 0, 0, 0, 0, 1};
+  bool initialised = false;
+  bool rejection_counted = false;
 };
 
 namespace {
@@ -116,6 +128,7 @@ SlidingWindowVio::SlidingWindowVio(const CameraCalibration& camera, const SE3& b
       gravity_(0, 0, -options.init.still.gravity_m_s2) {
   const double f = 0.5 * (camera.camera->fx() + camera.camera->fy());
   sqrt_info_ = f / options_.pixel_sigma_px;
+  if (options_.lines.enabled) line_tracker_ = std::make_unique<LineTracker>(options_.lines.tracker);
 }
 
 SlidingWindowVio::~SlidingWindowVio() = default;
@@ -157,6 +170,8 @@ void SlidingWindowVio::Reset(const std::string& why, TimeNs t_ns) {
   window_.clear();
   pending_.clear();
   landmarks_.clear();
+  lines_.clear();
+  if (line_tracker_) line_tracker_ = std::make_unique<LineTracker>(options_.lines.tracker);
   prior_.reset();
   initialised_ = false;
   lost_since_ns_ = -1;
@@ -431,6 +446,28 @@ int SlidingWindowVio::Solve(VioFrameResult* out, bool whole_window) {
       if (lm.anchor != newest) problem.SetParameterBlockConstant(lm.anchor->pose);
     }
   }
+  int lines = 0;
+  PluckerManifold plucker;
+  ceres::CauchyLoss line_cauchy(options_.lines.cauchy);
+  const double line_sqrt_info =
+      0.5 * (camera_.camera->fx() + camera_.camera->fy()) / options_.lines.pixel_sigma_px;
+  if (whole_window) {
+    for (auto& [id, ll] : lines_) {
+      if (!ll.initialised) continue;
+      int added = 0;
+      for (const auto& f : window_) {
+        auto it = f->line_obs.find(id);
+        if (it == f->line_obs.end()) continue;
+        if (added == 0) problem.AddParameterBlock(ll.plk, kLineSize, &plucker);
+        problem.AddResidualBlock(new LineReprojectionResidual(it->second.first, it->second.second,
+                                                              imu_from_camera_, line_sqrt_info),
+                                 &line_cauchy, f->pose, ll.plk);
+        ++added;
+      }
+      lines += added > 0 ? 1 : 0;
+    }
+  }
+  out->lines = lines;
   if (!whole_window && previous) {
     problem.SetParameterBlockConstant(previous->pose);
     problem.SetParameterBlockConstant(previous->vel);
@@ -508,6 +545,12 @@ void SlidingWindowVio::EmitKeyframe(const Frame& f) {
   for (const auto& [id, lm] : landmarks_)
     if (lm.anchor == &f && lm.initialised)
       k.points.emplace_back(id, k.world_from_camera * (f.obs.at(id).homogeneous() / lm.rho[0]));
+  for (const auto& [id, ll] : lines_) {
+    if (ll.first != &f || !ll.initialised) continue;
+    const auto& o = f.line_obs.at(id);
+    const auto [a, b] = LineEndpoints(LineFromParams(ll.plk), {k.world_from_camera, o.first, o.second});
+    k.lines.push_back({id, a, b});
+  }
   keyframes_out_.push_back(std::move(k));
 }
 
@@ -518,6 +561,95 @@ void SlidingWindowVio::Finish() {
   landmarks_.clear();
   prior_.reset();
   initialised_ = false;
+}
+
+void SlidingWindowVio::TrackLines(const cv::Mat& gray, Frame* f, VioFrameResult* out) {
+  const auto start = std::chrono::steady_clock::now();
+  // The previous keyframe's lines are predicted with the rotation since then.
+  const Frame* prev_kf = nullptr;
+  for (auto it = window_.rbegin(); it != window_.rend() && !prev_kf; ++it)
+    if ((*it)->keyframe) prev_kf = it->get();
+  std::optional<cv::Matx33d> H;
+  if (prev_kf) {
+    const Eigen::Matrix3d K = camera_.camera->K();
+    const Eigen::Matrix3d R_cur_prev =
+        (CameraPose(*f).rotation().inverse() * CameraPose(*prev_kf).rotation()).matrix();
+    const Eigen::Matrix3d h = K * R_cur_prev * K.inverse();
+    H = cv::Matx33d(h(0, 0), h(0, 1), h(0, 2), h(1, 0), h(1, 1), h(1, 2), h(2, 0), h(2, 1), h(2, 2));
+  }
+  const std::vector<LineTrack>& tracks = line_tracker_->Track(gray, H ? &*H : nullptr);
+  ++line_stats_.keyframes;
+  line_stats_.detected += static_cast<int64_t>(tracks.size());
+  line_stats_.matched += line_tracker_->last_matched();
+  const double border = 1.0;
+  for (const LineTrack& t : tracks) {
+    const Eigen::Vector2d a(t.line.p0.x, t.line.p0.y), b(t.line.p1.x, t.line.p1.y);
+    // A segment touching the border may be clipped: it is matched, not used.
+    if (!camera_.camera->InImage(a, border) || !camera_.camera->InImage(b, border)) continue;
+    const Eigen::Vector3d ra = camera_.camera->Unproject(a), rb = camera_.camera->Unproject(b);
+    if (!(ra.z() > 0 && rb.z() > 0)) continue;
+    f->line_obs[t.id] = {ra.head<2>() / ra.z(), rb.head<2>() / rb.z()};
+  }
+  out->ms_lines = Ms(start);
+  line_stats_.ms += out->ms_lines;
+}
+
+void SlidingWindowVio::TriangulateNewLines() {
+  const LineTriangulationOptions o{options_.lines.min_plane_angle_deg, options_.lines.max_distance_m,
+                                   options_.lines.min_distance_m};
+  for (auto& [id, ll] : lines_) {
+    if (ll.initialised) continue;
+    std::vector<LineObservationView> views;
+    for (const auto& f : window_) {
+      auto it = f->line_obs.find(id);
+      if (it != f->line_obs.end()) views.push_back({CameraPose(*f), it->second.first, it->second.second});
+    }
+    if (views.size() < 2) continue;
+    PluckerLine line;
+    const LineTriangulationStatus st = TriangulateLine(views, o, &line);
+    if (st == LineTriangulationStatus::kOk) {
+      LineToParams(line, ll.plk);
+      ll.initialised = true;
+      ++line_stats_.triangulated;
+    } else if (!ll.rejection_counted) {  // counted once per line
+      ll.rejection_counted = true;
+      if (st == LineTriangulationStatus::kDegenerate) ++line_stats_.degenerate;
+      if (st == LineTriangulationStatus::kTooFar) ++line_stats_.too_far;
+      if (st == LineTriangulationStatus::kTooNear) ++line_stats_.too_near;
+    }
+  }
+}
+
+void SlidingWindowVio::RemoveBadLines() {
+  const double sqrt_info = 0.5 * (camera_.camera->fx() + camera_.camera->fy());  // residual in px
+  for (auto& [id, ll] : lines_) {
+    if (!ll.initialised) continue;
+    for (const auto& f : window_) {
+      auto it = f->line_obs.find(id);
+      if (it == f->line_obs.end()) continue;
+      LineReprojectionResidual r(it->second.first, it->second.second, imu_from_camera_, sqrt_info);
+      const double* params[2] = {f->pose, ll.plk};
+      double res[2];
+      if (!r.Evaluate(params, res, nullptr) || std::max(std::abs(res[0]), std::abs(res[1])) > options_.lines.max_residual_px) {
+        f->line_obs.erase(it);
+        ++line_stats_.dropped_observations;
+      }
+    }
+  }
+  // Lines left with fewer than two observations start over.
+  for (auto it = lines_.begin(); it != lines_.end();) {
+    int n = 0;
+    const Frame* first = nullptr;
+    for (const auto& f : window_)
+      if (f->line_obs.count(it->first)) first = first ? first : f.get(), ++n;
+    if (n == 0) {
+      it = lines_.erase(it);
+      continue;
+    }
+    it->second.first = first;
+    if (n < 2) it->second.initialised = false;
+    ++it;
+  }
 }
 
 void SlidingWindowVio::MarginalizeOldest() {
@@ -551,14 +683,44 @@ void SlidingWindowVio::MarginalizeOldest() {
       terms.push_back({costs.back().get(), &cauchy, {old->pose, f->pose, lm.rho}, {0, 2}});
     }
   }
+  // Lines first seen in the oldest frame leave with it: all their observations in.
+  PluckerManifold plucker;
+  ceres::CauchyLoss line_cauchy(options_.lines.cauchy);
+  const double line_sqrt_info =
+      0.5 * (camera_.camera->fx() + camera_.camera->fy()) / options_.lines.pixel_sigma_px;
+  std::map<const double*, const ceres::Manifold*> line_blocks;
+  for (auto& [id, ll] : lines_) {
+    if (ll.first != old || !ll.initialised) continue;
+    for (const auto& f : window_) {
+      auto it = f->line_obs.find(id);
+      if (it == f->line_obs.end()) continue;
+      costs.push_back(std::make_unique<LineReprojectionResidual>(it->second.first, it->second.second,
+                                                                 imu_from_camera_, line_sqrt_info));
+      MarginalizationTerm t{costs.back().get(), &line_cauchy, {f->pose, ll.plk}, {1}};
+      if (f.get() == old) t.drop = {0, 1};
+      terms.push_back(t);
+      line_blocks[ll.plk] = &plucker;
+    }
+  }
   std::vector<const double*> poses;
   for (const auto& f : window_) poses.push_back(f->pose);
-  std::shared_ptr<const MarginalizationPrior> prior = Marginalize(terms, poses);
+  std::shared_ptr<const MarginalizationPrior> prior = Marginalize(terms, poses, {}, line_blocks);
   prior_ = prior;
   EmitKeyframe(*old);
   for (auto it = landmarks_.begin(); it != landmarks_.end();) {
     if (it->second.anchor == old) TransferAnchor(it->first, it->second, old);
     it = it->second.anchor ? std::next(it) : landmarks_.erase(it);
+  }
+  // A line that left with the oldest frame starts again from its later observations (as
+  // the points are re-anchored); one observed no more is erased.
+  for (auto it = lines_.begin(); it != lines_.end();) {
+    LineLandmark& ll = it->second;
+    if (ll.first == old) {
+      ll = LineLandmark{};
+      for (size_t k = 1; k < window_.size() && !ll.first; ++k)
+        if (window_[k]->line_obs.count(it->first)) ll.first = window_[k].get();
+    }
+    it = ll.first ? std::next(it) : lines_.erase(it);
   }
   next->has_pim = false;
   window_.pop_front();
@@ -704,17 +866,24 @@ VioFrameResult SlidingWindowVio::Process(const cv::Mat& gray, TimeNs t_ns) {
              feats.median_unrotated_flow_px < options_.zupt_flow_px &&
              feats.median_flow_px < 2 * options_.zupt_flow_px;
   f->keyframe = IsKeyframe(*f);
+  if (f->keyframe && line_tracker_) TrackLines(gray, f.get(), &out);
   Frame* fp = f.get();
   window_.push_back(std::move(f));
+  for (const auto& [id, seg] : fp->line_obs) {
+    auto [it, inserted] = lines_.try_emplace(id);
+    if (inserted || !it->second.first) it->second.first = fp;
+  }
   for (const auto& [id, x] : fp->obs) {
     auto [it, inserted] = landmarks_.try_emplace(id);
     if (inserted || !it->second.anchor) it->second = Landmark{fp, {0.2}, false};
   }
   TriangulateNew();
+  if (line_tracker_) TriangulateNewLines();
   const auto solve_start = std::chrono::steady_clock::now();
   out.solver_iterations = Solve(&out, fp->keyframe || options_.solve_window_every_frame);
   out.ms_solve = Ms(solve_start);
   RemoveBadLandmarks();
+  if (line_tracker_ && fp->keyframe) RemoveBadLines();
 
   const Eigen::Vector3d v = fp->Velocity();
   const ImuBias b = fp->Bias();

@@ -60,6 +60,8 @@ struct VioFrameResult {
   bool still = false;     // the zero-velocity update was applied
   int features = 0;       // tracks in this frame
   int landmarks = 0;      // points in the window's problem
+  int lines = 0;          // lines in the window's problem
+  double ms_lines = 0;    // line detection and matching (keyframes only)
   int solver_iterations = 0;
   double ms_frontend = 0, ms_solve = 0, ms_marginalization = 0, ms_total = 0;
   std::optional<SemiDirectStats> semi_direct;  // frontend.tracking = semi_direct
@@ -84,6 +86,23 @@ struct VioKeyframe {
   TimeNs t_ns = 0;
   SE3 world_from_camera;
   std::vector<std::pair<int64_t, Eigen::Vector3d>> points;  // track id, world position [m]
+  // Line landmarks first seen here: id and the 3-D endpoints of this keyframe's segment.
+  struct Line {
+    int64_t id = -1;
+    Eigen::Vector3d start, end;
+  };
+  std::vector<Line> lines;
+};
+
+// What the line landmarks did over the run (vio.lines.enabled).
+struct VioLineStats {
+  int64_t keyframes = 0;         // keyframes with line detection
+  int64_t detected = 0;          // segments detected, summed over them
+  int64_t matched = 0;           // of which continued a line track
+  int64_t triangulated = 0;      // lines that entered the window
+  int64_t degenerate = 0, too_far = 0, too_near = 0;  // rejected triangulations
+  int64_t dropped_observations = 0;  // observations beyond max_residual_px after a solve
+  double ms = 0;                 // detection + matching, summed [ms]
 };
 
 class SlidingWindowVio {
@@ -103,12 +122,14 @@ class SlidingWindowVio {
   const std::vector<VioKeyframe>& keyframes() const { return keyframes_out_; }
   const std::vector<std::string>& log() const { return log_; }
   const VioInitReport& init_report() const { return init_report_; }
+  const VioLineStats& line_stats() const { return line_stats_; }
   int resets() const { return resets_; }
   // Marginalisation wall times [ms], one per marginalised keyframe.
   const std::vector<double>& marginalization_ms() const { return marg_ms_; }
 
   struct Frame;
   struct Landmark;
+  struct LineLandmark;
 
  private:
   // The first IMU sample at or after t.
@@ -126,6 +147,9 @@ class SlidingWindowVio {
   // Solves the window (or only the newest frame's state); returns Ceres' iterations.
   int Solve(VioFrameResult* out, bool whole_window);
   void RemoveBadLandmarks();
+  void TrackLines(const cv::Mat& gray, Frame* f, VioFrameResult* out);
+  void TriangulateNewLines();
+  void RemoveBadLines();
   void DropSecondNewest();
   void MarginalizeOldest();
   void EmitKeyframe(const Frame& f);
@@ -143,6 +167,9 @@ class SlidingWindowVio {
 
   std::deque<std::unique_ptr<Frame>> window_;
   std::map<int64_t, Landmark> landmarks_;
+  std::unique_ptr<LineTracker> line_tracker_;  // vio.lines.enabled
+  std::map<int64_t, LineLandmark> lines_;
+  VioLineStats line_stats_;
   std::shared_ptr<const MarginalizationPrior> prior_;
   bool initialised_ = false;
   TimeNs lost_since_ns_ = -1;

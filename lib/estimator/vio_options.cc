@@ -6,6 +6,17 @@
 
 namespace inspectmap {
 
+void VioLineOptions::Check() const {
+  tracker.Check();
+  CheckOption(pixel_sigma_px > 0, "vio.lines.pixel_sigma_px", "must be > 0");
+  CheckOption(cauchy > 0, "vio.lines.cauchy", "must be > 0");
+  CheckOption(min_plane_angle_deg > 0 && min_plane_angle_deg < 90, "vio.lines.min_plane_angle_deg",
+              "must be in (0, 90)");
+  CheckOption(max_distance_m > min_distance_m && min_distance_m >= 0, "vio.lines.max_distance_m",
+              "must be > min_distance_m >= 0");
+  CheckOption(max_residual_px > 0, "vio.lines.max_residual_px", "must be > 0");
+}
+
 void VioInitOptions::Check() const {
   still.Check();
   CheckOption(position_std_m > 0 && yaw_std_deg > 0 && velocity_std_m_s > 0 &&
@@ -22,6 +33,7 @@ void VioInitOptions::Check() const {
 
 void VioOptions::Visit(OptionVisitor& v) {
   v.Section("frontend", &frontend);
+  v.Section("lines", &lines);
   v.Section("preintegration", &preintegration);
   v.Field("imu_noise_scale", &imu_noise_scale,
           "factor on the IMU white-noise densities of sensor.yaml (vibration, unmodelled effects)");
@@ -62,6 +74,7 @@ void VioOptions::Visit(OptionVisitor& v) {
 
 void VioOptions::Check() const {
   frontend.Check();
+  lines.Check();
   preintegration.Check();
   init.Check();
   CheckOption(imu_noise_scale > 0 && imu_walk_scale > 0, "vio.imu_noise_scale",

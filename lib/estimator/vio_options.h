@@ -4,6 +4,7 @@
 
 #include <string>
 
+#include "features/line_matching.h"
 #include "frontend/feature_frontend.h"
 #include "inertial/imu_preintegration.h"
 #include "inertial/static_init.h"
@@ -71,8 +72,37 @@ struct VioInitOptions {
   void Check() const;
 };
 
+// Line landmarks in the window (issue 16): LSD + LBD at keyframes, matched keyframe to
+// keyframe (features/line_matching.h), triangulated from two keyframes (plane
+// intersection), Plücker lines with the orthonormal update (optim/line_residual.h), the
+// endpoint-to-line residual in the window and in its marginalisation.
+struct VioLineOptions {
+  bool enabled = false;
+  LineTrackerOptions tracker;
+  double pixel_sigma_px = 3.0;       // endpoint-to-line noise [px]
+  double cauchy = 1.0;               // Cauchy kernel scale on the whitened residual [-]
+  double min_plane_angle_deg = 8.0;  // two-view triangulation: planes closer are degenerate [deg]
+  double max_distance_m = 30.0;      // lines farther from the first camera are rejected [m]
+  double min_distance_m = 0.1;       // nearer ones too [m]
+  double max_residual_px = 6.0;      // after a solve, a line observation beyond this is dropped [px]
+
+  void Visit(OptionVisitor& v) {
+    v.Field("enabled", &enabled, "line landmarks in the window");
+    v.Section("tracker", &tracker);
+    v.Field("pixel_sigma_px", &pixel_sigma_px, "endpoint-to-line noise [px]");
+    v.Field("cauchy", &cauchy, "Cauchy kernel scale on the whitened line residual");
+    v.Field("min_plane_angle_deg", &min_plane_angle_deg,
+            "two-view triangulation: planes closer than this are degenerate [deg]");
+    v.Field("max_distance_m", &max_distance_m, "lines farther from the first camera are rejected [m]");
+    v.Field("min_distance_m", &min_distance_m, "lines nearer than this are rejected [m]");
+    v.Field("max_residual_px", &max_residual_px, "line observations beyond this after a solve are dropped [px]");
+  }
+  void Check() const;
+};
+
 struct VioOptions {
   FeatureFrontendOptions frontend;
+  VioLineOptions lines;
   ImuPreintegratorOptions preintegration;  // noise: from the rig's sensor.yaml, times noise_scale
   double imu_noise_scale = 2.0;  // white-noise densities are multiplied by this (vibration) [-]
   double imu_walk_scale = 2.0;   // bias random walks are multiplied by this [-]

@@ -125,6 +125,8 @@ VioRunResult RunVio(const Dataset& dataset, const VioRunOptions& options,
   out.resets = vio.resets();
   out.init = vio.init_report();
   out.marginalization_ms = vio.marginalization_ms();
+  out.lines = vio.line_stats();
+  out.lines_enabled = options.vio.lines.enabled;
   for (const std::string& l : vio.log()) out.log.push_back(l);
 
   // The map: keyframes (camera poses, image paths) and the points anchored in them.
@@ -159,6 +161,8 @@ VioRunResult RunVio(const Dataset& dataset, const VioRunOptions& options,
       mp.position = pw;
       out.map.points.push_back(mp);
     }
+    for (const VioKeyframe::Line& l : k.lines)
+      out.map.lines.push_back({static_cast<int64_t>(out.map.lines.size()), l.start, l.end});
   }
   out.map.metadata["dataset"] = dataset.root().string();
   out.map.metadata["system"] = "vio";
@@ -219,6 +223,19 @@ void WriteVioRun(const VioRunResult& r, const VioRunOptions& options, const std:
                        {"marginalization_mean", Mean(marg)},     {"total_mean", Mean(tot)},
                        {"total_median", Percentile(tot, 0.5)},    {"total_p95", Percentile(tot, 0.95)},
                        {"marginalization_per_keyframe_mean", Mean(r.marginalization_ms)}};
+  if (r.lines_enabled) {
+    const VioLineStats& l = r.lines;
+    j["lines"] = {{"keyframes", l.keyframes},
+                  {"detected_per_keyframe", l.keyframes ? double(l.detected) / l.keyframes : 0.0},
+                  {"matched_per_keyframe", l.keyframes ? double(l.matched) / l.keyframes : 0.0},
+                  {"triangulated", l.triangulated},
+                  {"rejected_degenerate", l.degenerate},
+                  {"rejected_too_far", l.too_far},
+                  {"rejected_too_near", l.too_near},
+                  {"dropped_observations", l.dropped_observations},
+                  {"map_lines", r.map.lines.size()},
+                  {"ms_per_keyframe", l.keyframes ? l.ms / l.keyframes : 0.0}};
+  }
   // The semi-direct front end's steps (frontend.tracking = semi_direct).
   std::vector<double> sd_iter, sd_pyr, sd_align, sd_feat, sd_det, sd_points, sd_before, sd_after, sd_depth, sd_renewed;
   int sd_frames = 0, sd_aligned = 0;

@@ -48,6 +48,8 @@ struct VioRunResult {
   int64_t saturated_samples = 0;
   double imu_rate_hz = 0;  // measured (median sample interval)
   std::vector<double> marginalization_ms;
+  VioLineStats lines;  // vio.lines.enabled
+  bool lines_enabled = false;
   double wall_s = 0;
 };
 

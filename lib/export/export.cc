@@ -12,12 +12,13 @@
 #include "export/map_cloud.h"
 #include "export/pcd.h"
 #include "export/ply.h"
+#include "util/atomic_file.h"
 #include "util/error.h"
 
 namespace inspectmap {
 
 const std::vector<std::string>& ExportFormats() {
-  static const std::vector<std::string> formats = {"ply",  "pcd",     "colmap", "octomap",
+  static const std::vector<std::string> formats = {"ply",  "lines",   "pcd", "colmap", "octomap",
                                                    "grid", "geojson", "kml"};
   return formats;
 }
@@ -49,7 +50,7 @@ std::vector<std::string> ParseExportFormats(const std::vector<std::string>& item
   }
   if (wanted.empty())
     throw InputError(
-        "no export format given (known: ply, pcd, colmap, octomap, grid, geojson, kml, all)");
+        "no export format given (known: ply, lines, pcd, colmap, octomap, grid, geojson, kml, all)");
   // Canonical order, no duplicates.
   std::vector<std::string> out;
   for (const std::string& f : ExportFormats())
@@ -110,6 +111,29 @@ ExportReport ExportMap(const Map& map, const std::vector<std::string>& formats_i
                               Since(t0) + cloud_s,
                               Fmt("%lld vertices (%lld points), %lld edges", (long long)c.vertices,
                                   (long long)c.points, (long long)c.edges)});
+  }
+  if (wants("lines")) {
+    // The line map alone: PLY edges and OBJ "l" elements (MeshLab, CloudCompare, Blender).
+    const auto t0 = Clock::now();
+    const auto ply_path = out_dir / "lines.ply", obj_path = out_dir / "lines.obj";
+    PlyOptions lo = options.ply;
+    lo.lines = true;
+    lo.trajectory = false;
+    const PlyCounts c = WritePly(ply_path, {}, map.lines, {}, lo);
+    std::ostringstream obj;
+    obj << "# inspectmap line map: " << map.lines.size() << " segments (world frame, metres)\n";
+    char buf[128];
+    for (const MapLine& l : map.lines) {
+      std::snprintf(buf, sizeof(buf), "v %.6f %.6f %.6f\nv %.6f %.6f %.6f\n", l.start.x(), l.start.y(), l.start.z(),
+                    l.end.x(), l.end.y(), l.end.z());
+      obj << buf;
+    }
+    for (size_t k = 0; k < map.lines.size(); ++k) obj << "l " << 2 * k + 1 << " " << 2 * k + 2 << "\n";
+    WriteFileAtomic(obj_path, obj.str());
+    report.formats.push_back({"lines",
+                              {ply_path, obj_path},
+                              Since(t0),
+                              Fmt("%lld line segments", (long long)c.edges)});
   }
   if (wants("pcd")) {
     const auto t0 = Clock::now();

@@ -36,7 +36,7 @@ LinePairGeometry CompareLines(const LineSegment& query, const LineSegment& train
   return g;
 }
 
-LineSegment MapLine(const cv::Matx33d& h, const LineSegment& line) {
+LineSegment WarpSegment(const cv::Matx33d& h, const LineSegment& line) {
   auto map = [&](const cv::Point2f& p) {
     const cv::Vec3d q = h * cv::Vec3d(p.x, p.y, 1.0);
     const double w = std::abs(q[2]) > 1e-12 ? q[2] : 1e-12;
@@ -61,7 +61,7 @@ std::vector<cv::DMatch> MatchLines(const LineFeatureSet& query, const LineFeatur
             query.descriptors.type() == CV_8U && train.descriptors.type() == CV_8U);
   for (size_t i = 0; i < query.lines.size(); ++i) {
     const LineSegment q =
-        train_from_query ? MapLine(*train_from_query, query.lines[i]) : query.lines[i];
+        train_from_query ? WarpSegment(*train_from_query, query.lines[i]) : query.lines[i];
     int best = INT_MAX, second = INT_MAX, best_j = -1;
     const cv::Mat qd = query.descriptors.row(static_cast<int>(i));
     for (size_t j = 0; j < train.lines.size(); ++j) {

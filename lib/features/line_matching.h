@@ -46,7 +46,7 @@ struct LinePairGeometry {
 LinePairGeometry CompareLines(const LineSegment& query, const LineSegment& train);
 
 // Maps a segment's end points by a homography (3x3).
-LineSegment MapLine(const cv::Matx33d& h, const LineSegment& line);
+LineSegment WarpSegment(const cv::Matx33d& h, const LineSegment& line);
 
 // Matches query lines to train lines. `train_from_query` (optional) predicts where the
 // query lines are in the train image before the gates. Both sets need descriptors.

@@ -40,7 +40,8 @@ bool MarginalizationPrior::Holds(const double* block) const {
 
 std::unique_ptr<MarginalizationPrior> Marginalize(const std::vector<MarginalizationTerm>& terms,
                                                   const std::vector<const double*>& pose_blocks,
-                                                  const MarginalizationOptions& options) {
+                                                  const MarginalizationOptions& options,
+                                                  const std::map<const double*, const ceres::Manifold*>& manifold_blocks) {
   std::map<const double*, BlockInfo> info;
   std::vector<double*> order;  // first-seen order, for determinism
   for (const MarginalizationTerm& t : terms) {
@@ -52,11 +53,19 @@ std::unique_ptr<MarginalizationPrior> Marginalize(const std::vector<Marginalizat
       if (inserted) {
         it->second.ambient = sizes[k];
         const bool pose = std::find(pose_blocks.begin(), pose_blocks.end(), t.blocks[k]) != pose_blocks.end();
-        it->second.tangent = pose ? kPoseTangentSize : sizes[k];
+        auto man = manifold_blocks.find(t.blocks[k]);
+        it->second.tangent = pose ? kPoseTangentSize
+                             : man != manifold_blocks.end() ? man->second->TangentSize()
+                                                            : sizes[k];
         order.push_back(t.blocks[k]);
       }
     }
     for (int d : t.drop) info.at(t.blocks.at(static_cast<size_t>(d))).drop = true;
+  }
+  for (const auto& [block, manifold] : manifold_blocks) {
+    auto it = info.find(block);
+    if (it != info.end() && !it->second.drop)
+      throw std::invalid_argument("Marginalize: a block on a manifold other than SE3 must be dropped");
   }
   // Dropped blocks first, then the kept ones.
   int m = 0, n = 0;
@@ -85,7 +94,16 @@ std::unique_ptr<MarginalizationPrior> Marginalize(const std::vector<Marginalizat
       throw std::invalid_argument("Marginalize: a residual could not be evaluated");
     // Tangent Jacobians (lifted pose Jacobians: the first 6 columns).
     std::vector<Eigen::MatrixXd> jt(t.blocks.size());
-    for (size_t k = 0; k < t.blocks.size(); ++k) jt[k] = jac[k].leftCols(info[t.blocks[k]].tangent);
+    for (size_t k = 0; k < t.blocks.size(); ++k) {
+      auto man = manifold_blocks.find(t.blocks[k]);
+      if (man == manifold_blocks.end()) {
+        jt[k] = jac[k].leftCols(info[t.blocks[k]].tangent);
+        continue;
+      }
+      RowMatrix plus(sizes[k], man->second->TangentSize());
+      man->second->PlusJacobian(t.blocks[k], plus.data());
+      jt[k] = jac[k] * plus;
+    }
     if (t.loss) {
       // Ceres' corrector (ceres/internal/corrector.cc): sqrt(rho') scaling with the
       // second-order term of the kernel only where rho'' > 0 (else plain sqrt(rho') scaling).

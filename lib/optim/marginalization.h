@@ -17,6 +17,7 @@
 
 #include <ceres/cost_function.h>
 #include <ceres/loss_function.h>
+#include <ceres/manifold.h>
 
 #include <Eigen/Core>
 #include <map>
@@ -59,9 +60,13 @@ struct MarginalizationOptions {
 // size 7 and tangent 6 (SE3Manifold, lifted Jacobians); any other block is Euclidean
 // with its size taken from the cost. Returns nullptr if nothing is kept.
 // Throws std::invalid_argument if a cost cannot be evaluated.
-std::unique_ptr<MarginalizationPrior> Marginalize(const std::vector<MarginalizationTerm>& terms,
-                                                  const std::vector<const double*>& pose_blocks,
-                                                  const MarginalizationOptions& options = {});
+// `manifold_blocks`: other blocks on a manifold (e.g. lines, PluckerManifold), whose
+// ambient Jacobians are multiplied by the manifold's PlusJacobian; they must be dropped
+// (a kept one throws std::invalid_argument: the prior keeps poses and Euclidean blocks).
+std::unique_ptr<MarginalizationPrior> Marginalize(
+    const std::vector<MarginalizationTerm>& terms, const std::vector<const double*>& pose_blocks,
+    const MarginalizationOptions& options = {},
+    const std::map<const double*, const ceres::Manifold*>& manifold_blocks = {});
 
 // The prior as a Ceres cost over prior.blocks (in that order), r* + J* dx.
 class MarginalizationCost final : public ceres::CostFunction {

@@ -101,7 +101,7 @@ TEST_F(SimulatedV101, StillStartTracksEveryFrameWithMetricScale) {
   EXPECT_EQ(r.resets, 0);
   ASSERT_TRUE(r.init.done);
   EXPECT_EQ(r.init.method, "still");
-  EXPECT_LT(ate, 0.02);  // measured 0.0096 m
+  EXPECT_LT(ate, 0.02);  // measured 0.0120 m (semi-direct front end; KLT 0.0057 m)
   EXPECT_LT(ate_posyaw, 0.02);
   // The biases at the end against the simulated truth.
   const TrajectoryPose& last = r.trajectory.poses.back();
@@ -134,6 +134,56 @@ TEST_F(SimulatedV101, InMotionInitialisationEstimatesScaleAndGravity) {
   EXPECT_EQ(r.resets, 0);
   EXPECT_LT(ate, 0.03);
   EXPECT_LT(g_err_deg, 1.0);
+}
+
+// Issue 16: the two front ends and the line landmarks on the same 20 s replay.
+// On the 60 s replays semi-direct is the more accurate (docs/vio.md: 0.004 vs 0.011 m on
+// V1_01); on these first 20 s, most of them the still start and the take-off, it is not
+// (measured 0.0120 vs 0.0057 m): few of its tracks reach a depth before the motion starts.
+TEST_F(SimulatedV101, BothFrontEndsTrackTheReplay) {
+  const auto ds = OpenDataset(Run("still"));
+  VioRunOptions klt;
+  klt.vio.frontend.tracking = "klt";
+  const VioRunResult a = RunVio(*ds, klt), b = RunVio(*ds, {});
+  const Trajectory& gt = ds->ground_truth().value();
+  const double ate_klt = AteRmse(gt, a.trajectory), ate_sd = AteRmse(gt, b.trajectory);
+  std::printf("V1_01 replay 20 s: ATE KLT %.4f m, semi-direct %.4f m\n", ate_klt, ate_sd);
+  EXPECT_EQ(b.tracked, 401);
+  EXPECT_EQ(b.resets, 0);
+  EXPECT_LT(ate_sd, 0.015);
+  EXPECT_LT(ate_klt, 0.01);
+  EXPECT_EQ(a.tracked, 401);
+  for (const VioFrameResult& f : b.frames) ASSERT_TRUE(f.semi_direct.has_value());
+  int aligned = 0;
+  for (const VioFrameResult& f : b.frames) aligned += f.semi_direct->aligned ? 1 : 0;
+  EXPECT_GT(aligned, 300);  // of 401: every frame once the window has depths
+}
+
+TEST_F(SimulatedV101, LineLandmarksEnterTheWindowAndTheMap) {
+  const auto ds = OpenDataset(Run("still"));
+  VioRunOptions o;
+  o.vio.lines.enabled = true;
+  const VioRunResult r = RunVio(*ds, o);
+  const double ate = AteRmse(ds->ground_truth().value(), r.trajectory);
+  std::printf("V1_01 replay 20 s with lines: ATE %.4f m, %lld lines triangulated, %zu in the map, "
+              "%lld degenerate\n",
+              ate, static_cast<long long>(r.lines.triangulated), r.map.lines.size(),
+              static_cast<long long>(r.lines.degenerate));
+  EXPECT_EQ(r.tracked, 401);
+  EXPECT_EQ(r.resets, 0);
+  EXPECT_LT(ate, 0.015);
+  EXPECT_GT(r.lines.keyframes, 30);
+  EXPECT_GT(r.lines.triangulated, 50);
+  EXPECT_GT(r.lines.degenerate, 0);  // counted, not used
+  EXPECT_GT(r.map.lines.size(), 50u);
+  int with_lines = 0;
+  for (const VioFrameResult& f : r.frames) with_lines += f.lines > 0 ? 1 : 0;
+  EXPECT_GT(with_lines, 20);
+  // The map's line endpoints are finite and near the room (the vicon room is ~8 m wide).
+  for (const MapLine& l : r.map.lines) {
+    ASSERT_TRUE(l.start.allFinite() && l.end.allFinite());
+    EXPECT_LT(l.start.norm(), 40.0);
+  }
 }
 
 TEST_F(SimulatedV101, Deterministic) {

@@ -27,14 +27,14 @@ TEST(ExportFormats, Parsing) {
   ExportOptions o;
   EXPECT_EQ(ParseExportFormats({"pcd,ply", "PLY"}, o), (std::vector<std::string>{"ply", "pcd"}));
   EXPECT_EQ(ParseExportFormats({"all"}, o),
-            (std::vector<std::string>{"ply", "pcd", "colmap", "octomap", "grid"}));
+            (std::vector<std::string>{"ply", "lines", "pcd", "colmap", "octomap", "grid"}));
   o.geo.anchor = {1, 2, 3, 4};
-  EXPECT_EQ(ParseExportFormats({"all"}, o).size(), 7u);
+  EXPECT_EQ(ParseExportFormats({"all"}, o).size(), 8u);
   try {
     ParseExportFormats({"ply,obj"}, o);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("unknown export format 'obj' (known: ply, pcd, colmap"),
+    EXPECT_NE(std::string(e.what()).find("unknown export format 'obj' (known: ply, lines, pcd, colmap"),
               std::string::npos)
         << e.what();
   }
@@ -60,9 +60,10 @@ TEST(ExportMap, AllFormatsInOneFolder) {
             (std::vector<std::string>{"colmap", "colmap/cameras.txt", "colmap/images.txt",
                                       "colmap/points3D.txt", "colmap_bin", "colmap_bin/cameras.bin",
                                       "colmap_bin/images.bin", "colmap_bin/points3D.bin",
-                                      "grid.pgm", "grid.png", "grid.yaml", "map.pcd", "map.ply",
-                                      "octomap.bt", "octomap.ot", "route.geojson", "route.kml"}));
-  ASSERT_EQ(r.formats.size(), 7u);
+                                      "grid.pgm", "grid.png", "grid.yaml", "lines.obj", "lines.ply",
+                                      "map.pcd", "map.ply", "octomap.bt", "octomap.ot", "route.geojson",
+                                      "route.kml"}));
+  ASSERT_EQ(r.formats.size(), 8u);
   for (const ExportedFormat& f : r.formats) {
     EXPECT_GE(f.seconds, 0) << f.format;
     EXPECT_FALSE(f.summary.empty()) << f.format;
@@ -73,7 +74,7 @@ TEST(ExportMap, AllFormatsInOneFolder) {
   EXPECT_NE(table.find("octomap.bt octomap.ot"), std::string::npos) << table;
   // Exporting again replaces the outputs in place (same listing, no temporaries).
   ExportMap(map, {"all"}, dir / "export", o, &traj);
-  EXPECT_EQ(Listing(dir / "export").size(), 17u);
+  EXPECT_EQ(Listing(dir / "export").size(), 19u);
 }
 
 TEST(ExportMap, BadInputIsFoundBeforeAnythingIsWritten) {
@@ -148,6 +149,26 @@ TEST(ExportOptions, YamlRoundTripAndOverrides) {
   EXPECT_NE(error_of({"up_axis=x"}).find("up_axis"), std::string::npos);
   EXPECT_NE(error_of({"grid.z_max_m=-1"}).find("grid.z_max_m"), std::string::npos);
   EXPECT_NE(error_of({"noequals"}).find("key=value"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace inspectmap
+
+namespace inspectmap {
+namespace {
+
+TEST(ExportMap, LineMapAsPlyEdgesAndObjLines) {
+  TempDir dir;
+  Map map;
+  map.lines = {{0, {0, 0, 0}, {1, 0, 0}}, {1, {0, 1, 2}, {0, 1, 3.5}}};
+  const ExportReport r = ExportMap(map, {"lines"}, dir / "export", ExportOptions{});
+  ASSERT_EQ(r.formats.size(), 1u);
+  EXPECT_EQ(r.formats[0].summary, "2 line segments");
+  const std::string obj = test::ReadText(dir / "export/lines.obj");
+  EXPECT_NE(obj.find("v 0.000000 1.000000 3.500000\nl 1 2\nl 3 4\n"), std::string::npos) << obj;
+  const std::string ply = test::ReadText(dir / "export/lines.ply");
+  EXPECT_NE(ply.find("element vertex 4"), std::string::npos);
+  EXPECT_NE(ply.find("element edge 2"), std::string::npos);
 }
 
 }  // namespace

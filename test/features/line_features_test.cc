@@ -346,7 +346,7 @@ MatchScore ScoreLineMatches(const LineFeatureSet& a, const LineFeatureSet& b,
   s.matches = matches.size();
   int good = 0;
   for (const cv::DMatch& m : matches) {
-    const LinePairGeometry g = CompareLines(MapLine(h, a.lines[m.queryIdx]), b.lines[m.trainIdx]);
+    const LinePairGeometry g = CompareLines(WarpSegment(h, a.lines[m.queryIdx]), b.lines[m.trainIdx]);
     good += g.angle_deg <= 2.0 && g.distance_px <= 2.0 && g.overlap >= 0.5;
   }
   s.correct = matches.empty() ? 0.0 : static_cast<double>(good) / matches.size();
@@ -407,7 +407,7 @@ MatchScore OxfordLines(const std::string& set) {
   s.matches = m.size();
   int good = 0;
   for (const cv::DMatch& d : m) {
-    const LinePairGeometry g = CompareLines(MapLine(h, fa.lines[d.queryIdx]), fb.lines[d.trainIdx]);
+    const LinePairGeometry g = CompareLines(WarpSegment(h, fa.lines[d.queryIdx]), fb.lines[d.trainIdx]);
     good += g.angle_deg < 3 && g.distance_px < 3 && g.overlap > 0.3;
   }
   s.correct = m.empty() ? 0 : static_cast<double>(good) / m.size();
@@ -453,7 +453,7 @@ TEST(LineTrackerTest, IdsPersistAcrossFrames) {
       // The same line three frames on: f0's segment moved by (5, -3).
       const LineSegment& old = f0[t.id].line;
       const LinePairGeometry g =
-          CompareLines(MapLine(cv::Matx33d(1, 0, 5, 0, 1, -3, 0, 0, 1), old), t.line);
+          CompareLines(WarpSegment(cv::Matx33d(1, 0, 5, 0, 1, -3, 0, 0, 1), old), t.line);
       EXPECT_LT(g.angle_deg, 2.0);
       EXPECT_LT(g.distance_px, 1.5);
     } else if (t.length == 1) {

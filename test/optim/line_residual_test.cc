@@ -7,7 +7,10 @@
 #include <ceres/ceres.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/SVD>
+
 #include "optim/jacobian_check.h"
+#include "optim/marginalization.h"
 #include "optim/pose_manifold.h"
 
 namespace inspectmap {
@@ -152,6 +155,40 @@ TEST(LineReprojectionResidual, CeresPullsAPerturbedLineOntoTheTruth) {
   const PluckerLine l = LineFromParams(line.data());
   const double sign = l.v.dot(truth.v) > 0 ? 1 : -1;
   EXPECT_LT((sign * l.n - truth.n).norm() + (sign * l.v - truth.v).norm(), 1e-7) << summary.BriefReport();
+}
+
+}  // namespace
+}  // namespace inspectmap
+
+namespace inspectmap {
+namespace {
+
+TEST(LineMarginalization, ADroppedLineLeavesAPriorOnThePosesAndAKeptOneIsRefused) {
+  std::vector<std::vector<double>> poses;
+  for (int k = 0; k < 3; ++k)
+    poses.push_back(PoseParams(CameraAt(Eigen::Vector3d(-2.0 + 0.3 * k, 0.3 + 0.5 * k, 1.6)) * kBodyFromCamera.inverse()));
+  std::vector<double> line = LineParams(PluckerLine::Through(kP, kQ));
+  PluckerManifold lm;
+  std::vector<std::unique_ptr<ceres::CostFunction>> costs;
+  std::vector<MarginalizationTerm> terms;
+  for (int k = 0; k < 3; ++k) {
+    const LineObservationView o = Observe(CameraAt(Eigen::Vector3d(-2.0 + 0.3 * k, 0.3 + 0.5 * k, 1.6)), kP, kQ);
+    costs.push_back(std::make_unique<LineReprojectionResidual>(o.start, o.end, kBodyFromCamera, 400.0));
+    terms.push_back({costs.back().get(), nullptr, {poses[k].data(), line.data()}, {1}});
+  }
+  const std::vector<const double*> pose_blocks = {poses[0].data(), poses[1].data(), poses[2].data()};
+  const auto prior = Marginalize(terms, pose_blocks, {}, {{line.data(), &lm}});
+  ASSERT_NE(prior, nullptr);
+  EXPECT_EQ(prior->tangent_size(), 18);  // the three poses; the line's 4 DoF were eliminated
+  EXPECT_FALSE(prior->Holds(line.data()));
+  // 6 residuals on 18 + 4 unknowns, the line eliminated: 2 directions of information.
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(prior->J);
+  const Eigen::VectorXd sv = svd.singularValues();
+  ASSERT_GE(sv.size(), 2);
+  EXPECT_GT(sv(1), 1e-3 * sv(0));
+  if (sv.size() > 2) EXPECT_LT(sv(2), 1e-5 * sv(0));
+  for (auto& t : terms) t.drop.clear();
+  EXPECT_THROW(Marginalize(terms, pose_blocks, {}, {{line.data(), &lm}}), std::invalid_argument);
 }
 
 }  // namespace

@@ -41,7 +41,7 @@ TEST(ExportCli, WritesEveryFormatIntoRunExport) {
   const auto run = MakeRun(dir);
   CliResult r =
       RunCli("export --run " + run.string() +
-             " --to ply,pcd,colmap --to octomap,grid,geojson,kml"
+             " --to ply,lines,pcd,colmap --to octomap,grid,geojson,kml"
              " --set octomap.resolution_m=0.1 --set 'geo.anchor=[47.378177,8.540192,408,0]'");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("exported 8 keyframes"), std::string::npos) << r.out;
@@ -50,9 +50,10 @@ TEST(ExportCli, WritesEveryFormatIntoRunExport) {
   for (const char* f : {"map.ply", "map.pcd", "colmap/cameras.txt", "colmap/images.txt",
                         "colmap/points3D.txt", "colmap_bin/cameras.bin", "colmap_bin/images.bin",
                         "colmap_bin/points3D.bin", "octomap.bt", "octomap.ot", "grid.pgm",
-                        "grid.yaml", "grid.png", "route.geojson", "route.kml", "config.yaml"})
+                        "grid.yaml", "grid.png", "route.geojson", "route.kml", "lines.ply", "lines.obj",
+                        "config.yaml"})
     EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
-  for (const char* f : {"ply", "pcd", "colmap", "octomap", "grid", "geojson", "kml"})
+  for (const char* f : {"ply", "lines", "pcd", "colmap", "octomap", "grid", "geojson", "kml"})
     EXPECT_NE(r.out.find(std::string("  ") + f + " "), std::string::npos) << f << "\n" << r.out;
   // The route is the trajectory: 12 poses.
   EXPECT_NE(test::ReadText(out / "route.geojson").find("\"poses\": 12"), std::string::npos);
