@@ -56,6 +56,18 @@ void BlackOut(const fs::path& run, int first, int last) {
     cv::imwrite(images[static_cast<size_t>(k)].string(), cv::Mat::zeros(probe.size(), probe.type()));
 }
 
+// Multiplies frames first..last by `gain` (saturating: over- or under-exposed).
+void Expose(const fs::path& run, int first, int last, double gain) {
+  std::vector<fs::path> images;
+  for (const auto& e : fs::directory_iterator(run / "mav0/cam0/data")) images.push_back(e.path());
+  std::sort(images.begin(), images.end());
+  for (int k = first; k <= last; ++k) {
+    cv::Mat img = cv::imread(images[static_cast<size_t>(k)].string(), cv::IMREAD_UNCHANGED), out;
+    img.convertTo(out, img.type(), gain);
+    cv::imwrite(images[static_cast<size_t>(k)].string(), out);
+  }
+}
+
 // 20 s of the real V1_01 motion from its start (the MAV stands still for ~4 s, then
 // flies), and 8 s from 15 s in (flying from the first image); rendered once.
 class SimulatedV101 : public ::testing::Test {
@@ -184,6 +196,30 @@ TEST_F(SimulatedV101, LineLandmarksEnterTheWindowAndTheMap) {
     ASSERT_TRUE(l.start.allFinite() && l.end.allFinite());
     EXPECT_LT(l.start.norm(), 40.0);
   }
+}
+
+// Issue 16's bad input: exposure jumps (the semi-direct alignment's gain absorbs them or
+// the frame falls back to the IMU prediction) and frames without any line (black) with
+// lines on: no reset, every frame keeps a pose.
+TEST_F(SimulatedV101, ExposureJumpsAndFramesWithoutLinesKeepTracking) {
+  const fs::path run = Copy("still");
+  Expose(run, 150, 160, 2.2);  // over-exposed, much of it saturated
+  Expose(run, 250, 255, 0.35);  // under-exposed
+  BlackOut(run, 300, 302);      // no texture, no lines
+  VioRunOptions o;
+  o.vio.lines.enabled = true;
+  const auto ds = OpenDataset(run);
+  const VioRunResult r = RunVio(*ds, o);
+  const double ate = AteRmse(ds->ground_truth().value(), r.trajectory);
+  std::printf("V1_01 replay 20 s, exposure jumps and black frames, lines on: ATE %.4f m, %lld IMU-only\n", ate,
+              static_cast<long long>(r.imu_only));
+  EXPECT_EQ(r.resets, 0);
+  EXPECT_EQ(r.tracked + r.imu_only, 401);
+  EXPECT_LT(ate, 0.02);  // measured 0.0123 m (0.0118 m without the bad frames)
+  int not_aligned = 0;
+  for (const VioFrameResult& f : r.frames)
+    if (f.index >= 150 && f.index <= 160 && f.semi_direct) not_aligned += f.semi_direct->aligned ? 0 : 1;
+  std::printf("  over-exposed frames without a sparse alignment: %d of 11\n", not_aligned);
 }
 
 TEST_F(SimulatedV101, Deterministic) {
