@@ -91,6 +91,7 @@ TEST(LineReprojectionResidual, ZeroAtTruthAndJacobiansMatchNumericalDifferences)
   // Shifting the line by 1 cm sideways moves its image: the residual sees it.
   const PluckerLine shifted = PluckerLine::Through(kP + Eigen::Vector3d(0, 0, 0.01), kQ + Eigen::Vector3d(0, 0, 0.01));
   line = LineParams(shifted);
+  ptrs[1] = line.data();  // the assignment may have moved the buffer
   ASSERT_TRUE(r.Evaluate(ptrs, res.data(), nullptr));
   EXPECT_GT(res.norm(), 0.5);
   SE3Manifold pm;
