@@ -5,7 +5,9 @@
 // unsorted IMU stamps).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
@@ -15,7 +17,10 @@
 #include "eval/evaluate.h"
 #include "io/dataset.h"
 #include "io/trajectory.h"
+#include "geometry/align.h"
 #include "sim/simulator.h"
+#include "sim/world.h"
+#include "util/stats.h"
 #include "support/test_support.h"
 #include "util/error.h"
 
@@ -152,6 +157,22 @@ TEST_F(SimulatedV101, InMotionInitialisationEstimatesScaleAndGravity) {
 // On the 60 s replays semi-direct is the more accurate (docs/vio.md: 0.004 vs 0.011 m on
 // V1_01); on these first 20 s, most of them the still start and the take-off, it is not
 // (measured 0.0120 vs 0.0057 m): few of its tracks reach a depth before the motion starts.
+// Distance from p to the nearest surface of the world, along 14 directions (the axes and
+// the diagonals): an upper bound, exact for surfaces square to one of them.
+double SurfaceDistance(const sim::World& world, const Eigen::Vector3d& p) {
+  double best = std::numeric_limits<double>::infinity();
+  for (int x = -1; x <= 1; ++x)
+    for (int y = -1; y <= 1; ++y)
+      for (int z = -1; z <= 1; ++z) {
+        const int n = std::abs(x) + std::abs(y) + std::abs(z);
+        if (n != 1 && n != 3) continue;
+        const Eigen::Vector3d d = Eigen::Vector3d(x, y, z).normalized();
+        sim::Hit hit;
+        if (world.Intersect(p, d, 0.0, 20.0, &hit)) best = std::min(best, hit.t);
+      }
+  return best;
+}
+
 TEST_F(SimulatedV101, BothFrontEndsTrackTheReplay) {
   const auto ds = OpenDataset(Run("still"));
   VioRunOptions klt;
@@ -196,6 +217,32 @@ TEST_F(SimulatedV101, LineLandmarksEnterTheWindowAndTheMap) {
     ASSERT_TRUE(l.start.allFinite() && l.end.allFinite());
     EXPECT_LT(l.start.norm(), 40.0);
   }
+  // Line accuracy against the simulated world: the map in the world's frame (the
+  // trajectory's rigid fit to the ground truth), each line sampled at 5 points, each
+  // sample's distance to the nearest surface; map points the same way for comparison.
+  sim::World world = sim::LoadWorld(SourceDir() / "configs/sim/worlds/vicon_room.yaml");
+  world.Build();
+  std::vector<Eigen::Vector3d> est, ref;
+  for (const TrajectoryPose& p : r.trajectory.poses)
+    if (auto g = ds->ground_truth()->PoseAt(p.t_ns)) est.push_back(p.world_from_body.translation()), ref.push_back(g->translation());
+  const Sim3 fit = AlignUmeyama(est, ref, false);
+  std::vector<double> line_err, point_err;
+  for (const MapLine& l : r.map.lines) {
+    std::vector<double> e;
+    for (double a : {0.0, 0.25, 0.5, 0.75, 1.0}) e.push_back(SurfaceDistance(world, fit * (l.start + a * (l.end - l.start))));
+    line_err.push_back(Percentile(e, 0.5));
+  }
+  for (const MapPoint& p : r.map.points) point_err.push_back(SurfaceDistance(world, fit * p.position));
+  auto within = [](const std::vector<double>& v, double d) {
+    return std::count_if(v.begin(), v.end(), [d](double x) { return x < d; }) / std::max<double>(v.size(), 1);
+  };
+  std::printf("lines: median distance to the nearest surface %.3f m, %.0f %% within 5 cm (%zu lines); points %.3f m, "
+              "%.0f %% within 5 cm (%zu)\n",
+              Percentile(line_err, 0.5), 100 * within(line_err, 0.05), line_err.size(), Percentile(point_err, 0.5),
+              100 * within(point_err, 0.05), point_err.size());
+  // Measured: lines 0.009 m median, 97 % within 5 cm; points 0.017 m, 82 %.
+  EXPECT_LT(Percentile(line_err, 0.5), 0.02);
+  EXPECT_GT(within(line_err, 0.05), 0.9);
 }
 
 // Issue 16's bad input: exposure jumps (the semi-direct alignment's gain absorbs them or
