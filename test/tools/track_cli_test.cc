@@ -92,6 +92,13 @@ TEST(TrackCli, VioOnTheRealV101SliceAndNoImuIsExit2) {
                         "log.txt", "summary.json", "config.yaml", "manifest.json"})
     EXPECT_TRUE(fs::exists(tmp / "v" / f)) << f;
   EXPECT_NE(test::ReadText(tmp / "v/config.yaml").find("window_size: 10"), std::string::npos);
+  EXPECT_NE(test::ReadText(tmp / "v/config.yaml").find("tracking: \"semi_direct\""), std::string::npos);
+  // The faster semi-direct preset reads and is recorded in the effective config.
+  const auto fast = RunCli("track --quiet --system vio --dataset " + ds + " --config " +
+                           std::string(INSPECTMAP_SOURCE_DIR) + "/configs/vio/euroc_fast.yaml --max-frames 20 --out " +
+                           (tmp / "f").string());
+  ASSERT_EQ(fast.code, 0) << fast.out;
+  EXPECT_NE(test::ReadText(tmp / "f/config.yaml").find("levels_without_depth: 2"), std::string::npos);
   // A KITTI sequence has no IMU.
   IM_REQUIRE_SHARED_DATA("kitti/07_first160");
   const auto no_imu = RunCli("track --system vio --dataset " + test::Shared("kitti/07_first160") + " --out " +
