@@ -202,13 +202,16 @@ ExportReport ExportMap(const Map& map, const std::vector<std::string>& formats_i
     std::vector<Eigen::Vector3d> points;
     points.reserve(map.points.size());
     for (const MapPoint& p : map.points) points.push_back(p.position);
-    const GeoFeatures features = MakeGeoFeatures(route, points, options);
+    GeoFeatures features = MakeGeoFeatures(route, points, options);
+    for (const MapLine& l : map.lines) features.lines.emplace_back(l.start, l.end);
+    features.summary.lines = static_cast<int64_t>(features.lines.size());
     report.geo = features.summary;
     const double prep_s = Since(t0);
     const std::string summary =
-        Fmt("route %lld poses (%.1f m), footprint %lld corners (%.1f m^2)",
+        Fmt("route %lld poses (%.1f m), footprint %lld corners (%.1f m^2)%s",
             (long long)features.summary.route_points, features.summary.route_length_m,
-            (long long)features.summary.footprint_corners, features.summary.footprint_area_m2);
+            (long long)features.summary.footprint_corners, features.summary.footprint_area_m2,
+            features.lines.empty() ? "" : Fmt(", %lld lines (GeoJSON)", (long long)features.summary.lines).c_str());
     if (wants("geojson")) {
       const auto t1 = Clock::now();
       WriteGeoJson(out_dir / "route.geojson", features, options);

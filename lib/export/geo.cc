@@ -135,6 +135,14 @@ void WriteGeoJson(const std::filesystem::path& path, const GeoFeatures& f,
                           {"corners", f.summary.footprint_corners}}},
                         {"geometry", {{"type", "Polygon"}, {"coordinates", {ring}}}}});
   }
+  if (!f.lines.empty()) {
+    // The line map (point-line systems): one MultiLineString of two-point LineStrings.
+    nlohmann::json strings = nlohmann::json::array();
+    for (const auto& [a, b] : f.lines) strings.push_back({Position(geo.ToGeo(a)), Position(geo.ToGeo(b))});
+    features.push_back({{"type", "Feature"},
+                        {"properties", {{"name", "map lines"}, {"segments", f.lines.size()}}},
+                        {"geometry", {{"type", "MultiLineString"}, {"coordinates", strings}}}});
+  }
   const std::vector<double>& a = options.geo.anchor;
   nlohmann::json doc = {{"type", "FeatureCollection"},
                         {"properties",

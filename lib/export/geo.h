@@ -57,12 +57,14 @@ struct GeoSummary {
   int64_t footprint_corners = 0;  // 0 = no polygon
   double route_length_m = 0;
   double footprint_area_m2 = 0;
+  int64_t lines = 0;  // map line segments (GeoJSON MultiLineString "map lines")
 };
 
 // What both files carry, in world coordinates.
 struct GeoFeatures {
   std::vector<Eigen::Vector3d> route;      // world [m]
   std::vector<Eigen::Vector3d> footprint;  // hull corners at the height of the map origin
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> lines;  // map line segments, world [m]
   GeoSummary summary;
 };
 GeoFeatures MakeGeoFeatures(const std::vector<Eigen::Vector3d>& route_world,

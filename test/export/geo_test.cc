@@ -226,3 +226,29 @@ TEST(Geo, GeoJsonAndKmlFiles) {
 
 }  // namespace
 }  // namespace inspectmap
+
+namespace inspectmap {
+namespace {
+
+TEST(Geo, MapLinesBecomeAMultiLineString) {
+  TempDir dir;
+  Map map = SquareMap();
+  map.lines = {{0, {0, 0, 1}, {10, 0, 1}}, {1, {20, 0, 0}, {20, 0, 3}}};
+  const ExportOptions o = Anchored(0);
+  const ExportReport r = ExportMap(map, {"geojson"}, dir.path(), o);
+  EXPECT_EQ(r.geo.lines, 2);
+  std::ifstream in(dir / "route.geojson");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["features"].size(), 3u);
+  const auto& lines = j["features"][2];
+  EXPECT_EQ(lines["properties"]["name"], "map lines");
+  EXPECT_EQ(lines["geometry"]["type"], "MultiLineString");
+  ASSERT_EQ(lines["geometry"]["coordinates"].size(), 2u);
+  const GeoConverter geo(o);
+  const GeoPoint top = geo.ToGeo({20, 0, 3});
+  EXPECT_NEAR(lines["geometry"]["coordinates"][1][1][1].get<double>(), top.latitude_deg, 1e-12);
+  EXPECT_NEAR(lines["geometry"]["coordinates"][1][1][2].get<double>(), top.height_m, 1e-9);
+}
+
+}  // namespace
+}  // namespace inspectmap
