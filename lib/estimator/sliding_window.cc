@@ -126,8 +126,9 @@ SlidingWindowVio::SlidingWindowVio(const CameraCalibration& camera, const SE3& b
         return p;
       }()),
       gravity_(0, 0, -options.init.still.gravity_m_s2) {
-  const double f = 0.5 * (camera.camera->fx() + camera.camera->fy());
-  sqrt_info_ = f / options_.pixel_sigma_px;
+  focal_px_ = 0.5 * (camera.camera->fx() + camera.camera->fy());
+  sqrt_info_ = focal_px_ / options_.pixel_sigma_px;
+  line_sqrt_info_ = focal_px_ / options_.lines.pixel_sigma_px;
   if (options_.lines.enabled) line_tracker_ = std::make_unique<LineTracker>(options_.lines.tracker);
 }
 
@@ -449,8 +450,6 @@ int SlidingWindowVio::Solve(VioFrameResult* out, bool whole_window) {
   int lines = 0;
   PluckerManifold plucker;
   ceres::CauchyLoss line_cauchy(options_.lines.cauchy);
-  const double line_sqrt_info =
-      0.5 * (camera_.camera->fx() + camera_.camera->fy()) / options_.lines.pixel_sigma_px;
   if (whole_window) {
     for (auto& [id, ll] : lines_) {
       if (!ll.initialised) continue;
@@ -460,7 +459,7 @@ int SlidingWindowVio::Solve(VioFrameResult* out, bool whole_window) {
         if (it == f->line_obs.end()) continue;
         if (added == 0) problem.AddParameterBlock(ll.plk, kLineSize, &plucker);
         problem.AddResidualBlock(new LineReprojectionResidual(it->second.first, it->second.second,
-                                                              imu_from_camera_, line_sqrt_info),
+                                                              imu_from_camera_, line_sqrt_info_),
                                  &line_cauchy, f->pose, ll.plk);
         ++added;
       }
@@ -621,13 +620,12 @@ void SlidingWindowVio::TriangulateNewLines() {
 }
 
 void SlidingWindowVio::RemoveBadLines() {
-  const double sqrt_info = 0.5 * (camera_.camera->fx() + camera_.camera->fy());  // residual in px
   for (auto& [id, ll] : lines_) {
     if (!ll.initialised) continue;
     for (const auto& f : window_) {
       auto it = f->line_obs.find(id);
       if (it == f->line_obs.end()) continue;
-      LineReprojectionResidual r(it->second.first, it->second.second, imu_from_camera_, sqrt_info);
+      LineReprojectionResidual r(it->second.first, it->second.second, imu_from_camera_, focal_px_);  // in px
       const double* params[2] = {f->pose, ll.plk};
       double res[2];
       if (!r.Evaluate(params, res, nullptr) || std::max(std::abs(res[0]), std::abs(res[1])) > options_.lines.max_residual_px) {
@@ -686,8 +684,6 @@ void SlidingWindowVio::MarginalizeOldest() {
   // Lines first seen in the oldest frame leave with it: all their observations in.
   PluckerManifold plucker;
   ceres::CauchyLoss line_cauchy(options_.lines.cauchy);
-  const double line_sqrt_info =
-      0.5 * (camera_.camera->fx() + camera_.camera->fy()) / options_.lines.pixel_sigma_px;
   std::map<const double*, const ceres::Manifold*> line_blocks;
   for (auto& [id, ll] : lines_) {
     if (ll.first != old || !ll.initialised) continue;
@@ -695,7 +691,7 @@ void SlidingWindowVio::MarginalizeOldest() {
       auto it = f->line_obs.find(id);
       if (it == f->line_obs.end()) continue;
       costs.push_back(std::make_unique<LineReprojectionResidual>(it->second.first, it->second.second,
-                                                                 imu_from_camera_, line_sqrt_info));
+                                                                 imu_from_camera_, line_sqrt_info_));
       MarginalizationTerm t{costs.back().get(), &line_cauchy, {f->pose, ll.plk}, {1}};
       if (f.get() == old) t.drop = {0, 1};
       terms.push_back(t);

@@ -163,7 +163,9 @@ class SlidingWindowVio {
   FeatureFrontend frontend_;
   ImuPreintegrator preintegrator_;
   Eigen::Vector3d gravity_;
-  double sqrt_info_ = 1;
+  double focal_px_ = 1;        // mean focal length [px]
+  double sqrt_info_ = 1;       // point reprojection whitening [1/normalised unit]
+  double line_sqrt_info_ = 1;  // line endpoint-to-line whitening
 
   std::deque<std::unique_ptr<Frame>> window_;
   std::map<int64_t, Landmark> landmarks_;

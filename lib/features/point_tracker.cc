@@ -161,21 +161,27 @@ const std::vector<PointTrack>& PointTracker::TrackImpl(const cv::Mat& image,
   return tracks_;
 }
 
-void PointTracker::Replenish(const cv::Mat& gray) {
-  const int want = options_.max_tracks - static_cast<int>(tracks_.size());
-  if (want <= 0) return;
-  std::vector<cv::Point2f> existing;
-  existing.reserve(tracks_.size());
-  for (const PointTrack& t : tracks_) existing.push_back(t.pt);
-  const std::vector<cv::KeyPoint> corners =
-      DetectFastGrid(gray, options_.detection, want, existing);
-  if (corners.empty()) return;
+std::vector<cv::Point2f> DetectNewCorners(const cv::Mat& gray, const PointTrackerOptions& options, int want,
+                                          const std::vector<PointTrack>& existing) {
+  if (want <= 0) return {};
+  std::vector<cv::Point2f> live;
+  live.reserve(existing.size());
+  for (const PointTrack& t : existing) live.push_back(t.pt);
+  const std::vector<cv::KeyPoint> corners = DetectFastGrid(gray, options.detection, want, live);
+  if (corners.empty()) return {};
   std::vector<cv::Point2f> pts;
   cv::KeyPoint::convert(corners, pts);
-  if (options_.subpixel) {
-    const int w = options_.subpixel_window_px;
+  if (options.subpixel) {
+    const int w = options.subpixel_window_px;
     cv::cornerSubPix(gray, pts, cv::Size(w, w), cv::Size(-1, -1), SubpixelCriteria());
   }
+  return pts;
+}
+
+void PointTracker::Replenish(const cv::Mat& gray) {
+  const std::vector<cv::Point2f> pts =
+      DetectNewCorners(gray, options_, options_.max_tracks - static_cast<int>(tracks_.size()), tracks_);
+  if (pts.empty()) return;
   for (const cv::Point2f& p : pts) {
     PointTrack t;
     t.id = next_id_++;

@@ -68,6 +68,12 @@ struct PointTrackerStats {
   int added = 0;        // New tracks from new corners.
 };
 
+// Corners for up to `want` new tracks: the FAST grid away from `existing` tracks
+// (options.detection), refined by cv::cornerSubPix when options.subpixel. The corner
+// search of PointTracker and of the semi-direct tracker (frontend/semi_direct_tracker.h).
+std::vector<cv::Point2f> DetectNewCorners(const cv::Mat& gray, const PointTrackerOptions& options, int want,
+                                          const std::vector<PointTrack>& existing);
+
 class PointTracker {
  public:
   // Throws InputError if options.Check() fails.

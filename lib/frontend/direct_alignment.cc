@@ -171,9 +171,13 @@ SparseAlignmentResult AlignSparse(const std::vector<cv::Mat>& ref_pyramid,
   const int bottom = std::min(options.min_level, top);
   SE3 T = initial_cur_from_ref;
   double gain = 1, offset = 0;
+  // The finest level's reference and its residuals at the final state, for the verdict.
+  LevelReference bottom_ref;
+  Residuals bottom_r;
+  bool have_bottom = false;
   for (int level = top; level >= bottom; --level) {
     const double scale = 1.0 / (1 << level);
-    const LevelReference ref =
+    LevelReference ref =
         BuildReference(ref_pyramid[level], scale, camera, points_in_ref, ref_pixels, options.patch_size);
     if (ref.intensity.empty()) continue;
     Residuals r = Evaluate(ref, cur_pyramid[level], scale, camera, points_in_ref, T, gain, offset);
@@ -210,14 +214,18 @@ SparseAlignmentResult AlignSparse(const std::vector<cv::Mat>& ref_pyramid,
       T = T_new, gain = gain_new, offset = offset_new, cost = cost_new, r = std::move(r_new);
       if (delta.head<6>().norm() < options.convergence) break;
     }
+    if (level == bottom) bottom_ref = std::move(ref), bottom_r = std::move(r), have_bottom = true;
   }
-  // Judged at the finest level aligned, with the final brightness for both poses.
+  // Judged at the finest level aligned, with the final brightness for both poses (r
+  // always holds the residuals of the accepted state).
   const double scale = 1.0 / (1 << bottom);
-  const LevelReference ref =
-      BuildReference(ref_pyramid[bottom], scale, camera, points_in_ref, ref_pixels, options.patch_size);
+  if (!have_bottom) {
+    bottom_ref = BuildReference(ref_pyramid[bottom], scale, camera, points_in_ref, ref_pixels, options.patch_size);
+    bottom_r = Evaluate(bottom_ref, cur_pyramid[bottom], scale, camera, points_in_ref, T, gain, offset);
+  }
   const Residuals r0 =
-      Evaluate(ref, cur_pyramid[bottom], scale, camera, points_in_ref, initial_cur_from_ref, gain, offset);
-  const Residuals r1 = Evaluate(ref, cur_pyramid[bottom], scale, camera, points_in_ref, T, gain, offset);
+      Evaluate(bottom_ref, cur_pyramid[bottom], scale, camera, points_in_ref, initial_cur_from_ref, gain, offset);
+  const Residuals& r1 = bottom_r;
   out.points = r1.points;
   out.rms_initial = Rms(r0.e);
   out.rms_final = Rms(r1.e);

@@ -4,7 +4,6 @@
 #include <chrono>
 #include <opencv2/imgproc.hpp>
 
-#include "features/fast_grid.h"
 #include "util/error.h"
 #include "util/stats.h"
 
@@ -81,20 +80,8 @@ bool SemiDirectTracker::MakeReference(const std::vector<cv::Mat>& pyramid, const
 }
 
 void SemiDirectTracker::Replenish(const cv::Mat& gray, const std::vector<cv::Mat>& pyramid) {
-  const int want = tracker_options_.max_tracks - static_cast<int>(tracks_.size());
-  if (want <= 0) return;
-  std::vector<cv::Point2f> existing;
-  existing.reserve(tracks_.size());
-  for (const PointTrack& t : tracks_) existing.push_back(t.pt);
-  const std::vector<cv::KeyPoint> corners = DetectFastGrid(gray, tracker_options_.detection, want, existing);
-  if (corners.empty()) return;
-  std::vector<cv::Point2f> pts;
-  cv::KeyPoint::convert(corners, pts);
-  if (tracker_options_.subpixel) {
-    const int w = tracker_options_.subpixel_window_px;
-    cv::cornerSubPix(gray, pts, cv::Size(w, w), cv::Size(-1, -1),
-                     cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 20, 0.01));
-  }
+  const std::vector<cv::Point2f> pts =
+      DetectNewCorners(gray, tracker_options_, tracker_options_.max_tracks - static_cast<int>(tracks_.size()), tracks_);
   for (const cv::Point2f& p : pts) {
     Reference ref;
     if (!MakeReference(pyramid, p, &ref)) continue;
