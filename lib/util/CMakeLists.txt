@@ -1,3 +1,3 @@
 inspectmap_module(util
-  SOURCES error.cc time.cc text_file.cc atomic_file.cc options.cc log.cc progress.cc sha256.cc
+  SOURCES error.cc time.cc text_file.cc atomic_file.cc options.cc log.cc progress.cc sha256.cc binary_io.cc
   PRIVATE_DEPS yaml-cpp spdlog::spdlog fmt::fmt)
