@@ -18,3 +18,7 @@ target_link_libraries(inspectmap PRIVATE inspectmap::export)
 target_sources(inspectmap PRIVATE run_command.cc report_command.cc)
 target_link_libraries(inspectmap PRIVATE inspectmap::pipeline)
 target_compile_definitions(inspectmap PRIVATE INSPECTMAP_VERSION="${PROJECT_VERSION}")
+# `inspectmap refine` (loop closure + global BA) and `inspectmap vocab` (lib/loop, lib/place,
+# docs/loop.md).
+target_sources(inspectmap PRIVATE refine_command.cc)
+target_link_libraries(inspectmap PRIVATE inspectmap::loop inspectmap::place nlohmann_json::nlohmann_json fmt::fmt)

@@ -40,6 +40,9 @@ void Map::Validate() const {
   for (const MapKeyframe& k : keyframes) {
     if (!kf_by_id.emplace(k.id, &k).second)
       throw RuntimeError("map: keyframe id " + std::to_string(k.id) + " repeats");
+    if (!k.descriptors.empty() && k.descriptors.size() != k.keypoints.size())
+      throw RuntimeError("map: keyframe " + std::to_string(k.id) + " has " + std::to_string(k.descriptors.size()) +
+                         " descriptors for " + std::to_string(k.keypoints.size()) + " keypoints");
     if (!camera_ids.count(k.camera_id))
       throw RuntimeError("map: keyframe " + std::to_string(k.id) + " names camera " +
                          std::to_string(k.camera_id) + ", which the map does not have");
@@ -150,6 +153,8 @@ void WriteMap(const Map& map, const std::filesystem::path& path) {
       w.Put<int32_t>(kp.octave);
       w.Put<int64_t>(kp.point_id);
     }
+    w.Put<uint8_t>(k.descriptors.empty() ? 0 : 1);
+    for (const auto& d : k.descriptors) w.PutBytes(d.data(), d.size());
   }
   for (const MapPoint& p : map.points) {
     w.Put<int64_t>(p.id);
@@ -281,6 +286,16 @@ Map ReadMap(const std::filesystem::path& path) {
       kp.depth_m = r.Get<float>("keypoint depth");
       kp.octave = r.Get<int32_t>("keypoint octave");
       kp.point_id = r.Get<int64_t>("keypoint point id");
+    }
+    if (version >= 2) {
+      const uint64_t flag_at = r.offset();
+      const uint8_t has = r.Get<uint8_t>("keyframe descriptor flag");
+      if (has > 1) r.Fail(flag_at, "keyframe descriptor flag " + std::to_string(has) + " is not 0 or 1 (file corrupt)");
+      if (has) {
+        r.CheckCount(flag_at, n, 32, "keypoint descriptors");
+        k.descriptors.resize(n);
+        for (auto& d : k.descriptors) r.GetBytes(d.data(), 32, "keypoint descriptor");
+      }
     }
   }
   map.points.resize(counts[2]);

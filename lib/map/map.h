@@ -48,6 +48,9 @@ struct MapKeyframe {
   std::string depth_path;  // depth image, empty if none
   double depth_scale = 5000.0;  // depth PNG units per metre
   std::vector<MapKeypoint> keypoints;
+  // ORB descriptor of each keypoint (version 2; empty: none, e.g. the VIO's FAST tracks
+  // or a version-1 file), for place recognition and localisation in the map.
+  std::vector<std::array<uint8_t, 32>> descriptors;
 };
 
 struct MapObservation {
@@ -87,7 +90,7 @@ struct Map {
 };
 
 // Current binary version written by WriteMap.
-constexpr uint32_t kMapFileVersion = 1;
+constexpr uint32_t kMapFileVersion = 2;  // 2: keypoint descriptors
 
 // Writes atomically (temporary name, then rename). Throws RuntimeError on I/O failure.
 void WriteMap(const Map& map, const std::filesystem::path& path);

@@ -1604,6 +1604,10 @@ Map KeyframeTracker::ToMap() const {
     mk.image_path = kf.image_path;
     mk.depth_path = kf.depth_path;
     mk.keypoints.reserve(kf.keypoints.size());
+    if (kf.descriptors.rows == static_cast<int>(kf.keypoints.size())) {
+      mk.descriptors.resize(kf.keypoints.size());
+      for (int r = 0; r < kf.descriptors.rows; ++r) std::memcpy(mk.descriptors[static_cast<size_t>(r)].data(), kf.descriptors.ptr(r), 32);
+    }
     for (size_t i = 0; i < kf.keypoints.size(); ++i) {
       MapKeypoint k;
       k.u = kf.keypoints[i].pt.x;

@@ -80,7 +80,8 @@ namespace {
 // `complete_fixed` is false.
 LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
                     const std::vector<int64_t>& local, std::set<int64_t> fixed_in, bool complete_fixed,
-                    int iterations, WorkingMap* map, const WheelBaTerms* wheel) {
+                    int iterations, WorkingMap* map, const WheelBaTerms* wheel, bool global = false,
+                    int threads = 1) {
   LocalBaStats stats;
   const MappingOptions& mo = options.mapping;
   const std::set<int64_t> local_set(local.begin(), local.end());
@@ -235,9 +236,9 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
     }
     if (n == 0) return;
     ceres::Solver::Options so;
-    so.linear_solver_type = ceres::DENSE_SCHUR;
+    so.linear_solver_type = global && poses.size() > 100 ? ceres::SPARSE_SCHUR : ceres::DENSE_SCHUR;
     so.max_num_iterations = iterations;
-    so.num_threads = 1;
+    so.num_threads = threads;
     so.logging_type = ceres::SILENT;
     ceres::Solver::Summary summary;
     ceres::Solve(so, &problem, &summary);
@@ -335,11 +336,11 @@ LocalBaStats LocalBundleAdjust(const ObservationModel& model, const SlamOptions&
 }
 
 LocalBaStats GlobalBundleAdjust(const ObservationModel& model, const SlamOptions& options, int iterations,
-                                WorkingMap* map, const WheelBaTerms* wheel) {
+                                WorkingMap* map, const WheelBaTerms* wheel, int threads) {
   if (map->keyframes.size() < 2) return {};
   std::vector<int64_t> all;
   for (const auto& [id, kf] : map->keyframes) all.push_back(id);
-  return Adjust(model, options, all, {all.front()}, false, iterations, map, wheel);
+  return Adjust(model, options, all, {all.front()}, false, iterations, map, wheel, true, threads);
 }
 
 }  // namespace inspectmap::slam

@@ -46,9 +46,11 @@ struct WheelBaTerms {
 };
 
 // Every keyframe and landmark, the first keyframe fixed (the gauge; a monocular map's
-// scale stays free, as ORB-SLAM's global BA), with the same outlier rule.
+// scale stays free, as ORB-SLAM's global BA), with the same outlier rule. Dense Schur up
+// to 100 keyframes, sparse Schur (SuiteSparse) beyond; `threads` Ceres threads (more
+// than one may change the last bits of the result).
 LocalBaStats GlobalBundleAdjust(const ObservationModel& model, const SlamOptions& options, int iterations,
-                                WorkingMap* map, const WheelBaTerms* wheel = nullptr);
+                                WorkingMap* map, const WheelBaTerms* wheel = nullptr, int threads = 1);
 
 // With `wheel`, the wheel.temporal_keyframes latest keyframes join the covisible ones and
 // the keyframe before them is held fixed.

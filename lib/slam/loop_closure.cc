@@ -38,6 +38,65 @@ std::vector<int64_t> LoopCandidates(const WorkingMap& map, int64_t kf_id, const 
   return out;
 }
 
+std::vector<PoseGraphEdge> EssentialGraphEdges(const WorkingMap& map, int covisibility_edge_min) {
+  std::vector<PoseGraphEdge> edges;
+  int64_t previous = -1;
+  for (const auto& [id, kf] : map.keyframes) {
+    if (previous >= 0)
+      edges.push_back({previous, id, map.keyframes.at(previous).T_wc.inverse() * kf.T_wc, 1.0});
+    previous = id;
+    for (const auto& [other, n] : kf.covisible)
+      if (other < id && n >= covisibility_edge_min && map.keyframes.count(other))
+        edges.push_back({other, id, map.keyframes.at(other).T_wc.inverse() * kf.T_wc, 1.0});
+  }
+  return edges;
+}
+
+int SolvePoseGraph(const std::vector<PoseGraphEdge>& edges, int64_t fixed_id, int iterations,
+                   std::map<int64_t, SE3>* poses) {
+  std::map<int64_t, std::array<double, 7>> params;
+  for (const auto& [id, T] : *poses) PoseToParams(T, params[id].data());
+  ceres::Problem::Options po;
+  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  SE3Manifold manifold;
+  for (auto& [id, p] : params) problem.AddParameterBlock(p.data(), 7, &manifold);
+  if (params.count(fixed_id)) problem.SetParameterBlockConstant(params[fixed_id].data());
+  for (const PoseGraphEdge& e : edges) {
+    if (!params.count(e.a) || !params.count(e.b)) continue;
+    const Eigen::Matrix<double, 6, 6> info = e.weight * Eigen::Matrix<double, 6, 6>::Identity();
+    problem.AddResidualBlock(new RelativePoseResidual(e.a_from_b, info), nullptr, params[e.a].data(),
+                             params[e.b].data());
+  }
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  so.max_num_iterations = iterations;
+  so.num_threads = 1;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  for (auto& [id, T] : *poses) T = PoseFromParams(params[id].data());
+  return summary.iterations.empty() ? 0 : static_cast<int>(summary.iterations.size());
+}
+
+int ApplyKeyframePoses(const std::map<int64_t, SE3>& poses, WorkingMap* map) {
+  int moved_count = 0;
+  std::map<int64_t, SE3> moved;  // new_from_old world transform per keyframe
+  for (auto& [id, kf] : map->keyframes) {
+    const auto it = poses.find(id);
+    if (it == poses.end()) continue;
+    moved[id] = it->second * kf.T_wc.inverse();
+    if ((it->second.translation() - kf.T_wc.translation()).norm() > 1e-9) ++moved_count;
+    kf.T_wc = it->second;
+    // A dense depth constraint is a measurement: it stays.
+  }
+  for (auto& [lid, lm] : map->landmarks) {
+    auto it = moved.find(lm.reference_keyframe);
+    if (it != moved.end()) lm.p_w = it->second * lm.p_w;
+  }
+  return moved_count;
+}
+
 LoopCorrection CorrectLoop(int64_t kf_id, int64_t loop_kf, const SE3& T_wc_corrected, const LoopOptions& o,
                            WorkingMap* map) {
   LoopCorrection out;
@@ -46,67 +105,22 @@ LoopCorrection CorrectLoop(int64_t kf_id, int64_t loop_kf, const SE3& T_wc_corre
   out.translation_m = (T_wc_corrected.translation() - before.translation()).norm();
   out.rotation_deg = correction.rotation().Log().norm() * 180.0 / M_PI;
 
-  // Measurements: the relative poses before the correction.
-  std::map<int64_t, SE3> old_pose;
-  for (const auto& [id, kf] : map->keyframes) old_pose[id] = kf.T_wc;
-  struct Edge {
-    int64_t a, b;
-    SE3 a_from_b;
-    double weight;
-  };
-  std::vector<Edge> edges;
-  int64_t previous = -1;
-  for (const auto& [id, kf] : map->keyframes) {
-    if (previous >= 0) edges.push_back({previous, id, old_pose[previous].inverse() * kf.T_wc, 1.0});
-    previous = id;
-    for (const auto& [other, n] : kf.covisible)
-      if (other < id && n >= o.covisibility_edge_min && map->keyframes.count(other))
-        edges.push_back({other, id, old_pose[other].inverse() * kf.T_wc, 1.0});
-  }
-  edges.push_back({loop_kf, kf_id, old_pose[loop_kf].inverse() * T_wc_corrected, o.loop_edge_weight});
+  // Measurements: the relative poses before the correction, and the loop edge.
+  std::vector<PoseGraphEdge> edges = EssentialGraphEdges(*map, o.covisibility_edge_min);
+  edges.push_back({loop_kf, kf_id, map->keyframes.at(loop_kf).T_wc.inverse() * T_wc_corrected, o.loop_edge_weight});
 
   // Initial values: the correction spread along the chain after the old keyframe.
   const SE3::Tangent xi = correction.Log();
   const double span = static_cast<double>(std::max<int64_t>(1, kf_id - loop_kf));
-  std::map<int64_t, std::array<double, 7>> params;
+  std::map<int64_t, SE3> poses;
   for (const auto& [id, kf] : map->keyframes) {
     SE3 T = kf.T_wc;
     if (id > loop_kf) T = SE3::Exp(xi * (std::min(1.0, static_cast<double>(id - loop_kf) / span))) * T;
-    PoseToParams(T, params[id].data());
-  }
-  ceres::Problem::Options po;
-  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem problem(po);
-  SE3Manifold manifold;
-  for (auto& [id, p] : params) problem.AddParameterBlock(p.data(), 7, &manifold);
-  problem.SetParameterBlockConstant(params.begin()->second.data());
-  for (const Edge& e : edges) {
-    const Eigen::Matrix<double, 6, 6> info = e.weight * Eigen::Matrix<double, 6, 6>::Identity();
-    problem.AddResidualBlock(new RelativePoseResidual(e.a_from_b, info), nullptr, params[e.a].data(),
-                             params[e.b].data());
+    poses[id] = T;
   }
   out.edges = static_cast<int>(edges.size());
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-  so.max_num_iterations = 20;
-  so.num_threads = 1;
-  so.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
-
-  // Keyframes and their landmarks.
-  std::map<int64_t, SE3> moved;  // new_from_old world transform per keyframe
-  for (auto& [id, kf] : map->keyframes) {
-    const SE3 T = PoseFromParams(params[id].data());
-    moved[id] = T * old_pose[id].inverse();
-    if ((T.translation() - kf.T_wc.translation()).norm() > 1e-9) ++out.keyframes_moved;
-    kf.T_wc = T;
-    // A dense depth constraint is a measurement: it stays.
-  }
-  for (auto& [lid, lm] : map->landmarks) {
-    auto it = moved.find(lm.reference_keyframe);
-    if (it != moved.end()) lm.p_w = it->second * lm.p_w;
-  }
+  SolvePoseGraph(edges, map->keyframes.begin()->first, 20, &poses);
+  out.keyframes_moved = ApplyKeyframePoses(poses, map);
   return out;
 }
 

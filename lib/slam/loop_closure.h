@@ -7,6 +7,7 @@
 // the systems that use it have metric poses; issue 18 adds place recognition).
 #pragma once
 
+#include <map>
 #include <vector>
 
 #include "geometry/se3.h"
@@ -20,6 +21,29 @@ namespace inspectmap::slam {
 // position and looking the same way (optical axes within max_view_angle_deg); nearest
 // first, at most max_candidates.
 std::vector<int64_t> LoopCandidates(const WorkingMap& map, int64_t kf_id, const LoopOptions& options);
+
+// A relative-pose measurement between two keyframes of the pose graph (identity
+// information scaled by `weight`).
+struct PoseGraphEdge {
+  int64_t a = 0, b = 0;
+  SE3 a_from_b;
+  double weight = 1.0;
+};
+
+// The essential graph of the current map: temporal edges between consecutive keyframes
+// and covisibility edges (>= covisibility_edge_min shared landmarks), each measured by
+// the current relative pose.
+std::vector<PoseGraphEdge> EssentialGraphEdges(const WorkingMap& map, int covisibility_edge_min);
+
+// SE(3) pose graph over `poses` (keyframe id -> T_wc, initial values in, solution out)
+// with keyframe `fixed_id` held (the gauge); edges naming other keyframes are skipped.
+// Ceres, sparse normal Cholesky, at most `iterations`. Returns the iterations run.
+int SolvePoseGraph(const std::vector<PoseGraphEdge>& edges, int64_t fixed_id, int iterations,
+                   std::map<int64_t, SE3>* poses);
+
+// Sets the keyframes' poses to `poses` and moves each landmark with the keyframe that
+// created it; returns the keyframes that moved.
+int ApplyKeyframePoses(const std::map<int64_t, SE3>& poses, WorkingMap* map);
 
 struct LoopCorrection {
   int keyframes_moved = 0;

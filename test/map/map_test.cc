@@ -9,6 +9,7 @@
 #include <iterator>
 
 #include "support/test_support.h"
+#include "util/binary_io.h"
 #include "util/error.h"
 
 namespace inspectmap {
@@ -50,6 +51,11 @@ Map SampleMap() {
       kp.octave = i % 3;
       kp.point_id = i < 2 ? i + 1 : -1;
       kf.keypoints.push_back(kp);
+      if (k == 1) {  // one keyframe with keypoint descriptors (version 2)
+        std::array<uint8_t, 32> d{};
+        for (int b = 0; b < 32; ++b) d[static_cast<size_t>(b)] = static_cast<uint8_t>(7 * i + b);
+        kf.descriptors.push_back(d);
+      }
     }
     m.keyframes.push_back(kf);
   }
@@ -94,6 +100,7 @@ void ExpectEqual(const Map& a, const Map& b) {
     EXPECT_EQ(x.depth_path, y.depth_path);
     EXPECT_EQ(x.depth_scale, y.depth_scale);
     ASSERT_EQ(x.keypoints.size(), y.keypoints.size());
+    EXPECT_EQ(x.descriptors, y.descriptors);
     for (size_t j = 0; j < x.keypoints.size(); ++j) {
       EXPECT_EQ(x.keypoints[j].u, y.keypoints[j].u);
       EXPECT_EQ(x.keypoints[j].v, y.keypoints[j].v);
@@ -161,16 +168,37 @@ TEST(MapFile, RoundTripIsExact) {
   // Writing the read map gives the same bytes.
   WriteMap(r, dir / "again.bin");
   EXPECT_EQ(ReadBytes(dir / "map.bin"), ReadBytes(dir / "again.bin"));
-  // Header: magic, version 1, little endian.
+  // Header: magic, version 2, little endian.
   const std::string bytes = ReadBytes(dir / "map.bin");
   EXPECT_EQ(bytes.substr(0, 8), std::string("IMMAP\0\0\0", 8));
-  EXPECT_EQ(bytes[8], 1);
+  EXPECT_EQ(bytes[8], 2);
   EXPECT_EQ(bytes[9], 0);
   // No temporary file is left behind.
   int files = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir.path()))
     files += e.is_regular_file();
   EXPECT_EQ(files, 2);
+}
+
+// Version 1 files (before keypoint descriptors) still read: one keyframe, no points.
+TEST(MapFile, VersionOneFilesRead) {
+  TempDir dir;
+  Map m = SampleMap();
+  m.keyframes.resize(1);
+  m.points.clear();
+  m.lines.clear();
+  m.metadata.clear();
+  m.keyframes[0].descriptors.clear();
+  for (MapKeypoint& kp : m.keyframes[0].keypoints) kp.point_id = -1;
+  WriteMap(m, dir / "v2.bin");
+  std::string bytes = ReadBytes(dir / "v2.bin");
+  // Drop the keyframe's descriptor flag (the byte before the checksum), say version 1.
+  bytes.erase(bytes.size() - 5, 5);
+  bytes[8] = 1;
+  const uint32_t crc = Crc32(bytes.data(), bytes.size());
+  for (int i = 0; i < 4; ++i) bytes.push_back(static_cast<char>((crc >> (8 * i)) & 0xFF));
+  std::ofstream(dir / "v1.bin", std::ios::binary) << bytes;
+  ExpectEqual(m, ReadMap(dir / "v1.bin"));
 }
 
 TEST(MapFile, EmptyMapRoundTrips) {
@@ -215,9 +243,9 @@ TEST(MapFile, WrongMagicAndVersion) {
   EXPECT_NE(std::string(ReadError(dir, "ply\nformat ascii 1.0\n").what()).find("magic"),
             std::string::npos);
   bad = good;
-  bad[8] = 2;  // version 2
+  bad[8] = 3;  // version 3
   const std::string what = ReadError(dir, bad).what();
-  EXPECT_NE(what.find("at byte 8: unsupported map file version 2"), std::string::npos) << what;
+  EXPECT_NE(what.find("at byte 8: unsupported map file version 3"), std::string::npos) << what;
   bad[8] = 0;  // version 0
   EXPECT_NE(std::string(ReadError(dir, bad).what()).find("version 0"), std::string::npos);
 }

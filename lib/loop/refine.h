@@ -1,0 +1,191 @@
+// The offline back end of every system (issue 18): over a finished run's keyframe map,
+// find its loops by place recognition, verify them geometrically, fuse the landmarks
+// seen at both ends, correct the keyframes with one SE(3) pose graph holding every loop,
+// and re-solve the whole map in a global bundle adjustment. `inspectmap refine` runs it
+// over a run folder (docs/loop.md).
+//
+// Offline means every keyframe is compared with every earlier one: nothing is missed
+// because a mapping thread was busy, and all loops enter one pose graph instead of
+// being closed one at a time as they are met.
+//
+// Steps (ORB-SLAM's loop closing, Mur-Artal and Tardos 2017, adapted to a finished map):
+//  1. Bag of words per keyframe (place/vocabulary.h) from its ORB descriptors: those the
+//     map stores (the keyframe core) or, for maps without them (the VIO's FAST tracks),
+//     ORB extracted from the keyframe image, its map points attached to the nearest
+//     ORB keypoint.
+//  2. Candidates: earlier keyframes at least min_gap_s older and not covisible whose
+//     score reaches the lowest score of the query's covisible keyframes (the
+//     normalisation that makes the score independent of the scene's texture), grouped
+//     with their covisible keyframes (accumulated score >= group_ratio x the best), and
+//     confirmed by `consistent_keyframes` consecutive queries whose groups overlap.
+//  3. Verification: descriptor matches (same vocabulary node, ratio test) from the query's
+//     keypoints to the candidate's map points, PnP-RANSAC (OpenCV), then the candidate's
+//     covisible map points projected into the query, matched in a window and the pose
+//     refitted; accepted with >= min_inliers inliers, of which the query's measured
+//     depths (RGB-D, stereo) must agree, and for gravity-aligned maps (VIO) a tilt within
+//     max_tilt_deg of the odometry's.
+//  4. Fusion: each inlier's query keypoint observes the candidate's point (its own point,
+//     if any, merged into it).
+//  5. Pose graph (SE(3), Ceres): temporal and covisibility edges of the odometry map and
+//     one edge per accepted loop; landmarks move with the keyframe that created them.
+//  6. Global BA (slam/local_ba.h, the core's residuals: reprojection, and inverse depth
+//     where a keypoint has one), first keyframe fixed, Huber, outlier pass. A BA whose
+//     mean reprojection error grows beyond max_error_growth is refused (diverged).
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "io/trajectory.h"
+#include "map/map.h"
+#include "place/vocabulary.h"
+#include "util/options.h"
+
+namespace inspectmap {
+
+struct LoopDetectionOptions {
+  double min_gap_s = 10.0;          // loop ends at least this far apart in time [s]
+  int min_keyframe_gap = 10;        // ... and in keyframes [-]
+  int max_candidates = 3;           // groups verified per query keyframe [-]
+  double group_ratio = 0.75;        // groups kept: accumulated score >= this x the best [-]
+  int consistent_keyframes = 1;     // neighbouring queries (either side in time) with overlapping groups [-]
+  int covisible_for_score = 10;     // covisible keyframes giving the query's lowest score [-]
+  int covisibility_min = 15;        // shared points for two keyframes to be covisible [-]
+  void Visit(OptionVisitor& v) {
+    v.Field("min_gap_s", &min_gap_s, "loop ends at least this far apart in time [s]");
+    v.Field("min_keyframe_gap", &min_keyframe_gap, "loop ends at least this many keyframes apart");
+    v.Field("max_candidates", &max_candidates, "candidate groups verified per query keyframe");
+    v.Field("group_ratio", &group_ratio, "groups kept when their accumulated score is >= this x the best");
+    v.Field("consistent_keyframes", &consistent_keyframes,
+            "neighbouring queries (within this many keyframes either side) with overlapping candidate groups (0: none)");
+    v.Field("covisible_for_score", &covisible_for_score, "covisible keyframes giving the query's lowest score");
+    v.Field("covisibility_min", &covisibility_min, "shared points for two keyframes to be covisible");
+  }
+};
+
+struct LoopVerifyOptions {
+  int min_matches = 20;           // descriptor matches to try PnP [-]
+  int max_hamming = 50;           // descriptor distance of a match, at most [bits]
+  double ratio = 0.8;             // best / second-best distance, at most [-]
+  double ransac_px = 4.0;         // PnP-RANSAC inlier threshold [px]
+  int ransac_iterations = 300;    // [-]
+  double search_radius_px = 8.0;  // window of the projection search (x 1.2^octave) [px]
+  int local_map_keyframes = 10;   // the candidate's covisible keyframes projected [-]
+  int min_inliers = 40;           // inliers of the refined pose to accept [-]
+  double depth_tolerance = 0.1;   // measured vs predicted depth, relative [-]
+  double min_depth_agreement = 0.6;  // share of inliers with depth that must agree [-]
+  double max_tilt_deg = 5.0;      // gravity-aligned maps: tilt vs the odometry [deg]
+  void Visit(OptionVisitor& v) {
+    v.Field("min_matches", &min_matches, "descriptor matches to try PnP");
+    v.Field("max_hamming", &max_hamming, "descriptor distance of a match, at most [bits]");
+    v.Field("ratio", &ratio, "best / second-best descriptor distance, at most");
+    v.Field("ransac_px", &ransac_px, "PnP-RANSAC inlier threshold [px]");
+    v.Field("ransac_iterations", &ransac_iterations, "PnP-RANSAC iterations");
+    v.Field("search_radius_px", &search_radius_px, "projection search window at octave 0 [px]");
+    v.Field("local_map_keyframes", &local_map_keyframes, "covisible keyframes of the candidate projected");
+    v.Field("min_inliers", &min_inliers, "inliers of the refined pose to accept a loop");
+    v.Field("depth_tolerance", &depth_tolerance, "measured vs predicted depth of an inlier, relative");
+    v.Field("min_depth_agreement", &min_depth_agreement, "share of inliers with a depth that must agree");
+    v.Field("max_tilt_deg", &max_tilt_deg, "gravity-aligned maps: largest tilt change of the loop pose [deg]");
+  }
+};
+
+struct RefineOptions {
+  std::string vocabulary;  // vocab.bin; empty: trained from the run's own keyframes
+  place::VocabularyOptions vocabulary_training;  // when trained from the run
+  int direct_index_levels_up = 2;  // matching shares a node this far above the words [-]
+  LoopDetectionOptions detection;
+  LoopVerifyOptions verify;
+  double loop_edge_weight = 10.0;   // loop edge information relative to the odometry edges [-]
+  int covisibility_edge_min = 100;  // shared points for a covisibility edge of the pose graph [-]
+  int pose_graph_iterations = 50;   // [-]
+  int ba_iterations = 20;           // global BA iterations (0: none) [-]
+  int ba_threads = 1;               // Ceres threads (1 keeps results bit-identical) [-]
+  double max_error_growth = 1.5;    // BA refused if the mean reprojection error grows beyond [x]
+  bool loops = true;                // detect and close loops (false: global BA only)
+  void Visit(OptionVisitor& v) {
+    v.Field("vocabulary", &vocabulary, "vocabulary file (inspectmap vocab train); empty: trained from the run");
+    v.Section("vocabulary_training", &vocabulary_training);
+    v.Field("direct_index_levels_up", &direct_index_levels_up, "matching shares a vocabulary node this far above the words");
+    v.Section("detection", &detection);
+    v.Section("verify", &verify);
+    v.Field("loop_edge_weight", &loop_edge_weight, "loop edge information relative to the odometry edges");
+    v.Field("covisibility_edge_min", &covisibility_edge_min, "shared points for a covisibility edge of the pose graph");
+    v.Field("pose_graph_iterations", &pose_graph_iterations, "pose graph iterations");
+    v.Field("ba_iterations", &ba_iterations, "global BA iterations (0: none)");
+    v.Field("ba_threads", &ba_threads, "Ceres threads of the global BA (1 keeps results bit-identical)");
+    v.Field("max_error_growth", &max_error_growth, "BA refused if the mean reprojection error grows by more");
+    v.Field("loops", &loops, "detect and close loops (false: global BA only)");
+  }
+  // Throws InputError naming the first bad option.
+  void Check() const;
+};
+
+// One verified candidate (accepted or rejected), as loops.csv lists it.
+struct LoopRecord {
+  int64_t query_kf = 0, match_kf = 0;  // newer, older
+  double score = 0;                    // raw BoW score
+  double normalised_score = 0;         // score / the query's lowest covisible score
+  int matches = 0, inliers = 0;
+  bool accepted = false;
+  std::string reason;     // why rejected; empty when accepted
+  SE3 match_from_query;   // relative camera pose measured by the loop
+  // With a ground truth: distance and angle of the two keyframes' true poses, and
+  // whether they are a revisit (within revisit_m and revisit_deg).
+  double gt_distance_m = -1, gt_angle_deg = -1;
+  int gt_revisit = -1;  // -1: unknown
+};
+
+// Raw BoW scores of each query's best candidates (for the precision-recall curve).
+struct BowScore {
+  int64_t query_kf = 0, match_kf = 0;
+  double score = 0, normalised_score = 0;
+  int gt_revisit = -1;
+};
+
+struct RefineStats {
+  int keyframes = 0, points_before = 0, points_after = 0;
+  int candidates = 0, verified = 0, accepted = 0, fused = 0;
+  int ba_observations = 0, ba_removed = 0;
+  double error_before_px = 0, error_after_px = 0;  // mean reprojection error of the map
+  double ms_vocabulary = 0, ms_bow = 0, ms_detect = 0, ms_pose_graph = 0, ms_ba = 0;
+  double ms_query_mean = 0;  // database query per keyframe
+  std::string descriptors;   // "map" or "extracted"
+  std::string vocabulary;    // file or "trained from the run"
+  int vocabulary_words = 0;
+  // With a ground truth: loop detection against the true revisits.
+  int gt_revisit_keyframes = -1, gt_found_keyframes = -1, gt_true_accepted = -1;
+};
+
+struct RefineResult {
+  Map map;                     // refined
+  std::vector<LoopRecord> loops;
+  std::vector<BowScore> scores;
+  RefineStats stats;
+  std::vector<std::string> log;
+};
+
+// Ground truth for scoring the loops: the true world_from_body poses and the body pose
+// of each keyframe camera (keyframe T_world_cam = T_world_body * body_from_cam).
+struct RefineGroundTruth {
+  Trajectory trajectory;
+  SE3 body_from_cam;
+  double revisit_m = 1.0, revisit_deg = 30.0;
+};
+
+// Refines `map` (a run's map.bin). `image_roots` resolve relative image paths when ORB
+// must be extracted. Throws InputError for a map it cannot refine (no keyframes, no
+// camera, images that cannot be read when needed, a bad vocabulary) and RuntimeError
+// when the BA diverges (the caller keeps the previous map).
+RefineResult RefineMap(const Map& map, const RefineOptions& options,
+                       const std::vector<std::filesystem::path>& image_roots = {},
+                       const RefineGroundTruth* ground_truth = nullptr);
+
+// Applies the keyframes' corrections to every pose of `trajectory` (world_from_body):
+// each pose moves with the correction interpolated between its two neighbouring
+// keyframes (by time; the nearest one outside them).
+Trajectory CorrectTrajectory(const Trajectory& trajectory, const Map& before, const Map& after);
+
+}  // namespace inspectmap
