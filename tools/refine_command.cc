@@ -35,12 +35,12 @@ std::string PoseText(const SE3& T) {
 std::string LoopsCsv(const RefineResult& r) {
   std::ostringstream o;
   o << "query_kf,match_kf,score,normalised_score,matches,inliers,accepted,reason,"
-       "tx,ty,tz,qx,qy,qz,qw,gt_distance_m,gt_angle_deg,gt_revisit\n";
+       "tx,ty,tz,qx,qy,qz,qw,gt_distance_m,gt_angle_deg,gt_revisit,gt_error_m,gt_error_deg\n";
   for (const LoopRecord& l : r.loops)
-    o << fmt::format("{},{},{:.6f},{:.4f},{},{},{},{},{},{:.4f},{:.3f},{}\n", l.query_kf, l.match_kf, l.score,
+    o << fmt::format("{},{},{:.6f},{:.4f},{},{},{},{},{},{:.4f},{:.3f},{},{:.4f},{:.3f}\n", l.query_kf, l.match_kf, l.score,
                      l.normalised_score, l.matches, l.inliers, l.accepted ? 1 : 0,
                      l.reason.empty() ? std::string() : fmt::format("\"{}\"", l.reason), PoseText(l.match_from_query), l.gt_distance_m,
-                     l.gt_angle_deg, l.gt_revisit);
+                     l.gt_angle_deg, l.gt_revisit, l.gt_error_m, l.gt_error_deg);
   return o.str();
 }
 
@@ -69,12 +69,13 @@ nlohmann::json StatsJson(const RefineStats& s) {
   j["ms"] = {{"vocabulary", s.ms_vocabulary}, {"bow", s.ms_bow},       {"detect_verify", s.ms_detect},
              {"pose_graph_fusion", s.ms_pose_graph}, {"ba", s.ms_ba}, {"query_per_keyframe", s.ms_query_mean}};
   if (s.gt_revisit_keyframes >= 0) {
-    const double precision = s.accepted ? static_cast<double>(s.gt_true_accepted) / s.accepted : 1.0;
+    const double precision = s.accepted ? static_cast<double>(s.gt_correct_accepted) / s.accepted : 1.0;
     const double recall =
         s.gt_revisit_keyframes ? static_cast<double>(s.gt_found_keyframes) / s.gt_revisit_keyframes : 1.0;
     j["ground_truth"] = {{"revisit_keyframes", s.gt_revisit_keyframes},
                          {"found_keyframes", s.gt_found_keyframes},
-                         {"true_accepted", s.gt_true_accepted},
+                         {"accepted_within_revisit", s.gt_true_accepted},
+                         {"accepted_correct", s.gt_correct_accepted},
                          {"precision", precision},
                          {"recall", recall}};
   }
@@ -129,6 +130,11 @@ int RunRefine(int argc, char** argv) {
   if (!ground_truth.empty()) {
     gt.emplace();
     gt->trajectory = ReadTrajectory(ground_truth);
+    // The camera's mounting from the run itself: the first keyframe's camera pose and
+    // the body pose at its stamp.
+    if (!map.keyframes.empty())
+      if (const auto body = odometry.PoseAt(map.keyframes.front().t_ns))
+        gt->body_from_cam = body->inverse() * map.keyframes.front().T_world_cam;
   }
   std::vector<std::filesystem::path> roots = {run_dir};
   for (const char* key : {"image_root", "dataset"}) {

@@ -645,6 +645,15 @@ RefineResult RefineMap(const Map& map, const RefineOptions& options,
       v.record.normalised_score = min_scores[i] > 0 ? g.score / min_scores[i] : 0;
       Annotate(gt, q.t_ns, w.wm.keyframes.at(g.best_id).t_ns, &v.record.gt_distance_m, &v.record.gt_angle_deg,
                &v.record.gt_revisit);
+      if (gt && v.record.accepted) {
+        const auto a = TruePose(gt, w.wm.keyframes.at(g.best_id).t_ns), b = TruePose(gt, q.t_ns);
+        if (a && b) {
+          const SE3 truth = (*a * gt->body_from_cam).inverse() * (*b * gt->body_from_cam);
+          const SE3 err = truth.inverse() * v.record.match_from_query;
+          v.record.gt_error_m = err.translation().norm();
+          v.record.gt_error_deg = err.rotation().Log().norm() * 180.0 / M_PI;
+        }
+      }
       ++st.verified;
       out.loops.push_back(v.record);
       if (v.record.accepted) {
@@ -658,10 +667,13 @@ RefineResult RefineMap(const Map& map, const RefineOptions& options,
   st.ms_detect = MsSince(t0);
   if (gt) {
     // Keyframes with a true revisit among the keyframes old enough to be candidates.
-    st.gt_revisit_keyframes = 0, st.gt_found_keyframes = 0, st.gt_true_accepted = 0;
+    st.gt_revisit_keyframes = 0, st.gt_found_keyframes = 0, st.gt_true_accepted = 0, st.gt_correct_accepted = 0;
     std::set<int64_t> found;
-    for (const Verified& v : accepted)
+    for (const Verified& v : accepted) {
       if (v.record.gt_revisit == 1) ++st.gt_true_accepted, found.insert(v.record.query_kf);
+      st.gt_correct_accepted += v.record.gt_error_m >= 0 && v.record.gt_error_m <= gt->correct_m &&
+                                v.record.gt_error_deg <= gt->correct_deg;
+    }
     for (size_t i = 0; i < w.order.size(); ++i) {
       const slam::Keyframe& q = w.wm.keyframes.at(w.order[i]);
       bool revisit = false;

@@ -136,6 +136,9 @@ struct LoopRecord {
   // whether they are a revisit (within revisit_m and revisit_deg).
   double gt_distance_m = -1, gt_angle_deg = -1;
   int gt_revisit = -1;  // -1: unknown
+  // With a ground truth: error of match_from_query against the true relative pose; a
+  // loop is correct within 0.3 m and 5 deg.
+  double gt_error_m = -1, gt_error_deg = -1;
 };
 
 // Raw BoW scores of each query's best candidates (for the precision-recall curve).
@@ -157,6 +160,7 @@ struct RefineStats {
   int vocabulary_words = 0;
   // With a ground truth: loop detection against the true revisits.
   int gt_revisit_keyframes = -1, gt_found_keyframes = -1, gt_true_accepted = -1;
+  int gt_correct_accepted = -1;  // accepted loops whose relative pose is correct
 };
 
 struct RefineResult {
@@ -172,7 +176,8 @@ struct RefineResult {
 struct RefineGroundTruth {
   Trajectory trajectory;
   SE3 body_from_cam;
-  double revisit_m = 1.0, revisit_deg = 30.0;
+  double revisit_m = 1.0, revisit_deg = 30.0;  // a true revisit: keyframes this close [m, deg]
+  double correct_m = 0.3, correct_deg = 5.0;   // a correct loop: relative pose error within [m, deg]
 };
 
 // Refines `map` (a run's map.bin). `image_roots` resolve relative image paths when ORB

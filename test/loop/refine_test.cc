@@ -1,0 +1,246 @@
+// refine over synthetic keyframe maps: a camera circling a room 1.2 times with odometry
+// drift, the second lap's points duplicates of the first's (as a tracker without loop
+// closure makes them). Exact truth, so the loops, their poses and the correction are
+// checked against it.
+#include "loop/refine.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <random>
+
+#include "cli_runner.h"
+#include "support/test_support.h"
+#include "util/error.h"
+
+namespace inspectmap {
+namespace {
+
+constexpr int kPerLap = 60;
+constexpr int64_t kDuplicate = 1'000'000;  // second-lap point ids
+
+struct Scene {
+  Map map;
+  std::vector<SE3> truth;  // T_world_cam per keyframe
+};
+
+SE3 LookOutward(double theta, double radius) {
+  const Eigen::Vector3d z(std::cos(theta), std::sin(theta), 0), y(0, 0, -1);
+  Eigen::Matrix3d R;
+  R.col(0) = y.cross(z);
+  R.col(1) = y;
+  R.col(2) = z;
+  return SE3(Eigen::Quaterniond(R), Eigen::Vector3d(radius * std::cos(theta), radius * std::sin(theta), 1.5));
+}
+
+// `keyframes` along the circle; with `aliased`, the second lap's keypoints keep their
+// descriptors but sit at shuffled pixels (BoW matches, geometry does not).
+Scene MakeScene(int keyframes, bool aliased = false) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> px(0, 0.5);
+  std::uniform_real_distribution<double> u01(0, 1);
+  // Points on the four walls of a 12 m x 12 m room, 0..3 m high.
+  std::vector<Eigen::Vector3d> world;
+  std::vector<std::array<uint8_t, 32>> desc;
+  for (int i = 0; i < 6000; ++i) {
+    const double s = 12 * u01(rng) - 6, h = 3 * u01(rng);
+    const int wall = i % 4;
+    world.emplace_back(wall == 0 ? 6 : wall == 1 ? -6 : s, wall == 2 ? 6 : wall == 3 ? -6 : s, h);
+    std::array<uint8_t, 32> d;
+    for (auto& b : d) b = static_cast<uint8_t>(rng());
+    desc.push_back(d);
+  }
+  Scene sc;
+  MapCamera cam;
+  cam.width = 640, cam.height = 480, cam.fx = cam.fy = 400, cam.cx = 320, cam.cy = 240;
+  sc.map.cameras.push_back(cam);
+  sc.map.metadata["system"] = "rgbd";
+  std::map<int64_t, MapPoint> points;
+  for (int k = 0; k < keyframes; ++k) {
+    const SE3 T = LookOutward(2 * M_PI * k / kPerLap, 3.0);
+    sc.truth.push_back(T);
+    // Odometry drift growing along the run: yaw and a sideways translation.
+    const SE3 drift = SE3::Exp((SE3::Tangent() << 0.008 * k, -0.004 * k, 0.001 * k, 0, 0, 0.002 * k).finished());
+    MapKeyframe kf;
+    kf.id = k;
+    kf.t_ns = static_cast<int64_t>(k) * 1'000'000'000LL;
+    kf.T_world_cam = drift * T;
+    std::vector<int> order;
+    for (int i = 0; i < static_cast<int>(world.size()); ++i) {
+      const Eigen::Vector3d pc = T.inverse() * world[static_cast<size_t>(i)];
+      if (pc.z() < 0.3) continue;
+      const double u = cam.fx * pc.x() / pc.z() + cam.cx, v = cam.fy * pc.y() / pc.z() + cam.cy;
+      if (u < 5 || v < 5 || u > cam.width - 5 || v > cam.height - 5) continue;
+      order.push_back(i);
+      MapKeypoint kp;
+      kp.u = static_cast<float>(u + px(rng));
+      kp.v = static_cast<float>(v + px(rng));
+      kp.depth_m = static_cast<float>(pc.z());
+      const int64_t id = k >= kPerLap ? i + kDuplicate : i;
+      kp.point_id = id;
+      std::array<uint8_t, 32> d = desc[static_cast<size_t>(i)];
+      for (int f = 0; f < 3; ++f) {
+        const int bit = static_cast<int>(rng() % 256);
+        d[static_cast<size_t>(bit / 8)] ^= static_cast<uint8_t>(1u << (bit % 8));
+      }
+      auto [it, fresh] = points.try_emplace(id);
+      if (fresh) {
+        it->second.id = id;
+        it->second.position = drift * world[static_cast<size_t>(i)];  // seen first from here
+        it->second.descriptor = desc[static_cast<size_t>(i)];
+      }
+      it->second.observations.push_back({kf.id, static_cast<int32_t>(kf.keypoints.size())});
+      kf.keypoints.push_back(kp);
+      kf.descriptors.push_back(d);
+    }
+    if (aliased && k >= kPerLap) {
+      std::vector<std::pair<float, float>> uv;
+      for (const MapKeypoint& kp : kf.keypoints) uv.emplace_back(kp.u, kp.v);
+      std::shuffle(uv.begin(), uv.end(), rng);
+      for (size_t j = 0; j < uv.size(); ++j) kf.keypoints[j].u = uv[j].first, kf.keypoints[j].v = uv[j].second;
+    }
+    sc.map.keyframes.push_back(std::move(kf));
+  }
+  for (auto& [id, p] : points) sc.map.points.push_back(std::move(p));
+  sc.map.Validate();
+  return sc;
+}
+
+RefineOptions FastOptions() {
+  RefineOptions o;
+  o.vocabulary_training.branching = 8;
+  o.vocabulary_training.depth = 3;
+  o.detection.min_gap_s = 20;
+  return o;
+}
+
+double PositionRmse(const Map& m, const std::vector<SE3>& truth) {
+  double s = 0;
+  for (size_t k = 0; k < m.keyframes.size(); ++k)
+    s += (m.keyframes[k].T_world_cam.translation() - truth[k].translation()).squaredNorm();
+  return std::sqrt(s / static_cast<double>(m.keyframes.size()));
+}
+
+TEST(Refine, ClosesTheLoopOfASecondLapAndRemovesTheDrift) {
+  const Scene sc = MakeScene(72);
+  const RefineResult r = RefineMap(sc.map, FastOptions());
+  ASSERT_GE(r.stats.accepted, 3) << r.stats.verified << " verified";
+  for (const LoopRecord& l : r.loops) {
+    if (!l.accepted) continue;
+    // Every loop joins the second lap to the first, and its pose is the true one (within
+    // what the odometry map allows: its points carry the drift of their first observer,
+    // up to 5 deg apart within the candidate's local map).
+    EXPECT_GE(l.query_kf, kPerLap);
+    const int64_t same = l.query_kf - kPerLap;
+    EXPECT_LE(std::abs(l.match_kf - same), 3) << l.query_kf << " -> " << l.match_kf;
+    const SE3 truth = sc.truth[static_cast<size_t>(l.match_kf)].inverse() * sc.truth[static_cast<size_t>(l.query_kf)];
+    const SE3 err = truth.inverse() * l.match_from_query;
+    EXPECT_LT(err.translation().norm(), 0.1);
+    EXPECT_LT(err.rotation().Log().norm() * 180 / M_PI, 1.5);
+  }
+  EXPECT_GT(r.stats.fused, 100);
+  const double before = PositionRmse(sc.map, sc.truth), after = PositionRmse(r.map, sc.truth);
+  EXPECT_GT(before, 0.3);
+  EXPECT_LT(after, 0.1 * before) << before << " -> " << after;
+  EXPECT_LT(r.stats.points_after, r.stats.points_before);  // the duplicates merged
+  EXPECT_LT(r.stats.error_after_px, 1.0);
+  r.map.Validate();
+  // Deterministic.
+  const RefineResult again = RefineMap(sc.map, FastOptions());
+  ASSERT_EQ(again.map.keyframes.size(), r.map.keyframes.size());
+  for (size_t k = 0; k < r.map.keyframes.size(); ++k)
+    EXPECT_EQ(again.map.keyframes[k].T_world_cam.translation(), r.map.keyframes[k].T_world_cam.translation());
+}
+
+TEST(Refine, WithoutARevisitNoLoopIsAcceptedAndTheBaStillRuns) {
+  const Scene sc = MakeScene(50);  // less than one lap
+  const RefineResult r = RefineMap(sc.map, FastOptions());
+  EXPECT_EQ(r.stats.accepted, 0);
+  EXPECT_LT(r.stats.error_after_px, r.stats.error_before_px);
+  EXPECT_EQ(r.map.keyframes.size(), 50u);
+}
+
+TEST(Refine, AliasedPlacesPassTheScoreButFailTheGeometry) {
+  const Scene sc = MakeScene(72, /*aliased=*/true);
+  const RefineResult r = RefineMap(sc.map, FastOptions());
+  EXPECT_EQ(r.stats.accepted, 0);
+  ASSERT_GT(r.stats.verified, 0);  // candidates reached verification ...
+  for (const LoopRecord& l : r.loops) EXPECT_FALSE(l.reason.empty());  // ... and were rejected with a reason
+}
+
+TEST(Refine, CorrectTrajectoryMovesFramesWithTheirKeyframes) {
+  Map before, after;
+  MapKeyframe a, b;
+  a.id = 0, a.t_ns = 0;
+  b.id = 1, b.t_ns = 10;
+  before.keyframes = {a, b};
+  a.T_world_cam = SE3(Eigen::Quaterniond::Identity(), Eigen::Vector3d(1, 0, 0));
+  b.T_world_cam = SE3(Eigen::Quaterniond::Identity(), Eigen::Vector3d(3, 0, 0));
+  after.keyframes = {a, b};
+  Trajectory t;
+  for (int64_t s : {-5, 0, 5, 10, 20}) {
+    TrajectoryPose p;
+    p.t_ns = s;
+    t.poses.push_back(p);
+  }
+  const Trajectory c = CorrectTrajectory(t, before, after);
+  EXPECT_NEAR(c.poses[0].world_from_body.translation().x(), 1, 1e-12);  // before the first: its correction
+  EXPECT_NEAR(c.poses[2].world_from_body.translation().x(), 2, 1e-12);  // halfway: interpolated
+  EXPECT_NEAR(c.poses[4].world_from_body.translation().x(), 3, 1e-12);  // after the last: its correction
+}
+
+TEST(Refine, BadInputIsOneLine) {
+  EXPECT_THROW(RefineMap(Map{}, FastOptions()), InputError);
+  RefineOptions o = FastOptions();
+  o.verify.min_inliers = 2;
+  EXPECT_THROW(o.Check(), InputError);
+  // A map without descriptors whose images are missing.
+  Scene sc = MakeScene(3);
+  for (MapKeyframe& k : sc.map.keyframes) k.descriptors.clear(), k.image_path = "missing.png";
+  try {
+    RefineMap(sc.map, FastOptions());
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("image cannot be read"), std::string::npos) << e.what();
+  }
+}
+
+TEST(RefineCli, WritesTheRunFolderAndRejectsBadVocabularies) {
+  test::TempDir dir;
+  const Scene sc = MakeScene(72);
+  std::filesystem::create_directories(dir / "run");
+  WriteMap(sc.map, dir / "run" / "map.bin");
+  {
+    std::ofstream t(dir / "run" / "trajectory.txt");
+    for (const MapKeyframe& k : sc.map.keyframes) {
+      const SE3& T = k.T_world_cam;
+      const Eigen::Quaterniond& q = T.quaternion();
+      t << k.t_ns / 1e9 << " " << T.translation().x() << " " << T.translation().y() << " " << T.translation().z()
+        << " " << q.x() << " " << q.y() << " " << q.z() << " " << q.w() << "\n";
+    }
+  }
+  const std::string run = (dir / "run").string(), out = (dir / "out").string();
+  const test::CliResult ok = test::RunCli("refine --run " + run + " --out " + out +
+                                          " --set vocabulary_training.depth=3 --set detection.min_gap_s=20");
+  ASSERT_EQ(ok.code, 0) << ok.out;
+  for (const char* f : {"trajectory.txt", "trajectory_odometry.txt", "keyframes.txt", "map.bin", "loops.csv",
+                        "bow_scores.csv", "summary.json", "config.yaml", "log.txt"})
+    EXPECT_TRUE(std::filesystem::exists(dir / "out" / f)) << f;
+  EXPECT_NO_THROW(ReadMap(dir / "out" / "map.bin"));
+  // A truncated vocabulary: one line naming the file, exit 2, no output folder.
+  std::ofstream(dir / "vocab.bin", std::ios::binary) << std::string("IMVOCAB\0\1\0", 10);
+  const test::CliResult bad =
+      test::RunCli("refine --run " + run + " --out " + (dir / "out2").string() + " --vocabulary " + (dir / "vocab.bin").string());
+  EXPECT_EQ(bad.code, 2) << bad.out;
+  EXPECT_NE(bad.out.find("vocab.bin"), std::string::npos) << bad.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out2"));
+  // A run folder without a map.
+  const test::CliResult none = test::RunCli("refine --run " + dir.path().string() + " --out " + (dir / "o3").string());
+  EXPECT_EQ(none.code, 2);
+  EXPECT_NE(none.out.find("map.bin"), std::string::npos) << none.out;
+  // vocab train on no images.
+  EXPECT_EQ(test::RunCli("vocab train --images " + (dir / "nothing").string() + " --out " + (dir / "v.bin").string()).code, 2);
+}
+
+}  // namespace
+}  // namespace inspectmap
