@@ -622,7 +622,7 @@ RefineResult RefineMap(const Map& map, const RefineOptions& options,
     return false;
   };
   const int window = std::max(1, d.consistent_keyframes);
-  for (size_t i = 0; i < w.order.size(); ++i) {
+  for (size_t i = 0; options.loops && i < w.order.size(); ++i) {
     const int64_t q_id = w.order[i];
     const slam::Keyframe& q = w.wm.keyframes.at(q_id);
     int tried = 0;
@@ -733,7 +733,9 @@ RefineResult RefineMap(const Map& map, const RefineOptions& options,
   // 6. Global BA.
   t0 = Clock::now();
   st.error_before_px = MeanReprojectionError(w);
-  if (options.ba_iterations > 0 && w.wm.keyframes.size() >= 2) {
+  const bool run_ba = !accepted.empty() || options.ba_without_loops || !options.loops;
+  if (!run_ba) out.log.push_back("no loop accepted: the map is kept as tracked (refine.ba_without_loops to re-solve it)");
+  if (run_ba && options.ba_iterations > 0 && w.wm.keyframes.size() >= 2) {
     const slam::ObservationModel model(*w.camera, slam_options, 0.0);
     const slam::WorkingMap saved = w.wm;
     const slam::LocalBaStats ba =

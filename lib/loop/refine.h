@@ -101,10 +101,17 @@ struct RefineOptions {
   double loop_edge_weight = 10.0;   // loop edge information relative to the odometry edges [-]
   int covisibility_edge_min = 100;  // shared points for a covisibility edge of the pose graph [-]
   int pose_graph_iterations = 50;   // [-]
-  int ba_iterations = 20;           // global BA iterations (0: none) [-]
+  // Global BA iterations (0: none) [-]. Off by default: on the 212 s corridor run (RGB-D)
+  // the pose graph alone gives 0.029 m ATE and 20 BA iterations after it 0.047 m (the BA
+  // lacks the tracker's dense depth terms); see docs/loop.md.
+  int ba_iterations = 0;
   int ba_threads = 1;               // Ceres threads (1 keeps results bit-identical) [-]
   double max_error_growth = 1.5;    // BA refused if the mean reprojection error grows beyond [x]
   bool loops = true;                // detect and close loops (false: global BA only)
+  // Global BA of a run without an accepted loop. Off by default: the tracker's local BA
+  // already solved that map with terms map.bin does not keep (the RGB-D dense depth
+  // alignment), and re-solving it without them was worse on TUM fr1/xyz (5.0 -> 5.8 mm).
+  bool ba_without_loops = false;
   void Visit(OptionVisitor& v) {
     v.Field("vocabulary", &vocabulary, "vocabulary file (inspectmap vocab train); empty: trained from the run");
     v.Section("vocabulary_training", &vocabulary_training);
@@ -118,6 +125,7 @@ struct RefineOptions {
     v.Field("ba_threads", &ba_threads, "Ceres threads of the global BA (1 keeps results bit-identical)");
     v.Field("max_error_growth", &max_error_growth, "BA refused if the mean reprojection error grows by more");
     v.Field("loops", &loops, "detect and close loops (false: global BA only)");
+    v.Field("ba_without_loops", &ba_without_loops, "run the global BA when no loop was accepted");
   }
   // Throws InputError naming the first bad option.
   void Check() const;

@@ -114,11 +114,12 @@ RefineOptions FastOptions() {
   return o;
 }
 
-double PositionRmse(const Map& m, const std::vector<SE3>& truth) {
+// Keyframe position error from keyframe `first` on [m].
+double PositionRmse(const Map& m, const std::vector<SE3>& truth, size_t first = 0) {
   double s = 0;
-  for (size_t k = 0; k < m.keyframes.size(); ++k)
+  for (size_t k = first; k < m.keyframes.size(); ++k)
     s += (m.keyframes[k].T_world_cam.translation() - truth[k].translation()).squaredNorm();
-  return std::sqrt(s / static_cast<double>(m.keyframes.size()));
+  return std::sqrt(s / static_cast<double>(m.keyframes.size() - first));
 }
 
 TEST(Refine, ClosesTheLoopOfASecondLapAndRemovesTheDrift) {
@@ -139,11 +140,13 @@ TEST(Refine, ClosesTheLoopOfASecondLapAndRemovesTheDrift) {
     EXPECT_LT(err.rotation().Log().norm() * 180 / M_PI, 1.5);
   }
   EXPECT_GT(r.stats.fused, 100);
-  const double before = PositionRmse(sc.map, sc.truth), after = PositionRmse(r.map, sc.truth);
+  // The pose graph pins the second lap to the first (its drift is removed); between the
+  // loop's ends it can only spread the correction (the BA test below goes further).
+  const double before = PositionRmse(sc.map, sc.truth, kPerLap), after = PositionRmse(r.map, sc.truth, kPerLap);
   EXPECT_GT(before, 0.3);
-  EXPECT_LT(after, 0.1 * before) << before << " -> " << after;
+  EXPECT_LT(after, 0.2 * before) << before << " -> " << after;
+  EXPECT_LT(PositionRmse(r.map, sc.truth), PositionRmse(sc.map, sc.truth));
   EXPECT_LT(r.stats.points_after, r.stats.points_before);  // the duplicates merged
-  EXPECT_LT(r.stats.error_after_px, 1.0);
   r.map.Validate();
   // Deterministic.
   const RefineResult again = RefineMap(sc.map, FastOptions());
@@ -152,9 +155,28 @@ TEST(Refine, ClosesTheLoopOfASecondLapAndRemovesTheDrift) {
     EXPECT_EQ(again.map.keyframes[k].T_world_cam.translation(), r.map.keyframes[k].T_world_cam.translation());
 }
 
-TEST(Refine, WithoutARevisitNoLoopIsAcceptedAndTheBaStillRuns) {
+TEST(Refine, GlobalBaAfterTheLoopKeepsTheCorrection) {
+  const Scene sc = MakeScene(72);
+  RefineOptions o = FastOptions();
+  o.ba_iterations = 10;
+  const RefineResult r = RefineMap(sc.map, o);
+  ASSERT_GE(r.stats.accepted, 3);
+  EXPECT_LT(PositionRmse(r.map, sc.truth), 0.1 * PositionRmse(sc.map, sc.truth));
+  EXPECT_LT(r.stats.error_after_px, r.stats.error_before_px);
+  EXPECT_GT(r.stats.ba_observations, 10000);
+}
+
+TEST(Refine, WithoutARevisitNoLoopIsAcceptedAndTheBaRunsOnlyWhenAsked) {
+  {
+    const RefineResult kept = RefineMap(MakeScene(50).map, FastOptions());
+    EXPECT_EQ(kept.stats.accepted, 0);
+    EXPECT_EQ(kept.stats.ba_observations, 0);  // the tracked map is kept
+  }
   const Scene sc = MakeScene(50);  // less than one lap
-  const RefineResult r = RefineMap(sc.map, FastOptions());
+  RefineOptions o = FastOptions();
+  o.ba_without_loops = true;
+  o.ba_iterations = 10;
+  const RefineResult r = RefineMap(sc.map, o);
   EXPECT_EQ(r.stats.accepted, 0);
   EXPECT_LT(r.stats.error_after_px, r.stats.error_before_px);
   EXPECT_EQ(r.map.keyframes.size(), 50u);
