@@ -12,6 +12,7 @@
 #include "commands.h"
 #include "features/orb_extractor.h"
 #include "io/image_io.h"
+#include "loop/colmap_bridge.h"
 #include "loop/refine.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
@@ -58,11 +59,14 @@ nlohmann::json StatsJson(const RefineStats& s) {
   j["points_before"] = s.points_before;
   j["points_after"] = s.points_after;
   j["descriptors"] = s.descriptors;
+  j["pose_graph"] = s.pose_graph;
   j["vocabulary"] = s.vocabulary;
   j["vocabulary_words"] = s.vocabulary_words;
   j["loops"] = {{"candidates", s.candidates}, {"verified", s.verified}, {"accepted", s.accepted},
                 {"fused_observations", s.fused}};
-  j["ba"] = {{"observations", s.ba_observations},
+  j["ba"] = {{"backend", s.ba_backend},
+             {"colmap_seconds", s.ba_seconds_colmap},
+             {"observations", s.ba_observations},
              {"removed", s.ba_removed},
              {"mean_error_before_px", s.error_before_px},
              {"mean_error_after_px", s.error_after_px}};
@@ -144,7 +148,22 @@ int RunRefine(int argc, char** argv) {
 
   const std::filesystem::path out_dir = out.empty() ? run_dir / "refine" : std::filesystem::path(out);
   AtomicOutputDir dir(out_dir, force);
-  const RefineResult result = RefineMap(map, options, roots, gt ? &*gt : nullptr);
+  RefineResult result = RefineMap(map, options, roots, gt ? &*gt : nullptr);
+  if (result.stats.ba_wanted && options.ba_backend == "colmap") {
+    const ColmapBaResult c = ColmapBundleAdjust(&result.map, dir.temp_path() / "colmap", options.ba_iterations);
+    if (c.ran) {
+      result.stats.ba_backend = "colmap";
+      result.stats.ba_seconds_colmap = c.seconds;
+      result.stats.error_after_px = MapReprojectionError(result.map);
+      result.log.push_back(fmt::format("COLMAP bundle_adjuster: {} images, {} points, {:.2f} s, mean reprojection "
+                                       "error {:.3f} -> {:.3f} px",
+                                       c.images, c.points, c.seconds, result.stats.error_before_px,
+                                       result.stats.error_after_px));
+    } else {
+      result.log.push_back(c.message);
+      std::fprintf(stderr, "%s\n", c.message.c_str());
+    }
+  }
   const Trajectory refined = CorrectTrajectory(odometry, map, result.map);
   const std::filesystem::path tmp = dir.temp_path();
   WriteTrajectory(tmp / "trajectory.txt", refined, TrajectoryFormat::kTum);

@@ -49,10 +49,13 @@ void RefineOptions::Check() const {
   CheckOption(v.min_depth_agreement >= 0 && v.min_depth_agreement <= 1, "verify.min_depth_agreement",
               "must be in [0, 1]");
   CheckOption(v.max_tilt_deg > 0, "verify.max_tilt_deg", "must be > 0");
+  CheckOption(pose_graph == "auto" || pose_graph == "se3" || pose_graph == "4dof", "pose_graph",
+              "must be auto, se3 or 4dof");
   CheckOption(loop_edge_weight > 0, "loop_edge_weight", "must be > 0");
   CheckOption(covisibility_edge_min >= 1, "covisibility_edge_min", "must be >= 1");
   CheckOption(pose_graph_iterations >= 1, "pose_graph_iterations", "must be >= 1");
   CheckOption(ba_iterations >= 0, "ba_iterations", "must be >= 0");
+  CheckOption(ba_backend == "ceres" || ba_backend == "colmap", "ba_backend", "must be ceres or colmap");
   CheckOption(ba_threads >= 1 && ba_threads <= 64, "ba_threads", "must be in 1..64");
   CheckOption(max_error_growth >= 1, "max_error_growth", "must be >= 1");
 }
@@ -127,6 +130,9 @@ Work LoadWork(const Map& map, const std::vector<std::filesystem::path>& image_ro
     kf.T_wc = mk.T_world_cam;
     kf.image_path = mk.image_path;
     kf.depth_path = mk.depth_path;
+    kf.dense_reference = mk.constraint_reference;
+    kf.T_ref_kf = mk.reference_from_this;
+    kf.dense_information = mk.constraint_information;
     std::vector<MapKeypoint> kps = mk.keypoints;
     cv::Mat desc;
     int bow_n = static_cast<int>(kps.size());
@@ -134,8 +140,9 @@ Work LoadWork(const Map& map, const std::vector<std::filesystem::path>& image_ro
       desc.create(static_cast<int>(kps.size()), 32, CV_8U);
       for (size_t i = 0; i < kps.size(); ++i) std::memcpy(desc.ptr(static_cast<int>(i)), mk.descriptors[i].data(), 32);
     } else {
-      // ORB on the keyframe image; the map's observations move to the nearest ORB
-      // keypoint (within 3 px), the others stay as keypoints of their own.
+      // ORB on the keyframe image; each map observation takes the descriptor of the
+      // nearest ORB keypoint (within 3 px) and keeps its own measurement; the others
+      // stay as keypoints of their own.
       if (!orb) orb = std::make_unique<OrbExtractor>(OrbExtractorOptions{});
       w.extracted = true;
       const std::filesystem::path file = Resolve(mk.image_path, image_roots);
@@ -170,9 +177,9 @@ Work LoadWork(const Map& map, const std::vector<std::filesystem::path>& image_ro
           if (du * du + dv * dv < best_d2) best_d2 = du * du + dv * dv, best = static_cast<int>(i);
         }
         if (best >= 0 && old.point_id >= 0) {
+          // The ORB keypoint lends its descriptor; the measurement stays the map's.
           taken[static_cast<size_t>(best)] = 1;
-          merged[static_cast<size_t>(best)].point_id = old.point_id;
-          merged[static_cast<size_t>(best)].depth_m = old.depth_m;
+          merged[static_cast<size_t>(best)] = old;
         } else if (old.point_id >= 0) {
           merged.push_back(old);
           const auto it = points.find(old.point_id);
@@ -699,7 +706,12 @@ RefineResult RefineMap(const Map& map, const RefineOptions& options,
       edges.push_back({v.record.match_kf, v.record.query_kf, v.record.match_from_query, options.loop_edge_weight});
     std::map<int64_t, SE3> poses;
     for (const auto& [id, kf] : w.wm.keyframes) poses[id] = kf.T_wc;
-    slam::SolvePoseGraph(edges, w.order.front(), options.pose_graph_iterations, &poses);
+    const bool four_dof = options.pose_graph == "4dof" || (options.pose_graph == "auto" && gravity_aligned);
+    if (four_dof)
+      slam::SolvePoseGraph4Dof(edges, w.order.front(), options.pose_graph_iterations, &poses);
+    else
+      slam::SolvePoseGraph(edges, w.order.front(), options.pose_graph_iterations, &poses);
+    st.pose_graph = four_dof ? "4dof" : "se3";
     slam::ApplyKeyframePoses(poses, &w.wm);
     // 4. Fusion: each inlier's query keypoint observes the older point.
     std::map<int64_t, int64_t> replaced;
@@ -735,7 +747,9 @@ RefineResult RefineMap(const Map& map, const RefineOptions& options,
   st.error_before_px = MeanReprojectionError(w);
   const bool run_ba = !accepted.empty() || options.ba_without_loops || !options.loops;
   if (!run_ba) out.log.push_back("no loop accepted: the map is kept as tracked (refine.ba_without_loops to re-solve it)");
-  if (run_ba && options.ba_iterations > 0 && w.wm.keyframes.size() >= 2) {
+  st.ba_wanted = run_ba && options.ba_iterations > 0 && w.wm.keyframes.size() >= 2;
+  if (st.ba_wanted && options.ba_backend == "ceres") {
+    st.ba_backend = "ceres";
     const slam::ObservationModel model(*w.camera, slam_options, 0.0);
     const slam::WorkingMap saved = w.wm;
     const slam::LocalBaStats ba =

@@ -26,8 +26,9 @@
 //     max_tilt_deg of the odometry's.
 //  4. Fusion: each inlier's query keypoint observes the candidate's point (its own point,
 //     if any, merged into it).
-//  5. Pose graph (SE(3), Ceres): temporal and covisibility edges of the odometry map and
-//     one edge per accepted loop; landmarks move with the keyframe that created them.
+//  5. Pose graph (Ceres; SE(3), or 4-DoF x, y, z, yaw for gravity-aligned maps): temporal
+//     and covisibility edges of the odometry map and one edge per accepted loop;
+//     landmarks move with the keyframe that created them.
 //  6. Global BA (slam/local_ba.h, the core's residuals: reprojection, and inverse depth
 //     where a keypoint has one), first keyframe fixed, Huber, outlier pass. A BA whose
 //     mean reprojection error grows beyond max_error_growth is refused (diverged).
@@ -98,6 +99,9 @@ struct RefineOptions {
   int direct_index_levels_up = 2;  // matching shares a node this far above the words [-]
   LoopDetectionOptions detection;
   LoopVerifyOptions verify;
+  // "auto" (4dof for gravity-aligned maps, the VIO; se3 otherwise), "se3" or "4dof"
+  // (x, y, z, yaw; roll and pitch held, optim/four_dof_residual.h).
+  std::string pose_graph = "auto";
   double loop_edge_weight = 10.0;   // loop edge information relative to the odometry edges [-]
   int covisibility_edge_min = 100;  // shared points for a covisibility edge of the pose graph [-]
   int pose_graph_iterations = 50;   // [-]
@@ -106,6 +110,10 @@ struct RefineOptions {
   // lacks the tracker's dense depth terms); see docs/loop.md.
   int ba_iterations = 0;
   int ba_threads = 1;               // Ceres threads (1 keeps results bit-identical) [-]
+  // "ceres" (slam/local_ba.h) or "colmap" (Debian's `colmap bundle_adjuster` on the map
+  // exported as a COLMAP model, loop/colmap_bridge.h; run by `inspectmap refine` after
+  // RefineMap, which then leaves the BA to it).
+  std::string ba_backend = "ceres";
   double max_error_growth = 1.5;    // BA refused if the mean reprojection error grows beyond [x]
   bool loops = true;                // detect and close loops (false: global BA only)
   // Global BA of a run without an accepted loop. Off by default: the tracker's local BA
@@ -118,10 +126,12 @@ struct RefineOptions {
     v.Field("direct_index_levels_up", &direct_index_levels_up, "matching shares a vocabulary node this far above the words");
     v.Section("detection", &detection);
     v.Section("verify", &verify);
+    v.Field("pose_graph", &pose_graph, "auto (4dof for the VIO, else se3), se3 or 4dof");
     v.Field("loop_edge_weight", &loop_edge_weight, "loop edge information relative to the odometry edges");
     v.Field("covisibility_edge_min", &covisibility_edge_min, "shared points for a covisibility edge of the pose graph");
     v.Field("pose_graph_iterations", &pose_graph_iterations, "pose graph iterations");
     v.Field("ba_iterations", &ba_iterations, "global BA iterations (0: none)");
+    v.Field("ba_backend", &ba_backend, "ceres or colmap (colmap bundle_adjuster on the exported model)");
     v.Field("ba_threads", &ba_threads, "Ceres threads of the global BA (1 keeps results bit-identical)");
     v.Field("max_error_growth", &max_error_growth, "BA refused if the mean reprojection error grows by more");
     v.Field("loops", &loops, "detect and close loops (false: global BA only)");
@@ -164,6 +174,10 @@ struct RefineStats {
   double ms_vocabulary = 0, ms_bow = 0, ms_detect = 0, ms_pose_graph = 0, ms_ba = 0;
   double ms_query_mean = 0;  // database query per keyframe
   std::string descriptors;   // "map" or "extracted"
+  std::string pose_graph;    // "se3", "4dof" or empty (no loop)
+  bool ba_wanted = false;    // a BA is due (loops accepted, or asked for without)
+  std::string ba_backend;    // what ran it: "ceres", "colmap" or empty (none)
+  double ba_seconds_colmap = 0;
   std::string vocabulary;    // file or "trained from the run"
   int vocabulary_words = 0;
   // With a ground truth: loop detection against the true revisits.

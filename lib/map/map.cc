@@ -47,6 +47,10 @@ void Map::Validate() const {
       throw RuntimeError("map: keyframe " + std::to_string(k.id) + " names camera " +
                          std::to_string(k.camera_id) + ", which the map does not have");
   }
+  for (const MapKeyframe& k : keyframes)
+    if (k.constraint_reference >= 0 && !kf_by_id.count(k.constraint_reference))
+      throw RuntimeError("map: keyframe " + std::to_string(k.id) + " is constrained to keyframe " +
+                         std::to_string(k.constraint_reference) + ", which the map does not have");
   std::unordered_set<int64_t> point_ids;
   point_ids.reserve(points.size());
   // Per keyframe: keypoint index -> observing point id (kNone: none yet).
@@ -155,6 +159,14 @@ void WriteMap(const Map& map, const std::filesystem::path& path) {
     }
     w.Put<uint8_t>(k.descriptors.empty() ? 0 : 1);
     for (const auto& d : k.descriptors) w.PutBytes(d.data(), d.size());
+    w.Put<int64_t>(k.constraint_reference);
+    if (k.constraint_reference >= 0) {
+      const Eigen::Quaterniond& cq = k.reference_from_this.quaternion();
+      for (double x : {cq.w(), cq.x(), cq.y(), cq.z()}) w.Put<double>(x);
+      PutVector3(w, k.reference_from_this.translation());
+      for (int i = 0; i < 6; ++i)
+        for (int j = i; j < 6; ++j) w.Put<double>(k.constraint_information(i, j));
+    }
   }
   for (const MapPoint& p : map.points) {
     w.Put<int64_t>(p.id);
@@ -295,6 +307,19 @@ Map ReadMap(const std::filesystem::path& path) {
         r.CheckCount(flag_at, n, 32, "keypoint descriptors");
         k.descriptors.resize(n);
         for (auto& d : k.descriptors) r.GetBytes(d.data(), 32, "keypoint descriptor");
+      }
+      k.constraint_reference = r.Get<int64_t>("keyframe constraint reference");
+      if (k.constraint_reference >= 0) {
+        const uint64_t cq_at = r.offset();
+        const double w = r.GetFinite("constraint quaternion"), x = r.GetFinite("constraint quaternion"),
+                     y = r.GetFinite("constraint quaternion"), z = r.GetFinite("constraint quaternion");
+        const Eigen::Quaterniond cq(w, x, y, z);
+        if (std::abs(cq.norm() - 1.0) > 1e-6)
+          r.Fail(cq_at, "keyframe " + std::to_string(k.id) + " constraint has a non-unit quaternion (file corrupt)");
+        k.reference_from_this = SE3(cq, GetVector3(r, "constraint translation"));
+        for (int i = 0; i < 6; ++i)
+          for (int j = i; j < 6; ++j)
+            k.constraint_information(i, j) = k.constraint_information(j, i) = r.GetFinite("constraint information");
       }
     }
   }

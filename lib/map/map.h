@@ -51,6 +51,11 @@ struct MapKeyframe {
   // ORB descriptor of each keypoint (version 2; empty: none, e.g. the VIO's FAST tracks
   // or a version-1 file), for place recognition and localisation in the map.
   std::vector<std::array<uint8_t, 32>> descriptors;
+  // A relative-pose constraint to an earlier keyframe (version 2; RGB-D: the dense depth
+  // alignment, rgbd/dense_depth.h) that a global BA keeps; -1: none.
+  int64_t constraint_reference = -1;
+  SE3 reference_from_this;
+  Eigen::Matrix<double, 6, 6> constraint_information = Eigen::Matrix<double, 6, 6>::Zero();  // [rho; phi]
 };
 
 struct MapObservation {
@@ -90,7 +95,7 @@ struct Map {
 };
 
 // Current binary version written by WriteMap.
-constexpr uint32_t kMapFileVersion = 2;  // 2: keypoint descriptors
+constexpr uint32_t kMapFileVersion = 2;  // 2: keypoint descriptors, keyframe constraints
 
 // Writes atomically (temporary name, then rename). Throws RuntimeError on I/O failure.
 void WriteMap(const Map& map, const std::filesystem::path& path);

@@ -1608,6 +1608,11 @@ Map KeyframeTracker::ToMap() const {
       mk.descriptors.resize(kf.keypoints.size());
       for (int r = 0; r < kf.descriptors.rows; ++r) std::memcpy(mk.descriptors[static_cast<size_t>(r)].data(), kf.descriptors.ptr(r), 32);
     }
+    if (kf.dense_reference >= 0 && impl_->map.keyframes.count(kf.dense_reference)) {
+      mk.constraint_reference = kf.dense_reference;
+      mk.reference_from_this = kf.T_ref_kf;
+      mk.constraint_information = kf.dense_information;
+    }
     for (size_t i = 0; i < kf.keypoints.size(); ++i) {
       MapKeypoint k;
       k.u = kf.keypoints[i].pt.x;

@@ -9,6 +9,7 @@
 #include <map>
 #include <memory>
 
+#include "optim/four_dof_residual.h"
 #include "optim/pose_manifold.h"
 #include "optim/relative_pose_residual.h"
 
@@ -76,6 +77,55 @@ int SolvePoseGraph(const std::vector<PoseGraphEdge>& edges, int64_t fixed_id, in
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
   for (auto& [id, T] : *poses) T = PoseFromParams(params[id].data());
+  return summary.iterations.empty() ? 0 : static_cast<int>(summary.iterations.size());
+}
+
+int SolvePoseGraph4Dof(const std::vector<PoseGraphEdge>& edges, int64_t fixed_id, int iterations,
+                       std::map<int64_t, SE3>* poses) {
+  struct Block {
+    double yaw;
+    std::array<double, 3> p;
+    Eigen::Matrix3d tilt;
+  };
+  std::map<int64_t, Block> blocks;
+  for (const auto& [id, T] : *poses) {
+    const Eigen::Matrix3d R = T.rotation().matrix();
+    const Eigen::Vector3d t = T.translation();
+    blocks[id] = {YawOf(R), {t.x(), t.y(), t.z()}, TiltOf(R)};
+  }
+  ceres::Problem problem;
+  for (auto& [id, b] : blocks) {
+    problem.AddParameterBlock(&b.yaw, 1);
+    problem.AddParameterBlock(b.p.data(), 3);
+  }
+  if (blocks.count(fixed_id)) {
+    problem.SetParameterBlockConstant(&blocks[fixed_id].yaw);
+    problem.SetParameterBlockConstant(blocks[fixed_id].p.data());
+  }
+  for (const PoseGraphEdge& e : edges) {
+    if (!blocks.count(e.a) || !blocks.count(e.b)) continue;
+    Block& a = blocks[e.a];
+    Block& b = blocks[e.b];
+    // The measured relative yaw: of a's current orientation composed with the edge.
+    const Eigen::Matrix3d Ra = poses->at(e.a).rotation().matrix();
+    const double yaw_ab = YawOf(Ra * e.a_from_b.rotation().matrix()) - YawOf(Ra);
+    // The measured translation in a's frame, with a's current tilt.
+    const double w = std::sqrt(e.weight);
+    problem.AddResidualBlock(FourDofError::Create(e.a_from_b.translation(), yaw_ab, a.tilt, 1.0 / w, 1.0 / w), nullptr,
+                             &a.yaw, a.p.data(), &b.yaw, b.p.data());
+  }
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  so.max_num_iterations = iterations;
+  so.num_threads = 1;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  for (auto& [id, T] : *poses) {
+    const Block& b = blocks[id];
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(b.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * b.tilt;
+    T = SE3(Eigen::Quaterniond(R).normalized(), Eigen::Vector3d(b.p[0], b.p[1], b.p[2]));
+  }
   return summary.iterations.empty() ? 0 : static_cast<int>(summary.iterations.size());
 }
 

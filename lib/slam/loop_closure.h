@@ -41,6 +41,11 @@ std::vector<PoseGraphEdge> EssentialGraphEdges(const WorkingMap& map, int covisi
 int SolvePoseGraph(const std::vector<PoseGraphEdge>& edges, int64_t fixed_id, int iterations,
                    std::map<int64_t, SE3>* poses);
 
+// The same in 4 DoF for gravity-aligned maps (world z up; the VIO): positions and yaw
+// free, each keyframe's roll and pitch held (optim/four_dof_residual.h).
+int SolvePoseGraph4Dof(const std::vector<PoseGraphEdge>& edges, int64_t fixed_id, int iterations,
+                       std::map<int64_t, SE3>* poses);
+
 // Sets the keyframes' poses to `poses` and moves each landmark with the keyframe that
 // created it; returns the keyframes that moved.
 int ApplyKeyframePoses(const std::map<int64_t, SE3>& poses, WorkingMap* map);

@@ -166,6 +166,24 @@ TEST(Refine, GlobalBaAfterTheLoopKeepsTheCorrection) {
   EXPECT_GT(r.stats.ba_observations, 10000);
 }
 
+// The drift of the scene is yaw and position only: the 4-DoF graph corrects it as well
+// and leaves every keyframe's roll and pitch exactly as they were.
+TEST(Refine, FourDofGraphKeepsTiltAndCorrectsYawAndPosition) {
+  const Scene sc = MakeScene(72);
+  RefineOptions o = FastOptions();
+  o.pose_graph = "4dof";
+  const RefineResult r = RefineMap(sc.map, o);
+  ASSERT_GE(r.stats.accepted, 3);
+  EXPECT_EQ(r.stats.pose_graph, "4dof");
+  EXPECT_LT(PositionRmse(r.map, sc.truth, kPerLap), 0.2 * PositionRmse(sc.map, sc.truth, kPerLap));
+  for (size_t k = 0; k < sc.map.keyframes.size(); ++k) {
+    const Eigen::Matrix3d a = sc.map.keyframes[k].T_world_cam.rotation().matrix();
+    const Eigen::Matrix3d b = r.map.keyframes[k].T_world_cam.rotation().matrix();
+    const Eigen::Vector3d za = a.transpose() * Eigen::Vector3d::UnitZ(), zb = b.transpose() * Eigen::Vector3d::UnitZ();
+    EXPECT_LT((za - zb).norm(), 1e-9) << k;  // gravity in the camera frame unchanged
+  }
+}
+
 TEST(Refine, WithoutARevisitNoLoopIsAcceptedAndTheBaRunsOnlyWhenAsked) {
   {
     const RefineResult kept = RefineMap(MakeScene(50).map, FastOptions());

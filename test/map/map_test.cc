@@ -51,6 +51,12 @@ Map SampleMap() {
       kp.octave = i % 3;
       kp.point_id = i < 2 ? i + 1 : -1;
       kf.keypoints.push_back(kp);
+      if (k == 2 && i == 0) {  // a constraint to keyframe 10 (version 2)
+        kf.constraint_reference = 10;
+        kf.reference_from_this = SE3::Exp((SE3::Tangent() << 0.1, 0.2, -0.3, 0.01, 0.02, 0.03).finished());
+        for (int r = 0; r < 6; ++r)
+          for (int c = 0; c < 6; ++c) kf.constraint_information(r, c) = r == c ? 100.0 + r : 0.5;
+      }
       if (k == 1) {  // one keyframe with keypoint descriptors (version 2)
         std::array<uint8_t, 32> d{};
         for (int b = 0; b < 32; ++b) d[static_cast<size_t>(b)] = static_cast<uint8_t>(7 * i + b);
@@ -101,6 +107,9 @@ void ExpectEqual(const Map& a, const Map& b) {
     EXPECT_EQ(x.depth_scale, y.depth_scale);
     ASSERT_EQ(x.keypoints.size(), y.keypoints.size());
     EXPECT_EQ(x.descriptors, y.descriptors);
+    EXPECT_EQ(x.constraint_reference, y.constraint_reference);
+    EXPECT_EQ(x.reference_from_this.translation(), y.reference_from_this.translation());
+    EXPECT_EQ(x.constraint_information, y.constraint_information);
     for (size_t j = 0; j < x.keypoints.size(); ++j) {
       EXPECT_EQ(x.keypoints[j].u, y.keypoints[j].u);
       EXPECT_EQ(x.keypoints[j].v, y.keypoints[j].v);
@@ -192,8 +201,9 @@ TEST(MapFile, VersionOneFilesRead) {
   for (MapKeypoint& kp : m.keyframes[0].keypoints) kp.point_id = -1;
   WriteMap(m, dir / "v2.bin");
   std::string bytes = ReadBytes(dir / "v2.bin");
-  // Drop the keyframe's descriptor flag (the byte before the checksum), say version 1.
-  bytes.erase(bytes.size() - 5, 5);
+  // Drop the keyframe's descriptor flag and constraint reference (the 9 bytes before
+  // the checksum), say version 1.
+  bytes.erase(bytes.size() - 13, 13);
   bytes[8] = 1;
   const uint32_t crc = Crc32(bytes.data(), bytes.size());
   for (int i = 0; i < 4; ++i) bytes.push_back(static_cast<char>((crc >> (8 * i)) & 0xFF));
