@@ -77,6 +77,7 @@ nlohmann::json StatsJson(const RefineStats& s) {
     const double recall =
         s.gt_revisit_keyframes ? static_cast<double>(s.gt_found_keyframes) / s.gt_revisit_keyframes : 1.0;
     j["ground_truth"] = {{"revisit_keyframes", s.gt_revisit_keyframes},
+                         {"revisits_already_covisible", s.gt_covisible_revisit_keyframes},
                          {"found_keyframes", s.gt_found_keyframes},
                          {"accepted_within_revisit", s.gt_true_accepted},
                          {"accepted_correct", s.gt_correct_accepted},
@@ -205,10 +206,14 @@ int RunRefine(int argc, char** argv) {
   dir.Commit();
   if (!quiet) {
     const RefineStats& s = result.stats;
-    std::printf("refined %d keyframes: %d loop candidates, %d verified, %d accepted, %d observations fused; "
-                "global BA %.3f -> %.3f px (%d removed); %.1f s in all\n",
-                s.keyframes, s.candidates, s.verified, s.accepted, s.fused, s.error_before_px, s.error_after_px,
-                s.ba_removed, (s.ms_vocabulary + s.ms_bow + s.ms_detect + s.ms_pose_graph + s.ms_ba) / 1000.0);
+    const std::string ba = s.ba_backend.empty()
+                               ? std::string("no global BA")
+                               : fmt::format("global BA ({}) {:.3f} -> {:.3f} px", s.ba_backend, s.error_before_px,
+                                             s.error_after_px);
+    std::printf("refined %d keyframes: %d loop candidates, %d verified, %d accepted, %d observations fused; %s; "
+                "%.1f s in all\n",
+                s.keyframes, s.candidates, s.verified, s.accepted, s.fused, ba.c_str(),
+                (s.ms_vocabulary + s.ms_bow + s.ms_detect + s.ms_pose_graph + s.ms_ba) / 1000.0 + s.ba_seconds_colmap);
     if (s.accepted == 0) std::printf("no loop found\n");
     std::printf("wrote %s\n", out_dir.string().c_str());
   }

@@ -22,9 +22,17 @@ void RunOrThrow(const std::string& command, const std::filesystem::path& log) {
   const int rc = std::system((command + " > " + Quote(log) + " 2>&1").c_str());
   if (rc != 0) {
     std::ifstream in(log);
+    // The first line that says what went wrong (COLMAP aborts with a stack trace after it).
     std::string line, last;
-    while (std::getline(in, line))
-      if (!line.empty()) last = line;
+    while (std::getline(in, line)) {
+      if (line.empty() || line.rfind("    @", 0) == 0) continue;
+      if (line.find("Assertion") != std::string::npos || line.find("Check failed") != std::string::npos ||
+          line.find("rror") != std::string::npos) {
+        last = line;
+        break;
+      }
+      last = line;
+    }
     throw RuntimeError(fmt::format("colmap failed (exit {}): {} (log: {})", rc, last, log.string()));
   }
 }
@@ -67,7 +75,7 @@ ColmapBaResult ColmapBundleAdjust(Map* map, const std::filesystem::path& work_di
   std::filesystem::create_directories(ba_dir);
   std::filesystem::create_directories(txt_dir);
   ColmapOptions co;
-  co.min_track_length = 1;
+  co.min_track_length = 2;  // COLMAP's BA asserts tracks of two or more
   const ColmapSummary summary = WriteColmapModel(*map, in_dir, /*binary=*/false, co);
   out.images = static_cast<int>(summary.images);
   out.points = static_cast<int>(summary.points);

@@ -674,7 +674,7 @@ RefineResult RefineMap(const Map& map, const RefineOptions& options,
   st.ms_detect = MsSince(t0);
   if (gt) {
     // Keyframes with a true revisit among the keyframes old enough to be candidates.
-    st.gt_revisit_keyframes = 0, st.gt_found_keyframes = 0, st.gt_true_accepted = 0, st.gt_correct_accepted = 0;
+    st.gt_revisit_keyframes = 0, st.gt_covisible_revisit_keyframes = 0, st.gt_found_keyframes = 0, st.gt_true_accepted = 0, st.gt_correct_accepted = 0;
     std::set<int64_t> found;
     for (const Verified& v : accepted) {
       if (v.record.gt_revisit == 1) ++st.gt_true_accepted, found.insert(v.record.query_kf);
@@ -683,16 +683,24 @@ RefineResult RefineMap(const Map& map, const RefineOptions& options,
     }
     for (size_t i = 0; i < w.order.size(); ++i) {
       const slam::Keyframe& q = w.wm.keyframes.at(w.order[i]);
-      bool revisit = false;
+      // A revisit of a keyframe the tracker already shares points with is closed by the
+      // tracking itself: counted apart, it needs no loop.
+      bool revisit = false, covisible_revisit = false;
       for (size_t j = 0; j + static_cast<size_t>(d.min_keyframe_gap) <= i && !revisit; ++j) {
         const slam::Keyframe& c = w.wm.keyframes.at(w.order[j]);
         if (NsToSeconds(q.t_ns - c.t_ns) < d.min_gap_s) break;
         double dist = -1, ang = -1;
         int r = 0;
         Annotate(gt, q.t_ns, c.t_ns, &dist, &ang, &r);
-        revisit = r == 1;
+        if (r != 1) continue;
+        const auto cv = q.covisible.find(c.id);
+        if (cv != q.covisible.end() && cv->second >= d.covisibility_min)
+          covisible_revisit = true;
+        else
+          revisit = true;
       }
       if (revisit) ++st.gt_revisit_keyframes, st.gt_found_keyframes += found.count(q.id);
+      else if (covisible_revisit) ++st.gt_covisible_revisit_keyframes;
     }
   }
   out.log.push_back(fmt::format("loops: {} candidates, {} verified, {} accepted", st.candidates, st.verified,
@@ -813,8 +821,9 @@ RefineResult RefineMap(const Map& map, const RefineOptions& options,
       if (k.point_id >= 0 && !kept.count(k.point_id)) k.point_id = -1;
   out.map.Validate();
   st.points_after = static_cast<int>(out.map.points.size());
-  out.log.push_back(fmt::format("global BA: mean reprojection error {:.3f} -> {:.3f} px, {} observations removed",
-                                st.error_before_px, st.error_after_px, st.ba_removed));
+  if (st.ba_backend == "ceres")
+    out.log.push_back(fmt::format("global BA: mean reprojection error {:.3f} -> {:.3f} px, {} observations removed",
+                                  st.error_before_px, st.error_after_px, st.ba_removed));
   return out;
 }
 

@@ -105,10 +105,10 @@ struct RefineOptions {
   double loop_edge_weight = 10.0;   // loop edge information relative to the odometry edges [-]
   int covisibility_edge_min = 100;  // shared points for a covisibility edge of the pose graph [-]
   int pose_graph_iterations = 50;   // [-]
-  // Global BA iterations (0: none) [-]. Off by default: on the 212 s corridor run (RGB-D)
-  // the pose graph alone gives 0.029 m ATE and 20 BA iterations after it 0.047 m (the BA
-  // lacks the tracker's dense depth terms); see docs/loop.md.
-  int ba_iterations = 0;
+  // Global BA iterations after the pose graph (0: none) [-]. With the keyframes' dense
+  // constraints in the map (version 2) it keeps the pose graph's result (corridor
+  // 0.0287 -> 0.0293 m) while merging and refining the fused points.
+  int ba_iterations = 20;
   int ba_threads = 1;               // Ceres threads (1 keeps results bit-identical) [-]
   // "ceres" (slam/local_ba.h) or "colmap" (Debian's `colmap bundle_adjuster` on the map
   // exported as a COLMAP model, loop/colmap_bridge.h; run by `inspectmap refine` after
@@ -116,9 +116,8 @@ struct RefineOptions {
   std::string ba_backend = "ceres";
   double max_error_growth = 1.5;    // BA refused if the mean reprojection error grows beyond [x]
   bool loops = true;                // detect and close loops (false: global BA only)
-  // Global BA of a run without an accepted loop. Off by default: the tracker's local BA
-  // already solved that map with terms map.bin does not keep (the RGB-D dense depth
-  // alignment), and re-solving it without them was worse on TUM fr1/xyz (5.0 -> 5.8 mm).
+  // Global BA of a run without an accepted loop (off: the tracked map is kept; on TUM
+  // fr1/xyz and fr1/desk it changed the ATE by < 0.1 mm).
   bool ba_without_loops = false;
   void Visit(OptionVisitor& v) {
     v.Field("vocabulary", &vocabulary, "vocabulary file (inspectmap vocab train); empty: trained from the run");
@@ -181,7 +180,10 @@ struct RefineStats {
   std::string vocabulary;    // file or "trained from the run"
   int vocabulary_words = 0;
   // With a ground truth: loop detection against the true revisits.
+  // Keyframes with a true revisit of a keyframe they are not covisible with (a loop to
+  // find), of those found; revisits the tracking already connected (covisible).
   int gt_revisit_keyframes = -1, gt_found_keyframes = -1, gt_true_accepted = -1;
+  int gt_covisible_revisit_keyframes = -1;
   int gt_correct_accepted = -1;  // accepted loops whose relative pose is correct
 };
 

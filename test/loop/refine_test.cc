@@ -172,6 +172,7 @@ TEST(Refine, FourDofGraphKeepsTiltAndCorrectsYawAndPosition) {
   const Scene sc = MakeScene(72);
   RefineOptions o = FastOptions();
   o.pose_graph = "4dof";
+  o.ba_iterations = 0;  // the graph alone (a BA frees the tilt again)
   const RefineResult r = RefineMap(sc.map, o);
   ASSERT_GE(r.stats.accepted, 3);
   EXPECT_EQ(r.stats.pose_graph, "4dof");
