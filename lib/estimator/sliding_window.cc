@@ -544,6 +544,10 @@ void SlidingWindowVio::EmitKeyframe(const Frame& f) {
   for (const auto& [id, lm] : landmarks_)
     if (lm.anchor == &f && lm.initialised)
       k.points.emplace_back(id, k.world_from_camera * (f.obs.at(id).homogeneous() / lm.rho[0]));
+  for (const auto& [id, x] : f.obs) {
+    const auto it = landmarks_.find(id);
+    if (it != landmarks_.end() && it->second.initialised) k.observations.emplace_back(id, x);
+  }
   for (const auto& [id, ll] : lines_) {
     if (ll.first != &f || !ll.initialised) continue;
     const auto& o = f.line_obs.at(id);

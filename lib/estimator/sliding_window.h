@@ -86,6 +86,8 @@ struct VioKeyframe {
   TimeNs t_ns = 0;
   SE3 world_from_camera;
   std::vector<std::pair<int64_t, Eigen::Vector3d>> points;  // track id, world position [m]
+  // Every initialised point this keyframe observes: track id, normalised image coordinates.
+  std::vector<std::pair<int64_t, Eigen::Vector2d>> observations;
   // Line landmarks first seen here: id and the 3-D endpoints of this keyframe's segment.
   struct Line {
     int64_t id = -1;

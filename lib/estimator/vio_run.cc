@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <future>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <sstream>
@@ -141,7 +142,18 @@ VioRunResult RunVio(const Dataset& dataset, const VioRunOptions& options,
   std::vector<VioKeyframe> kfs = vio.keyframes();
   std::sort(kfs.begin(), kfs.end(), [](const VioKeyframe& a, const VioKeyframe& b) { return a.t_ns < b.t_ns; });
   const SE3 camera_from_body = dataset.rig().cameras[0].body_from_camera.inverse();
-  int64_t point_id = 0;
+  // Points by track id (the first keyframe that emits a track places it); each keyframe
+  // keeps its observations of emitted points as keypoints (pixels through the camera).
+  std::map<int64_t, size_t> point_of_track;
+  for (const VioKeyframe& k : kfs)
+    for (const auto& [id, pw] : k.points)
+      if (!point_of_track.count(id)) {
+        point_of_track[id] = out.map.points.size();
+        MapPoint mp;
+        mp.id = id;
+        mp.position = pw;
+        out.map.points.push_back(mp);
+      }
   for (size_t i = 0; i < kfs.size(); ++i) {
     const VioKeyframe& k = kfs[i];
     MapKeyframe mk;
@@ -150,20 +162,27 @@ VioRunResult RunVio(const Dataset& dataset, const VioRunOptions& options,
     mk.T_world_cam = k.world_from_camera;
     if (k.index >= 0 && k.index < static_cast<int64_t>(stream.records.size()))
       mk.image_path = stream.records[static_cast<size_t>(k.index)].path.string();
+    for (const auto& [id, x] : k.observations) {
+      const auto it = point_of_track.find(id);
+      Eigen::Vector2d uv;
+      if (it == point_of_track.end() || !cam.Project(x.homogeneous(), &uv) || !cam.InImage(uv)) continue;
+      MapKeypoint kp;
+      kp.u = static_cast<float>(uv.x());
+      kp.v = static_cast<float>(uv.y());
+      kp.point_id = id;
+      out.map.points[it->second].observations.push_back({mk.id, static_cast<int32_t>(mk.keypoints.size())});
+      mk.keypoints.push_back(kp);
+    }
     out.map.keyframes.push_back(mk);
     TrajectoryPose p;
     p.t_ns = k.t_ns;
     p.world_from_body = k.world_from_camera * camera_from_body;
     out.keyframes.poses.push_back(p);
-    for (const auto& [id, pw] : k.points) {
-      MapPoint mp;
-      mp.id = point_id++;
-      mp.position = pw;
-      out.map.points.push_back(mp);
-    }
     for (const VioKeyframe::Line& l : k.lines)
       out.map.lines.push_back({static_cast<int64_t>(out.map.lines.size()), l.start, l.end});
   }
+  std::sort(out.map.points.begin(), out.map.points.end(),
+            [](const MapPoint& a, const MapPoint& b) { return a.id < b.id; });
   out.map.metadata["dataset"] = dataset.root().string();
   out.map.metadata["system"] = "vio";
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -31,6 +31,7 @@ void RefineOptions::Check() const {
   CheckOption(d.min_gap_s >= 0, "detection.min_gap_s", "must be >= 0");
   CheckOption(d.min_keyframe_gap >= 1, "detection.min_keyframe_gap", "must be >= 1");
   CheckOption(d.max_candidates >= 1, "detection.max_candidates", "must be >= 1");
+  CheckOption(d.min_score_ratio > 0 && d.min_score_ratio <= 2, "detection.min_score_ratio", "must be in (0, 2]");
   CheckOption(d.group_ratio > 0 && d.group_ratio <= 1, "detection.group_ratio", "must be in (0, 1]");
   CheckOption(d.consistent_keyframes >= 0 && d.consistent_keyframes <= 10, "detection.consistent_keyframes",
               "must be in 0..10");
@@ -595,7 +596,7 @@ RefineResult RefineMap(const Map& map, const RefineOptions& options,
           out.scores.push_back(bs);
           ++scored;
         }
-        if (score >= min_score) cand[c_id] = score;
+        if (score >= d.min_score_ratio * min_score) cand[c_id] = score;
       }
       st.candidates += static_cast<int>(cand.size());
       // Groups: each candidate with its covisible keyframes; the best candidate of each.

@@ -50,6 +50,8 @@ struct LoopDetectionOptions {
   double min_gap_s = 10.0;          // loop ends at least this far apart in time [s]
   int min_keyframe_gap = 10;        // ... and in keyframes [-]
   int max_candidates = 3;           // groups verified per query keyframe [-]
+  // Candidates score at least this x the query's lowest covisible score [-] (ORB-SLAM: 1).
+  double min_score_ratio = 1.0;
   double group_ratio = 0.75;        // groups kept: accumulated score >= this x the best [-]
   int consistent_keyframes = 1;     // neighbouring queries (either side in time) with overlapping groups [-]
   int covisible_for_score = 10;     // covisible keyframes giving the query's lowest score [-]
@@ -58,6 +60,7 @@ struct LoopDetectionOptions {
     v.Field("min_gap_s", &min_gap_s, "loop ends at least this far apart in time [s]");
     v.Field("min_keyframe_gap", &min_keyframe_gap, "loop ends at least this many keyframes apart");
     v.Field("max_candidates", &max_candidates, "candidate groups verified per query keyframe");
+    v.Field("min_score_ratio", &min_score_ratio, "candidates score >= this x the query's lowest covisible score");
     v.Field("group_ratio", &group_ratio, "groups kept when their accumulated score is >= this x the best");
     v.Field("consistent_keyframes", &consistent_keyframes,
             "neighbouring queries (within this many keyframes either side) with overlapping candidate groups (0: none)");
