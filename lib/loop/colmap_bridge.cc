@@ -10,6 +10,7 @@
 
 #include "export/colmap.h"
 #include "export/export_options.h"
+#include "export/map_cloud.h"
 #include "sensors/camera.h"
 #include "util/error.h"
 
@@ -43,9 +44,7 @@ bool ColmapAvailable() { return std::system("command -v colmap > /dev/null 2>&1"
 
 double MapReprojectionError(const Map& map) {
   std::map<int, std::unique_ptr<CameraModel>> cams;
-  for (const MapCamera& c : map.cameras)
-    cams[c.id] = MakeCameraModel(CameraModelTypeFromString(c.model), c.width, c.height, c.fx, c.fy, c.cx, c.cy,
-                                 c.distortion);
+  for (const MapCamera& c : map.cameras) cams[c.id] = MakeMapCameraModel(c);
   std::map<int64_t, const MapKeyframe*> kfs;
   for (const MapKeyframe& k : map.keyframes) kfs[k.id] = &k;
   double sum = 0;

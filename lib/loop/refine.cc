@@ -12,6 +12,7 @@
 #include <opencv2/core.hpp>
 #include <set>
 
+#include "export/map_cloud.h"
 #include "features/orb_extractor.h"
 #include "geometry/interpolation.h"
 #include "io/image_io.h"
@@ -93,15 +94,6 @@ struct Work {
   bool extracted = false;
 };
 
-std::unique_ptr<CameraModel> CameraOf(const MapCamera& c) {
-  try {
-    return MakeCameraModel(CameraModelTypeFromString(c.model), c.width, c.height, c.fx, c.fy, c.cx, c.cy,
-                           c.distortion);
-  } catch (const InputError& e) {
-    throw InputError("map camera " + std::to_string(c.id) + ": " + e.message());
-  }
-}
-
 std::filesystem::path Resolve(const std::string& path, const std::vector<std::filesystem::path>& roots) {
   const std::filesystem::path p(path);
   if (p.empty() || p.is_absolute()) return p;
@@ -120,7 +112,7 @@ Work LoadWork(const Map& map, const std::vector<std::filesystem::path>& image_ro
     if (k.camera_id != cam->id)
       throw InputError("map: keyframes of several cameras (" + std::to_string(cam->id) + ", " +
                        std::to_string(k.camera_id) + "): refine handles one camera");
-  w.camera = CameraOf(*cam);
+  w.camera = MakeMapCameraModel(*cam);
   std::map<int64_t, const MapPoint*> points;
   for (const MapPoint& p : map.points) points[p.id] = &p;
   std::unique_ptr<OrbExtractor> orb;

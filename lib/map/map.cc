@@ -198,20 +198,10 @@ void WriteMap(const Map& map, const std::filesystem::path& path) {
 
 Map ReadMap(const std::filesystem::path& path) {
   const std::string file = path.string();
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    std::error_code ec;
-    throw InputError(
-        file, 0,
-        std::filesystem::exists(path, ec) ? "cannot open the map file" : "map file does not exist");
-  }
-  const std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw InputError(file, 0, "cannot read the map file");
-
+  const std::string data = ReadBinaryFile(path, "map");
   // The whole file minus the checksum is parsed; the checksum is checked last, so a
   // truncation is reported where the data ends rather than as a checksum mismatch.
-  if (data.size() < sizeof(kMagic) || std::memcmp(data.data(), kMagic, sizeof(kMagic)) != 0)
-    throw InputError(file, 0, "at byte 0: not an inspectmap map file (magic \"IMMAP\" missing)");
+  CheckMagic(file, data, kMagic, "map", "IMMAP");
   const size_t body_end = data.size() >= kFooterBytes ? data.size() - kFooterBytes : 0;
   ByteReader r(file, data, body_end);
   char magic[8];
@@ -353,12 +343,7 @@ Map ReadMap(const std::filesystem::path& path) {
   if (r.remaining() > 0)
     r.Fail(r.offset(),
            std::to_string(r.remaining()) + " unexpected bytes after the last list (file corrupt)");
-  if (data.size() < body_end + kFooterBytes)
-    r.Fail(data.size(), "file truncated: the checksum is missing");
-  uint32_t stored = 0;
-  for (size_t i = 0; i < 4; ++i)
-    stored |= static_cast<uint32_t>(static_cast<uint8_t>(data[body_end + i])) << (8 * i);
-  if (stored != Crc32(data.data(), body_end)) r.Fail(body_end, "checksum mismatch (file corrupt)");
+  CheckCrcFooter(r, data, body_end);
 
   try {
     map.Validate();

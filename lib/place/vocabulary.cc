@@ -258,16 +258,8 @@ void Vocabulary::Write(const std::filesystem::path& path) const {
 
 Vocabulary Vocabulary::Read(const std::filesystem::path& path) {
   const std::string file = path.string();
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    std::error_code ec;
-    throw InputError(file, 0,
-                     std::filesystem::exists(path, ec) ? "cannot open the vocabulary file"
-                                                       : "vocabulary file does not exist");
-  }
-  const std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (data.size() < sizeof(kMagic) || std::memcmp(data.data(), kMagic, sizeof(kMagic)) != 0)
-    throw InputError(file, 0, "at byte 0: not an inspectmap vocabulary file (magic \"IMVOCAB\" missing)");
+  const std::string data = ReadBinaryFile(path, "vocabulary");
+  CheckMagic(file, data, kMagic, "vocabulary", "IMVOCAB");
   const size_t body_end = data.size() >= kFooterBytes ? data.size() - kFooterBytes : 0;
   ByteReader r(file, data, body_end);
   char magic[8];
@@ -321,10 +313,7 @@ Vocabulary Vocabulary::Read(const std::filesystem::path& path) {
   }
   if (words == 0) r.Fail(r.offset(), "the vocabulary has no words");
   if (r.remaining() != 0) r.Fail(r.offset(), "unexpected bytes after the word list (file corrupt)");
-  if (data.size() < body_end + kFooterBytes) r.Fail(data.size(), "file truncated: the checksum is missing");
-  uint32_t stored = 0;
-  for (size_t i = 0; i < 4; ++i) stored |= static_cast<uint32_t>(static_cast<uint8_t>(data[body_end + i])) << (8 * i);
-  if (stored != Crc32(data.data(), body_end)) r.Fail(body_end, "checksum mismatch (file corrupt)");
+  CheckCrcFooter(r, data, body_end);
   // Every leaf must be a word.
   for (size_t i = 0; i < v.nodes_.size(); ++i)
     if ((v.nodes_[i].children == 0) != (v.nodes_[i].word >= 0))

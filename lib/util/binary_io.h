@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <string>
 #include <type_traits>
 
@@ -116,5 +117,18 @@ class ByteReader {
   size_t end_;
   uint64_t pos_ = 0;
 };
+
+// The whole of a versioned binary file. Throws InputError "<kind> file does not exist" or
+// "cannot open / read the <kind> file".
+std::string ReadBinaryFile(const std::filesystem::path& path, const std::string& kind);
+
+// Throws InputError (at byte 0) unless `data` starts with the 8-byte `magic`, named
+// `name` in the message: "not an inspectmap <kind> file (magic "<name>" missing)".
+void CheckMagic(const std::string& file, const std::string& data, const char* magic, const std::string& kind,
+                const std::string& name);
+
+// Checks the little-endian CRC-32 of data[0, body_end) stored at body_end (the footer),
+// failing through `r` (file truncated, checksum mismatch).
+void CheckCrcFooter(const ByteReader& r, const std::string& data, size_t body_end);
 
 }  // namespace inspectmap

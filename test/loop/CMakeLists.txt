@@ -5,3 +5,8 @@ inspectmap_test(loop refine SOURCES refine_test.cc
 target_compile_definitions(test_loop_refine PRIVATE INSPECTMAP_BINARY="$<TARGET_FILE:inspectmap>")
 target_include_directories(test_loop_refine PRIVATE ${PROJECT_SOURCE_DIR}/test/tools)
 add_dependencies(test_loop_refine inspectmap)
+# Scale: global BA of a 1000-keyframe, 100 000-point synthetic map; the whole refine.
+inspectmap_benchmark(loop refine SOURCES refine_benchmark.cc DEPS inspectmap::loop inspectmap::map)
+if(TARGET bench_loop_refine)
+  target_include_directories(bench_loop_refine PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+endif()

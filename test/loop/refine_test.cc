@@ -1,7 +1,7 @@
-// refine over synthetic keyframe maps: a camera circling a room 1.2 times with odometry
-// drift, the second lap's points duplicates of the first's (as a tracker without loop
-// closure makes them). Exact truth, so the loops, their poses and the correction are
-// checked against it.
+// refine over synthetic keyframe maps (synthetic_scene.h): a camera circling a room 1.2
+// times with odometry drift, the second lap's points duplicates of the first's (as a
+// tracker without loop closure makes them). Exact truth, so the loops, their poses and
+// the correction are checked against it.
 #include "loop/refine.h"
 
 #include <gtest/gtest.h>
@@ -10,6 +10,7 @@
 #include <random>
 
 #include "cli_runner.h"
+#include "synthetic_scene.h"
 #include "support/test_support.h"
 #include "util/error.h"
 
@@ -17,93 +18,13 @@ namespace inspectmap {
 namespace {
 
 constexpr int kPerLap = 60;
-constexpr int64_t kDuplicate = 1'000'000;  // second-lap point ids
 
-struct Scene {
-  Map map;
-  std::vector<SE3> truth;  // T_world_cam per keyframe
-};
-
-SE3 LookOutward(double theta, double radius) {
-  const Eigen::Vector3d z(std::cos(theta), std::sin(theta), 0), y(0, 0, -1);
-  Eigen::Matrix3d R;
-  R.col(0) = y.cross(z);
-  R.col(1) = y;
-  R.col(2) = z;
-  return SE3(Eigen::Quaterniond(R), Eigen::Vector3d(radius * std::cos(theta), radius * std::sin(theta), 1.5));
-}
-
-// `keyframes` along the circle; with `aliased`, the second lap's keypoints keep their
-// descriptors but sit at shuffled pixels (BoW matches, geometry does not).
 Scene MakeScene(int keyframes, bool aliased = false) {
-  std::mt19937 rng(3);
-  std::normal_distribution<double> px(0, 0.5);
-  std::uniform_real_distribution<double> u01(0, 1);
-  // Points on the four walls of a 12 m x 12 m room, 0..3 m high.
-  std::vector<Eigen::Vector3d> world;
-  std::vector<std::array<uint8_t, 32>> desc;
-  for (int i = 0; i < 6000; ++i) {
-    const double s = 12 * u01(rng) - 6, h = 3 * u01(rng);
-    const int wall = i % 4;
-    world.emplace_back(wall == 0 ? 6 : wall == 1 ? -6 : s, wall == 2 ? 6 : wall == 3 ? -6 : s, h);
-    std::array<uint8_t, 32> d;
-    for (auto& b : d) b = static_cast<uint8_t>(rng());
-    desc.push_back(d);
-  }
-  Scene sc;
-  MapCamera cam;
-  cam.width = 640, cam.height = 480, cam.fx = cam.fy = 400, cam.cx = 320, cam.cy = 240;
-  sc.map.cameras.push_back(cam);
-  sc.map.metadata["system"] = "rgbd";
-  std::map<int64_t, MapPoint> points;
-  for (int k = 0; k < keyframes; ++k) {
-    const SE3 T = LookOutward(2 * M_PI * k / kPerLap, 3.0);
-    sc.truth.push_back(T);
-    // Odometry drift growing along the run: yaw and a sideways translation.
-    const SE3 drift = SE3::Exp((SE3::Tangent() << 0.008 * k, -0.004 * k, 0.001 * k, 0, 0, 0.002 * k).finished());
-    MapKeyframe kf;
-    kf.id = k;
-    kf.t_ns = static_cast<int64_t>(k) * 1'000'000'000LL;
-    kf.T_world_cam = drift * T;
-    std::vector<int> order;
-    for (int i = 0; i < static_cast<int>(world.size()); ++i) {
-      const Eigen::Vector3d pc = T.inverse() * world[static_cast<size_t>(i)];
-      if (pc.z() < 0.3) continue;
-      const double u = cam.fx * pc.x() / pc.z() + cam.cx, v = cam.fy * pc.y() / pc.z() + cam.cy;
-      if (u < 5 || v < 5 || u > cam.width - 5 || v > cam.height - 5) continue;
-      order.push_back(i);
-      MapKeypoint kp;
-      kp.u = static_cast<float>(u + px(rng));
-      kp.v = static_cast<float>(v + px(rng));
-      kp.depth_m = static_cast<float>(pc.z());
-      const int64_t id = k >= kPerLap ? i + kDuplicate : i;
-      kp.point_id = id;
-      std::array<uint8_t, 32> d = desc[static_cast<size_t>(i)];
-      for (int f = 0; f < 3; ++f) {
-        const int bit = static_cast<int>(rng() % 256);
-        d[static_cast<size_t>(bit / 8)] ^= static_cast<uint8_t>(1u << (bit % 8));
-      }
-      auto [it, fresh] = points.try_emplace(id);
-      if (fresh) {
-        it->second.id = id;
-        it->second.position = drift * world[static_cast<size_t>(i)];  // seen first from here
-        it->second.descriptor = desc[static_cast<size_t>(i)];
-      }
-      it->second.observations.push_back({kf.id, static_cast<int32_t>(kf.keypoints.size())});
-      kf.keypoints.push_back(kp);
-      kf.descriptors.push_back(d);
-    }
-    if (aliased && k >= kPerLap) {
-      std::vector<std::pair<float, float>> uv;
-      for (const MapKeypoint& kp : kf.keypoints) uv.emplace_back(kp.u, kp.v);
-      std::shuffle(uv.begin(), uv.end(), rng);
-      for (size_t j = 0; j < uv.size(); ++j) kf.keypoints[j].u = uv[j].first, kf.keypoints[j].v = uv[j].second;
-    }
-    sc.map.keyframes.push_back(std::move(kf));
-  }
-  for (auto& [id, p] : points) sc.map.points.push_back(std::move(p));
-  sc.map.Validate();
-  return sc;
+  SceneOptions o;
+  o.keyframes = keyframes;
+  o.per_lap = kPerLap;
+  o.aliased = aliased;
+  return MakeSyntheticScene(o);
 }
 
 RefineOptions FastOptions() {
