@@ -36,11 +36,11 @@ std::string PoseText(const SE3& T) {
 std::string LoopsCsv(const RefineResult& r) {
   std::ostringstream o;
   o << "query_kf,match_kf,score,normalised_score,matches,inliers,accepted,reason,"
-       "tx,ty,tz,qx,qy,qz,qw,gt_distance_m,gt_angle_deg,gt_revisit,gt_error_m,gt_error_deg\n";
+       "tx,ty,tz,qx,qy,qz,qw,scale,gt_distance_m,gt_angle_deg,gt_revisit,gt_error_m,gt_error_deg\n";
   for (const LoopRecord& l : r.loops)
-    o << fmt::format("{},{},{:.6f},{:.4f},{},{},{},{},{},{:.4f},{:.3f},{},{:.4f},{:.3f}\n", l.query_kf, l.match_kf, l.score,
+    o << fmt::format("{},{},{:.6f},{:.4f},{},{},{},{},{},{:.5f},{:.4f},{:.3f},{},{:.4f},{:.3f}\n", l.query_kf, l.match_kf, l.score,
                      l.normalised_score, l.matches, l.inliers, l.accepted ? 1 : 0,
-                     l.reason.empty() ? std::string() : fmt::format("\"{}\"", l.reason), PoseText(l.match_from_query), l.gt_distance_m,
+                     l.reason.empty() ? std::string() : fmt::format("\"{}\"", l.reason), PoseText(l.match_from_query), l.scale, l.gt_distance_m,
                      l.gt_angle_deg, l.gt_revisit, l.gt_error_m, l.gt_error_deg);
   return o.str();
 }

@@ -51,8 +51,8 @@ void RefineOptions::Check() const {
   CheckOption(v.min_depth_agreement >= 0 && v.min_depth_agreement <= 1, "verify.min_depth_agreement",
               "must be in [0, 1]");
   CheckOption(v.max_tilt_deg > 0, "verify.max_tilt_deg", "must be > 0");
-  CheckOption(pose_graph == "auto" || pose_graph == "se3" || pose_graph == "4dof", "pose_graph",
-              "must be auto, se3 or 4dof");
+  CheckOption(pose_graph == "auto" || pose_graph == "se3" || pose_graph == "4dof" || pose_graph == "sim3",
+              "pose_graph", "must be auto, se3, 4dof or sim3");
   CheckOption(loop_edge_weight > 0, "loop_edge_weight", "must be > 0");
   CheckOption(covisibility_edge_min >= 1, "covisibility_edge_min", "must be >= 1");
   CheckOption(pose_graph_iterations >= 1, "pose_graph_iterations", "must be >= 1");
@@ -277,6 +277,7 @@ struct Match {
 
 struct Verified {
   LoopRecord record;
+  double scale = 1.0;  // loop depth / odometry depth of the query's own points (median)
   std::vector<Match> inliers;
   SE3 T_wc_query;  // the query camera in the candidate's map frame
 };
@@ -384,6 +385,22 @@ class Verifier {
       const double tilt = std::acos(std::clamp(up_loop.dot(up_odo), -1.0, 1.0)) * 180.0 / M_PI;
       if (tilt > v_.max_tilt_deg) return Reject(out, fmt::format("tilt {:.1f} deg from the odometry's", tilt), found);
     }
+    // The loop's scale relative to the query's odometry (monocular maps drift in scale):
+    // the median ratio of each inlier's depth from the loop pose to the depth of the
+    // query keypoint's own point from its odometry pose.
+    std::vector<double> ratios;
+    for (const Match& m : found) {
+      const int64_t own = q.point_ids[static_cast<size_t>(m.query_kp)];
+      if (own < 0 || !w_.wm.landmarks.count(own)) continue;
+      const double z_odo = (q.T_wc.inverse() * w_.wm.landmarks.at(own).p_w).z();
+      const double z_loop = (T_cw * w_.wm.landmarks.at(m.point).p_w).z();
+      if (z_odo > 1e-6 && z_loop > 1e-6) ratios.push_back(z_loop / z_odo);
+    }
+    if (ratios.size() >= 5) {
+      std::nth_element(ratios.begin(), ratios.begin() + static_cast<long>(ratios.size() / 2), ratios.end());
+      out.scale = ratios[ratios.size() / 2];
+    }
+    out.record.scale = out.scale;
     out.record.accepted = true;
     out.record.match_from_query = c.T_wc.inverse() * T_wc;
     out.T_wc_query = T_wc;
@@ -509,6 +526,7 @@ RefineResult RefineMap(const Map& map, const RefineOptions& options,
   const auto sys_it = map.metadata.find("system");
   const std::string system = sys_it == map.metadata.end() ? "" : sys_it->second;
   const bool gravity_aligned = system == "vio";
+  const bool monocular = system == "mono";  // wheel-mono is metric (the wheels give the scale)
   const SlamOptions slam_options = SlamOptionsOfSystem(system);
 
   // 1. Vocabulary and bags of words.
@@ -707,13 +725,30 @@ RefineResult RefineMap(const Map& map, const RefineOptions& options,
       edges.push_back({v.record.match_kf, v.record.query_kf, v.record.match_from_query, options.loop_edge_weight});
     std::map<int64_t, SE3> poses;
     for (const auto& [id, kf] : w.wm.keyframes) poses[id] = kf.T_wc;
-    const bool four_dof = options.pose_graph == "4dof" || (options.pose_graph == "auto" && gravity_aligned);
-    if (four_dof)
-      slam::SolvePoseGraph4Dof(edges, w.order.front(), options.pose_graph_iterations, &poses);
-    else
-      slam::SolvePoseGraph(edges, w.order.front(), options.pose_graph_iterations, &poses);
-    st.pose_graph = four_dof ? "4dof" : "se3";
-    slam::ApplyKeyframePoses(poses, &w.wm);
+    std::string graph = options.pose_graph;
+    if (graph == "auto") graph = gravity_aligned ? "4dof" : monocular ? "sim3" : "se3";
+    if (graph == "sim3") {
+      std::vector<slam::Sim3Edge> sim_edges;
+      for (const slam::PoseGraphEdge& e : edges) sim_edges.push_back({e.a, e.b, Sim3(e.a_from_b), e.weight});
+      // The loop edges with their scale: S_c^-1 S_q, S_q = (scale, loop pose).
+      sim_edges.resize(sim_edges.size() - accepted.size());
+      for (const Verified& v : accepted) {
+        const Sim3 S_q(v.scale, v.T_wc_query.rotation(), v.T_wc_query.translation());
+        const Sim3 S_c(w.wm.keyframes.at(v.record.match_kf).T_wc);
+        sim_edges.push_back({v.record.match_kf, v.record.query_kf, S_c.inverse() * S_q, options.loop_edge_weight});
+      }
+      std::map<int64_t, Sim3> sims;
+      for (const auto& [id, kf] : w.wm.keyframes) sims[id] = Sim3(kf.T_wc);
+      slam::SolvePoseGraphSim3(sim_edges, w.order.front(), options.pose_graph_iterations, &sims);
+      slam::ApplyKeyframeSimilarities(sims, &w.wm);
+    } else {
+      if (graph == "4dof")
+        slam::SolvePoseGraph4Dof(edges, w.order.front(), options.pose_graph_iterations, &poses);
+      else
+        slam::SolvePoseGraph(edges, w.order.front(), options.pose_graph_iterations, &poses);
+      slam::ApplyKeyframePoses(poses, &w.wm);
+    }
+    st.pose_graph = graph;
     // 4. Fusion: each inlier's query keypoint observes the older point.
     std::map<int64_t, int64_t> replaced;
     auto resolve = [&](int64_t p) {

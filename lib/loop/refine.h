@@ -102,8 +102,10 @@ struct RefineOptions {
   int direct_index_levels_up = 2;  // matching shares a node this far above the words [-]
   LoopDetectionOptions detection;
   LoopVerifyOptions verify;
-  // "auto" (4dof for gravity-aligned maps, the VIO; se3 otherwise), "se3" or "4dof"
-  // (x, y, z, yaw; roll and pitch held, optim/four_dof_residual.h).
+  // "auto" (4dof for gravity-aligned maps, the VIO; sim3 for monocular maps; se3
+  // otherwise), "se3", "4dof" (x, y, z, yaw; roll and pitch held,
+  // optim/four_dof_residual.h) or "sim3" (scale too: the loop's scale is the median depth
+  // ratio of the query's own points between the loop and the odometry poses).
   std::string pose_graph = "auto";
   double loop_edge_weight = 10.0;   // loop edge information relative to the odometry edges [-]
   int covisibility_edge_min = 100;  // shared points for a covisibility edge of the pose graph [-]
@@ -128,7 +130,7 @@ struct RefineOptions {
     v.Field("direct_index_levels_up", &direct_index_levels_up, "matching shares a vocabulary node this far above the words");
     v.Section("detection", &detection);
     v.Section("verify", &verify);
-    v.Field("pose_graph", &pose_graph, "auto (4dof for the VIO, else se3), se3 or 4dof");
+    v.Field("pose_graph", &pose_graph, "auto (4dof for the VIO, sim3 for mono, else se3), se3, 4dof or sim3");
     v.Field("loop_edge_weight", &loop_edge_weight, "loop edge information relative to the odometry edges");
     v.Field("covisibility_edge_min", &covisibility_edge_min, "shared points for a covisibility edge of the pose graph");
     v.Field("pose_graph_iterations", &pose_graph_iterations, "pose graph iterations");
@@ -152,6 +154,7 @@ struct LoopRecord {
   bool accepted = false;
   std::string reason;     // why rejected; empty when accepted
   SE3 match_from_query;   // relative camera pose measured by the loop
+  double scale = 1.0;     // loop / odometry scale at the query (sim3 graphs use it)
   // With a ground truth: distance and angle of the two keyframes' true poses, and
   // whether they are a revisit (within revisit_m and revisit_deg).
   double gt_distance_m = -1, gt_angle_deg = -1;
@@ -176,7 +179,7 @@ struct RefineStats {
   double ms_vocabulary = 0, ms_bow = 0, ms_detect = 0, ms_pose_graph = 0, ms_ba = 0;
   double ms_query_mean = 0;  // database query per keyframe
   std::string descriptors;   // "map" or "extracted"
-  std::string pose_graph;    // "se3", "4dof" or empty (no loop)
+  std::string pose_graph;    // "se3", "4dof", "sim3" or empty (no loop)
   bool ba_wanted = false;    // a BA is due (loops accepted, or asked for without)
   std::string ba_backend;    // what ran it: "ceres", "colmap" or empty (none)
   double ba_seconds_colmap = 0;

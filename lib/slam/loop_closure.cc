@@ -129,6 +129,66 @@ int SolvePoseGraph4Dof(const std::vector<PoseGraphEdge>& edges, int64_t fixed_id
   return summary.iterations.empty() ? 0 : static_cast<int>(summary.iterations.size());
 }
 
+namespace {
+
+struct Sim3EdgeError {
+  Sim3EdgeError(const Sim3& measured, const Sim3& a0, const Sim3& b0, double weight)
+      : m_inv(measured.inverse()), a0(a0), b0(b0), w(std::sqrt(weight)) {}
+  bool operator()(const double* da, const double* db, double* r) const {
+    const Sim3 a = Sim3::Exp(Eigen::Map<const Sim3::Tangent>(da)) * a0;
+    const Sim3 b = Sim3::Exp(Eigen::Map<const Sim3::Tangent>(db)) * b0;
+    const Sim3::Tangent e = (m_inv * a.inverse() * b).Log();
+    for (int i = 0; i < 7; ++i) r[i] = w * e[i];
+    return true;
+  }
+  Sim3 m_inv, a0, b0;
+  double w;
+};
+
+}  // namespace
+
+int SolvePoseGraphSim3(const std::vector<Sim3Edge>& edges, int64_t fixed_id, int iterations,
+                       std::map<int64_t, Sim3>* poses) {
+  std::map<int64_t, std::array<double, 7>> delta;
+  for (const auto& [id, S] : *poses) delta[id].fill(0.0);
+  ceres::Problem problem;
+  for (auto& [id, d] : delta) problem.AddParameterBlock(d.data(), 7);
+  if (delta.count(fixed_id)) problem.SetParameterBlockConstant(delta[fixed_id].data());
+  for (const Sim3Edge& e : edges) {
+    if (!delta.count(e.a) || !delta.count(e.b)) continue;
+    problem.AddResidualBlock(new ceres::NumericDiffCostFunction<Sim3EdgeError, ceres::CENTRAL, 7, 7, 7>(
+                                 new Sim3EdgeError(e.a_from_b, poses->at(e.a), poses->at(e.b), e.weight)),
+                             nullptr, delta[e.a].data(), delta[e.b].data());
+  }
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  so.max_num_iterations = iterations;
+  so.num_threads = 1;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  for (auto& [id, S] : *poses) S = Sim3::Exp(Eigen::Map<const Sim3::Tangent>(delta[id].data())) * S;
+  return summary.iterations.empty() ? 0 : static_cast<int>(summary.iterations.size());
+}
+
+int ApplyKeyframeSimilarities(const std::map<int64_t, Sim3>& poses, WorkingMap* map) {
+  int moved_count = 0;
+  std::map<int64_t, Sim3> moved;  // new_world_from_old_world per keyframe
+  for (auto& [id, kf] : map->keyframes) {
+    const auto it = poses.find(id);
+    if (it == poses.end()) continue;
+    moved[id] = it->second * Sim3(kf.T_wc).inverse();
+    const SE3 T(it->second.rotation(), it->second.translation());
+    if ((T.translation() - kf.T_wc.translation()).norm() > 1e-9) ++moved_count;
+    kf.T_wc = T;
+  }
+  for (auto& [lid, lm] : map->landmarks) {
+    auto it = moved.find(lm.reference_keyframe);
+    if (it != moved.end()) lm.p_w = it->second * lm.p_w;
+  }
+  return moved_count;
+}
+
 int ApplyKeyframePoses(const std::map<int64_t, SE3>& poses, WorkingMap* map) {
   int moved_count = 0;
   std::map<int64_t, SE3> moved;  // new_from_old world transform per keyframe

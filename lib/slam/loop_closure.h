@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "geometry/se3.h"
+#include "geometry/sim3.h"
 #include "slam/slam_options.h"
 #include "slam/working_map.h"
 
@@ -45,6 +46,24 @@ int SolvePoseGraph(const std::vector<PoseGraphEdge>& edges, int64_t fixed_id, in
 // free, each keyframe's roll and pitch held (optim/four_dof_residual.h).
 int SolvePoseGraph4Dof(const std::vector<PoseGraphEdge>& edges, int64_t fixed_id, int iterations,
                        std::map<int64_t, SE3>* poses);
+
+// A relative similarity between two keyframes' world_from_camera transforms (monocular
+// maps, whose scale drifts): a_from_b = S_a^-1 S_b.
+struct Sim3Edge {
+  int64_t a = 0, b = 0;
+  Sim3 a_from_b;
+  double weight = 1.0;
+};
+
+// Sim(3) pose graph (ORB-SLAM's essential graph for monocular maps) over `poses`
+// (world_from_camera similarities in and out), keyframe `fixed_id` held; each block is a
+// left increment Exp(d) S0 (numeric central differences), residual Log(M^-1 S_a^-1 S_b).
+int SolvePoseGraphSim3(const std::vector<Sim3Edge>& edges, int64_t fixed_id, int iterations,
+                       std::map<int64_t, Sim3>* poses);
+
+// Sets each keyframe's pose to the rotation and translation of its similarity and moves
+// each landmark with its reference keyframe (new S * old pose^-1, so the scale applies).
+int ApplyKeyframeSimilarities(const std::map<int64_t, Sim3>& poses, WorkingMap* map);
 
 // Sets the keyframes' poses to `poses` and moves each landmark with the keyframe that
 // created it; returns the keyframes that moved.

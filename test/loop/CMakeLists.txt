@@ -1,7 +1,7 @@
 # tests of lib/loop: refine over synthetic maps with exactly known loops and drift, and
 # `inspectmap refine` / `inspectmap vocab` end to end (exit codes, one-line errors).
 inspectmap_test(loop refine SOURCES refine_test.cc
-                DEPS inspectmap::loop inspectmap::map inspectmap::place inspectmap_test_support)
+                DEPS inspectmap::loop inspectmap::map inspectmap::place inspectmap_test_support fmt::fmt)
 target_compile_definitions(test_loop_refine PRIVATE INSPECTMAP_BINARY="$<TARGET_FILE:inspectmap>")
 target_include_directories(test_loop_refine PRIVATE ${PROJECT_SOURCE_DIR}/test/tools)
 add_dependencies(test_loop_refine inspectmap)

@@ -4,6 +4,7 @@
 // the correction are checked against it.
 #include "loop/refine.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -104,6 +105,36 @@ TEST(Refine, FourDofGraphKeepsTiltAndCorrectsYawAndPosition) {
     const Eigen::Vector3d za = a.transpose() * Eigen::Vector3d::UnitZ(), zb = b.transpose() * Eigen::Vector3d::UnitZ();
     EXPECT_LT((za - zb).norm(), 1e-9) << k;  // gravity in the camera frame unchanged
   }
+}
+
+// Monocular: the odometry's scale drifts 0.4 % per keyframe (1.29 at the end); the
+// Sim(3) graph takes the loop's scale and brings the second lap back, which the SE(3)
+// graph cannot.
+TEST(Refine, Sim3GraphCorrectsTheScaleDriftOfAMonocularMap) {
+  SceneOptions so;
+  so.keyframes = 72;
+  so.per_lap = kPerLap;
+  so.mono = true;
+  so.scale_drift = 0.004;
+  const Scene sc = MakeSyntheticScene(so);
+  RefineOptions o = FastOptions();
+  o.ba_iterations = 0;
+  const RefineResult sim = RefineMap(sc.map, o);
+  ASSERT_GE(sim.stats.accepted, 3);
+  EXPECT_EQ(sim.stats.pose_graph, "sim3");
+  // The loop's scale: the candidate's drift over the query's.
+  for (const LoopRecord& l : sim.loops) {
+    if (!l.accepted) continue;
+    const double expected = (1.0 + 0.004 * static_cast<double>(l.match_kf)) / (1.0 + 0.004 * static_cast<double>(l.query_kf));
+    EXPECT_NEAR(l.scale, expected, 0.03) << l.query_kf;
+  }
+  o.pose_graph = "se3";
+  const RefineResult se3 = RefineMap(sc.map, o);
+  const double before = PositionRmse(sc.map, sc.truth, kPerLap);
+  const double after_sim = PositionRmse(sim.map, sc.truth, kPerLap), after_se3 = PositionRmse(se3.map, sc.truth, kPerLap);
+  EXPECT_LT(after_sim, 0.2 * before) << before << " -> sim3 " << after_sim << ", se3 " << after_se3;
+  EXPECT_LT(after_sim, after_se3);
+  RecordProperty("second_lap_rmse_m", fmt::format("before {:.3f} sim3 {:.3f} se3 {:.3f}", before, after_sim, after_se3));
 }
 
 TEST(Refine, WithoutARevisitNoLoopIsAcceptedAndTheBaRunsOnlyWhenAsked) {

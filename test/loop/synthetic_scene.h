@@ -12,6 +12,7 @@
 #include <random>
 #include <vector>
 
+#include "geometry/sim3.h"
 #include "map/map.h"
 
 namespace inspectmap {
@@ -42,6 +43,10 @@ struct SceneOptions {
   // The second lap's keypoints keep their descriptors but sit at shuffled pixels (BoW
   // matches, geometry does not).
   bool aliased = false;
+  // Monocular: no keypoint depths, the map's system "mono", and the odometry's scale
+  // drifting by this much per keyframe (1 + scale_drift k).
+  bool mono = false;
+  double scale_drift = 0;
 };
 
 // `keyframes` along a circle of radius 3 m looking outward; odometry drift growing with
@@ -68,17 +73,20 @@ inline Scene MakeSyntheticScene(const SceneOptions& so) {
   MapCamera cam;
   cam.width = 640, cam.height = 480, cam.fx = cam.fy = 400, cam.cx = 320, cam.cy = 240;
   sc.map.cameras.push_back(cam);
-  sc.map.metadata["system"] = "rgbd";
+  sc.map.metadata["system"] = so.mono ? "mono" : "rgbd";
   std::map<int64_t, MapPoint> points;
   for (int k = 0; k < keyframes; ++k) {
     const SE3 T = LookOutward(2 * M_PI * k / kPerLap, 3.0);
     sc.truth.push_back(T);
     // Odometry drift growing along the run: yaw and a sideways translation.
-    const SE3 drift = SE3::Exp((SE3::Tangent() << 0.008 * k, -0.004 * k, 0.001 * k, 0, 0, 0.002 * k).finished());
+    const SE3 se3_drift =
+        SE3::Exp((SE3::Tangent() << 0.008 * k, -0.004 * k, 0.001 * k, 0, 0, 0.002 * k).finished());
+    const Sim3 drift(1.0 + so.scale_drift * k, se3_drift.rotation(), se3_drift.translation());
     MapKeyframe kf;
     kf.id = k;
     kf.t_ns = static_cast<int64_t>(k) * 1'000'000'000LL;
-    kf.T_world_cam = drift * T;
+    const Sim3 drifted = drift * Sim3(T);
+    kf.T_world_cam = SE3(drifted.rotation(), drifted.translation());
     std::vector<int> visible;
     for (int i = 0; i < static_cast<int>(world.size()); ++i) {
       const Eigen::Vector3d pc = T.inverse() * world[static_cast<size_t>(i)];
@@ -98,7 +106,7 @@ inline Scene MakeSyntheticScene(const SceneOptions& so) {
       MapKeypoint kp;
       kp.u = static_cast<float>(u + px(rng));
       kp.v = static_cast<float>(v + px(rng));
-      kp.depth_m = static_cast<float>(pc.z());
+      kp.depth_m = so.mono ? 0.0f : static_cast<float>(pc.z());
       const int64_t id = k >= kPerLap ? i + kDuplicate * (k / kPerLap) : i;
       kp.point_id = id;
       std::array<uint8_t, 32> d = desc[static_cast<size_t>(i)];
