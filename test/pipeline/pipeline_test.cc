@@ -334,7 +334,7 @@ TEST(PipelineFile, ShippedPipelinesLoad) {
   const fs::path src = InspectmapSourceDir();
   for (const char* f : {"pipelines/demo.yaml", "pipelines/tum_rgbd.yaml", "pipelines/kitti_mono.yaml",
                         "pipelines/euroc_stereo.yaml", "pipelines/euroc_vio.yaml",
-                        "pipelines/inspection_wvslam.yaml"}) {
+                        "pipelines/inspection_wvslam.yaml", "pipelines/loop_closure.yaml"}) {
     const Pipeline p = LoadPipeline(src / f);
     EXPECT_FALSE(p.stages.empty()) << f;
     EXPECT_EQ(p.stages.back().command, "report") << f;
