@@ -14,6 +14,21 @@
 #include "optim/relative_pose_residual.h"
 
 namespace inspectmap::slam {
+namespace {
+
+// Every pose graph: sparse normal Cholesky, one thread (deterministic), silent.
+int SolveGraph(int iterations, ceres::Problem* problem) {
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  so.max_num_iterations = iterations;
+  so.num_threads = 1;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, problem, &summary);
+  return static_cast<int>(summary.iterations.size());
+}
+
+}  // namespace
 
 std::vector<int64_t> LoopCandidates(const WorkingMap& map, int64_t kf_id, const LoopOptions& o) {
   const Keyframe& kf = map.keyframes.at(kf_id);
@@ -69,15 +84,9 @@ int SolvePoseGraph(const std::vector<PoseGraphEdge>& edges, int64_t fixed_id, in
     problem.AddResidualBlock(new RelativePoseResidual(e.a_from_b, info), nullptr, params[e.a].data(),
                              params[e.b].data());
   }
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-  so.max_num_iterations = iterations;
-  so.num_threads = 1;
-  so.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
+  const int iterations_run = SolveGraph(iterations, &problem);
   for (auto& [id, T] : *poses) T = PoseFromParams(params[id].data());
-  return summary.iterations.empty() ? 0 : static_cast<int>(summary.iterations.size());
+  return iterations_run;
 }
 
 int SolvePoseGraph4Dof(const std::vector<PoseGraphEdge>& edges, int64_t fixed_id, int iterations,
@@ -114,19 +123,13 @@ int SolvePoseGraph4Dof(const std::vector<PoseGraphEdge>& edges, int64_t fixed_id
     problem.AddResidualBlock(FourDofError::Create(e.a_from_b.translation(), yaw_ab, a.tilt, 1.0 / w, 1.0 / w), nullptr,
                              &a.yaw, a.p.data(), &b.yaw, b.p.data());
   }
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-  so.max_num_iterations = iterations;
-  so.num_threads = 1;
-  so.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
+  const int iterations_run = SolveGraph(iterations, &problem);
   for (auto& [id, T] : *poses) {
     const Block& b = blocks[id];
     const Eigen::Matrix3d R = Eigen::AngleAxisd(b.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * b.tilt;
     T = SE3(Eigen::Quaterniond(R).normalized(), Eigen::Vector3d(b.p[0], b.p[1], b.p[2]));
   }
-  return summary.iterations.empty() ? 0 : static_cast<int>(summary.iterations.size());
+  return iterations_run;
 }
 
 namespace {
@@ -160,15 +163,9 @@ int SolvePoseGraphSim3(const std::vector<Sim3Edge>& edges, int64_t fixed_id, int
                                  new Sim3EdgeError(e.a_from_b, poses->at(e.a), poses->at(e.b), e.weight)),
                              nullptr, delta[e.a].data(), delta[e.b].data());
   }
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-  so.max_num_iterations = iterations;
-  so.num_threads = 1;
-  so.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
+  const int iterations_run = SolveGraph(iterations, &problem);
   for (auto& [id, S] : *poses) S = Sim3::Exp(Eigen::Map<const Sim3::Tangent>(delta[id].data())) * S;
-  return summary.iterations.empty() ? 0 : static_cast<int>(summary.iterations.size());
+  return iterations_run;
 }
 
 int ApplyKeyframeSimilarities(const std::map<int64_t, Sim3>& poses, WorkingMap* map) {
