@@ -14,6 +14,7 @@
 
 #include "export/map_cloud.h"
 #include "features/orb_extractor.h"
+#include "geometry/align.h"
 #include "geometry/interpolation.h"
 #include "io/image_io.h"
 #include "sensors/camera.h"
@@ -557,6 +558,23 @@ RefineResult RefineMap(const Map& map, const RefineOptions& options,
   }
   st.ms_bow = MsSince(t0);
 
+  // With a ground truth, a monocular map's scale against it (Umeyama on the keyframe
+  // positions), so loop translations are judged in metres.
+  double gt_scale = 1.0;
+  if (gt && monocular) {
+    std::vector<Eigen::Vector3d> src, dst;
+    for (int64_t id : w.order) {
+      const auto p = TruePose(gt, w.wm.keyframes.at(id).t_ns);
+      if (!p) continue;
+      src.push_back(w.wm.keyframes.at(id).T_wc.translation());
+      dst.push_back(p->translation());
+    }
+    try {
+      gt_scale = AlignUmeyama(src, dst, true).scale();
+    } catch (const InputError&) {
+      gt_scale = 1.0;
+    }
+  }
   // 2-3. Detection and verification, every keyframe against all earlier ones.
   t0 = Clock::now();
   const LoopDetectionOptions& d = options.detection;
@@ -667,7 +685,9 @@ RefineResult RefineMap(const Map& map, const RefineOptions& options,
         const auto a = TruePose(gt, w.wm.keyframes.at(g.best_id).t_ns), b = TruePose(gt, q.t_ns);
         if (a && b) {
           const SE3 truth = (*a * gt->body_from_cam).inverse() * (*b * gt->body_from_cam);
-          const SE3 err = truth.inverse() * v.record.match_from_query;
+          // A monocular map's loop translation in metres: times the map-to-truth scale.
+          const SE3 measured(v.record.match_from_query.rotation(), v.record.match_from_query.translation() * gt_scale);
+          const SE3 err = truth.inverse() * measured;
           v.record.gt_error_m = err.translation().norm();
           v.record.gt_error_deg = err.rotation().Log().norm() * 180.0 / M_PI;
         }
