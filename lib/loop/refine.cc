@@ -60,7 +60,7 @@ void RefineOptions::Check() const {
   CheckOption(ba_iterations >= 0, "ba_iterations", "must be >= 0");
   CheckOption(ba_backend == "ceres" || ba_backend == "colmap", "ba_backend", "must be ceres or colmap");
   CheckOption(ba_threads >= 1 && ba_threads <= 64, "ba_threads", "must be in 1..64");
-  CheckOption(max_error_growth >= 1, "max_error_growth", "must be >= 1");
+  CheckOption(max_error_growth > 0, "max_error_growth", "must be > 0");
 }
 
 namespace {

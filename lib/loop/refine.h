@@ -119,7 +119,7 @@ struct RefineOptions {
   // exported as a COLMAP model, loop/colmap_bridge.h; run by `inspectmap refine` after
   // RefineMap, which then leaves the BA to it).
   std::string ba_backend = "ceres";
-  double max_error_growth = 1.5;    // BA refused if the mean reprojection error grows beyond [x]
+  double max_error_growth = 1.5;    // BA refused if the mean reprojection error grows beyond [x] (< 1 demands a drop)
   bool loops = true;                // detect and close loops (false: global BA only)
   // Global BA of a run without an accepted loop (off: the tracked map is kept; on TUM
   // fr1/xyz and fr1/desk it changed the ATE by < 0.1 mm).

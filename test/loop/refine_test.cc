@@ -198,6 +198,19 @@ TEST(Refine, BadInputIsOneLine) {
   }
 }
 
+// A BA that does not meet the error bound is refused: the refine fails with the reason
+// (the CLI then exits 1 and writes nothing, so the previous map stays).
+TEST(Refine, ARefusedBaFailsWithTheReason) {
+  RefineOptions o = FastOptions();
+  o.max_error_growth = 0.01;  // demands the error to fall 100x: no BA does that here
+  try {
+    RefineMap(MakeScene(72).map, o);
+    ADD_FAILURE() << "no error";
+  } catch (const RuntimeError& e) {
+    EXPECT_NE(std::string(e.what()).find("global BA diverged"), std::string::npos) << e.what();
+  }
+}
+
 TEST(RefineCli, WritesTheRunFolderAndRejectsBadVocabularies) {
   test::TempDir dir;
   const Scene sc = MakeScene(72);
@@ -231,6 +244,13 @@ TEST(RefineCli, WritesTheRunFolderAndRejectsBadVocabularies) {
   const test::CliResult none = test::RunCli("refine --run " + dir.path().string() + " --out " + (dir / "o3").string());
   EXPECT_EQ(none.code, 2);
   EXPECT_NE(none.out.find("map.bin"), std::string::npos) << none.out;
+  // A refused BA: exit 1 with the reason, no output folder.
+  const test::CliResult refused = test::RunCli("refine --run " + run + " --out " + (dir / "o4").string() +
+                                               " --set vocabulary_training.depth=3 --set detection.min_gap_s=20"
+                                               " --set max_error_growth=0.01");
+  EXPECT_EQ(refused.code, 1) << refused.out;
+  EXPECT_NE(refused.out.find("diverged"), std::string::npos) << refused.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "o4"));
   // vocab train on no images.
   EXPECT_EQ(test::RunCli("vocab train --images " + (dir / "nothing").string() + " --out " + (dir / "v.bin").string()).code, 2);
 }
