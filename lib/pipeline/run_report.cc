@@ -344,8 +344,32 @@ void TrackSection(Doc& doc, const StageInfo& s, RunReportResult* result) {
                       Str(At(sp, {"reason"}))});
     doc.Table({"frames", "time [s]", "reason"}, rows);
   }
+  // A refine stage (inspectmap refine, docs/loop.md): its loops and global BA.
+  const json& refine = At(j, {"refine"});
+  if (refine.is_object()) {
+    doc.Heading(3, "Loop closure and global BA");
+    std::vector<std::vector<std::string>> rows = {
+        {"loop candidates", Int(At(refine, {"loops", "candidates"}))},
+        {"verified", Int(At(refine, {"loops", "verified"}))},
+        {"accepted", Int(At(refine, {"loops", "accepted"}))},
+        {"observations fused", Int(At(refine, {"loops", "fused_observations"}))},
+        {"pose graph", Str(At(refine, {"pose_graph"})).empty() ? "none (no loop)" : Str(At(refine, {"pose_graph"}))},
+        {"global BA", Str(At(refine, {"ba", "backend"})).empty() ? "none" : Str(At(refine, {"ba", "backend"}))},
+        {"mean reprojection error before / after [px]",
+         Num(At(refine, {"ba", "mean_error_before_px"}), 3) + " / " + Num(At(refine, {"ba", "mean_error_after_px"}), 3)}};
+    const json& g = At(refine, {"ground_truth"});
+    if (g.is_object()) {
+      rows.push_back({"loops correct (ground truth)", Int(At(g, {"accepted_correct"})) + " of " +
+                                                          Int(At(refine, {"loops", "accepted"}))});
+      rows.push_back({"revisits to find, found", Int(At(g, {"revisit_keyframes"})) + ", " + Int(At(g, {"found_keyframes"}))});
+    }
+    doc.Table({"refine", ""}, rows);
+  }
   std::vector<std::vector<std::string>> files;
-  for (const char* f : {"map.ply", "trajectory.txt", "keyframes.txt", "map.bin", "timing.csv", "log.txt"}) {
+  std::vector<const char*> names = {"map.ply", "trajectory.txt", "keyframes.txt", "map.bin", "timing.csv", "log.txt"};
+  if (refine.is_object()) names = {"trajectory.txt", "trajectory_odometry.txt", "keyframes.txt", "map.bin", "loops.csv",
+                                   "bow_scores.csv", "log.txt"};
+  for (const char* f : names) {
     const fs::path p = s.dir / f;
     files.push_back({f, IsFile(p) ? Doc::Link(p) : "not produced", IsFile(p) ? Bytes(Size(p)) : ""});
   }
@@ -497,7 +521,7 @@ RunReportResult WriteRunReport(const fs::path& run_dir, const fs::path& out_dir_
         out.push_back(&s);
     return out;
   };
-  const auto tracks = of({"track", "baseline"});
+  const auto tracks = of({"track", "baseline", "refine"});
   const auto evals = of({"eval"});
   const auto exports = of({"export"});
 

@@ -174,6 +174,24 @@ TEST(RunReport, TrackRunWithoutManifest) {
   EXPECT_NE(ReadText(r.html).find("1858"), std::string::npos);
 }
 
+// A refine stage's folder (summary.json with a `refine` block): its loops in the report.
+TEST(RunReport, RefineFolderShowsItsLoops) {
+  TempDir dir;
+  std::string summary = kSummary;
+  summary.insert(1, R"js("refine": {"loops": {"candidates": 1328, "verified": 98, "accepted": 2,
+      "fused_observations": 162}, "pose_graph": "se3", "ba": {"backend": "ceres",
+      "mean_error_before_px": 0.649, "mean_error_after_px": 0.644},
+      "ground_truth": {"accepted_correct": 2, "revisit_keyframes": 1, "found_keyframes": 1}},)js");
+  WriteText(dir / "run" / "summary.json", summary);
+  WriteText(dir / "run" / "loops.csv", "query_kf,match_kf\n");
+  const RunReportResult r = WriteRunReport(dir / "run");
+  const std::string md = ReadText(r.markdown);
+  EXPECT_NE(md.find("Loop closure and global BA"), std::string::npos) << md;
+  EXPECT_NE(md.find("| loop candidates | 1328 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| loops correct (ground truth) | 2 of 2 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("loops.csv"), std::string::npos);
+}
+
 TEST(RunReport, BadInputs) {
   TempDir dir;
   EXPECT_THROW(WriteRunReport(dir / "none"), InputError);
