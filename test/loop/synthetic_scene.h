@@ -39,7 +39,7 @@ struct SceneOptions {
   int per_lap = 60;          // keyframes per lap
   int points = 6000;         // on the walls
   double room_m = 12;        // side of the square room
-  int max_observations = 0;  // per keyframe, a random subset (0: every visible point)
+  int max_observations = 0;  // per keyframe, about this many by point index (0: every visible point)
   // The second lap's keypoints keep their descriptors but sit at shuffled pixels (BoW
   // matches, geometry does not).
   bool aliased = false;
@@ -96,9 +96,13 @@ inline Scene MakeSyntheticScene(const SceneOptions& so) {
       visible.push_back(i);
     }
     if (so.max_observations > 0 && static_cast<int>(visible.size()) > so.max_observations) {
-      std::shuffle(visible.begin(), visible.end(), rng);
-      visible.resize(static_cast<size_t>(so.max_observations));
-      std::sort(visible.begin(), visible.end());
+      // One in `stride` points by a hash of its index: a revisit of the same place sees the
+      // same points (a plain i % stride would empty a wall: wall = i % 4).
+      const int stride = (static_cast<int>(visible.size()) + so.max_observations - 1) / so.max_observations;
+      std::vector<int> kept;
+      for (int i : visible)
+        if (((static_cast<uint32_t>(i) * 2654435761u) >> 16) % static_cast<uint32_t>(stride) == 0) kept.push_back(i);
+      visible = std::move(kept);
     }
     for (int i : visible) {
       const Eigen::Vector3d pc = T.inverse() * world[static_cast<size_t>(i)];
