@@ -141,11 +141,8 @@ int RunRefine(int argc, char** argv) {
       if (const auto body = odometry.PoseAt(map.keyframes.front().t_ns))
         gt->body_from_cam = body->inverse() * map.keyframes.front().T_world_cam;
   }
-  std::vector<std::filesystem::path> roots = {run_dir};
-  for (const char* key : {"image_root", "dataset"}) {
-    const auto it = map.metadata.find(key);
-    if (it != map.metadata.end() && !it->second.empty()) roots.insert(roots.begin(), it->second);
-  }
+  // Keyframe images resolve against the map's image_root and dataset, then the run.
+  const std::vector<std::filesystem::path> roots = {run_dir};
 
   const std::filesystem::path out_dir = out.empty() ? run_dir / "refine" : std::filesystem::path(out);
   AtomicOutputDir dir(out_dir, force);

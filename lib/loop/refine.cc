@@ -21,6 +21,7 @@
 #include "slam/local_ba.h"
 #include "slam/loop_closure.h"
 #include "slam/observation.h"
+#include "slam/slam_run.h"
 #include "slam/working_map.h"
 #include "util/error.h"
 
@@ -79,7 +80,7 @@ place::Descriptor RowDescriptor(const cv::Mat& m, int r) {
 // The slam core's defaults for the system that made the map (the BA weighs
 // observations as the tracker did).
 SlamOptions SlamOptionsOfSystem(const std::string& system) {
-  const bool wheels = system.rfind("wheel-", 0) == 0;
+  const bool wheels = IsWheelSystem(system);
   const std::string base = wheels ? system.substr(6) : system;
   if (base == "rgbd") return DefaultSlamOptions(DepthSource::kDepthImage, wheels);
   if (base == "stereo") return DefaultSlamOptions(DepthSource::kStereo, wheels);
@@ -94,15 +95,6 @@ struct Work {
   std::map<int64_t, int> bow_keypoints;   // per keyframe: the first n keypoints give its BoW
   bool extracted = false;
 };
-
-std::filesystem::path Resolve(const std::string& path, const std::vector<std::filesystem::path>& roots) {
-  const std::filesystem::path p(path);
-  if (p.empty() || p.is_absolute()) return p;
-  std::error_code ec;
-  for (const auto& root : roots)
-    if (std::filesystem::exists(root / p, ec)) return root / p;
-  return p;
-}
 
 Work LoadWork(const Map& map, const std::vector<std::filesystem::path>& image_roots, std::vector<std::string>* log) {
   if (map.keyframes.empty()) throw InputError("map has no keyframes: nothing to refine");
@@ -139,7 +131,9 @@ Work LoadWork(const Map& map, const std::vector<std::filesystem::path>& image_ro
       // stay as keypoints of their own.
       if (!orb) orb = std::make_unique<OrbExtractor>(OrbExtractorOptions{});
       w.extracted = true;
-      const std::filesystem::path file = Resolve(mk.image_path, image_roots);
+      ExportOptions roots;  // the map's image_root and dataset, then the caller's folders
+      roots.search_dirs = image_roots;
+      const std::filesystem::path file = ResolveMapPath(map, roots, mk.image_path);
       cv::Mat image;
       try {
         image = LoadImage(file, ImageLoadMode::kGray);
@@ -196,7 +190,6 @@ Work LoadWork(const Map& map, const std::vector<std::filesystem::path>& image_ro
       const MapKeypoint& k = kps[i];
       kf.keypoints[i] = cv::KeyPoint(k.u, k.v, 31.f * static_cast<float>(std::pow(1.2, k.octave)), -1, 0, k.octave);
       kf.depth[i] = k.depth_m;
-      kf.point_ids[i] = -1;  // set from the points below
       const Eigen::Vector3d ray = w.camera->Unproject(Eigen::Vector2d(k.u, k.v));
       kf.normalised[i] = ray.z() > 1e-9 ? Eigen::Vector2d(ray.head<2>() / ray.z()) : Eigen::Vector2d(1e6, 1e6);
     }
@@ -239,7 +232,7 @@ Work LoadWork(const Map& map, const std::vector<std::filesystem::path>& image_ro
 }
 
 // Mean reprojection error of every observation [px] (behind-camera ones skipped).
-double MeanReprojectionError(const Work& w, int* count = nullptr) {
+double MeanReprojectionError(const Work& w) {
   double sum = 0;
   int n = 0;
   for (const auto& [id, lm] : w.wm.landmarks)
@@ -251,23 +244,16 @@ double MeanReprojectionError(const Work& w, int* count = nullptr) {
       sum += (uv - Eigen::Vector2d(pt.x, pt.y)).norm();
       ++n;
     }
-  if (count) *count = n;
   return n ? sum / n : 0.0;
 }
 
 // Covisible keyframes with >= min shared points, the most sharing first.
+// (WorkingMap::BestCovisible's order, so its first n cut at min_shared.)
 std::vector<int64_t> Covisible(const slam::WorkingMap& wm, int64_t id, int min_shared, int n) {
-  std::vector<std::pair<int, int64_t>> v;
-  for (const auto& [other, shared] : wm.keyframes.at(id).covisible)
-    if (shared >= min_shared) v.emplace_back(shared, other);
-  std::sort(v.begin(), v.end(), [](const auto& a, const auto& b) {
-    return a.first != b.first ? a.first > b.first : a.second > b.second;
-  });
-  std::vector<int64_t> out;
-  for (const auto& [s, o] : v) {
-    if (static_cast<int>(out.size()) >= n) break;
-    out.push_back(o);
-  }
+  std::vector<int64_t> out = wm.BestCovisible(id, n);
+  const auto& covisible = wm.keyframes.at(id).covisible;
+  const auto below = std::find_if(out.begin(), out.end(), [&](int64_t o) { return covisible.at(o) < min_shared; });
+  out.erase(below, out.end());
   return out;
 }
 
@@ -360,8 +346,9 @@ class Verifier {
       for (int64_t pid : w_.wm.keyframes.at(k).point_ids)
         if (pid >= 0) local_points.insert(pid);
     std::vector<Match> found;
+    const QueryCells index = IndexQuery(q);
     for (int round = 0; round < 2; ++round) {
-      found = ProjectionSearch(q, local_points, T_cw);
+      found = ProjectionSearch(q, index, local_points, T_cw);
       if (static_cast<int>(found.size()) < v_.min_inliers) return Reject(out, "few points found by projection", found);
       T_cw = RefitPose(q, found, T_cw);
       found = Inliers(q, found, T_cw);
@@ -426,23 +413,37 @@ class Verifier {
                Eigen::Vector3d(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2)));
   }
 
-  std::vector<Match> ProjectionSearch(const slam::Keyframe& q, const std::set<int64_t>& points, const SE3& T_cw) const {
+  // The query's keypoints in the core's cell index, and the widest window any octave needs.
+  struct QueryCells {
+    slam::KeypointCells cells;
+    double max_radius = 0;
+  };
+  QueryCells IndexQuery(const slam::Keyframe& q) const {
+    QueryCells c;
+    c.cells.Build(q.keypoints, w_.camera->width(), w_.camera->height());
+    for (const cv::KeyPoint& kp : q.keypoints)
+      c.max_radius = std::max(c.max_radius, v_.search_radius_px * std::pow(1.2, kp.octave));
+    return c;
+  }
+
+  std::vector<Match> ProjectionSearch(const slam::Keyframe& q, const QueryCells& index,
+                                      const std::set<int64_t>& points, const SE3& T_cw) const {
     std::map<int, std::pair<int64_t, int>> best;  // query kp -> (point, distance)
     for (int64_t pid : points) {
       const slam::Landmark& lm = w_.wm.landmarks.at(pid);
       const Eigen::Vector3d pc = T_cw * lm.p_w;
       Eigen::Vector2d uv;
       if (pc.z() <= 0.05 || !w_.camera->Project(pc, &uv) || !w_.camera->InImage(uv)) continue;
-      for (size_t i = 0; i < q.keypoints.size(); ++i) {
-        const cv::KeyPoint& kp = q.keypoints[i];
+      index.cells.Query(uv.x(), uv.y(), index.max_radius, [&](int i) {
+        const cv::KeyPoint& kp = q.keypoints[static_cast<size_t>(i)];
         const double r = v_.search_radius_px * std::pow(1.2, kp.octave);
         const double du = kp.pt.x - uv.x(), dv = kp.pt.y - uv.y();
-        if (du * du + dv * dv > r * r) continue;
-        const int d = slam::Hamming(lm.descriptor.data(), q.descriptors.ptr(static_cast<int>(i)));
-        if (d > v_.max_hamming) continue;
-        auto it = best.find(static_cast<int>(i));
-        if (it == best.end() || d < it->second.second) best[static_cast<int>(i)] = {pid, d};
-      }
+        if (du * du + dv * dv > r * r) return;
+        const int d = slam::Hamming(lm.descriptor.data(), q.descriptors.ptr(i));
+        if (d > v_.max_hamming) return;
+        auto it = best.find(i);
+        if (it == best.end() || d < it->second.second) best[i] = {pid, d};
+      });
     }
     std::map<int64_t, std::pair<int, int>> by_point;
     for (const auto& [kp, pd] : best) {
@@ -807,18 +808,19 @@ RefineResult RefineMap(const Map& map, const RefineOptions& options,
   if (st.ba_wanted && options.ba_backend == "ceres") {
     st.ba_backend = "ceres";
     const slam::ObservationModel model(*w.camera, slam_options, 0.0);
-    const slam::WorkingMap saved = w.wm;
     const slam::LocalBaStats ba =
         slam::GlobalBundleAdjust(model, slam_options, options.ba_iterations, &w.wm, nullptr, options.ba_threads);
     st.ba_observations = ba.observations;
     st.ba_removed = ba.removed_observations;
-    const double after = MeanReprojectionError(w);
-    if (!std::isfinite(after) || after > options.max_error_growth * std::max(st.error_before_px, 0.5))
+    st.error_after_px = MeanReprojectionError(w);
+    if (!std::isfinite(st.error_after_px) ||
+        st.error_after_px > options.max_error_growth * std::max(st.error_before_px, 0.5))
       throw RuntimeError(fmt::format("global BA diverged: mean reprojection error {:.3f} -> {:.3f} px "
                                      "(limit x{:.2f}); the map is left as it was",
-                                     st.error_before_px, after, options.max_error_growth));
+                                     st.error_before_px, st.error_after_px, options.max_error_growth));
+  } else {
+    st.error_after_px = st.error_before_px;  // no BA: the map's error is unchanged
   }
-  st.error_after_px = MeanReprojectionError(w);
   st.ms_ba = MsSince(t0);
 
   // The refined map: the input's keyframes (keypoints replaced where ORB was extracted)

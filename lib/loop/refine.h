@@ -210,9 +210,11 @@ struct RefineGroundTruth {
   double correct_m = 0.3, correct_deg = 5.0;   // a correct loop: relative pose error within [m, deg]
 };
 
-// Refines `map` (a run's map.bin). `image_roots` resolve relative image paths when ORB
-// must be extracted. Throws InputError for a map it cannot refine (no keyframes, no
-// camera, images that cannot be read when needed, a bad vocabulary) and RuntimeError
+// Refines `map` (a run's map.bin). Relative image paths (needed when ORB must be
+// extracted) resolve as the exports do (export/map_cloud.h ResolveMapPath): the map's
+// image_root and dataset, then `image_roots`. Throws InputError for a map it cannot
+// refine (no keyframes, no camera, images that cannot be read when needed, a bad
+// vocabulary) and RuntimeError
 // when the BA diverges (the caller keeps the previous map).
 RefineResult RefineMap(const Map& map, const RefineOptions& options,
                        const std::vector<std::filesystem::path>& image_roots = {},
