@@ -40,8 +40,16 @@ void AddDatasetOptions(CLI::App& app, DatasetOptions* options) {
 }
 
 void AddEvalOptions(CLI::App& app, EvalOptions* o) {
-  app.add_option("--align", o->align, "alignment: none, se3, sim3, posyaw (4-DoF)")
+  app.add_option("--align", o->align, "alignment: none, se3, sim3, posyaw (4-DoF), fixed (--alignment-from)")
       ->capture_default_str();
+  app.add_option_function<std::string>(
+      "--alignment-from",
+      [o](const std::string& f) {
+        o->fixed_alignment = AlignmentFromFile(f);
+        o->align = "fixed";
+      },
+      "apply this alignment instead of fitting one: an earlier eval's metrics.json (e.g. the mapping "
+      "run's, for a run localised in its map) or a transform file");
   app.add_option("--max-diff", o->max_diff_s, "largest stamp difference of a pair [s]")
       ->capture_default_str();
   app.add_option("--offset", o->offset_s, "added to the estimate's stamps [s]")

@@ -30,6 +30,7 @@ int RunRun(int argc, char** argv);
 int RunReport(int argc, char** argv);
 int RunRefine(int argc, char** argv);
 int RunVocab(int argc, char** argv);
+int RunLocalise(int argc, char** argv);
 
 // All subcommands, in the order `inspectmap help` lists them.
 const std::vector<Command>& Commands();

@@ -42,6 +42,10 @@ int RunExport(int argc, char** argv) {
   app.add_option("--trajectory", trajectory_file,
                  "route as a TUM trajectory (default RUN/trajectory.txt if present, else the "
                  "keyframe positions)");
+  std::vector<std::string> more_route_files;
+  app.add_option("--route", more_route_files,
+                 "another run's route in the map's frame (TUM trajectory, e.g. `inspectmap localise`'s "
+                 "trajectory.txt), drawn over the grid in its own colour (repeatable)");
   app.add_option_function<std::string>(
          "--config",
          [&options](const std::string& file) { ReadOptionsFile(file, "export", &options); },
@@ -80,8 +84,14 @@ int RunExport(int argc, char** argv) {
   const std::filesystem::path out_dir =
       out.empty() ? run_dir / "export" : std::filesystem::path(out);
   options.search_dirs = {run_dir};
+  std::vector<Trajectory> more_routes;
+  for (const std::string& f : more_route_files) {
+    TrajectoryReadOptions ro;
+    ro.format = TrajectoryFormat::kTum;
+    more_routes.push_back(ReadTrajectory(f, ro));
+  }
   const ExportReport report =
-      ExportMap(map, wanted, out_dir, options, trajectory ? &*trajectory : nullptr);
+      ExportMap(map, wanted, out_dir, options, trajectory ? &*trajectory : nullptr, more_routes);
   ExportConfigFile config{options};
   WriteFileAtomic(out_dir / "config.yaml", OptionsToYaml(config));
 

@@ -26,6 +26,8 @@ const std::vector<Command>& Commands() {
        &RunRefine},
       {"vocab", "`vocab train`: a bag-of-words vocabulary of ORB descriptors for refine",
        &RunVocab},
+      {"localise", "localise a new run in a saved map (map frame, status per frame, odometry spans)",
+       &RunLocalise},
       {"export", "map exports: PLY, PCD, COLMAP, OctoMap, occupancy grid, GeoJSON/KML",
        &RunExport},
       {"baseline", "peer systems on the same frames: `baseline opencv-rgbd` (OpenCV RGB-D odometry)",

@@ -7,6 +7,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "util/text_file.h"
 
 namespace inspectmap {
@@ -37,6 +39,8 @@ std::string ToString(AlignMode mode) {
       return "sim3";
     case AlignMode::kPosYaw:
       return "posyaw";
+    case AlignMode::kFixed:
+      return "fixed";
   }
   return "?";
 }
@@ -47,8 +51,9 @@ AlignMode AlignModeFromString(std::string_view name) {
   if (n == "se3") return AlignMode::kSE3;
   if (n == "sim3") return AlignMode::kSim3;
   if (n == "posyaw" || n == "4dof") return AlignMode::kPosYaw;
+  if (n == "fixed") return AlignMode::kFixed;
   throw InputError("unknown alignment '" + std::string(name) +
-                   "' (expected none, se3, sim3 or posyaw)");
+                   "' (expected none, se3, sim3, posyaw or fixed)");
 }
 
 std::string ToString(DeltaUnit unit) {
@@ -77,7 +82,8 @@ void EvalOptions::Visit(OptionVisitor& v) {
   v.Field("offset_s", &offset_s, "added to the estimate's stamps [s]");
   v.Field("interpolate_ref", &interpolate_ref, "interpolate the reference at estimate stamps");
   v.Field("max_interp_gap_s", &max_interp_gap_s, "largest reference gap to interpolate across [s]");
-  v.Field("align", &align, "alignment: none, se3, sim3, posyaw");
+  v.Field("align", &align, "alignment: none, se3, sim3, posyaw, fixed");
+  v.Field("fixed_alignment", &fixed_alignment, "align fixed: ref_from_est tx ty tz qx qy qz qw [scale]");
   v.Field("align_first_n", &align_first_n, "fit the alignment on the first N poses (0 = all)");
   v.Field("align_first_s", &align_first_s,
           "fit the alignment on the first T seconds (0 = all) [s]");
@@ -106,6 +112,12 @@ void EvalOptions::Check() const {
     CheckOption(false, "align", "is invalid: " + e.message());
   }
   CheckOption(align_first_n >= 0, "align_first_n", "must be >= 0");
+  if (align_mode() == AlignMode::kFixed) {
+    CheckOption(fixed_alignment.size() == 7 || fixed_alignment.size() == 8, "fixed_alignment",
+                "must hold 7 or 8 numbers (tx ty tz qx qy qz qw [scale]) for align fixed");
+    for (double x : fixed_alignment) CheckOption(std::isfinite(x), "fixed_alignment", "must be finite");
+    CheckOption(fixed_alignment.size() == 7 || fixed_alignment[7] > 0, "fixed_alignment", "scale must be > 0");
+  }
   CheckOption(std::isfinite(align_first_s) && align_first_s >= 0, "align_first_s", "must be >= 0");
   CheckOption(est_body_from_cam.empty() || est_body_from_cam.size() == 7, "est_body_from_cam",
               "must be empty or 7 numbers tx ty tz qx qy qz qw");
@@ -191,6 +203,41 @@ std::vector<double> ParseTransformArgument(const std::string& text_or_file) {
                    "transform: expected 7 numbers (tx ty tz qx qy qz qw), a 3x4 or a 4x4 "
                    "matrix, got " +
                        std::to_string(v.size()) + " numbers");
+}
+
+}  // namespace inspectmap
+
+namespace inspectmap {
+
+std::vector<double> AlignmentFromFile(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) throw InputError(path, 0, "alignment file does not exist");
+  if (std::filesystem::path(path).extension() == ".json") {
+    std::ifstream in(path);
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(in);
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError(path, 0, std::string("not valid JSON: ") + e.what());
+    }
+    const auto a = j.find("alignment");
+    if (a == j.end() || !a->contains("ref_from_est_translation") || !a->contains("ref_from_est_quaternion_xyzw"))
+      throw InputError(path, 0, "no alignment.ref_from_est_* (write it with `inspectmap eval --out`)");
+    std::vector<double> v;
+    try {
+      for (double x : (*a)["ref_from_est_translation"].get<std::vector<double>>()) v.push_back(x);
+      for (double x : (*a)["ref_from_est_quaternion_xyzw"].get<std::vector<double>>()) v.push_back(x);
+      v.push_back(a->value("scale", 1.0));
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError(path, 0, std::string("alignment: ") + e.what());
+    }
+    if (v.size() != 8) throw InputError(path, 0, "alignment: expected 3 + 4 numbers and a scale");
+    for (double x : v)
+      if (!std::isfinite(x)) throw InputError(path, 0, "alignment: non-finite number");
+    return v;
+  }
+  std::vector<double> v = ParseTransformArgument(path);
+  v.push_back(1.0);
+  return v;
 }
 
 }  // namespace inspectmap

@@ -20,8 +20,9 @@ enum class AlignMode {
   kSE3,     // rotation + translation (Horn 1987 / Umeyama 1991 without scale)
   kSim3,    // rotation + translation + scale (Umeyama 1991; monocular estimates)
   kPosYaw,  // translation + yaw about the world z axis (4-DoF; VIO, gravity aligned)
+  kFixed,   // a given ref_from_est (EvalOptions::fixed_alignment), e.g. the mapping run's
 };
-// "none", "se3", "sim3", "posyaw".
+// "none", "se3", "sim3", "posyaw", "fixed".
 std::string ToString(AlignMode mode);
 // Inverse of ToString (case-insensitive; "4dof" also means posyaw). Throws InputError.
 AlignMode AlignModeFromString(std::string_view name);
@@ -46,7 +47,11 @@ struct EvalOptions {
   double max_interp_gap_s = 0.5;
 
   // --- alignment ------------------------------------------------------------------
-  std::string align = "se3";  // none | se3 | sim3 | posyaw
+  std::string align = "se3";  // none | se3 | sim3 | posyaw | fixed
+  // align "fixed": ref_from_est "tx ty tz qx qy qz qw [scale]" applied instead of a fit
+  // [m, unit quaternion, -] (a run localised in a saved map is evaluated with the
+  // alignment found for the mapping run: AlignmentFromFile).
+  std::vector<double> fixed_alignment;
   // Fit the alignment on the first N matched poses only (0 = all).
   int align_first_n = 0;
   // Fit the alignment on the matched poses of the first T seconds only (0 = all) [s].
@@ -95,5 +100,10 @@ struct EvalOptions {
 // name of a file holding those 7 numbers, 12 numbers (3x4 row-major [R | t]) or 16
 // numbers (4x4 row-major). Returns the 7-number form. Throws InputError.
 std::vector<double> ParseTransformArgument(const std::string& text_or_file);
+
+// The alignment for align "fixed" from a file: an earlier evaluation's metrics.json
+// (`inspectmap eval --out`: its alignment, with the scale) or a transform file as
+// ParseTransformArgument reads. Returns "tx ty tz qx qy qz qw scale". Throws InputError.
+std::vector<double> AlignmentFromFile(const std::string& path);
 
 }  // namespace inspectmap

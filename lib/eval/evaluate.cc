@@ -160,6 +160,11 @@ Sim3 FitAlignment(const MatchedPoses& matched, const EvalOptions& options, size_
   const AlignMode mode = options.align_mode();
   if (used_poses) *used_poses = 0;
   if (mode == AlignMode::kNone) return Sim3();
+  if (mode == AlignMode::kFixed) {
+    const std::vector<double>& a = options.fixed_alignment;
+    const Eigen::Quaterniond q(a[6], a[3], a[4], a[5]);
+    return Sim3(a.size() > 7 ? a[7] : 1.0, SO3(q.normalized()), Eigen::Vector3d(a[0], a[1], a[2]));
+  }
   std::vector<Eigen::Vector3d> source, target;
   const size_t n = matched.t_ns.size();
   const TimeNs t_limit =
@@ -183,6 +188,7 @@ Sim3 FitAlignment(const MatchedPoses& matched, const EvalOptions& options, size_
       case AlignMode::kPosYaw:
         return Sim3(AlignPositionYaw(source, target));
       case AlignMode::kNone:
+      case AlignMode::kFixed:
         break;
     }
   } catch (const InputError& e) {

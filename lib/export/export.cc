@@ -75,7 +75,7 @@ std::string Fmt(const char* format, auto... args) {
 
 ExportReport ExportMap(const Map& map, const std::vector<std::string>& formats_in,
                        const std::filesystem::path& out_dir, const ExportOptions& options,
-                       const Trajectory* trajectory) {
+                       const Trajectory* trajectory, const std::vector<Trajectory>& more_routes) {
   options.Check();
   const std::vector<std::string> formats = ParseExportFormats(formats_in, options);
   auto wants = [&](const char* f) {
@@ -168,9 +168,16 @@ ExportReport ExportMap(const Map& map, const std::vector<std::string>& formats_i
     const double build_s = Since(t0);
     if (wants("grid")) {
       const auto t1 = Clock::now();
-      const OccupancyGrid grid = ProjectOctree(*tree, options, route);
+      std::vector<std::vector<Eigen::Vector3d>> more;
+      std::vector<Eigen::Vector3d> all = route;
+      for (const Trajectory& t : more_routes) {
+        more.emplace_back();
+        for (const TrajectoryPose& p : t.poses) more.back().push_back(p.world_from_body.translation());
+        all.insert(all.end(), more.back().begin(), more.back().end());
+      }
+      const OccupancyGrid grid = ProjectOctree(*tree, options, all);
       WriteGrid(grid, out_dir / "grid.pgm", out_dir / "grid.yaml", out_dir / "grid.png", route,
-                options);
+                options, more);
       report.grid_width = grid.width;
       report.grid_height = grid.height;
       report.grid_occupied = grid.Count(OccupancyGrid::kOccupied);

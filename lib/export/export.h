@@ -52,13 +52,15 @@ struct ExportReport {
 };
 
 // Writes `formats` (names as ExportFormats(), "all" allowed) of `map` into `out_dir`
-// (created). The route is `trajectory` when given, else the keyframe positions.
+// (created). The route is `trajectory` when given, else the keyframe positions;
+// `more_routes` (other runs in the map's frame) are drawn over the grid too and widen it.
 // Everything is checked before the first file is written: the options, the format
 // names, geo.anchor for geojson/kml, and the map (Validate). Throws InputError for bad
 // input (missing depth images, ...), RuntimeError when writing fails.
 ExportReport ExportMap(const Map& map, const std::vector<std::string>& formats,
                        const std::filesystem::path& out_dir, const ExportOptions& options,
-                       const Trajectory* trajectory = nullptr);
+                       const Trajectory* trajectory = nullptr,
+                       const std::vector<Trajectory>& more_routes = {});
 
 // A table of the formats, files, times and summaries (for the command line).
 std::string FormatExportReport(const ExportReport& report);

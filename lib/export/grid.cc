@@ -118,7 +118,8 @@ std::string FormatNumber(double v) {
 
 void WriteGrid(const OccupancyGrid& grid, const std::filesystem::path& pgm_path,
                const std::filesystem::path& yaml_path, const std::filesystem::path& png_path,
-               const std::vector<Eigen::Vector3d>& route_world, const ExportOptions& options) {
+               const std::vector<Eigen::Vector3d>& route_world, const ExportOptions& options,
+               const std::vector<std::vector<Eigen::Vector3d>>& more_routes) {
   const GridOptions& g = options.grid;
   // Image rows top-down = map y from high to low.
   cv::Mat image(grid.height, grid.width, CV_8UC1);
@@ -155,11 +156,16 @@ void WriteGrid(const OccupancyGrid& grid, const std::filesystem::path& pgm_path,
   cv::resize(image, grey, cv::Size(grid.width * s, grid.height * s), 0, 0, cv::INTER_NEAREST);
   cv::Mat png;
   cv::cvtColor(grey, png, cv::COLOR_GRAY2BGR);
-  if (g.draw_trajectory && !route_world.empty()) {
+  const cv::Scalar colours[] = {cv::Scalar(0, 0, 220), cv::Scalar(220, 80, 0), cv::Scalar(200, 0, 200),
+                                cv::Scalar(0, 140, 255), cv::Scalar(120, 120, 0)};
+  std::vector<const std::vector<Eigen::Vector3d>*> routes = {&route_world};
+  for (const auto& r : more_routes) routes.push_back(&r);
+  for (size_t k = 0; g.draw_trajectory && k < routes.size(); ++k) {
+    if (routes[k]->empty()) continue;
     const Eigen::Matrix3d R = MapFrameFromWorld(options.up_axis);
     std::vector<cv::Point> pts;
     constexpr int kShift = 4;  // sub-pixel drawing
-    for (const Eigen::Vector3d& p : route_world) {
+    for (const Eigen::Vector3d& p : *routes[k]) {
       const Eigen::Vector2d q = (R * p).head<2>();
       const double col = (q.x() - grid.origin.x()) / grid.resolution * s;
       const double row = (grid.height - (q.y() - grid.origin.y()) / grid.resolution) * s;
@@ -167,7 +173,7 @@ void WriteGrid(const OccupancyGrid& grid, const std::filesystem::path& pgm_path,
                        static_cast<int>(std::lround(row * (1 << kShift))));
     }
     const int thickness = std::max(1, s / 2);
-    cv::polylines(png, pts, false, cv::Scalar(0, 0, 220), thickness, cv::LINE_AA, kShift);
+    cv::polylines(png, pts, false, colours[k % 5], thickness, cv::LINE_AA, kShift);
     cv::circle(png, pts.front(), (3 + s) << kShift, cv::Scalar(0, 160, 0), -1, cv::LINE_AA, kShift);
     cv::circle(png, pts.back(), (3 + s) << kShift, cv::Scalar(200, 60, 0), -1, cv::LINE_AA, kShift);
   }

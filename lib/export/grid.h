@@ -42,9 +42,12 @@ OccupancyGrid ProjectOctree(const octomap::OcTree& tree, const ExportOptions& op
                             const std::vector<Eigen::Vector3d>& route_world);
 
 // Writes <stem>.pgm, <stem>.yaml (image: <stem>.pgm) and, if png_path is not empty,
-// the PNG with the route (world frame; drawn when options.grid.draw_trajectory).
+// the PNG with the route (world frame; drawn when options.grid.draw_trajectory) and
+// `more_routes` (other runs in the same frame, e.g. one localised in the map), each in
+// its own colour (blue, magenta, orange, ...).
 void WriteGrid(const OccupancyGrid& grid, const std::filesystem::path& pgm_path,
                const std::filesystem::path& yaml_path, const std::filesystem::path& png_path,
-               const std::vector<Eigen::Vector3d>& route_world, const ExportOptions& options);
+               const std::vector<Eigen::Vector3d>& route_world, const ExportOptions& options,
+               const std::vector<std::vector<Eigen::Vector3d>>& more_routes = {});
 
 }  // namespace inspectmap

@@ -12,11 +12,8 @@
 #include <opencv2/core.hpp>
 #include <set>
 
-#include "export/map_cloud.h"
-#include "features/orb_extractor.h"
 #include "geometry/align.h"
 #include "geometry/interpolation.h"
-#include "io/image_io.h"
 #include "sensors/camera.h"
 #include "slam/local_ba.h"
 #include "slam/loop_closure.h"
@@ -40,19 +37,7 @@ void RefineOptions::Check() const {
               "must be in 0..10");
   CheckOption(d.covisible_for_score >= 1, "detection.covisible_for_score", "must be >= 1");
   CheckOption(d.covisibility_min >= 1, "detection.covisibility_min", "must be >= 1");
-  const LoopVerifyOptions& v = verify;
-  CheckOption(v.min_matches >= 6, "verify.min_matches", "must be >= 6 (PnP needs them)");
-  CheckOption(v.max_hamming >= 1 && v.max_hamming <= 256, "verify.max_hamming", "must be in 1..256");
-  CheckOption(v.ratio > 0 && v.ratio <= 1, "verify.ratio", "must be in (0, 1]");
-  CheckOption(v.ransac_px > 0, "verify.ransac_px", "must be > 0");
-  CheckOption(v.ransac_iterations >= 10, "verify.ransac_iterations", "must be >= 10");
-  CheckOption(v.search_radius_px > 0, "verify.search_radius_px", "must be > 0");
-  CheckOption(v.local_map_keyframes >= 0, "verify.local_map_keyframes", "must be >= 0");
-  CheckOption(v.min_inliers >= 6, "verify.min_inliers", "must be >= 6");
-  CheckOption(v.depth_tolerance > 0, "verify.depth_tolerance", "must be > 0");
-  CheckOption(v.min_depth_agreement >= 0 && v.min_depth_agreement <= 1, "verify.min_depth_agreement",
-              "must be in [0, 1]");
-  CheckOption(v.max_tilt_deg > 0, "verify.max_tilt_deg", "must be > 0");
+  verify.Check("verify.");
   CheckOption(pose_graph == "auto" || pose_graph == "se3" || pose_graph == "4dof" || pose_graph == "sim3",
               "pose_graph", "must be auto, se3, 4dof or sim3");
   CheckOption(loop_edge_weight > 0, "loop_edge_weight", "must be > 0");
@@ -71,12 +56,6 @@ double MsSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-place::Descriptor RowDescriptor(const cv::Mat& m, int r) {
-  place::Descriptor d;
-  std::memcpy(d.data(), m.ptr(r), 32);
-  return d;
-}
-
 // The slam core's defaults for the system that made the map (the BA weighs
 // observations as the tracker did).
 SlamOptions SlamOptionsOfSystem(const std::string& system) {
@@ -87,152 +66,8 @@ SlamOptions SlamOptionsOfSystem(const std::string& system) {
   return DefaultSlamOptions(DepthSource::kMono, wheels);
 }
 
-// The run's map as the core's working map, with descriptors for every keyframe.
-struct Work {
-  slam::WorkingMap wm;
-  std::unique_ptr<CameraModel> camera;
-  std::vector<int64_t> order;             // keyframe ids in time order
-  std::map<int64_t, int> bow_keypoints;   // per keyframe: the first n keypoints give its BoW
-  bool extracted = false;
-};
-
-Work LoadWork(const Map& map, const std::vector<std::filesystem::path>& image_roots, std::vector<std::string>* log) {
-  if (map.keyframes.empty()) throw InputError("map has no keyframes: nothing to refine");
-  Work w;
-  const MapCamera* cam = map.FindCamera(map.keyframes.front().camera_id);
-  if (!cam) throw InputError("map: keyframe " + std::to_string(map.keyframes.front().id) + " names a missing camera");
-  for (const MapKeyframe& k : map.keyframes)
-    if (k.camera_id != cam->id)
-      throw InputError("map: keyframes of several cameras (" + std::to_string(cam->id) + ", " +
-                       std::to_string(k.camera_id) + "): refine handles one camera");
-  w.camera = MakeMapCameraModel(*cam);
-  std::map<int64_t, const MapPoint*> points;
-  for (const MapPoint& p : map.points) points[p.id] = &p;
-  std::unique_ptr<OrbExtractor> orb;
-  for (const MapKeyframe& mk : map.keyframes) {
-    slam::Keyframe kf;
-    kf.id = mk.id;
-    kf.t_ns = mk.t_ns;
-    kf.T_wc = mk.T_world_cam;
-    kf.image_path = mk.image_path;
-    kf.depth_path = mk.depth_path;
-    kf.dense_reference = mk.constraint_reference;
-    kf.T_ref_kf = mk.reference_from_this;
-    kf.dense_information = mk.constraint_information;
-    std::vector<MapKeypoint> kps = mk.keypoints;
-    cv::Mat desc;
-    int bow_n = static_cast<int>(kps.size());
-    if (!mk.descriptors.empty()) {
-      desc.create(static_cast<int>(kps.size()), 32, CV_8U);
-      for (size_t i = 0; i < kps.size(); ++i) std::memcpy(desc.ptr(static_cast<int>(i)), mk.descriptors[i].data(), 32);
-    } else {
-      // ORB on the keyframe image; each map observation takes the descriptor of the
-      // nearest ORB keypoint (within 3 px) and keeps its own measurement; the others
-      // stay as keypoints of their own.
-      if (!orb) orb = std::make_unique<OrbExtractor>(OrbExtractorOptions{});
-      w.extracted = true;
-      ExportOptions roots;  // the map's image_root and dataset, then the caller's folders
-      roots.search_dirs = image_roots;
-      const std::filesystem::path file = ResolveMapPath(map, roots, mk.image_path);
-      cv::Mat image;
-      try {
-        image = LoadImage(file, ImageLoadMode::kGray);
-      } catch (const InputError& e) {
-        throw InputError("keyframe " + std::to_string(mk.id) + " has no descriptors and its image cannot be read: " +
-                         e.message());
-      }
-      if (image.cols != cam->width || image.rows != cam->height)
-        throw InputError(file.string(), 0,
-                         fmt::format("keyframe image is {}x{}, the map camera {}x{}", image.cols, image.rows,
-                                     cam->width, cam->height));
-      const FeatureSet fs = orb->Extract(image);
-      std::vector<MapKeypoint> merged;
-      merged.reserve(fs.keypoints.size() + kps.size());
-      for (const cv::KeyPoint& k : fs.keypoints) {
-        MapKeypoint m;
-        m.u = k.pt.x, m.v = k.pt.y, m.octave = k.octave;
-        merged.push_back(m);
-      }
-      bow_n = static_cast<int>(merged.size());
-      std::vector<char> taken(merged.size(), 0);
-      std::vector<place::Descriptor> extra;
-      for (const MapKeypoint& old : kps) {
-        int best = -1;
-        double best_d2 = 9.0;
-        for (size_t i = 0; i < fs.keypoints.size(); ++i) {
-          if (taken[i]) continue;
-          const double du = fs.keypoints[i].pt.x - old.u, dv = fs.keypoints[i].pt.y - old.v;
-          if (du * du + dv * dv < best_d2) best_d2 = du * du + dv * dv, best = static_cast<int>(i);
-        }
-        if (best >= 0 && old.point_id >= 0) {
-          // The ORB keypoint lends its descriptor; the measurement stays the map's.
-          taken[static_cast<size_t>(best)] = 1;
-          merged[static_cast<size_t>(best)] = old;
-        } else if (old.point_id >= 0) {
-          merged.push_back(old);
-          const auto it = points.find(old.point_id);
-          extra.push_back(it != points.end() ? it->second->descriptor : place::Descriptor{});
-        }
-      }
-      desc.create(static_cast<int>(merged.size()), 32, CV_8U);
-      for (int r = 0; r < fs.descriptors.rows; ++r) std::memcpy(desc.ptr(r), fs.descriptors.ptr(r), 32);
-      for (size_t e = 0; e < extra.size(); ++e) std::memcpy(desc.ptr(bow_n + static_cast<int>(e)), extra[e].data(), 32);
-      kps = std::move(merged);
-    }
-    kf.descriptors = desc;
-    const size_t n = kps.size();
-    kf.keypoints.resize(n);
-    kf.depth.resize(n);
-    kf.point_ids.resize(n);
-    kf.normalised.resize(n);
-    kf.rgb.assign(n, {128, 128, 128});
-    for (size_t i = 0; i < n; ++i) {
-      const MapKeypoint& k = kps[i];
-      kf.keypoints[i] = cv::KeyPoint(k.u, k.v, 31.f * static_cast<float>(std::pow(1.2, k.octave)), -1, 0, k.octave);
-      kf.depth[i] = k.depth_m;
-      const Eigen::Vector3d ray = w.camera->Unproject(Eigen::Vector2d(k.u, k.v));
-      kf.normalised[i] = ray.z() > 1e-9 ? Eigen::Vector2d(ray.head<2>() / ray.z()) : Eigen::Vector2d(1e6, 1e6);
-    }
-    w.bow_keypoints[mk.id] = bow_n;
-    w.order.push_back(mk.id);
-    // Keep the keypoint -> point links of this keyframe until the landmarks exist.
-    for (size_t i = 0; i < n; ++i) kf.point_ids[i] = kps[i].point_id;
-    w.wm.keyframes.emplace(mk.id, std::move(kf));
-  }
-  // Landmarks and their observations from the keypoints' links (the extracted keyframes
-  // moved them); a point no keypoint links to anymore is dropped.
-  std::map<int64_t, std::vector<std::pair<int64_t, int>>> obs;
-  for (auto& [id, kf] : w.wm.keyframes)
-    for (size_t i = 0; i < kf.point_ids.size(); ++i)
-      if (kf.point_ids[i] >= 0) obs[kf.point_ids[i]].emplace_back(id, static_cast<int>(i));
-  for (const MapPoint& p : map.points) {
-    const auto it = obs.find(p.id);
-    if (it == obs.end()) continue;
-    slam::Landmark lm;
-    lm.id = p.id;
-    lm.p_w = p.position;
-    lm.descriptor = p.descriptor;
-    lm.rgb = p.rgb;
-    lm.error_px = p.error_px;
-    for (const auto& [kf, kp] : it->second) lm.observations[kf] = kp;
-    lm.first_keyframe = lm.reference_keyframe = it->second.front().first;
-    w.wm.landmarks.emplace(p.id, std::move(lm));
-  }
-  for (auto& [id, kf] : w.wm.keyframes)
-    for (int64_t& pid : kf.point_ids)
-      if (pid >= 0 && !w.wm.landmarks.count(pid)) pid = -1;
-  w.wm.next_keyframe_id = w.wm.keyframes.rbegin()->first + 1;
-  w.wm.next_landmark_id = w.wm.landmarks.empty() ? 0 : w.wm.landmarks.rbegin()->first + 1;
-  for (auto& [id, kf] : w.wm.keyframes) w.wm.UpdateCovisibility(id);
-  if (w.extracted) {
-    for (auto& [id, lm] : w.wm.landmarks) w.wm.UpdateDescriptor(id);
-    log->push_back("keyframes without descriptors: ORB extracted from the keyframe images");
-  }
-  return w;
-}
-
 // Mean reprojection error of every observation [px] (behind-camera ones skipped).
-double MeanReprojectionError(const Work& w) {
+double MeanReprojectionError(const LoadedMap& w) {
   double sum = 0;
   int n = 0;
   for (const auto& [id, lm] : w.wm.landmarks)
@@ -247,258 +82,31 @@ double MeanReprojectionError(const Work& w) {
   return n ? sum / n : 0.0;
 }
 
-// Covisible keyframes with >= min shared points, the most sharing first.
-// (WorkingMap::BestCovisible's order, so its first n cut at min_shared.)
-std::vector<int64_t> Covisible(const slam::WorkingMap& wm, int64_t id, int min_shared, int n) {
-  std::vector<int64_t> out = wm.BestCovisible(id, n);
-  const auto& covisible = wm.keyframes.at(id).covisible;
-  const auto below = std::find_if(out.begin(), out.end(), [&](int64_t o) { return covisible.at(o) < min_shared; });
-  out.erase(below, out.end());
-  return out;
-}
-
-struct Match {
-  int query_kp;
-  int64_t point;
-};
-
 struct Verified {
   LoopRecord record;
-  double scale = 1.0;  // loop depth / odometry depth of the query's own points (median)
-  std::vector<Match> inliers;
+  std::vector<PointMatch> inliers;
   SE3 T_wc_query;  // the query camera in the candidate's map frame
 };
 
-class Verifier {
- public:
-  Verifier(const Work& w, const RefineOptions& o, const std::vector<place::FeatureVector>& fvs,
-           const std::map<int64_t, int>& index_of, bool gravity_aligned)
-      : w_(w), o_(o), v_(o.verify), fvs_(fvs), index_of_(index_of), gravity_(gravity_aligned) {}
-
-  Verified Verify(int64_t q_id, int64_t c_id) const {
-    Verified out;
-    out.record.query_kf = q_id;
-    out.record.match_kf = c_id;
-    const slam::Keyframe& q = w_.wm.keyframes.at(q_id);
-    const slam::Keyframe& c = w_.wm.keyframes.at(c_id);
-    // 1. Matches within shared vocabulary nodes: query keypoint -> candidate point.
-    std::map<int64_t, std::pair<int, int>> by_point;  // point -> (query kp, distance)
-    const place::FeatureVector& fq = fvs_[static_cast<size_t>(index_of_.at(q_id))];
-    const place::FeatureVector& fc = fvs_[static_cast<size_t>(index_of_.at(c_id))];
-    auto iq = fq.begin();
-    auto ic = fc.begin();
-    while (iq != fq.end() && ic != fc.end()) {
-      if (iq->first < ic->first) {
-        ++iq;
-        continue;
-      }
-      if (ic->first < iq->first) {
-        ++ic;
-        continue;
-      }
-      for (int a : iq->second) {
-        int best = 257, second = 257;
-        int64_t best_point = -1;
-        for (int b : ic->second) {
-          const int64_t pid = c.point_ids[static_cast<size_t>(b)];
-          if (pid < 0) continue;
-          const int d = slam::Hamming(q.descriptors.ptr(a), c.descriptors.ptr(b));
-          if (d < best) second = best, best = d, best_point = pid;
-          else if (d < second) second = d;
-        }
-        if (best_point < 0 || best > v_.max_hamming || best > v_.ratio * second) continue;
-        auto it = by_point.find(best_point);
-        if (it == by_point.end() || best < it->second.second) by_point[best_point] = {a, best};
-      }
-      ++iq, ++ic;
-    }
-    std::vector<Match> matches;
-    std::set<int> used_kp;
-    for (const auto& [pid, m] : by_point)
-      if (used_kp.insert(m.first).second) matches.push_back({m.first, pid});
-    out.record.matches = static_cast<int>(matches.size());
-    if (static_cast<int>(matches.size()) < v_.min_matches) return Reject(out, "few descriptor matches");
-
-    // 2. PnP-RANSAC on normalised coordinates.
-    const double f = 0.5 * (w_.camera->fx() + w_.camera->fy());
-    std::vector<cv::Point3d> obj;
-    std::vector<cv::Point2d> img;
-    for (const Match& m : matches) {
-      const Eigen::Vector3d& p = w_.wm.landmarks.at(m.point).p_w;
-      const Eigen::Vector2d& x = q.normalised[static_cast<size_t>(m.query_kp)];
-      obj.emplace_back(p.x(), p.y(), p.z());
-      img.emplace_back(x.x(), x.y());
-    }
-    cv::Mat rvec, tvec;
-    std::vector<int> inl;
-    cv::setRNGSeed(static_cast<int>(q_id * 7919 + c_id));
-    const bool ok = cv::solvePnPRansac(obj, img, cv::Mat::eye(3, 3, CV_64F), cv::noArray(), rvec, tvec, false,
-                                       v_.ransac_iterations, v_.ransac_px / f, 0.99, inl, cv::SOLVEPNP_EPNP);
-    if (!ok || static_cast<int>(inl.size()) < v_.min_matches / 2) return Reject(out, "PnP-RANSAC failed");
-    SE3 T_cw = FromCv(rvec, tvec);
-
-    // 3. The candidate's local map projected into the query, matched in a window; the
-    //    pose refitted on the matches twice, keeping those within the chi-square bound.
-    std::set<int64_t> local_points;
-    std::vector<int64_t> local_kfs = Covisible(w_.wm, c_id, o_.detection.covisibility_min, v_.local_map_keyframes);
-    local_kfs.push_back(c_id);
-    for (int64_t k : local_kfs)
-      for (int64_t pid : w_.wm.keyframes.at(k).point_ids)
-        if (pid >= 0) local_points.insert(pid);
-    std::vector<Match> found;
-    const QueryCells index = IndexQuery(q);
-    for (int round = 0; round < 2; ++round) {
-      found = ProjectionSearch(q, index, local_points, T_cw);
-      if (static_cast<int>(found.size()) < v_.min_inliers) return Reject(out, "few points found by projection", found);
-      T_cw = RefitPose(q, found, T_cw);
-      found = Inliers(q, found, T_cw);
-    }
-    out.record.inliers = static_cast<int>(found.size());
-    if (static_cast<int>(found.size()) < v_.min_inliers) return Reject(out, "few inliers", found);
-    // 4. Measured depths of the query agree with the loop pose.
-    int with_depth = 0, agree = 0;
-    for (const Match& m : found) {
-      const double d = q.depth[static_cast<size_t>(m.query_kp)];
-      if (d <= 0) continue;
-      ++with_depth;
-      const double z = (T_cw * w_.wm.landmarks.at(m.point).p_w).z();
-      agree += std::abs(d - z) <= v_.depth_tolerance * z;
-    }
-    if (with_depth >= 10 && agree < v_.min_depth_agreement * with_depth)
-      return Reject(out, fmt::format("depths disagree ({} of {})", agree, with_depth), found);
-    const SE3 T_wc = T_cw.inverse();
-    if (gravity_) {
-      const Eigen::Vector3d up_loop = T_wc.rotation().inverse() * Eigen::Vector3d::UnitZ();
-      const Eigen::Vector3d up_odo = q.T_wc.rotation().inverse() * Eigen::Vector3d::UnitZ();
-      const double tilt = std::acos(std::clamp(up_loop.dot(up_odo), -1.0, 1.0)) * 180.0 / M_PI;
-      if (tilt > v_.max_tilt_deg) return Reject(out, fmt::format("tilt {:.1f} deg from the odometry's", tilt), found);
-    }
-    // The loop's scale relative to the query's odometry (monocular maps drift in scale):
-    // the median ratio of each inlier's depth from the loop pose to the depth of the
-    // query keypoint's own point from its odometry pose.
-    std::vector<double> ratios;
-    for (const Match& m : found) {
-      const int64_t own = q.point_ids[static_cast<size_t>(m.query_kp)];
-      if (own < 0 || !w_.wm.landmarks.count(own)) continue;
-      const double z_odo = (q.T_wc.inverse() * w_.wm.landmarks.at(own).p_w).z();
-      const double z_loop = (T_cw * w_.wm.landmarks.at(m.point).p_w).z();
-      if (z_odo > 1e-6 && z_loop > 1e-6) ratios.push_back(z_loop / z_odo);
-    }
-    if (ratios.size() >= 5) {
-      std::nth_element(ratios.begin(), ratios.begin() + static_cast<long>(ratios.size() / 2), ratios.end());
-      out.scale = ratios[ratios.size() / 2];
-    }
-    out.record.scale = out.scale;
-    out.record.accepted = true;
-    out.record.match_from_query = c.T_wc.inverse() * T_wc;
-    out.T_wc_query = T_wc;
-    out.inliers = std::move(found);
-    return out;
+// A loop candidate verified with the shared matcher (loop/map_matcher.h).
+Verified VerifyLoop(const PoseMatcher& matcher, const LoadedMap& w, int64_t q_id, int64_t c_id, bool gravity_aligned) {
+  const slam::Keyframe& q = w.wm.keyframes.at(q_id);
+  const PoseMatch m = matcher.Verify(q, *w.camera, w.FeaturesOf(q_id), c_id, gravity_aligned);
+  Verified out;
+  out.record.query_kf = q_id;
+  out.record.match_kf = c_id;
+  out.record.matches = m.matches;
+  out.record.inliers = m.inliers;
+  out.record.accepted = m.accepted;
+  out.record.reason = m.reason;
+  if (m.accepted) {
+    out.record.scale = m.scale;
+    out.record.match_from_query = w.wm.keyframes.at(c_id).T_wc.inverse() * m.T_wc;
+    out.inliers = m.inlier_matches;
+    out.T_wc_query = m.T_wc;
   }
-
- private:
-  static Verified Reject(Verified v, const std::string& why, const std::vector<Match>& found = {}) {
-    v.record.accepted = false;
-    v.record.reason = why;
-    if (!found.empty()) v.record.inliers = static_cast<int>(found.size());
-    return v;
-  }
-  static SE3 FromCv(const cv::Mat& rvec, const cv::Mat& tvec) {
-    cv::Mat R;
-    cv::Rodrigues(rvec, R);
-    Eigen::Matrix3d r;
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) r(i, j) = R.at<double>(i, j);
-    return SE3(Eigen::Quaterniond(r).normalized(),
-               Eigen::Vector3d(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2)));
-  }
-
-  // The query's keypoints in the core's cell index, and the widest window any octave needs.
-  struct QueryCells {
-    slam::KeypointCells cells;
-    double max_radius = 0;
-  };
-  QueryCells IndexQuery(const slam::Keyframe& q) const {
-    QueryCells c;
-    c.cells.Build(q.keypoints, w_.camera->width(), w_.camera->height());
-    for (const cv::KeyPoint& kp : q.keypoints)
-      c.max_radius = std::max(c.max_radius, v_.search_radius_px * std::pow(1.2, kp.octave));
-    return c;
-  }
-
-  std::vector<Match> ProjectionSearch(const slam::Keyframe& q, const QueryCells& index,
-                                      const std::set<int64_t>& points, const SE3& T_cw) const {
-    std::map<int, std::pair<int64_t, int>> best;  // query kp -> (point, distance)
-    for (int64_t pid : points) {
-      const slam::Landmark& lm = w_.wm.landmarks.at(pid);
-      const Eigen::Vector3d pc = T_cw * lm.p_w;
-      Eigen::Vector2d uv;
-      if (pc.z() <= 0.05 || !w_.camera->Project(pc, &uv) || !w_.camera->InImage(uv)) continue;
-      index.cells.Query(uv.x(), uv.y(), index.max_radius, [&](int i) {
-        const cv::KeyPoint& kp = q.keypoints[static_cast<size_t>(i)];
-        const double r = v_.search_radius_px * std::pow(1.2, kp.octave);
-        const double du = kp.pt.x - uv.x(), dv = kp.pt.y - uv.y();
-        if (du * du + dv * dv > r * r) return;
-        const int d = slam::Hamming(lm.descriptor.data(), q.descriptors.ptr(i));
-        if (d > v_.max_hamming) return;
-        auto it = best.find(i);
-        if (it == best.end() || d < it->second.second) best[i] = {pid, d};
-      });
-    }
-    std::map<int64_t, std::pair<int, int>> by_point;
-    for (const auto& [kp, pd] : best) {
-      auto it = by_point.find(pd.first);
-      if (it == by_point.end() || pd.second < it->second.second) by_point[pd.first] = {kp, pd.second};
-    }
-    std::vector<Match> out;
-    for (const auto& [pid, kd] : by_point) out.push_back({kd.first, pid});
-    std::sort(out.begin(), out.end(), [](const Match& a, const Match& b) { return a.query_kp < b.query_kp; });
-    return out;
-  }
-
-  SE3 RefitPose(const slam::Keyframe& q, const std::vector<Match>& m, const SE3& T_cw) const {
-    std::vector<cv::Point3d> obj;
-    std::vector<cv::Point2d> img;
-    for (const Match& x : m) {
-      const Eigen::Vector3d& p = w_.wm.landmarks.at(x.point).p_w;
-      const Eigen::Vector2d& n = q.normalised[static_cast<size_t>(x.query_kp)];
-      obj.emplace_back(p.x(), p.y(), p.z());
-      img.emplace_back(n.x(), n.y());
-    }
-    const Eigen::AngleAxisd aa(T_cw.rotation().matrix());
-    const Eigen::Vector3d rv = aa.axis() * aa.angle();
-    cv::Mat rvec = (cv::Mat_<double>(3, 1) << rv.x(), rv.y(), rv.z());
-    const Eigen::Vector3d t = T_cw.translation();
-    cv::Mat tvec = (cv::Mat_<double>(3, 1) << t.x(), t.y(), t.z());
-    // Robust to the first round's outliers: RANSAC around the guess, then a refit.
-    std::vector<int> inl;
-    const double f = 0.5 * (w_.camera->fx() + w_.camera->fy());
-    if (!cv::solvePnPRansac(obj, img, cv::Mat::eye(3, 3, CV_64F), cv::noArray(), rvec, tvec, true,
-                            v_.ransac_iterations, v_.ransac_px / f, 0.99, inl, cv::SOLVEPNP_ITERATIVE))
-      return T_cw;
-    return FromCv(rvec, tvec);
-  }
-
-  std::vector<Match> Inliers(const slam::Keyframe& q, const std::vector<Match>& m, const SE3& T_cw) const {
-    std::vector<Match> out;
-    for (const Match& x : m) {
-      const Eigen::Vector3d pc = T_cw * w_.wm.landmarks.at(x.point).p_w;
-      Eigen::Vector2d uv;
-      if (pc.z() <= 0 || !w_.camera->Project(pc, &uv)) continue;
-      const cv::KeyPoint& kp = q.keypoints[static_cast<size_t>(x.query_kp)];
-      const double sigma = std::pow(1.2, kp.octave);
-      if ((uv - Eigen::Vector2d(kp.pt.x, kp.pt.y)).squaredNorm() <= slam::kChi2Mono * sigma * sigma) out.push_back(x);
-    }
-    return out;
-  }
-
-  const Work& w_;
-  const RefineOptions& o_;
-  const LoopVerifyOptions& v_;
-  const std::vector<place::FeatureVector>& fvs_;
-  const std::map<int64_t, int>& index_of_;
-  bool gravity_;
-};
+  return out;
+}
 
 // Ground-truth pose of a keyframe (nullopt outside the reference).
 std::optional<SE3> TruePose(const RefineGroundTruth* gt, TimeNs t) {
@@ -521,7 +129,7 @@ RefineResult RefineMap(const Map& map, const RefineOptions& options,
   options.Check();
   RefineResult out;
   RefineStats& st = out.stats;
-  Work w = LoadWork(map, image_roots, &out.log);
+  LoadedMap w = LoadMapForMatching(map, image_roots, &out.log);
   st.keyframes = static_cast<int>(w.order.size());
   st.points_before = static_cast<int>(w.wm.landmarks.size());
   st.descriptors = w.extracted ? "extracted" : "map";
@@ -532,32 +140,14 @@ RefineResult RefineMap(const Map& map, const RefineOptions& options,
   const SlamOptions slam_options = SlamOptionsOfSystem(system);
 
   // 1. Vocabulary and bags of words.
+  BuildPlaces(&w, options.vocabulary, options.vocabulary_training, options.direct_index_levels_up);
+  st.vocabulary = w.vocabulary_source;
+  st.vocabulary_words = w.vocabulary.words();
+  st.ms_vocabulary = w.ms_vocabulary;
+  st.ms_bow = w.ms_bow;
+  const std::vector<place::BowVector>& bows = w.bows;
+  const std::map<int64_t, int>& index_of = w.index_of;
   auto t0 = Clock::now();
-  std::vector<std::vector<place::Descriptor>> descs(w.order.size());
-  for (size_t i = 0; i < w.order.size(); ++i) {
-    const slam::Keyframe& kf = w.wm.keyframes.at(w.order[i]);
-    const int n = w.bow_keypoints.at(kf.id);
-    for (int r = 0; r < n; ++r) descs[i].push_back(RowDescriptor(kf.descriptors, r));
-  }
-  place::Vocabulary vocabulary;
-  if (!options.vocabulary.empty()) {
-    vocabulary = place::Vocabulary::Read(options.vocabulary);
-    st.vocabulary = options.vocabulary;
-  } else {
-    vocabulary = place::Vocabulary::Train(descs, options.vocabulary_training);
-    st.vocabulary = "trained from the run";
-  }
-  st.vocabulary_words = vocabulary.words();
-  st.ms_vocabulary = MsSince(t0);
-  t0 = Clock::now();
-  std::vector<place::BowVector> bows(w.order.size());
-  std::vector<place::FeatureVector> fvs(w.order.size());
-  std::map<int64_t, int> index_of;
-  for (size_t i = 0; i < w.order.size(); ++i) {
-    bows[i] = vocabulary.Transform(descs[i], &fvs[i], options.direct_index_levels_up);
-    index_of[w.order[i]] = static_cast<int>(i);
-  }
-  st.ms_bow = MsSince(t0);
 
   // With a ground truth, a monocular map's scale against it (Umeyama on the keyframe
   // positions), so loop translations are judged in metres.
@@ -580,7 +170,7 @@ RefineResult RefineMap(const Map& map, const RefineOptions& options,
   t0 = Clock::now();
   const LoopDetectionOptions& d = options.detection;
   place::Database db;
-  Verifier verifier(w, options, fvs, index_of, gravity_aligned);
+  const PoseMatcher matcher(w, options.verify, options.detection.covisibility_min);
   std::vector<Verified> accepted;
   // Pass 1: each query's candidate groups (kept: accumulated score >= group_ratio x the
   // best); pass 2: groups confirmed by overlapping groups of the neighbouring queries
@@ -598,7 +188,7 @@ RefineResult RefineMap(const Map& map, const RefineOptions& options,
     const slam::Keyframe& q = w.wm.keyframes.at(q_id);
     // The query's lowest score among its covisible keyframes (else its predecessor).
     double min_score = 1.0;
-    std::vector<int64_t> neighbours = Covisible(w.wm, q_id, d.covisibility_min, d.covisible_for_score);
+    std::vector<int64_t> neighbours = CovisibleKeyframes(w.wm, q_id, d.covisibility_min, d.covisible_for_score);
     if (neighbours.empty() && i > 0) neighbours.push_back(w.order[i - 1]);
     for (int64_t k : neighbours)
       min_score = std::min(min_score, place::Vocabulary::Score(bows[i], bows[static_cast<size_t>(index_of.at(k))]));
@@ -636,7 +226,7 @@ RefineResult RefineMap(const Map& map, const RefineOptions& options,
         g.acc = g.score = score;
         g.best_id = c_id;
         g.members = {c_id};
-        for (int64_t k : Covisible(w.wm, c_id, d.covisibility_min, 10)) {
+        for (int64_t k : CovisibleKeyframes(w.wm, c_id, d.covisibility_min, 10)) {
           g.members.insert(k);
           const auto it = cand.find(k);
           if (it == cand.end()) continue;
@@ -677,7 +267,7 @@ RefineResult RefineMap(const Map& map, const RefineOptions& options,
       }
       if (consistency < d.consistent_keyframes) continue;
       ++tried;
-      Verified v = verifier.Verify(q_id, g.best_id);
+      Verified v = VerifyLoop(matcher, w, q_id, g.best_id, gravity_aligned);
       v.record.score = g.score;
       v.record.normalised_score = min_scores[i] > 0 ? g.score / min_scores[i] : 0;
       Annotate(gt, q.t_ns, w.wm.keyframes.at(g.best_id).t_ns, &v.record.gt_distance_m, &v.record.gt_angle_deg,
@@ -754,7 +344,7 @@ RefineResult RefineMap(const Map& map, const RefineOptions& options,
       // The loop edges with their scale: S_c^-1 S_q, S_q = (scale, loop pose).
       sim_edges.resize(sim_edges.size() - accepted.size());
       for (const Verified& v : accepted) {
-        const Sim3 S_q(v.scale, v.T_wc_query.rotation(), v.T_wc_query.translation());
+        const Sim3 S_q(v.record.scale, v.T_wc_query.rotation(), v.T_wc_query.translation());
         const Sim3 S_c(w.wm.keyframes.at(v.record.match_kf).T_wc);
         sim_edges.push_back({v.record.match_kf, v.record.query_kf, S_c.inverse() * S_q, options.loop_edge_weight});
       }
@@ -778,7 +368,7 @@ RefineResult RefineMap(const Map& map, const RefineOptions& options,
     };
     for (const Verified& v : accepted) {
       slam::Keyframe& q = w.wm.keyframes.at(v.record.query_kf);
-      for (const Match& m : v.inliers) {
+      for (const PointMatch& m : v.inliers) {
         const int64_t keep = resolve(m.point);
         if (!w.wm.landmarks.count(keep)) continue;
         const int64_t own = q.point_ids[static_cast<size_t>(m.query_kp)];

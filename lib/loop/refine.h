@@ -40,6 +40,7 @@
 #include <vector>
 
 #include "io/trajectory.h"
+#include "loop/map_matcher.h"
 #include "map/map.h"
 #include "place/vocabulary.h"
 #include "util/options.h"
@@ -66,33 +67,6 @@ struct LoopDetectionOptions {
             "neighbouring queries (within this many keyframes either side) with overlapping candidate groups (0: none)");
     v.Field("covisible_for_score", &covisible_for_score, "covisible keyframes giving the query's lowest score");
     v.Field("covisibility_min", &covisibility_min, "shared points for two keyframes to be covisible");
-  }
-};
-
-struct LoopVerifyOptions {
-  int min_matches = 20;           // descriptor matches to try PnP [-]
-  int max_hamming = 50;           // descriptor distance of a match, at most [bits]
-  double ratio = 0.8;             // best / second-best distance, at most [-]
-  double ransac_px = 4.0;         // PnP-RANSAC inlier threshold [px]
-  int ransac_iterations = 300;    // [-]
-  double search_radius_px = 8.0;  // window of the projection search (x 1.2^octave) [px]
-  int local_map_keyframes = 10;   // the candidate's covisible keyframes projected [-]
-  int min_inliers = 40;           // inliers of the refined pose to accept [-]
-  double depth_tolerance = 0.1;   // measured vs predicted depth, relative [-]
-  double min_depth_agreement = 0.6;  // share of inliers with depth that must agree [-]
-  double max_tilt_deg = 5.0;      // gravity-aligned maps: tilt vs the odometry [deg]
-  void Visit(OptionVisitor& v) {
-    v.Field("min_matches", &min_matches, "descriptor matches to try PnP");
-    v.Field("max_hamming", &max_hamming, "descriptor distance of a match, at most [bits]");
-    v.Field("ratio", &ratio, "best / second-best descriptor distance, at most");
-    v.Field("ransac_px", &ransac_px, "PnP-RANSAC inlier threshold [px]");
-    v.Field("ransac_iterations", &ransac_iterations, "PnP-RANSAC iterations");
-    v.Field("search_radius_px", &search_radius_px, "projection search window at octave 0 [px]");
-    v.Field("local_map_keyframes", &local_map_keyframes, "covisible keyframes of the candidate projected");
-    v.Field("min_inliers", &min_inliers, "inliers of the refined pose to accept a loop");
-    v.Field("depth_tolerance", &depth_tolerance, "measured vs predicted depth of an inlier, relative");
-    v.Field("min_depth_agreement", &min_depth_agreement, "share of inliers with a depth that must agree");
-    v.Field("max_tilt_deg", &max_tilt_deg, "gravity-aligned maps: largest tilt change of the loop pose [deg]");
   }
 };
 

@@ -26,7 +26,7 @@ namespace inspectmap {
 namespace fs = std::filesystem;
 
 const std::vector<std::string>& PipelineCommands() {
-  static const std::vector<std::string> commands = {"simulate", "track",  "refine",  "export",
+  static const std::vector<std::string> commands = {"simulate", "track",  "refine", "localise", "export",
                                                     "eval",     "report", "baseline"};
   return commands;
 }

@@ -34,7 +34,7 @@
 
 namespace inspectmap {
 
-// The subcommands a stage may run: simulate, track, refine, export, eval, report, baseline.
+// The subcommands a stage may run: simulate, track, refine, localise, export, eval, report, baseline.
 const std::vector<std::string>& PipelineCommands();
 
 // Built-in variables, always defined: run, dataset, pipeline_dir, source_dir.

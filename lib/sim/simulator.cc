@@ -240,6 +240,7 @@ void WheelSimOptions::Check() const {
 }
 void ScenarioOptions::Visit(OptionVisitor& v) {
   v.Field("world", &world, "world YAML (relative to the scenario)");
+  v.Field("world_moves", &world_moves, "world edits: (primitive index, dx, dy, dz) quadruples [-, m]");
   v.Field("format", &format, "euroc | inspection | tum | kitti");
   v.Field("duration_s", &duration_s, "0 = the whole trajectory [s]");
   v.Field("seed", &seed, "noise realisation");
@@ -257,6 +258,11 @@ void ScenarioOptions::Check() const {
   CheckOption(format == "euroc" || format == "inspection" || format == "tum" || format == "kitti",
               "format", "must be euroc, inspection, tum or kitti");
   CheckOption(duration_s >= 0, "duration_s", "must be >= 0");
+  CheckOption(world_moves.size() % 4 == 0, "world_moves", "must hold (index, dx, dy, dz) quadruples");
+  for (size_t i = 0; i < world_moves.size(); ++i)
+    CheckOption(std::isfinite(world_moves[i]) && (i % 4 != 0 || (world_moves[i] >= 0 &&
+                                                                  world_moves[i] == std::floor(world_moves[i]))),
+                "world_moves", "indices must be whole numbers >= 0, offsets finite");
   CheckOption(start_time_ns >= 0 && ground_truth_rate_hz > 0, "start_time_ns",
               "must be >= 0 (ground_truth_rate_hz > 0)");
   trajectory.Check();
@@ -336,7 +342,18 @@ SensorRig MakeSimRig(const ScenarioOptions& o) {
 
 SimulationReport Simulate(const ScenarioOptions& o, const fs::path& out) {
   o.Check();
-  const World world = LoadWorld(o.world);
+  World world = LoadWorld(o.world);
+  if (!o.world_moves.empty()) {
+    for (size_t i = 0; i + 3 < o.world_moves.size(); i += 4) {
+      const auto index = static_cast<size_t>(o.world_moves[i]);
+      if (index >= world.primitives().size())
+        throw InputError(o.world, 0,
+                         "world_moves: primitive " + std::to_string(index) + " does not exist (the world has " +
+                             std::to_string(world.primitives().size()) + ")");
+      world.Move(index, Eigen::Vector3d(o.world_moves[i + 1], o.world_moves[i + 2], o.world_moves[i + 3]));
+    }
+    world.Build();
+  }
   const std::unique_ptr<Motion> motion =
       MakeMotion(o.trajectory, o.duration_s, static_cast<uint64_t>(o.seed));
   const double duration =

@@ -95,6 +95,10 @@ struct WheelSimOptions {
 
 struct ScenarioOptions {
   std::string world = "worlds/corridor.yaml";  // world YAML (relative to the scenario)
+  // World edits: quadruples (primitive index, dx, dy, dz) moving that primitive of the
+  // world file (repeats expanded) [-, m]; e.g. objects moved between a mapping run and a
+  // later one.
+  std::vector<double> world_moves;
   std::string format = "euroc";                // euroc | inspection | tum | kitti
   double duration_s = 0;                       // 0 = the whole trajectory [s]
   int64_t seed = 1;                            // noise, wobble and slip realisation

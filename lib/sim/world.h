@@ -110,6 +110,9 @@ class World {
 
   // Adds a primitive (call Build() after the last one).
   void Add(const Primitive& p) { primitives_.push_back(p); }
+  // Moves primitive `index` (as the world file lists them, repeats expanded) by `offset`
+  // [m]: a world edit (an object moved between two runs). Call Build() afterwards.
+  void Move(size_t index, const Eigen::Vector3d& offset) { primitives_.at(index).origin += offset; }
   // Computes bounds and the BVH. Must be called before Intersect().
   void Build();
 

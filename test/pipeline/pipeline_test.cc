@@ -170,7 +170,7 @@ TEST(PipelineFile, EveryErrorNamesFileAndLine) {
       {"unknown stage key", head + "  - name: a\n    command: track\n    arg: {x: 1}\n", 5,
        "unknown key 'arg' in stage 1"},
       {"unknown command", head + "  - name: a\n    command: trak\n", 4,
-       "stage 'a': unknown command 'trak' (known: simulate, track, refine, export, eval, report, baseline)"},
+       "stage 'a': unknown command 'trak' (known: simulate, track, refine, localise, export, eval, report, baseline)"},
       {"duplicate stage", head + "  - {name: a, command: track}\n  - {name: a, command: eval}\n", 4,
        "duplicate stage name 'a' (first at line 3)"},
       {"later stage input", head + "  - {name: a, command: track, inputs: ['stage:b']}\n"

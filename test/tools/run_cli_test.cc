@@ -125,7 +125,7 @@ TEST(RunCli, BadPipelineFileIsOneLineBeforeAnyWork) {
   CliResult r = RunCli("run " + (dir / "bad.yaml").string() + " --out " + run.string());
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_EQ(r.out, "error: " + (dir / "bad.yaml").string() +
-                       ":6: stage 'b': unknown command 'trak' (known: simulate, track, refine, export, "
+                       ":6: stage 'b': unknown command 'trak' (known: simulate, track, refine, localise, export, "
                        "eval, report, baseline)\n");
   EXPECT_FALSE(fs::exists(run));
   // An option the stage's command does not have (read from its --help).

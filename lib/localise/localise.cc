@@ -1,0 +1,391 @@
+// Localisation of a new run in a saved map (see localise.h).
+#include "localise/localise.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <deque>
+#include <map>
+#include <opencv2/core.hpp>
+
+#include "geometry/align.h"
+#include "geometry/interpolation.h"
+#include "geometry/sim3.h"
+#include "io/image_io.h"
+#include "util/error.h"
+
+namespace inspectmap {
+
+void LocaliseOptions::Check() const {
+  vocabulary_training.Check();
+  orb.Check();
+  verify.Check("verify.");
+  CheckOption(direct_index_levels_up >= 0 && direct_index_levels_up <= 8, "direct_index_levels_up", "must be in 0..8");
+  CheckOption(covisibility_min >= 1, "covisibility_min", "must be >= 1");
+  CheckOption(max_candidates >= 1, "max_candidates", "must be >= 1");
+  CheckOption(track_min_inliers >= 6, "track_min_inliers", "must be >= 6");
+  CheckOption(relocalise_every >= 1, "relocalise_every", "must be >= 1");
+  CheckOption(nearest_keyframe_m >= 0, "nearest_keyframe_m", "must be >= 0");
+  CheckOption(nearest_keyframe_deg >= 0 && nearest_keyframe_deg <= 180, "nearest_keyframe_deg", "must be in [0, 180]");
+  CheckOption(odometry_scale == "auto" || odometry_scale == "fixed", "odometry_scale", "must be auto or fixed");
+  CheckOption(scale_window >= 3, "scale_window", "must be >= 3");
+}
+
+std::string ToString(LocaliseStatus s) {
+  switch (s) {
+    case LocaliseStatus::kLocalised: return "localised";
+    case LocaliseStatus::kOdometry: return "odometry";
+    case LocaliseStatus::kLost: return "lost";
+  }
+  return "lost";
+}
+
+std::vector<LocaliseFrame> ListLocaliseFrames(const Dataset& dataset, bool with_depth, double max_gap_s) {
+  if (dataset.cameras().empty()) throw InputError(dataset.root().string(), 0, "data set has no camera stream");
+  const ImageStream& colour = dataset.cameras().front();
+  std::vector<LocaliseFrame> out;
+  if (with_depth && dataset.depth()) {
+    for (const RgbdPair& p : dataset.AssociateRgbd(max_gap_s)) {
+      const ImageRecord& c = colour.records[p.color_index];
+      const ImageRecord& d = dataset.depth()->records[p.depth_index];
+      out.push_back({static_cast<int64_t>(out.size()), c.t_ns, c.path, d.path, c.present && d.present});
+    }
+  } else {
+    for (const ImageRecord& c : colour.records)
+      out.push_back({static_cast<int64_t>(out.size()), c.t_ns, c.path, {}, c.present});
+  }
+  if (out.empty())
+    throw InputError(colour.index.string(), 0, with_depth ? "no colour/depth pairs to localise" : "no images to localise");
+  return out;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double MsSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+// map_from_odometry as a similarity: T_map_cam = A o T_odo_cam.
+struct Anchor {
+  double scale = 1.0;
+  SE3 T;  // rotation and translation
+  SE3 Apply(const SE3& T_oc) const {
+    return SE3(T.rotation() * T_oc.rotation(), T.translation() + scale * (T.rotation() * T_oc.translation()));
+  }
+  static Anchor Between(const SE3& T_mc, const SE3& T_oc, double scale) {
+    Anchor a;
+    a.scale = scale;
+    const SO3 R = T_mc.rotation() * T_oc.rotation().inverse();
+    a.T = SE3(R, T_mc.translation() - scale * (R * T_oc.translation()));
+    return a;
+  }
+};
+
+Anchor InterpolateAnchor(const Anchor& a, const Anchor& b, double alpha) {
+  Anchor out;
+  out.scale = (1 - alpha) * a.scale + alpha * b.scale;
+  out.T = Interpolate(a.T, b.T, alpha);
+  return out;
+}
+
+double AngleDeg(const SO3& R) { return R.Log().norm() * 180.0 / M_PI; }
+
+}  // namespace
+
+LocaliseResult Localise(LoadedMap* map, const std::vector<LocaliseFrame>& frames, const LocaliseInput& input,
+                        const LocaliseOptions& o, const std::function<void(int64_t, int64_t)>& progress) {
+  o.Check();
+  IM_CHECK(input.camera != nullptr);
+  LocaliseResult out;
+  LocaliseStats& st = out.stats;
+  const auto t_load = Clock::now();
+  if (map->bows.empty()) BuildPlaces(map, o.vocabulary, o.vocabulary_training, o.direct_index_levels_up);
+  place::Database db;
+  for (const place::BowVector& b : map->bows) db.Add(b);
+  st.ms_load = MsSince(t_load);
+  st.vocabulary = map->vocabulary_source;
+  st.vocabulary_words = map->vocabulary.words();
+  const PoseMatcher matcher(*map, o.verify, o.covisibility_min);
+  OrbExtractor orb(o.orb);
+  const CameraModel& cam = *input.camera;
+  const SE3 T_bc = input.body_from_camera, T_cb = T_bc.inverse();
+  const bool fit_scale = input.odometry_monocular && o.odometry_scale == "auto";
+
+  // The odometry's camera poses at the frames' stamps (exact stamps: the same data set).
+  std::map<TimeNs, SE3> odometry;
+  if (input.odometry)
+    for (const TrajectoryPose& p : input.odometry->poses) odometry[p.t_ns] = p.world_from_body * T_bc;
+  auto odometry_at = [&](TimeNs t) -> std::optional<SE3> {
+    const auto it = odometry.find(t);
+    if (it == odometry.end()) return std::nullopt;
+    return it->second;
+  };
+
+  const size_t n = frames.size();
+  std::vector<std::optional<SE3>> T_oc(n), T_mc(n);
+  std::vector<std::optional<Anchor>> anchors(n);  // localised frames with odometry
+  std::optional<Anchor> anchor;
+  std::deque<std::pair<Eigen::Vector3d, Eigen::Vector3d>> scale_pairs;  // (odometry, map) positions
+  double scale = 1.0;
+  bool last_localised = false;
+  int64_t ref_kf = -1;
+  int since_attempt = 0;
+  out.frames.resize(n);
+  for (size_t k = 0; k < n; ++k) {
+    const LocaliseFrame& fr = frames[k];
+    LocalisedFrame& f = out.frames[k];
+    f.index = fr.index;
+    f.t_ns = fr.t_ns;
+    T_oc[k] = odometry_at(fr.t_ns);
+    auto t0 = Clock::now();
+    cv::Mat image, depth;
+    try {
+      if (!fr.present) throw InputError(fr.image.string(), 0, "listed image is missing");
+      image = LoadImage(fr.image, ImageLoadMode::kGray);
+      if (image.cols != cam.width() || image.rows != cam.height())
+        throw InputError(fr.image.string(), 0,
+                         fmt::format("image is {}x{}, the camera {}x{}", image.cols, image.rows, cam.width(), cam.height()));
+      if (!fr.depth.empty() && o.use_depth) depth = LoadDepthMetres(fr.depth, input.depth_scale);
+    } catch (const InputError& e) {
+      ++st.unreadable;
+      f.note = std::string("unreadable: ") + e.what();
+      out.log.push_back(fmt::format("frame {} ({:.3f} s) skipped: {}", fr.index, NsToSeconds(fr.t_ns), e.what()));
+      last_localised = false;
+      if (progress) progress(static_cast<int64_t>(k + 1), static_cast<int64_t>(n));
+      continue;
+    }
+    const FeatureSet fs = orb.Extract(image);
+    slam::Keyframe q;
+    q.id = fr.index;
+    q.t_ns = fr.t_ns;
+    q.keypoints = fs.keypoints;
+    q.descriptors = fs.descriptors;
+    q.depth.assign(q.keypoints.size(), 0.f);
+    if (!depth.empty() && depth.size() == image.size())
+      for (size_t i = 0; i < q.keypoints.size(); ++i) {
+        const int u = static_cast<int>(std::lround(q.keypoints[i].pt.x));
+        const int v = static_cast<int>(std::lround(q.keypoints[i].pt.y));
+        if (u < 0 || v < 0 || u >= depth.cols || v >= depth.rows) continue;
+        const float d = depth.at<float>(v, u);
+        if (std::isfinite(d) && d > 0) q.depth[i] = d;
+      }
+    PrepareQuery(cam, &q);
+    f.features = static_cast<int>(q.keypoints.size());
+    f.ms_features = MsSince(t0);
+    t0 = Clock::now();
+
+    // Prediction: the odometry's motion from the anchor, else the previous pose.
+    std::optional<SE3> predicted;
+    if (anchor && T_oc[k]) predicted = anchor->Apply(*T_oc[k]);
+    else if (last_localised) predicted = T_mc[k - 1];
+    PoseMatch found;
+    int64_t found_kf = -1;
+    if (last_localised && predicted && ref_kf >= 0) {
+      found = matcher.Track(q, cam, ref_kf, *predicted, o.track_min_inliers);
+      if (found.accepted) f.how = "tracked", found_kf = ref_kf;
+    }
+    if (!found.accepted && (last_localised || !anchor || since_attempt % o.relocalise_every == 0)) {
+      std::vector<place::Descriptor> descs(static_cast<size_t>(q.descriptors.rows));
+      for (int r = 0; r < q.descriptors.rows; ++r) std::memcpy(descs[static_cast<size_t>(r)].data(), q.descriptors.ptr(r), 32);
+      place::FeatureVector fq;
+      const place::BowVector bow = map->vocabulary.Transform(descs, &fq, o.direct_index_levels_up);
+      for (const auto& [entry, score] : db.Query(bow, o.max_candidates)) {
+        const int64_t c_id = map->order[static_cast<size_t>(entry)];
+        ++f.candidates;
+        PoseMatch m = matcher.Verify(q, cam, fq, c_id);
+        if (m.accepted) {
+          found = std::move(m);
+          f.how = "relocalised", found_kf = c_id;
+          break;
+        }
+        if (m.matches > found.matches && !found.accepted) found.matches = m.matches, found.reason = m.reason;
+      }
+      // In an odometry span, the map keyframe nearest to the odometry's prediction.
+      if (!found.accepted && predicted && !last_localised) {
+        int64_t nearest = -1;
+        double best = o.nearest_keyframe_m;
+        for (const auto& [id, kf] : map->wm.keyframes) {
+          const double d = (kf.T_wc.translation() - predicted->translation()).norm();
+          if (d > best) continue;
+          if (AngleDeg(kf.T_wc.rotation().inverse() * predicted->rotation()) > o.nearest_keyframe_deg) continue;
+          best = d, nearest = id;
+        }
+        if (nearest >= 0) {
+          ++f.candidates;
+          PoseMatch m = matcher.Track(q, cam, nearest, *predicted, o.track_min_inliers);
+          if (m.accepted) found = std::move(m), f.how = "nearest", found_kf = nearest;
+        }
+      }
+      since_attempt = 0;
+    }
+    ++since_attempt;
+    f.matches = found.matches;
+    f.inliers = found.inliers;
+    if (found.accepted) {
+      T_mc[k] = found.T_wc;
+      const int64_t best = matcher.BestKeyframe(found.inlier_matches);
+      ref_kf = best >= 0 ? best : found_kf;
+      f.map_keyframe = ref_kf;
+      f.status = LocaliseStatus::kLocalised;
+      f.T_map_body = found.T_wc * T_cb;
+      if (f.how == "tracked") ++st.tracked;
+      else ++st.relocalised;
+      if (T_oc[k]) {
+        if (fit_scale) {
+          scale_pairs.emplace_back(T_oc[k]->translation(), found.T_wc.translation());
+          while (static_cast<int>(scale_pairs.size()) > o.scale_window) scale_pairs.pop_front();
+          if (scale_pairs.size() >= 5) {
+            std::vector<Eigen::Vector3d> src, dst;
+            for (const auto& [a, b] : scale_pairs) src.push_back(a), dst.push_back(b);
+            // Only a window the odometry moved across gives a scale.
+            Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+            for (const auto& p : src) mean += p;
+            mean /= static_cast<double>(src.size());
+            double spread = 0;
+            for (const auto& p : src) spread = std::max(spread, (p - mean).norm());
+            if (spread > 1e-6) {
+              try {
+                const double s = AlignUmeyama(src, dst, true).scale();
+                if (std::isfinite(s) && s > 0) scale = s;
+              } catch (const InputError&) {
+              }
+            }
+          }
+        }
+        anchor = Anchor::Between(found.T_wc, *T_oc[k], scale);
+        anchors[k] = anchor;
+      }
+      if (!last_localised)
+        out.log.push_back(fmt::format("frame {} ({:.3f} s): {} in the map at keyframe {}, {} inliers", fr.index,
+                                      NsToSeconds(fr.t_ns), f.how, ref_kf, f.inliers));
+      last_localised = true;
+    } else {
+      f.note = found.reason;
+      if (last_localised)
+        out.log.push_back(fmt::format("frame {} ({:.3f} s): not localised ({}){}", fr.index, NsToSeconds(fr.t_ns),
+                                      found.reason.empty() ? "no candidate" : found.reason,
+                                      T_oc[k] && anchor ? ": odometry carries the pose" : ""));
+      last_localised = false;
+    }
+    f.ms_localise = MsSince(t0);
+    if (progress) progress(static_cast<int64_t>(k + 1), static_cast<int64_t>(n));
+  }
+  st.odometry_scale = scale;
+
+  // Frames not localised: posed by the odometry from the anchors either side.
+  std::vector<int> prev(n, -1), next(n, -1);
+  for (size_t k = 0, last = SIZE_MAX; k < n; ++k) {
+    prev[k] = last == SIZE_MAX ? -1 : static_cast<int>(last);
+    if (anchors[k]) last = k;
+  }
+  for (size_t k = n, last = SIZE_MAX; k-- > 0;) {
+    next[k] = last == SIZE_MAX ? -1 : static_cast<int>(last);
+    if (anchors[k]) last = k;
+  }
+  for (size_t k = 0; k < n; ++k) {
+    LocalisedFrame& f = out.frames[k];
+    if (f.status == LocaliseStatus::kLocalised || !T_oc[k]) continue;
+    const int a = prev[k], b = next[k];
+    if (a < 0 && b < 0) {
+      if (f.note.empty()) f.note = "never localised";
+      continue;
+    }
+    Anchor use;
+    if (a >= 0 && b >= 0 && o.correct_spans) {
+      const double alpha = NsToSeconds(f.t_ns - frames[static_cast<size_t>(a)].t_ns) /
+                           NsToSeconds(frames[static_cast<size_t>(b)].t_ns - frames[static_cast<size_t>(a)].t_ns);
+      use = InterpolateAnchor(*anchors[static_cast<size_t>(a)], *anchors[static_cast<size_t>(b)], alpha);
+      f.how = "corrected";
+    } else if (a >= 0) {
+      use = *anchors[static_cast<size_t>(a)];
+      f.how = "forward";
+    } else {
+      use = *anchors[static_cast<size_t>(b)];
+      f.how = "backward";
+    }
+    f.status = LocaliseStatus::kOdometry;
+    f.T_map_body = use.Apply(*T_oc[k]) * T_cb;
+  }
+  // Spans of odometry frames, and the jump where the map is seen again.
+  for (size_t k = 0; k < n; ++k) {
+    if (out.frames[k].status != LocaliseStatus::kOdometry) continue;
+    if (k > 0 && out.frames[k - 1].status == LocaliseStatus::kOdometry) {
+      out.spans.back().last_index = out.frames[k].index;
+      out.spans.back().last_t_ns = out.frames[k].t_ns;
+      continue;
+    }
+    OdometrySpan s;
+    s.first_index = s.last_index = out.frames[k].index;
+    s.first_t_ns = s.last_t_ns = out.frames[k].t_ns;
+    out.spans.push_back(s);
+  }
+  for (OdometrySpan& s : out.spans) {
+    size_t first = 0, last = 0;
+    for (size_t k = 0; k < n; ++k) {
+      if (out.frames[k].index == s.first_index) first = k;
+      if (out.frames[k].index == s.last_index) last = k;
+    }
+    const int a = prev[first], b = next[last];
+    if (b >= 0 && out.frames[static_cast<size_t>(b)].status == LocaliseStatus::kLocalised &&
+        b == static_cast<int>(last) + 1)
+      s.reattached = true;
+    if (a >= 0 && b >= 0 && T_oc[static_cast<size_t>(b)]) {
+      const SE3 forward = anchors[static_cast<size_t>(a)]->Apply(*T_oc[static_cast<size_t>(b)]);
+      const SE3 jump = forward.inverse() * *T_mc[static_cast<size_t>(b)];
+      s.correction_m = (forward.translation() - T_mc[static_cast<size_t>(b)]->translation()).norm();
+      s.correction_deg = AngleDeg(jump.rotation());
+    }
+    out.log.push_back(fmt::format("odometry span: frames {}..{} ({:.3f}..{:.3f} s){}", s.first_index, s.last_index,
+                                  NsToSeconds(s.first_t_ns), NsToSeconds(s.last_t_ns),
+                                  s.reattached ? fmt::format(", re-attached with a correction of {:.3f} m, {:.2f} deg",
+                                                             s.correction_m, s.correction_deg)
+                                               : ", not re-attached"));
+  }
+  double ms_f = 0, ms_l = 0;
+  for (const LocalisedFrame& f : out.frames) {
+    ++st.frames;
+    ms_f += f.ms_features, ms_l += f.ms_localise;
+    if (f.status == LocaliseStatus::kLocalised) ++st.localised;
+    else if (f.status == LocaliseStatus::kOdometry) ++st.odometry;
+    else ++st.lost;
+    if (f.status == LocaliseStatus::kLocalised && st.first_localised_s < 0)
+      st.first_localised_s = NsToSeconds(f.t_ns - out.frames.front().t_ns);
+  }
+  st.localised_ratio = st.frames ? static_cast<double>(st.localised) / static_cast<double>(st.frames) : 0.0;
+  st.ms_features_mean = st.frames ? ms_f / static_cast<double>(st.frames) : 0;
+  st.ms_localise_mean = st.frames ? ms_l / static_cast<double>(st.frames) : 0;
+  return out;
+}
+
+Trajectory LocalisedTrajectory(const LocaliseResult& result) {
+  Trajectory t;
+  for (const LocalisedFrame& f : result.frames) {
+    if (f.status == LocaliseStatus::kLost) continue;
+    TrajectoryPose p;
+    p.t_ns = f.t_ns;
+    p.world_from_body = f.T_map_body;
+    t.poses.push_back(p);
+  }
+  return t;
+}
+
+std::vector<std::string> CompareCameras(const MapCamera& m, const CameraModel& c) {
+  std::vector<std::string> out;
+  const std::string map_text = fmt::format("{} {}x{} f {:.2f}/{:.2f} c {:.2f}/{:.2f}", m.model, m.width, m.height,
+                                           m.fx, m.fy, m.cx, m.cy);
+  const std::string run_text = fmt::format("{} {}x{} f {:.2f}/{:.2f} c {:.2f}/{:.2f}", ToString(c.type()), c.width(),
+                                           c.height(), c.fx(), c.fy(), c.cx(), c.cy());
+  auto differs = [](double a, double b) { return std::abs(a - b) > 0.01 * std::max(std::abs(a), std::abs(b)); };
+  const bool other = m.width != c.width() || m.height != c.height() || differs(m.fx, c.fx()) ||
+                     differs(m.fy, c.fy()) || differs(m.cx, c.cx()) || differs(m.cy, c.cy());
+  if (other)
+    out.push_back("the map was made with another camera (" + map_text + ") than the new run's (" + run_text +
+                  "): its points are matched with the new run's own model; descriptors may match less well");
+  return out;
+}
+
+}  // namespace inspectmap

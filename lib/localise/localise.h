@@ -1,0 +1,167 @@
+// Localisation of a new run in a saved map (issue 19, docs/localise.md): every frame of
+// the new run placed in the map's frame, the map held fixed.
+//
+// Per frame (ORB-SLAM's localisation mode, offline):
+//  1. Homogenised ORB on the image (features/orb_extractor.h); with a depth image, the
+//     depth at each keypoint (for the depth agreement check).
+//  2. Tracking: with the previous frame localised, the pose is predicted (the odometry's
+//     motion since then, else the previous pose) and the local map of the reference map
+//     keyframe (it and its covisible keyframes) projected, matched in windows and the
+//     pose refitted (loop/map_matcher.h PoseMatcher::Track).
+//  3. Relocalisation, when tracking fails or the frame is not localised: the map
+//     keyframes nearest in bag of words (place/vocabulary.h) and, in an odometry span,
+//     the map keyframe nearest to the odometry's prediction, verified by descriptor
+//     matches, PnP-RANSAC and the projection search (PoseMatcher::Verify / Track).
+//  4. A frame not localised is posed by the odometry (the new run's own tracker or VIO,
+//     run beforehand) from the last localised frame: status `odometry`; without odometry
+//     or before any localisation it is `lost` and gets no pose.
+//  5. Offline, an odometry span between two localised frames is re-attached at both
+//     ends: its correction (the jump found when the map is seen again) is spread over the
+//     span by time; spans before the first localisation take the first anchor.
+// For a monocular odometry (arbitrary scale) the anchor is a similarity whose scale is
+// fitted on the recent localised frames (the map gives the scale).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "features/orb_extractor.h"
+#include "geometry/se3.h"
+#include "io/dataset.h"
+#include "io/trajectory.h"
+#include "loop/map_matcher.h"
+#include "sensors/camera.h"
+#include "util/options.h"
+#include "util/time.h"
+
+namespace inspectmap {
+
+struct LocaliseOptions {
+  std::string vocabulary;  // vocab.bin; empty: trained from the map's keyframes
+  place::VocabularyOptions vocabulary_training;
+  int direct_index_levels_up = 2;  // descriptor matching shares a node this far above the words [-]
+  OrbExtractorOptions orb;         // features of the new frames
+  // Relocalisation: PnP-RANSAC and projection search (min_inliers: inliers to accept).
+  LoopVerifyOptions verify;
+  int covisibility_min = 15;       // shared points for map keyframes to be covisible [-]
+  int max_candidates = 3;          // bag-of-words candidates verified per relocalisation [-]
+  int track_min_inliers = 30;      // inliers for a frame tracked against the map [-]
+  // In an odometry span, relocalisation is tried on every n-th frame (1: all) [-].
+  int relocalise_every = 1;
+  // In an odometry span, the map keyframe nearest to the predicted pose is also tried
+  // when within these [m, deg].
+  double nearest_keyframe_m = 2.0, nearest_keyframe_deg = 45.0;
+  // Spread each re-attachment's correction over the odometry span before it (offline).
+  bool correct_spans = true;
+  // Odometry scale against the map: "auto" (fitted for monocular odometry), "fixed" (1).
+  std::string odometry_scale = "auto";
+  int scale_window = 30;           // localised frames the scale is fitted on [-]
+  bool use_depth = true;           // RGB-D runs: measured depths check the poses
+  void Visit(OptionVisitor& v) {
+    v.Field("vocabulary", &vocabulary, "vocabulary file (inspectmap vocab train); empty: trained from the map");
+    v.Section("vocabulary_training", &vocabulary_training);
+    v.Field("direct_index_levels_up", &direct_index_levels_up, "matching shares a vocabulary node this far above the words");
+    v.Section("orb", &orb);
+    v.Section("verify", &verify);
+    v.Field("covisibility_min", &covisibility_min, "shared points for map keyframes to be covisible");
+    v.Field("max_candidates", &max_candidates, "bag-of-words candidates verified per relocalisation");
+    v.Field("track_min_inliers", &track_min_inliers, "inliers for a frame tracked against the map");
+    v.Field("relocalise_every", &relocalise_every, "in an odometry span, try relocalisation every n-th frame");
+    v.Field("nearest_keyframe_m", &nearest_keyframe_m, "odometry span: also try the map keyframe this near the prediction [m]");
+    v.Field("nearest_keyframe_deg", &nearest_keyframe_deg, "... and within this viewing angle [deg]");
+    v.Field("correct_spans", &correct_spans, "spread each re-attachment's correction over its odometry span");
+    v.Field("odometry_scale", &odometry_scale, "auto (fitted for monocular odometry) or fixed (1)");
+    v.Field("scale_window", &scale_window, "localised frames the odometry scale is fitted on");
+    v.Field("use_depth", &use_depth, "RGB-D runs: measured depths check the poses");
+  }
+  // Throws InputError naming the first bad option.
+  void Check() const;
+};
+
+enum class LocaliseStatus { kLocalised, kOdometry, kLost };
+std::string ToString(LocaliseStatus s);  // localised | odometry | lost
+
+// One frame of the new run to localise.
+struct LocaliseFrame {
+  int64_t index = 0;
+  TimeNs t_ns = 0;
+  std::filesystem::path image;
+  std::filesystem::path depth;  // empty: none
+  bool present = true;
+};
+
+// The frames of `dataset` to localise: RGB-D pairs (with_depth, within max_gap_s) or
+// camera 0's images. Throws InputError if there are none.
+std::vector<LocaliseFrame> ListLocaliseFrames(const Dataset& dataset, bool with_depth, double max_gap_s);
+
+struct LocalisedFrame {
+  int64_t index = 0;
+  TimeNs t_ns = 0;
+  LocaliseStatus status = LocaliseStatus::kLost;
+  std::string how;        // localised: "tracked" | "relocalised" | "nearest"; odometry: "forward" | "corrected"
+  SE3 T_map_body;         // valid unless lost
+  int features = 0, matches = 0, inliers = 0;
+  int candidates = 0;     // relocalisation candidates verified
+  int64_t map_keyframe = -1;  // reference map keyframe (localised frames)
+  double ms_features = 0, ms_localise = 0;
+  std::string note;
+};
+
+// An odometry span: consecutive frames posed by the odometry between localised ones.
+struct OdometrySpan {
+  int64_t first_index = 0, last_index = 0;
+  TimeNs first_t_ns = 0, last_t_ns = 0;
+  bool reattached = false;         // a localised frame follows
+  double correction_m = 0, correction_deg = 0;  // jump at the re-attachment
+};
+
+struct LocaliseStats {
+  int64_t frames = 0, localised = 0, odometry = 0, lost = 0;
+  int64_t tracked = 0, relocalised = 0, unreadable = 0;
+  double localised_ratio = 0;
+  double first_localised_s = -1;   // since the first frame [s]; -1: never
+  double ms_features_mean = 0, ms_localise_mean = 0;
+  double ms_load = 0;              // map loading, vocabulary and bags of words
+  double odometry_scale = 1.0;     // last fitted scale (monocular odometry)
+  std::string vocabulary;
+  int vocabulary_words = 0;
+};
+
+struct LocaliseResult {
+  std::vector<LocalisedFrame> frames;
+  std::vector<OdometrySpan> spans;
+  LocaliseStats stats;
+  std::vector<std::string> log;
+};
+
+// What the new run gives besides its frames.
+struct LocaliseInput {
+  const CameraModel* camera = nullptr;  // the new run's camera 0 (its images' model)
+  SE3 body_from_camera;                 // of that camera
+  double depth_scale = 5000;            // depth PNG units per metre
+  // The new run's odometry (world_from_body in its own frame; nullptr: none) and
+  // whether its scale is arbitrary (monocular).
+  const Trajectory* odometry = nullptr;
+  bool odometry_monocular = false;
+};
+
+// Localises `frames` in `map` (LoadMapForMatching + BuildPlaces done by the caller, or
+// by this function when map->bows is empty). Frames whose image cannot be read are lost
+// (counted as unreadable). Throws InputError for bad options.
+LocaliseResult Localise(LoadedMap* map, const std::vector<LocaliseFrame>& frames, const LocaliseInput& input,
+                        const LocaliseOptions& options,
+                        const std::function<void(int64_t done, int64_t total)>& progress = {});
+
+// Map frame poses of the localised and odometry frames (world_from_body), e.g. for
+// WriteTrajectory.
+Trajectory LocalisedTrajectory(const LocaliseResult& result);
+
+// Warnings for a map made with another camera than the new run's (model, size or
+// intrinsics differing by more than 1 %), naming both; empty when they agree.
+std::vector<std::string> CompareCameras(const MapCamera& map_camera, const CameraModel& run_camera);
+
+}  // namespace inspectmap
