@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 
+#include "eval/report.h"
 #include "support/test_support.h"
 #include "util/error.h"
 
@@ -141,6 +142,35 @@ TEST(Align, Se3RecoversKnownTransform) {
   EXPECT_NEAR(r.ate_rot_deg.rmse, 0.0, 1e-6);
   EXPECT_DOUBLE_EQ(r.scale, 1.0);
   EXPECT_EQ(r.align_poses, 60u);
+}
+
+TEST(Align, FixedAppliesAnotherRunsAlignment) {
+  // The mapping run's alignment (fitted, written to metrics.json) applied to a second
+  // estimate in the same frame: exact there, and no fit of its own.
+  const Sim3 S(1.7, SO3::Exp(Eigen::Vector3d(0.2, 0.5, -0.9)), Eigen::Vector3d(1, 2, 3));
+  const std::vector<SE3> ref = Helix(80);
+  const std::vector<SE3> first(ref.begin(), ref.begin() + 40), second(ref.begin() + 40, ref.end());
+  const EvalResult fitted = Evaluate(Traj(first), Traj(Transform(S, first)), Opts("sim3"));
+  test::TempDir dir;
+  test::WriteText(dir / "metrics.json", EvalMetricsJson(fitted, EvalInputs{}, Opts("sim3")));
+  EvalOptions o = Opts("fixed");
+  o.fixed_alignment = AlignmentFromFile((dir / "metrics.json").string());
+  ASSERT_EQ(o.fixed_alignment.size(), 8u);
+  EXPECT_NEAR(o.fixed_alignment[7], 1.7, 1e-9);
+  const TimeNs t0 = 40 * 100 * kMs;
+  const EvalResult r = Evaluate(Traj(second, 100 * kMs, t0), Traj(Transform(S, second), 100 * kMs, t0), o);
+  EXPECT_EQ(r.align, AlignMode::kFixed);
+  EXPECT_EQ(r.align_poses, 0u);
+  EXPECT_NEAR(r.ate_trans_m.rmse, 0.0, 1e-6);
+  // A wrong alignment is not corrected by a fit: the error stays.
+  o.fixed_alignment = {0, 0, 0, 0, 0, 0, 1};
+  EXPECT_GT(Evaluate(Traj(second, 100 * kMs, t0), Traj(Transform(S, second), 100 * kMs, t0), o).ate_trans_m.rmse, 0.5);
+  // Without numbers, align fixed is refused; a file without an alignment names itself.
+  o.fixed_alignment.clear();
+  EXPECT_THROW(o.Check(), InputError);
+  test::WriteText(dir / "other.json", "{\"ate\": 1}");
+  EXPECT_NE(InputErrorOf([&] { AlignmentFromFile((dir / "other.json").string()); }).find("other.json"),
+            std::string::npos);
 }
 
 TEST(Align, Sim3RecoversScale) {

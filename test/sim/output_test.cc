@@ -156,13 +156,37 @@ TEST(Determinism, TumColourIsCam0WithStereoRig) {
 }
 
 TEST(Scenario, ShippedScenariosLoadAndCheck) {
-  for (const char* name : {"corridor_robot", "vicon_room_mav", "vicon_room_replay",
-                           "machine_hall_mav", "office_desk_handheld"}) {
+  for (const char* name : {"corridor_robot", "vicon_room_mav", "vicon_room_replay", "machine_hall_mav",
+                           "office_desk_handheld", "office_desk_revisit", "corridor_robot_revisit"}) {
     const ScenarioOptions o =
         LoadScenario(test::ConfigsDir() / "sim" / (std::string(name) + ".yaml"));
     EXPECT_NO_THROW(o.Check()) << name;
     EXPECT_TRUE(fs::is_regular_file(o.world)) << name;
   }
+}
+
+// A world edit moves one primitive: the images change where it is seen, the ground truth
+// does not; a primitive that does not exist and a malformed list are refused.
+TEST(Scenario, WorldMovesEditTheWorld) {
+  TempDir dir;
+  ScenarioOptions o = test::SmallScenario("tum", 0.4);
+  Simulate(o, dir / "a");
+  o.world_moves = {1, 0.5, 0.0, 0.0};  // the second primitive of the vicon room
+  Simulate(o, dir / "b");
+  const auto a = AllFiles(dir / "a"), b = AllFiles(dir / "b");
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(a.at("groundtruth.txt"), b.at("groundtruth.txt"));
+  int changed = 0;
+  for (const auto& [name, bytes] : a)
+    if (name.rfind("rgb/", 0) == 0) changed += bytes != b.at(name);
+  EXPECT_GT(changed, 0);
+  EXPECT_NE(b.at("config.yaml").find("world_moves"), std::string::npos);
+  o.world_moves = {100000, 0, 0, 0};
+  EXPECT_THROW(Simulate(o, dir / "c"), InputError);
+  o.world_moves = {1, 0, 0};
+  EXPECT_THROW(o.Check(), InputError);
+  o.world_moves = {1.5, 0, 0, 0};
+  EXPECT_THROW(o.Check(), InputError);
 }
 
 TEST(Scenario, EurocReplayScenariosLoadAndCheck) {

@@ -1,0 +1,247 @@
+// Localisation in a saved map (lib/localise) on simulated revisits: the office desk
+// mapped by one hand-held RGB-D run, then another path over the desk (darker, stronger
+// exposure swing, two objects moved) localised in that map. Both ground truths are in the
+// simulator's world frame, so the localised poses are judged with the mapping run's one
+// alignment. Also: a run of another place (0 % localised, no poses), frames without
+// odometry, unreadable images, another camera, and `inspectmap localise` end to end.
+#include "localise/localise.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <optional>
+
+#include "cli_runner.h"
+#include "eval/evaluate.h"
+#include "export/map_cloud.h"
+#include "sim/simulator.h"
+#include "slam/slam_run.h"
+#include "support/test_support.h"
+#include "util/error.h"
+
+namespace inspectmap {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path SourceDir() { return fs::path(INSPECTMAP_SOURCE_DIR); }
+
+class Revisit : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new test::TempDir();
+    sim::ScenarioOptions m = sim::LoadScenario(SourceDir() / "configs/sim/office_desk_handheld.yaml");
+    m.duration_s = 4.0;
+    sim::Simulate(m, dir_->path() / "map");
+    // The revisit scenario (exposure, moved objects) on a short path over the part of the
+    // desk the 4 s map saw, in the other direction.
+    sim::ScenarioOptions r = sim::LoadScenario(SourceDir() / "configs/sim/office_desk_revisit.yaml");
+    r.trajectory.waypoints = {-0.2, -0.75, 1.45, 80, -0.7, -0.55, 1.45, 65, -0.4, -0.65, 1.5, 75, -0.1, -0.7, 1.45, 85};
+    r.duration_s = 3.0;
+    sim::Simulate(r, dir_->path() / "revisit");
+    const auto ds = OpenDataset(dir_->path() / "map");
+    map_run_ = new SlamRunResult(RunSlam(*ds, SlamRunOptions::ForSystem(DepthSource::kDepthImage)));
+    // The mapping run's alignment to the world (its ground truth), used for the revisit.
+    EvalOptions eo;
+    eo.align = "se3";
+    map_alignment_ = new Sim3(Evaluate(ReadTrajectory(dir_->path() / "map/groundtruth.txt"),
+                                       ToTrajectory(map_run_->trajectory), eo)
+                                  .ref_from_est);
+  }
+  static void TearDownTestSuite() {
+    delete map_run_;
+    delete map_alignment_;
+    delete dir_;
+  }
+
+  struct Localised {
+    LocaliseResult result;
+    double ate_m = 1e9;  // with the mapping run's alignment
+  };
+  // Localises `run` in `map`, with the RGB-D odometry of `odometry_run` (none: nullopt).
+  static Localised Run(const fs::path& run, const std::optional<fs::path>& odometry_run, const Map& map,
+                       LocaliseOptions o = {}) {
+    const auto ds = OpenDataset(run);
+    Trajectory odometry;
+    const bool with_odometry = odometry_run.has_value();
+    if (with_odometry)
+      odometry = ToTrajectory(
+          RunSlam(*OpenDataset(*odometry_run), SlamRunOptions::ForSystem(DepthSource::kDepthImage)).trajectory);
+    std::vector<std::string> log;
+    LoadedMap loaded = LoadMapForMatching(map, {}, &log);
+    LocaliseInput in;
+    in.camera = ds->rig().cameras.front().camera.get();
+    in.body_from_camera = ds->rig().cameras.front().body_from_camera;
+    in.odometry = with_odometry ? &odometry : nullptr;
+    Localised out;
+    out.result = Localise(&loaded, ListLocaliseFrames(*ds, true, 0.02), in, o);
+    const Trajectory t = LocalisedTrajectory(out.result);
+    if (t.size() >= 3) {
+      EvalOptions eo;
+      eo.align = "fixed";
+      const Eigen::Quaterniond q = map_alignment_->quaternion();
+      const Eigen::Vector3d p = map_alignment_->translation();
+      eo.fixed_alignment = {p.x(), p.y(), p.z(), q.x(), q.y(), q.z(), q.w(), map_alignment_->scale()};
+      out.ate_m = Evaluate(ReadTrajectory(run / "groundtruth.txt"), t, eo).ate_trans_m.rmse;
+    }
+    return out;
+  }
+
+  static test::TempDir* dir_;
+  static SlamRunResult* map_run_;
+  static Sim3* map_alignment_;
+};
+test::TempDir* Revisit::dir_ = nullptr;
+SlamRunResult* Revisit::map_run_ = nullptr;
+Sim3* Revisit::map_alignment_ = nullptr;
+
+TEST_F(Revisit, LocalisesEveryFrameOfAnotherPathInTheMapsFrame) {
+  ASSERT_GT(map_run_->tracked, 100);
+  const Localised l = Run(dir_->path() / "revisit", dir_->path() / "revisit", map_run_->map);
+  const LocaliseStats& s = l.result.stats;
+  std::printf("revisit: %lld of %lld localised (%lld tracked), first after %.2f s, ATE %.4f m\n",
+              static_cast<long long>(s.localised), static_cast<long long>(s.frames),
+              static_cast<long long>(s.tracked), s.first_localised_s, l.ate_m);
+  EXPECT_EQ(s.frames, 91);
+  EXPECT_GE(s.localised_ratio, 0.95) << s.localised << " of " << s.frames;
+  EXPECT_EQ(s.lost, 0);
+  EXPECT_GE(s.first_localised_s, 0.0);
+  EXPECT_LE(s.first_localised_s, 1.0);
+  // The map's own error (~1 mm) plus the localisation's: measured 0.0016 m.
+  EXPECT_LT(l.ate_m, 0.006);
+  for (const LocalisedFrame& f : l.result.frames)
+    if (f.status == LocaliseStatus::kLocalised) EXPECT_GE(f.inliers, 30);
+}
+
+TEST_F(Revisit, OdometryCarriesFramesTheMapCannotPlaceAndIsReattached) {
+  // Frames 30..49 of a copy blanked (uniform grey: nothing to match) while the odometry
+  // comes from the original images: an exact odometry span inside the run.
+  test::TempDir t;
+  fs::copy(dir_->path() / "revisit", t.path() / "run", fs::copy_options::recursive);
+  std::vector<fs::path> rgb;
+  for (const auto& e : fs::directory_iterator(t.path() / "run/rgb")) rgb.push_back(e.path());
+  std::sort(rgb.begin(), rgb.end());
+  const cv::Mat grey(480, 640, CV_8UC3, cv::Scalar(128, 128, 128));
+  for (int k = 30; k < 50; ++k) cv::imwrite(rgb[static_cast<size_t>(k)].string(), grey);
+  const Localised none = Run(t.path() / "run", std::nullopt, map_run_->map);
+  const Localised odo = Run(t.path() / "run", dir_->path() / "revisit", map_run_->map);
+  std::printf("blanked 30..49: without odometry %lld localised, %lld lost; with odometry %lld localised, "
+              "%lld odometry, %zu spans, ATE %.4f m\n",
+              static_cast<long long>(none.result.stats.localised), static_cast<long long>(none.result.stats.lost),
+              static_cast<long long>(odo.result.stats.localised), static_cast<long long>(odo.result.stats.odometry),
+              odo.result.spans.size(), odo.ate_m);
+  // Without odometry: the blanked frames are lost, never posed otherwise.
+  EXPECT_EQ(none.result.stats.odometry, 0);
+  EXPECT_EQ(none.result.stats.lost, 20);
+  EXPECT_EQ(LocalisedTrajectory(none.result).size(), static_cast<size_t>(none.result.stats.localised));
+  // With odometry they are posed (status odometry, the span corrected at both ends).
+  EXPECT_EQ(odo.result.stats.lost, 0);
+  EXPECT_EQ(odo.result.stats.odometry, 20);
+  for (int k = 30; k < 50; ++k) {
+    EXPECT_EQ(odo.result.frames[static_cast<size_t>(k)].status, LocaliseStatus::kOdometry) << k;
+    EXPECT_EQ(odo.result.frames[static_cast<size_t>(k)].how, "corrected") << k;
+  }
+  ASSERT_EQ(odo.result.spans.size(), 1u);
+  EXPECT_EQ(odo.result.spans[0].first_index, 30);
+  EXPECT_EQ(odo.result.spans[0].last_index, 49);
+  EXPECT_TRUE(odo.result.spans[0].reattached);
+  EXPECT_LT(odo.result.spans[0].correction_m, 0.05);
+  EXPECT_LT(odo.ate_m, 0.006);
+}
+
+TEST_F(Revisit, AnotherPlaceIsNotLocalised) {
+  // A map of the corridor: the desk revisit must find nothing in it.
+  test::TempDir t;
+  sim::ScenarioOptions c = sim::LoadScenario(SourceDir() / "configs/sim/corridor_robot.yaml");
+  c.duration_s = 6.0;
+  c.camera.rate_hz = 5;
+  sim::Simulate(c, t.path() / "corridor");
+  const auto ds = OpenDataset(t.path() / "corridor");
+  const SlamRunResult corridor = RunSlam(*ds, SlamRunOptions::ForSystem(DepthSource::kDepthImage));
+  ASSERT_GT(corridor.map.points.size(), 100u);
+  const Localised l = Run(dir_->path() / "revisit", dir_->path() / "revisit", corridor.map);
+  EXPECT_EQ(l.result.stats.localised, 0);
+  EXPECT_EQ(l.result.stats.odometry, 0);  // no anchor: no made-up poses
+  EXPECT_EQ(l.result.stats.lost, l.result.stats.frames);
+  EXPECT_TRUE(LocalisedTrajectory(l.result).empty());
+}
+
+TEST_F(Revisit, UnreadableFramesAreCountedAndLost) {
+  test::TempDir t;
+  fs::copy(dir_->path() / "revisit", t.path() / "run", fs::copy_options::recursive);
+  // Truncate the 10th colour image.
+  std::vector<fs::path> rgb;
+  for (const auto& e : fs::directory_iterator(t.path() / "run/rgb")) rgb.push_back(e.path());
+  std::sort(rgb.begin(), rgb.end());
+  fs::resize_file(rgb[10], 100);
+  const Localised l = Run(t.path() / "run", std::nullopt, map_run_->map);
+  EXPECT_EQ(l.result.stats.unreadable, 1);
+  EXPECT_EQ(l.result.frames[10].status, LocaliseStatus::kLost);
+  EXPECT_NE(l.result.frames[10].note.find(rgb[10].filename().string()), std::string::npos) << l.result.frames[10].note;
+  EXPECT_GE(l.result.stats.localised, l.result.stats.frames - 3);
+}
+
+TEST(Localise, AnotherCameraIsNamedInAWarning) {
+  MapCamera m;
+  m.model = "pinhole";
+  m.width = 640, m.height = 480, m.fx = 517.3, m.fy = 516.5, m.cx = 318.6, m.cy = 255.3;
+  const auto same = MakeMapCameraModel(m);
+  EXPECT_TRUE(CompareCameras(m, *same).empty());
+  MapCamera other = m;
+  other.fx = other.fy = 400;
+  const auto different = MakeMapCameraModel(other);
+  const std::vector<std::string> w = CompareCameras(m, *different);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("517.30"), std::string::npos) << w[0];
+  EXPECT_NE(w[0].find("400.00"), std::string::npos) << w[0];
+}
+
+TEST(Localise, OptionsAreChecked) {
+  LocaliseOptions o;
+  EXPECT_NO_THROW(o.Check());
+  o.track_min_inliers = 3;
+  EXPECT_THROW(o.Check(), InputError);
+  o = LocaliseOptions{};
+  o.odometry_scale = "guess";
+  EXPECT_THROW(o.Check(), InputError);
+  o = LocaliseOptions{};
+  o.verify.ratio = 0;
+  try {
+    o.Check();
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("verify.ratio"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(Revisit, CommandLineWritesTheRunAndFailsOnAnotherPlaceOrABadMap) {
+  test::TempDir t;
+  // The mapping run as `inspectmap track` writes it.
+  const fs::path map_dir = t.path() / "map_run";
+  WriteSlamRun(*map_run_, SlamRunOptions::ForSystem(DepthSource::kDepthImage), (fs::create_directories(map_dir), map_dir));
+  const fs::path out = t.path() / "loc";
+  test::CliResult r = test::RunCli("localise --quiet --map " + map_dir.string() + " --dataset " +
+                                   (dir_->path() / "revisit").string() + " --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  for (const char* f : {"trajectory.txt", "frames.csv", "summary.json", "manifest.json", "config.yaml", "log.txt",
+                        "odometry/trajectory.txt"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  const std::string manifest = test::ReadText(out / "manifest.json");
+  EXPECT_NE(manifest.find("\"sha256\""), std::string::npos);
+  EXPECT_NE(test::ReadText(out / "frames.csv").find(",localised,tracked,"), std::string::npos);
+  // A truncated map: one line naming the file, exit 2, nothing written.
+  const fs::path bad = t.path() / "bad_map";
+  fs::create_directories(bad);
+  fs::copy_file(map_dir / "map.bin", bad / "map.bin");
+  fs::resize_file(bad / "map.bin", fs::file_size(bad / "map.bin") / 2);
+  r = test::RunCli("localise --quiet --map " + bad.string() + " --dataset " + (dir_->path() / "revisit").string() +
+                   " --out " + (t.path() / "loc2").string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_EQ(test::Lines(r.out), 1u) << r.out;
+  EXPECT_NE(r.out.find((bad / "map.bin").string()), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(t.path() / "loc2"));
+}
+
+}  // namespace
+}  // namespace inspectmap
