@@ -40,7 +40,7 @@ void AddDatasetOptions(CLI::App& app, DatasetOptions* options) {
 }
 
 void AddEvalOptions(CLI::App& app, EvalOptions* o) {
-  app.add_option("--align", o->align, "alignment: none, se3, sim3, posyaw (4-DoF), fixed (--alignment-from)")
+  app.add_option("--align", o->align, "alignment: none, se3, sim3, posyaw (4-DoF), origin (first poses equal, as evo --align_origin), fixed (--alignment-from)")
       ->capture_default_str();
   app.add_option_function<std::string>(
       "--alignment-from",

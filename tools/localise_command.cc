@@ -38,15 +38,15 @@ struct LocaliseConfigFile {
 
 std::string FramesCsv(const LocaliseResult& r) {
   std::ostringstream o;
-  o << "index,t_s,status,how,features,matches,inliers,candidates,map_keyframe,ms_features,ms_localise,"
+  o << "index,t_s,status,how,features,matches,inliers,candidates,map_keyframe,ms_read,ms_features,ms_localise,"
        "tx,ty,tz,qx,qy,qz,qw,note\n";
   for (const LocalisedFrame& f : r.frames) {
     const bool posed = f.status != LocaliseStatus::kLost;
     const Eigen::Vector3d t = posed ? f.T_map_body.translation() : Eigen::Vector3d::Zero();
     const Eigen::Quaterniond q = posed ? f.T_map_body.quaternion() : Eigen::Quaterniond::Identity();
-    o << fmt::format("{},{:.6f},{},{},{},{},{},{},{},{:.3f},{:.3f},", f.index, NsToSeconds(f.t_ns), ToString(f.status),
-                     f.how, f.features, f.matches, f.inliers, f.candidates, f.map_keyframe, f.ms_features,
-                     f.ms_localise);
+    o << fmt::format("{},{:.6f},{},{},{},{},{},{},{},{:.3f},{:.3f},{:.3f},", f.index, NsToSeconds(f.t_ns),
+                     ToString(f.status), f.how, f.features, f.matches, f.inliers, f.candidates, f.map_keyframe,
+                     f.ms_read, f.ms_features, f.ms_localise);
     if (posed)
       o << fmt::format("{:.6f},{:.6f},{:.6f},{:.9f},{:.9f},{:.9f},{:.9f}", t.x(), t.y(), t.z(), q.x(), q.y(), q.z(),
                        q.w());
@@ -217,9 +217,10 @@ int RunLocalise(int argc, char** argv) {
                    {"odometry_scale", s.odometry_scale},
                    {"vocabulary", s.vocabulary},
                    {"vocabulary_words", s.vocabulary_words},
-                   {"ms_per_frame", {{"features_mean", s.ms_features_mean},
+                   {"ms_per_frame", {{"read_mean", s.ms_read_mean},
+                                     {"features_mean", s.ms_features_mean},
                                      {"localise_mean", s.ms_localise_mean},
-                                     {"total_mean", s.ms_features_mean + s.ms_localise_mean},
+                                     {"total_mean", s.ms_read_mean + s.ms_features_mean + s.ms_localise_mean},
                                      {"odometry_mean", odometry_ms}}},
                    {"ms_load", s.ms_load}};
   j["localise"]["spans"] = nlohmann::json::array();
@@ -251,11 +252,11 @@ int RunLocalise(int argc, char** argv) {
   dir.Commit();
 
   std::printf("localised %lld of %lld frames (%.1f %%: %lld tracked, %lld relocalised), %lld by odometry, %lld lost; "
-              "first localised after %.2f s; %.1f + %.1f ms per frame (features + localisation)\n",
+              "first localised after %.2f s; %.1f + %.1f + %.1f ms per frame (reading, features, localisation)\n",
               static_cast<long long>(s.localised), static_cast<long long>(s.frames), 100.0 * s.localised_ratio,
               static_cast<long long>(s.tracked), static_cast<long long>(s.relocalised),
               static_cast<long long>(s.odometry), static_cast<long long>(s.lost), s.first_localised_s,
-              s.ms_features_mean, s.ms_localise_mean);
+              s.ms_read_mean, s.ms_features_mean, s.ms_localise_mean);
   std::printf("wrote %s (map frame: evaluate with inspectmap eval --alignment-from MAPPING_EVAL/metrics.json)\n",
               out.c_str());
   if (s.localised == 0) {

@@ -39,6 +39,8 @@ std::string ToString(AlignMode mode) {
       return "sim3";
     case AlignMode::kPosYaw:
       return "posyaw";
+    case AlignMode::kOrigin:
+      return "origin";
     case AlignMode::kFixed:
       return "fixed";
   }
@@ -52,8 +54,9 @@ AlignMode AlignModeFromString(std::string_view name) {
   if (n == "sim3") return AlignMode::kSim3;
   if (n == "posyaw" || n == "4dof") return AlignMode::kPosYaw;
   if (n == "fixed") return AlignMode::kFixed;
+  if (n == "origin") return AlignMode::kOrigin;
   throw InputError("unknown alignment '" + std::string(name) +
-                   "' (expected none, se3, sim3, posyaw or fixed)");
+                   "' (expected none, se3, sim3, posyaw, origin or fixed)");
 }
 
 std::string ToString(DeltaUnit unit) {
@@ -82,7 +85,7 @@ void EvalOptions::Visit(OptionVisitor& v) {
   v.Field("offset_s", &offset_s, "added to the estimate's stamps [s]");
   v.Field("interpolate_ref", &interpolate_ref, "interpolate the reference at estimate stamps");
   v.Field("max_interp_gap_s", &max_interp_gap_s, "largest reference gap to interpolate across [s]");
-  v.Field("align", &align, "alignment: none, se3, sim3, posyaw, fixed");
+  v.Field("align", &align, "alignment: none, se3, sim3, posyaw, origin (first poses equal), fixed");
   v.Field("fixed_alignment", &fixed_alignment, "align fixed: ref_from_est tx ty tz qx qy qz qw [scale]");
   v.Field("align_first_n", &align_first_n, "fit the alignment on the first N poses (0 = all)");
   v.Field("align_first_s", &align_first_s,

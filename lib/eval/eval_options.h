@@ -20,9 +20,10 @@ enum class AlignMode {
   kSE3,     // rotation + translation (Horn 1987 / Umeyama 1991 without scale)
   kSim3,    // rotation + translation + scale (Umeyama 1991; monocular estimates)
   kPosYaw,  // translation + yaw about the world z axis (4-DoF; VIO, gravity aligned)
+  kOrigin,  // the first matched poses made equal (evo --align_origin): no fit, drift counts in full
   kFixed,   // a given ref_from_est (EvalOptions::fixed_alignment), e.g. the mapping run's
 };
-// "none", "se3", "sim3", "posyaw", "fixed".
+// "none", "se3", "sim3", "posyaw", "origin", "fixed".
 std::string ToString(AlignMode mode);
 // Inverse of ToString (case-insensitive; "4dof" also means posyaw). Throws InputError.
 AlignMode AlignModeFromString(std::string_view name);
@@ -47,7 +48,7 @@ struct EvalOptions {
   double max_interp_gap_s = 0.5;
 
   // --- alignment ------------------------------------------------------------------
-  std::string align = "se3";  // none | se3 | sim3 | posyaw | fixed
+  std::string align = "se3";  // none | se3 | sim3 | posyaw | origin | fixed
   // align "fixed": ref_from_est "tx ty tz qx qy qz qw [scale]" applied instead of a fit
   // [m, unit quaternion, -] (a run localised in a saved map is evaluated with the
   // alignment found for the mapping run: AlignmentFromFile).

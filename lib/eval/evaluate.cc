@@ -160,6 +160,11 @@ Sim3 FitAlignment(const MatchedPoses& matched, const EvalOptions& options, size_
   const AlignMode mode = options.align_mode();
   if (used_poses) *used_poses = 0;
   if (mode == AlignMode::kNone) return Sim3();
+  if (mode == AlignMode::kOrigin) {
+    if (matched.t_ns.empty()) throw InputError("cannot align (origin): no matched poses");
+    if (used_poses) *used_poses = 1;
+    return Sim3(matched.ref.front() * matched.est.front().inverse());
+  }
   if (mode == AlignMode::kFixed) {
     const std::vector<double>& a = options.fixed_alignment;
     const Eigen::Quaterniond q(a[6], a[3], a[4], a[5]);
@@ -188,6 +193,7 @@ Sim3 FitAlignment(const MatchedPoses& matched, const EvalOptions& options, size_
       case AlignMode::kPosYaw:
         return Sim3(AlignPositionYaw(source, target));
       case AlignMode::kNone:
+      case AlignMode::kOrigin:
       case AlignMode::kFixed:
         break;
     }

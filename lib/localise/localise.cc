@@ -158,6 +158,8 @@ LocaliseResult Localise(LoadedMap* map, const std::vector<LocaliseFrame>& frames
       if (progress) progress(static_cast<int64_t>(k + 1), static_cast<int64_t>(n));
       continue;
     }
+    f.ms_read = MsSince(t0);
+    t0 = Clock::now();
     const FeatureSet fs = orb.Extract(image);
     slam::Keyframe q;
     q.id = fr.index;
@@ -345,10 +347,10 @@ LocaliseResult Localise(LoadedMap* map, const std::vector<LocaliseFrame>& frames
                                                              s.correction_m, s.correction_deg)
                                                : ", not re-attached"));
   }
-  double ms_f = 0, ms_l = 0;
+  double ms_r = 0, ms_f = 0, ms_l = 0;
   for (const LocalisedFrame& f : out.frames) {
     ++st.frames;
-    ms_f += f.ms_features, ms_l += f.ms_localise;
+    ms_r += f.ms_read, ms_f += f.ms_features, ms_l += f.ms_localise;
     if (f.status == LocaliseStatus::kLocalised) ++st.localised;
     else if (f.status == LocaliseStatus::kOdometry) ++st.odometry;
     else ++st.lost;
@@ -356,6 +358,7 @@ LocaliseResult Localise(LoadedMap* map, const std::vector<LocaliseFrame>& frames
       st.first_localised_s = NsToSeconds(f.t_ns - out.frames.front().t_ns);
   }
   st.localised_ratio = st.frames ? static_cast<double>(st.localised) / static_cast<double>(st.frames) : 0.0;
+  st.ms_read_mean = st.frames ? ms_r / static_cast<double>(st.frames) : 0;
   st.ms_features_mean = st.frames ? ms_f / static_cast<double>(st.frames) : 0;
   st.ms_localise_mean = st.frames ? ms_l / static_cast<double>(st.frames) : 0;
   return out;

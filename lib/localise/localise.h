@@ -107,6 +107,7 @@ struct LocalisedFrame {
   int features = 0, matches = 0, inliers = 0;
   int candidates = 0;     // relocalisation candidates verified
   int64_t map_keyframe = -1;  // reference map keyframe (localised frames)
+  double ms_read = 0;      // image (and depth) reading and decoding
   double ms_features = 0, ms_localise = 0;
   std::string note;
 };
@@ -124,7 +125,7 @@ struct LocaliseStats {
   int64_t tracked = 0, relocalised = 0, unreadable = 0;
   double localised_ratio = 0;
   double first_localised_s = -1;   // since the first frame [s]; -1: never
-  double ms_features_mean = 0, ms_localise_mean = 0;
+  double ms_read_mean = 0, ms_features_mean = 0, ms_localise_mean = 0;
   double ms_load = 0;              // map loading, vocabulary and bags of words
   double odometry_scale = 1.0;     // last fitted scale (monocular odometry)
   std::string vocabulary;

@@ -376,6 +376,54 @@ void TrackSection(Doc& doc, const StageInfo& s, RunReportResult* result) {
   doc.Table({"file", "link", "size"}, files);
 }
 
+// A localise stage (inspectmap localise, docs/localise.md): a run localised in a saved map.
+void LocaliseSection(Doc& doc, const StageInfo& s, RunReportResult* result) {
+  doc.Heading(2, "Localisation in a saved map: " + s.name);
+  const fs::path summary = s.dir / "summary.json";
+  if (!IsFile(summary)) {
+    doc.Para(summary.string() + ": not produced", "missing");
+    result->not_produced.push_back(s.name + "/summary.json");
+    return;
+  }
+  result->included.push_back("localise: " + s.name);
+  const json j = ReadJson(summary);
+  const json& l = At(j, {"localise"});
+  const json& ms = At(l, {"ms_per_frame"});
+  const json& ratio = At(l, {"localised_ratio"});
+  const double percent = ratio.is_number() ? 100.0 * ratio.get<double>() : 0.0;
+  doc.Table({"localisation", ""},
+            {{"map", Str(At(j, {"map", "path"})) + " (id " + Str(At(j, {"map", "id"})) + ")"},
+             {"map keyframes / points", Int(At(j, {"map", "keyframes"})) + " / " + Int(At(j, {"map", "points"}))},
+             {"odometry", Str(At(j, {"odometry", "source"}))},
+             {"frames", Int(At(l, {"frames"}))},
+             {"localised", Int(At(l, {"localised"})) + " (" + Num(percent, 1) +
+                               " %; " + Int(At(l, {"tracked"})) + " tracked, " + Int(At(l, {"relocalised"})) +
+                               " relocalised)"},
+             {"posed by the odometry", Int(At(l, {"odometry"}))},
+             {"lost", Int(At(l, {"lost"}))},
+             {"first localised after [s]", Num(At(l, {"first_localised_s"}), 2)},
+             {"ms per frame: reading / features / localisation (the odometry's own)",
+              Num(At(ms, {"read_mean"}), 1) + " / " + Num(At(ms, {"features_mean"}), 1) + " / " +
+                  Num(At(ms, {"localise_mean"}), 1) + " (" + Num(At(ms, {"odometry_mean"}), 1) + ")"}});
+  const json& spans = At(l, {"spans"});
+  if (spans.is_array() && !spans.empty()) {
+    doc.Heading(3, "Odometry spans");
+    std::vector<std::vector<std::string>> rows;
+    for (const json& sp : spans)
+      rows.push_back({Int(At(sp, {"first_index"})) + ".." + Int(At(sp, {"last_index"})),
+                      Num(At(sp, {"first_t_s"}), 3) + ".." + Num(At(sp, {"last_t_s"}), 3),
+                      At(sp, {"reattached"}).is_boolean() && At(sp, {"reattached"}).get<bool>() ? "yes" : "no",
+                      Num(At(sp, {"correction_m"}), 3) + " m, " + Num(At(sp, {"correction_deg"}), 2) + " deg"});
+    doc.Table({"frames", "time [s]", "re-attached", "correction"}, rows);
+  }
+  std::vector<std::vector<std::string>> files;
+  for (const char* f : {"trajectory.txt", "frames.csv", "log.txt", "manifest.json"}) {
+    const fs::path p = s.dir / f;
+    files.push_back({f, IsFile(p) ? Doc::Link(p) : "not produced", IsFile(p) ? Bytes(Size(p)) : ""});
+  }
+  doc.Table({"file", "link", "size"}, files);
+}
+
 void EvalSection(Doc& doc, const StageInfo& s, RunReportResult* result) {
   doc.Heading(2, "Evaluation: " + s.name);
   const fs::path metrics = s.dir / "metrics.json";
@@ -458,7 +506,7 @@ void ExportSection(Doc& doc, const StageInfo& s, RunReportResult* result) {
   const fs::path png = s.dir / "grid.png";
   if (IsFile(png)) {
     doc.Image("Occupancy grid of the route (grid.png: occupied black, free white, unknown grey; "
-              "route red, start green, end blue)",
+              "route red (other runs' routes blue, magenta, ...), start green, end blue)",
               png);
   } else {
     doc.Para(s.name + "/grid.png: not produced", "missing");
@@ -558,6 +606,7 @@ RunReportResult WriteRunReport(const fs::path& run_dir, const fs::path& out_dir_
     doc.Para("Tracking: not produced (no track stage in this run)", "missing");
     result.not_produced.push_back("tracking");
   }
+  for (const StageInfo* s : of({"localise"})) LocaliseSection(doc, *s, &result);
   for (const StageInfo* s : exports) ExportSection(doc, *s, &result);
   if (exports.empty()) {
     doc.Heading(2, "Map exports");

@@ -173,6 +173,19 @@ TEST(Align, FixedAppliesAnotherRunsAlignment) {
             std::string::npos);
 }
 
+TEST(Align, OriginMakesTheFirstPosesEqual) {
+  const Sim3 S(1.0, SO3::Exp(Eigen::Vector3d(0.3, -0.2, 1.1)), Eigen::Vector3d(4, -2, 0.5));
+  const std::vector<SE3> ref = Helix(60);
+  std::vector<SE3> est = Transform(S, ref);
+  const EvalResult exact = Evaluate(Traj(ref), Traj(est), Opts("origin"));
+  EXPECT_MATRIX_NEAR(exact.ref_from_est.matrix(), S.matrix(), 1e-9);
+  EXPECT_EQ(exact.align_poses, 1u);
+  // A yaw error in the first pose is not fitted away: it counts along the whole path.
+  est.front() = SE3(est.front().rotation() * Yaw(0.01), est.front().translation());
+  EXPECT_GT(Evaluate(Traj(ref), Traj(est), Opts("origin")).ate_trans_m.rmse, 0.01);
+  EXPECT_LT(Evaluate(Traj(ref), Traj(est), Opts("se3")).ate_trans_m.rmse, 0.01);
+}
+
 TEST(Align, Sim3RecoversScale) {
   const Sim3 S(2.5, SO3::Exp(Eigen::Vector3d(-0.4, 0.1, 2.0)), Eigen::Vector3d(-1, 3, 2));
   const std::vector<SE3> ref = Helix(60);
