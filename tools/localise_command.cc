@@ -120,7 +120,8 @@ int RunLocalise(int argc, char** argv) {
                             map_sha, map.keyframes.size(), map.points.size(), map_system.empty() ? "?" : map_system));
   for (const MapKeyframe& k : map.keyframes)
     if (const MapCamera* mc = map.FindCamera(k.camera_id)) {
-      for (const std::string& w : CompareCameras(*mc, *cam0.camera)) {
+      const bool rectified = map_system.size() >= 6 && map_system.substr(map_system.size() - 6) == "stereo";
+      for (const std::string& w : CompareCameras(*mc, *cam0.camera, rectified)) {
         std::cerr << "warning: " << map_path.string() << ": " << w << "\n";
         log.push_back("warning: " + w);
       }

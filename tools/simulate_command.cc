@@ -28,9 +28,14 @@ int RunSimulate(int argc, char** argv) {
   app.add_option("--duration", duration, "seconds to simulate (default: the scenario's)");
   app.add_flag("--noise-free", noise_free, "no noise, biases, slip or calibration errors");
   app.add_flag("--force", force, "replace an existing, non-empty output folder");
+  std::vector<std::string> overrides;
+  app.add_option("--set", overrides,
+                 "override a scenario option, e.g. trajectory.replay_start_s=30 or render.brightness=0.8 "
+                 "(repeatable; a path given here is used as it is)");
   if (int code = ParseCli(app, argc, argv); code >= 0) return code;
 
   sim::ScenarioOptions options = sim::LoadScenario(scenario);
+  ApplyOverrides(overrides, "--set", &options);
   if (!format.empty()) options.format = format;
   if (seed >= 0) options.seed = seed;
   if (duration >= 0) options.duration_s = duration;

@@ -4,4 +4,4 @@
 inspectmap_module(localise
   SOURCES localise.cc
   PUBLIC_DEPS inspectmap::loop inspectmap::io inspectmap::features inspectmap::sensors
-  PRIVATE_DEPS inspectmap::geometry opencv_core fmt::fmt)
+  PRIVATE_DEPS inspectmap::slam inspectmap::geometry opencv_core fmt::fmt)

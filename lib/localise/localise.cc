@@ -15,6 +15,7 @@
 #include "geometry/interpolation.h"
 #include "geometry/sim3.h"
 #include "io/image_io.h"
+#include "slam/loop_closure.h"
 #include "util/error.h"
 
 namespace inspectmap {
@@ -32,6 +33,12 @@ void LocaliseOptions::Check() const {
   CheckOption(nearest_keyframe_deg >= 0 && nearest_keyframe_deg <= 180, "nearest_keyframe_deg", "must be in [0, 180]");
   CheckOption(odometry_scale == "auto" || odometry_scale == "fixed", "odometry_scale", "must be auto or fixed");
   CheckOption(scale_window >= 3, "scale_window", "must be >= 3");
+  CheckOption(smoothing == "graph" || smoothing == "none", "smoothing", "must be graph or none");
+  CheckOption(odometry_sigma > 0 && localisation_sigma > 0, "odometry_sigma", "and localisation_sigma must be > 0");
+  CheckOption(smoothing_iterations >= 1, "smoothing_iterations", "must be >= 1");
+  CheckOption(outlier_sigmas > 0, "outlier_sigmas", "must be > 0");
+  CheckOption(gate_m >= 0 && gate_deg > 0 && gate_drift >= 0, "gate_m", "gate_m, gate_drift must be >= 0, gate_deg > 0");
+  CheckOption(gate_patience >= 0, "gate_patience", "must be >= 0");
 }
 
 std::string ToString(LocaliseStatus s) {
@@ -134,6 +141,10 @@ LocaliseResult Localise(LoadedMap* map, const std::vector<LocaliseFrame>& frames
   bool last_localised = false;
   int64_t ref_kf = -1;
   int since_attempt = 0;
+  // The odometry gate: path travelled since the anchor [m] and frames refused in a row.
+  double path_since_anchor = 0;
+  int gate_refusals = 0;
+  const bool gate = o.gate_m > 0 && input.odometry != nullptr;
   out.frames.resize(n);
   for (size_t k = 0; k < n; ++k) {
     const LocaliseFrame& fr = frames[k];
@@ -225,6 +236,25 @@ LocaliseResult Localise(LoadedMap* map, const std::vector<LocaliseFrame>& frames
       since_attempt = 0;
     }
     ++since_attempt;
+    if (k > 0 && T_oc[k] && T_oc[k - 1]) path_since_anchor += (T_oc[k]->translation() - T_oc[k - 1]->translation()).norm();
+    // A localisation that disagrees with the odometry's prediction from the anchor beyond
+    // what the odometry can have drifted is refused, unless gate_patience frames in a row
+    // were (then the anchor is what was wrong).
+    // (A monocular odometry only once its scale has been fitted.)
+    if (found.accepted && gate && anchor && T_oc[k] && (!fit_scale || scale_pairs.size() >= 5)) {
+      const SE3 d = anchor->Apply(*T_oc[k]).inverse() * found.T_wc;
+      const double dt = d.translation().norm(), dr = AngleDeg(d.rotation());
+      const double limit_m = o.gate_m + o.gate_drift * path_since_anchor;
+      const double limit_deg = o.gate_deg + 100.0 * o.gate_drift * path_since_anchor;
+      if ((dt > limit_m || dr > limit_deg) && gate_refusals < o.gate_patience) {
+        found.accepted = false;
+        found.reason = fmt::format("disagrees with the odometry by {:.3f} m, {:.2f} deg", dt, dr);
+        ++gate_refusals;
+        ++st.gated;
+      } else {
+        gate_refusals = 0;
+      }
+    }
     f.matches = found.matches;
     f.inliers = found.inliers;
     if (found.accepted) {
@@ -260,6 +290,7 @@ LocaliseResult Localise(LoadedMap* map, const std::vector<LocaliseFrame>& frames
         }
         anchor = Anchor::Between(found.T_wc, *T_oc[k], scale);
         anchors[k] = anchor;
+        path_since_anchor = 0;
       }
       if (!last_localised)
         out.log.push_back(fmt::format("frame {} ({:.3f} s): {} in the map at keyframe {}, {} inliers", fr.index,
@@ -311,6 +342,99 @@ LocaliseResult Localise(LoadedMap* map, const std::vector<LocaliseFrame>& frames
     }
     f.status = LocaliseStatus::kOdometry;
     f.T_map_body = use.Apply(*T_oc[k]) * T_cb;
+  }
+  // 6. Smoothing: odometry edges and localisation priors in one pose graph, over each
+  //    stretch of consecutive odometry poses that holds a localised frame.
+  if (o.smoothing == "graph" && input.odometry) {
+    // A monocular odometry's motion in the map's units: the scale of all localised frames.
+    double metric = 1.0;
+    if (input.odometry_monocular) {
+      std::vector<Eigen::Vector3d> src, dst;
+      for (size_t k = 0; k < n; ++k)
+        if (T_mc[k] && T_oc[k]) src.push_back(T_oc[k]->translation()), dst.push_back(T_mc[k]->translation());
+      metric = 0;
+      if (src.size() >= 5) try {
+          metric = AlignUmeyama(src, dst, true).scale();
+        } catch (const InputError&) {
+          metric = 0;
+        }
+    }
+    if (std::isfinite(metric) && metric > 0) {
+    const auto t_graph = Clock::now();
+    std::vector<slam::PoseGraphEdge> edges;
+    std::map<int64_t, SE3> poses;
+    constexpr int64_t kOrigin = -1;
+    poses[kOrigin] = SE3();
+    const double w_odo = 1.0 / (o.odometry_sigma * o.odometry_sigma);
+    const double w_loc = 1.0 / (o.localisation_sigma * o.localisation_sigma);
+    int priors = 0;
+    for (size_t first = 0; first < n;) {
+      size_t last = first;
+      while (last + 1 < n && T_oc[last] && T_oc[last + 1] && out.frames[last].status != LocaliseStatus::kLost &&
+             out.frames[last + 1].status != LocaliseStatus::kLost)
+        ++last;
+      bool anchored = false;
+      for (size_t k = first; k <= last; ++k) anchored |= out.frames[k].status == LocaliseStatus::kLocalised;
+      if (anchored && last > first) {
+        for (size_t k = first; k <= last; ++k) {
+          poses[static_cast<int64_t>(k)] = out.frames[k].T_map_body * T_bc;
+          if (k > first)
+          {
+            const SE3 rel = T_oc[k - 1]->inverse() * *T_oc[k];
+            edges.push_back({static_cast<int64_t>(k - 1), static_cast<int64_t>(k),
+                             SE3(rel.rotation(), metric * rel.translation()), w_odo});
+          }
+          if (out.frames[k].status == LocaliseStatus::kLocalised) {
+            edges.push_back({kOrigin, static_cast<int64_t>(k), *T_mc[k], w_loc});
+            ++priors;
+          }
+        }
+      }
+      first = last + 1;
+    }
+    if (priors > 0) {
+      // Rounds of solving and dropping the priors the solution puts beyond
+      // outlier_sigmas (a localisation on a wrong solution), the odometry holding the rest.
+      std::map<int64_t, SE3> initial = poses;
+      int dropped = 0;
+      for (int round = 0; round < 3; ++round) {
+        poses = initial;
+        slam::SolvePoseGraph(edges, kOrigin, o.smoothing_iterations, &poses);
+        std::vector<slam::PoseGraphEdge> kept;
+        int removed = 0;
+        for (const slam::PoseGraphEdge& e : edges) {
+          if (e.a == kOrigin) {
+            const SE3 d = e.a_from_b.inverse() * poses.at(e.b);
+            const double r = std::sqrt(d.translation().squaredNorm() + d.rotation().Log().squaredNorm());
+            if (r > o.outlier_sigmas * o.localisation_sigma) {
+              ++removed;
+              continue;
+            }
+          }
+          kept.push_back(e);
+        }
+        if (removed == 0) break;
+        dropped += removed;
+        edges = std::move(kept);
+        priors -= removed;
+        if (priors == 0) break;
+      }
+      double moved = 0;
+      int count = 0;
+      for (const auto& [k, T] : poses) {
+        if (k == kOrigin) continue;
+        LocalisedFrame& f = out.frames[static_cast<size_t>(k)];
+        const SE3 before = f.T_map_body;
+        f.T_map_body = T * T_cb;
+        moved += (f.T_map_body.translation() - before.translation()).norm();
+        ++count;
+      }
+      st.smoothing_outliers = dropped;
+      out.log.push_back(fmt::format("smoothing: {} frames, {} localisation priors ({} dropped as outliers), mean move "
+                                    "{:.4f} m, {:.1f} ms",
+                                    count, priors, dropped, count ? moved / count : 0.0, MsSince(t_graph)));
+    }
+    }
   }
   // Spans of odometry frames, and the jump where the map is seen again.
   for (size_t k = 0; k < n; ++k) {
@@ -376,15 +500,16 @@ Trajectory LocalisedTrajectory(const LocaliseResult& result) {
   return t;
 }
 
-std::vector<std::string> CompareCameras(const MapCamera& m, const CameraModel& c) {
+std::vector<std::string> CompareCameras(const MapCamera& m, const CameraModel& c, bool map_rectified) {
   std::vector<std::string> out;
   const std::string map_text = fmt::format("{} {}x{} f {:.2f}/{:.2f} c {:.2f}/{:.2f}", m.model, m.width, m.height,
                                            m.fx, m.fy, m.cx, m.cy);
   const std::string run_text = fmt::format("{} {}x{} f {:.2f}/{:.2f} c {:.2f}/{:.2f}", ToString(c.type()), c.width(),
                                            c.height(), c.fx(), c.fy(), c.cx(), c.cy());
   auto differs = [](double a, double b) { return std::abs(a - b) > 0.01 * std::max(std::abs(a), std::abs(b)); };
-  const bool other = m.width != c.width() || m.height != c.height() || differs(m.fx, c.fx()) ||
-                     differs(m.fy, c.fy()) || differs(m.cx, c.cx()) || differs(m.cy, c.cy());
+  const bool other = m.width != c.width() || m.height != c.height() ||
+                     (!map_rectified && (differs(m.fx, c.fx()) || differs(m.fy, c.fy()) || differs(m.cx, c.cx()) ||
+                                         differs(m.cy, c.cy())));
   if (other)
     out.push_back("the map was made with another camera (" + map_text + ") than the new run's (" + run_text +
                   "): its points are matched with the new run's own model; descriptors may match less well");

@@ -18,6 +18,10 @@
 //  5. Offline, an odometry span between two localised frames is re-attached at both
 //     ends: its correction (the jump found when the map is seen again) is spread over the
 //     span by time; spans before the first localisation take the first anchor.
+//  6. Offline smoothing (metric odometry): one SE(3) pose graph over every posed frame,
+//     the odometry's frame-to-frame motion as relative edges and each localisation as an
+//     absolute prior (slam/loop_closure.h SolvePoseGraph), so a localisation that the
+//     map's geometry leaves weak (few or far points) is held by its neighbours.
 // For a monocular odometry (arbitrary scale) the anchor is a similarity whose scale is
 // fitted on the recent localised frames (the map gives the scale).
 #pragma once
@@ -61,6 +65,21 @@ struct LocaliseOptions {
   std::string odometry_scale = "auto";
   int scale_window = 30;           // localised frames the scale is fitted on [-]
   bool use_depth = true;           // RGB-D runs: measured depths check the poses
+  // Odometry gate (metric odometry): a localisation further from the odometry's
+  // prediction than gate_m + gate_drift x the path since the last localisation [m], or
+  // gate_deg + 100 gate_drift x that path [deg], is refused; after gate_patience refusals
+  // in a row the next one is taken (the anchor was wrong). gate_m = 0: no gate.
+  double gate_m = 0.05, gate_deg = 1.5, gate_drift = 0.02;
+  int gate_patience = 15;
+  // Offline smoothing of metric odometry runs: "graph" (step 6) or "none".
+  std::string smoothing = "graph";
+  // Standard deviations of the graph's edges, rotation [rad] and translation [m] alike:
+  // the odometry between consecutive frames, and one localisation in the map.
+  double odometry_sigma = 0.003, localisation_sigma = 0.03;
+  int smoothing_iterations = 20;   // [-]
+  // Localisation priors the smoothed trajectory puts further than this many
+  // localisation_sigma away are dropped as outliers (up to 3 rounds) [-].
+  double outlier_sigmas = 3.0;
   void Visit(OptionVisitor& v) {
     v.Field("vocabulary", &vocabulary, "vocabulary file (inspectmap vocab train); empty: trained from the map");
     v.Section("vocabulary_training", &vocabulary_training);
@@ -77,6 +96,15 @@ struct LocaliseOptions {
     v.Field("odometry_scale", &odometry_scale, "auto (fitted for monocular odometry) or fixed (1)");
     v.Field("scale_window", &scale_window, "localised frames the odometry scale is fitted on");
     v.Field("use_depth", &use_depth, "RGB-D runs: measured depths check the poses");
+    v.Field("gate_m", &gate_m, "odometry gate: largest jump from the odometry's prediction [m] (0: no gate)");
+    v.Field("gate_deg", &gate_deg, "odometry gate: largest rotation from the prediction [deg]");
+    v.Field("gate_drift", &gate_drift, "odometry gate: allowance per metre travelled since the last localisation [m/m]");
+    v.Field("gate_patience", &gate_patience, "odometry gate: refusals in a row before the next localisation is taken");
+    v.Field("smoothing", &smoothing, "graph (odometry edges + localisation priors, metric odometry) or none");
+    v.Field("odometry_sigma", &odometry_sigma, "graph: odometry edge between consecutive frames [rad, m]");
+    v.Field("localisation_sigma", &localisation_sigma, "graph: one localisation's prior [rad, m]");
+    v.Field("smoothing_iterations", &smoothing_iterations, "graph: solver iterations");
+    v.Field("outlier_sigmas", &outlier_sigmas, "graph: priors beyond this many localisation_sigma are dropped");
   }
   // Throws InputError naming the first bad option.
   void Check() const;
@@ -128,6 +156,8 @@ struct LocaliseStats {
   double ms_read_mean = 0, ms_features_mean = 0, ms_localise_mean = 0;
   double ms_load = 0;              // map loading, vocabulary and bags of words
   double odometry_scale = 1.0;     // last fitted scale (monocular odometry)
+  int smoothing_outliers = 0;      // localisation priors the smoothing dropped
+  int64_t gated = 0;               // localisations the odometry gate refused
   std::string vocabulary;
   int vocabulary_words = 0;
 };
@@ -162,7 +192,10 @@ LocaliseResult Localise(LoadedMap* map, const std::vector<LocaliseFrame>& frames
 Trajectory LocalisedTrajectory(const LocaliseResult& result);
 
 // Warnings for a map made with another camera than the new run's (model, size or
-// intrinsics differing by more than 1 %), naming both; empty when they agree.
-std::vector<std::string> CompareCameras(const MapCamera& map_camera, const CameraModel& run_camera);
+// intrinsics differing by more than 1 %), naming both; empty when they agree. A map of
+// rectified images (`map_rectified`: the stereo systems) is compared by image size only
+// (its pinhole camera is the rectified one of the same rig).
+std::vector<std::string> CompareCameras(const MapCamera& map_camera, const CameraModel& run_camera,
+                                        bool map_rectified = false);
 
 }  // namespace inspectmap

@@ -30,6 +30,7 @@ void LoopVerifyOptions::Check(const std::string& p) const {
   CheckOption(depth_tolerance > 0, (p + "depth_tolerance").c_str(), "must be > 0");
   CheckOption(min_depth_agreement >= 0 && min_depth_agreement <= 1, (p + "min_depth_agreement").c_str(), "must be in [0, 1]");
   CheckOption(max_tilt_deg > 0, (p + "max_tilt_deg").c_str(), "must be > 0");
+  CheckOption(min_point_observations >= 1, (p + "min_point_observations").c_str(), "must be >= 1");
 }
 
 namespace {
@@ -266,7 +267,8 @@ std::vector<int64_t> PoseMatcher::LocalPoints(int64_t c_id) const {
   kfs.push_back(c_id);
   for (int64_t k : kfs)
     for (int64_t pid : map_.wm.keyframes.at(k).point_ids)
-      if (pid >= 0) local.insert(pid);
+      if (pid >= 0 && static_cast<int>(map_.wm.landmarks.at(pid).observations.size()) >= v_.min_point_observations)
+        local.insert(pid);
   return {local.begin(), local.end()};
 }
 
@@ -293,7 +295,9 @@ PoseMatch PoseMatcher::Verify(const slam::Keyframe& q, const CameraModel& camera
       int64_t best_point = -1;
       for (int b : ic->second) {
         const int64_t pid = c.point_ids[static_cast<size_t>(b)];
-        if (pid < 0) continue;
+        if (pid < 0 ||
+            static_cast<int>(map_.wm.landmarks.at(pid).observations.size()) < v_.min_point_observations)
+          continue;
         const int d = slam::Hamming(q.descriptors.ptr(a), c.descriptors.ptr(b));
         if (d < best) second = best, best = d, best_point = pid;
         else if (d < second) second = d;

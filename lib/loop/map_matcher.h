@@ -46,6 +46,8 @@ struct LoopVerifyOptions {
   double depth_tolerance = 0.1;   // measured vs predicted depth, relative [-]
   double min_depth_agreement = 0.6;  // share of inliers with depth that must agree [-]
   double max_tilt_deg = 5.0;      // gravity-aligned maps: tilt vs the odometry [deg]
+  // Map points seen by fewer keyframes are not matched (poorly triangulated) [-].
+  int min_point_observations = 1;
   void Visit(OptionVisitor& v) {
     v.Field("min_matches", &min_matches, "descriptor matches to try PnP");
     v.Field("max_hamming", &max_hamming, "descriptor distance of a match, at most [bits]");
@@ -58,6 +60,7 @@ struct LoopVerifyOptions {
     v.Field("depth_tolerance", &depth_tolerance, "measured vs predicted depth of an inlier, relative");
     v.Field("min_depth_agreement", &min_depth_agreement, "share of inliers with a depth that must agree");
     v.Field("max_tilt_deg", &max_tilt_deg, "gravity-aligned maps: largest tilt change of the loop pose [deg]");
+    v.Field("min_point_observations", &min_point_observations, "map points seen by fewer keyframes are not matched");
   }
   // Throws InputError naming the first bad option (prefixed with `prefix`).
   void Check(const std::string& prefix = "verify.") const;

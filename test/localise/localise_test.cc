@@ -108,8 +108,8 @@ TEST_F(Revisit, LocalisesEveryFrameOfAnotherPathInTheMapsFrame) {
   EXPECT_EQ(s.lost, 0);
   EXPECT_GE(s.first_localised_s, 0.0);
   EXPECT_LE(s.first_localised_s, 1.0);
-  // The map's own error (~1 mm) plus the localisation's: measured 0.0016 m.
-  EXPECT_LT(l.ate_m, 0.006);
+  // The map's own error (~1 mm) plus the localisation's: measured 0.0012 m.
+  EXPECT_LT(l.ate_m, 0.004);
   for (const LocalisedFrame& f : l.result.frames)
     if (f.status == LocaliseStatus::kLocalised) EXPECT_GE(f.inliers, 30);
 }
@@ -147,7 +147,7 @@ TEST_F(Revisit, OdometryCarriesFramesTheMapCannotPlaceAndIsReattached) {
   EXPECT_EQ(odo.result.spans[0].last_index, 49);
   EXPECT_TRUE(odo.result.spans[0].reattached);
   EXPECT_LT(odo.result.spans[0].correction_m, 0.05);
-  EXPECT_LT(odo.ate_m, 0.006);
+  EXPECT_LT(odo.ate_m, 0.004);  // measured 0.0012 m
 }
 
 TEST_F(Revisit, AnotherPlaceIsNotLocalised) {
@@ -195,6 +195,10 @@ TEST(Localise, AnotherCameraIsNamedInAWarning) {
   ASSERT_EQ(w.size(), 1u);
   EXPECT_NE(w[0].find("517.30"), std::string::npos) << w[0];
   EXPECT_NE(w[0].find("400.00"), std::string::npos) << w[0];
+  // A stereo map's rectified pinhole camera: compared by image size only.
+  EXPECT_TRUE(CompareCameras(other, *same, /*map_rectified=*/true).empty());
+  other.width = 320;
+  EXPECT_EQ(CompareCameras(other, *same, true).size(), 1u);
 }
 
 TEST(Localise, OptionsAreChecked) {
