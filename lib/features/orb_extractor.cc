@@ -437,4 +437,28 @@ FeatureSet OrbExtractor::Extract(const cv::Mat& image) const {
   return out;
 }
 
+FeatureSet OrbExtractor::Describe(const cv::Mat& image, const std::vector<cv::Point2f>& points) const {
+  FeatureSet out;
+  const cv::Mat gray = ToGray(image);
+  if (gray.empty()) return out;
+  const int border = std::max(kHalfPatchSize + 1, options_.edge_threshold_px);
+  std::vector<cv::KeyPoint> kps;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const cv::Point2f& p = points[i];
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || cvRound(p.x) < border || cvRound(p.y) < border ||
+        cvRound(p.x) >= gray.cols - border || cvRound(p.y) >= gray.rows - border)
+      continue;
+    cv::KeyPoint k(p, static_cast<float>(kPatchSize), IcAngle(gray, p, umax_), 0.f, 0, static_cast<int>(i));
+    kps.push_back(k);
+  }
+  if (kps.empty()) return out;
+  cv::Ptr<cv::ORB> orb =
+      cv::ORB::create(options_.num_features, static_cast<float>(options_.scale_factor), options_.num_levels,
+                      options_.edge_threshold_px, 0, 2, cv::ORB::HARRIS_SCORE, kPatchSize,
+                      options_.initial_fast_threshold);
+  orb->compute(gray, kps, out.descriptors);
+  out.keypoints = std::move(kps);
+  return out;
+}
+
 }  // namespace inspectmap

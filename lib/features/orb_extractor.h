@@ -71,6 +71,12 @@ class OrbExtractor {
   // featureless image gives an empty set.
   FeatureSet Extract(const cv::Mat& image) const;
 
+  // ORB descriptors at given level-0 positions (e.g. another front end's FAST corners):
+  // each keeps its position, gets the intensity-centroid angle and octave 0, and is
+  // described as Extract describes its level-0 keypoints. Keypoints whose patch leaves
+  // the image are dropped; class_id holds each kept one's index in `points`.
+  FeatureSet Describe(const cv::Mat& image, const std::vector<cv::Point2f>& points) const;
+
   // Detection, distribution and orientation only (no descriptors).
   std::vector<cv::KeyPoint> Detect(const cv::Mat& image) const;
 

@@ -130,42 +130,38 @@ LoadedMap LoadMapForMatching(const Map& map, const std::vector<std::filesystem::
         throw InputError(file.string(), 0,
                          fmt::format("keyframe image is {}x{}, the map camera {}x{}", image.cols, image.rows,
                                      cam->width, cam->height));
+      // ORB detections for the bag of words, then the map's own keypoints described
+      // where they are (they keep their measurement and point); a linked keypoint too
+      // close to the border for a descriptor takes its point's.
       const FeatureSet fs = orb->Extract(image);
+      std::vector<cv::Point2f> linked_pts;
+      std::vector<const MapKeypoint*> linked;
+      for (const MapKeypoint& k : kps)
+        if (k.point_id >= 0) linked_pts.emplace_back(k.u, k.v), linked.push_back(&k);
+      const FeatureSet own = orb->Describe(image, linked_pts);
       std::vector<MapKeypoint> merged;
-      merged.reserve(fs.keypoints.size() + kps.size());
+      merged.reserve(fs.keypoints.size() + linked.size());
       for (const cv::KeyPoint& k : fs.keypoints) {
         MapKeypoint m;
         m.u = k.pt.x, m.v = k.pt.y, m.octave = k.octave;
         merged.push_back(m);
       }
+      std::vector<char> described(linked.size(), 0);
+      for (const cv::KeyPoint& k : own.keypoints) {
+        described[static_cast<size_t>(k.class_id)] = 1;
+        merged.push_back(*linked[static_cast<size_t>(k.class_id)]);
+      }
       bow_n = static_cast<int>(merged.size());
-      std::vector<char> taken(merged.size(), 0);
       std::vector<place::Descriptor> extra;
-      slam::KeypointCells cells;
-      cells.Build(fs.keypoints, cam->width, cam->height);
-      for (const MapKeypoint& old : kps) {
-        if (old.point_id < 0) continue;
-        int best = -1;
-        double best_d2 = 9.0;
-        cells.Query(old.u, old.v, 3.0, [&](int i) {
-          if (taken[static_cast<size_t>(i)]) return;
-          const double du = fs.keypoints[static_cast<size_t>(i)].pt.x - old.u;
-          const double dv = fs.keypoints[static_cast<size_t>(i)].pt.y - old.v;
-          const double d2 = du * du + dv * dv;
-          if (d2 < best_d2 || (d2 == best_d2 && best >= 0 && i < best)) best_d2 = d2, best = i;
-        });
-        if (best >= 0) {
-          // The ORB keypoint lends its descriptor; the measurement stays the map's.
-          taken[static_cast<size_t>(best)] = 1;
-          merged[static_cast<size_t>(best)] = old;
-        } else {
-          merged.push_back(old);
-          const auto it = points.find(old.point_id);
-          extra.push_back(it != points.end() ? it->second->descriptor : place::Descriptor{});
-        }
+      for (size_t i = 0; i < linked.size(); ++i) {
+        if (described[i]) continue;
+        merged.push_back(*linked[i]);
+        const auto it = points.find(linked[i]->point_id);
+        extra.push_back(it != points.end() ? it->second->descriptor : place::Descriptor{});
       }
       desc.create(static_cast<int>(merged.size()), 32, CV_8U);
       for (int r = 0; r < fs.descriptors.rows; ++r) std::memcpy(desc.ptr(r), fs.descriptors.ptr(r), 32);
+      for (int r = 0; r < own.descriptors.rows; ++r) std::memcpy(desc.ptr(fs.descriptors.rows + r), own.descriptors.ptr(r), 32);
       for (size_t e = 0; e < extra.size(); ++e) std::memcpy(desc.ptr(bow_n + static_cast<int>(e)), extra[e].data(), 32);
       kps = std::move(merged);
     }

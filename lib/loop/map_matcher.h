@@ -89,8 +89,8 @@ struct LoadedMap {
 
 // Loads `map` (one camera). Keyframes without descriptors get ORB from their images,
 // which resolve as the exports' paths do (export/map_cloud.h ResolveMapPath: the map's
-// image_root and dataset, then `image_roots`); each map observation takes the descriptor
-// of the nearest ORB keypoint within 3 px and keeps its own measurement. Throws
+// image_root and dataset, then `image_roots`): detections for the bag of words, and each
+// map observation described at its own keypoint (OrbExtractor::Describe). Throws
 // InputError for a map without keyframes or with several cameras, or images that
 // cannot be read when needed. Events go to `log`.
 LoadedMap LoadMapForMatching(const Map& map, const std::vector<std::filesystem::path>& image_roots,

@@ -11,8 +11,8 @@
 // Steps (ORB-SLAM's loop closing, Mur-Artal and Tardos 2017, adapted to a finished map):
 //  1. Bag of words per keyframe (place/vocabulary.h) from its ORB descriptors: those the
 //     map stores (the keyframe core) or, for maps without them (the VIO's FAST tracks),
-//     ORB extracted from the keyframe image, its map points attached to the nearest
-//     ORB keypoint.
+//     ORB extracted from the keyframe image, its map points described at their own
+//     keypoints (loop/map_matcher.h LoadMapForMatching).
 //  2. Candidates: earlier keyframes at least min_gap_s older and not covisible whose
 //     score reaches the lowest score of the query's covisible keyframes (the
 //     normalisation that makes the score independent of the scene's texture), grouped

@@ -1,0 +1,115 @@
+#!/usr/bin/env bash
+# Localisation in saved maps (issue 19, docs/localise.md) on simulated revisits whose
+# ground truths share the mapping run's world frame, plus the real TUM fr1/xyz slice:
+#   desk      office desk mapped by RGB-D (configs/sim/office_desk_handheld.yaml), the
+#             revisit (office_desk_revisit.yaml: another path, darker, objects moved)
+#   corridor  the 212 s corridor mapped by RGB-D and by wheel-RGB-D, the revisit
+#             (corridor_robot_revisit.yaml: starts 4 m in, 0.35 m left, dimmer)
+#   vicon     the real EuRoC V1_01 motion replayed, 0-30 s mapped by stereo, 30-60 s
+#             (another part of the real flight, darker, seed 2) localised with stereo,
+#             mono, VIO odometry and without odometry
+#   tum       fr1/xyz: frames 1-16 mapped, all 32 RGB-D pairs localised (real images)
+# Each localised run is evaluated with the ONE alignment fitted to its mapping run
+# (eval --alignment-from): se3, posyaw for the ground robot (its straight path leaves
+# the roll of an se3 fit free). Heavy (~10 min: the corridor renders 3158 + 1298 frames);
+# not part of the tests.
+#   scripts/localise_bench.sh OUT_DIR      -> OUT_DIR/results.md, results.csv
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+bin="${INSPECTMAP_BIN:-$here/build/tools/inspectmap}"
+data="${INSPECTMAP_SHARED_DATA:-$here/../shared/data}"
+out="${1:?usage: scripts/localise_bench.sh OUT_DIR}"
+mkdir -p "$out"
+out="$(cd "$out" && pwd)"
+sim="$here/configs/sim"
+
+simulate() {  # name scenario [args]
+  local name=$1 scenario=$2
+  shift 2
+  [ -f "$out/$name/.done" ] && return 0
+  "$bin" simulate --scenario "$scenario" --out "$out/$name" --force "$@" > "$out/$name.sim.log"
+  touch "$out/$name/.done"
+}
+gt_of() {  # simulated run -> its ground truth file
+  if [ -f "$1/groundtruth.txt" ]; then echo "$1/groundtruth.txt"; else echo "$1/mav0/state_groundtruth_estimate0/data.csv"; fi
+}
+echo "scenario,map,odometry,frames,localised,odometry_frames,lost,localised_pct,first_s,ate_m,map_ate_m,odometry_ate_m,ms_read,ms_orb,ms_localise,ms_tracker" \
+  > "$out/results.csv"
+row() {  # scenario map_run odometry_system dataset gt alignment
+  local scenario=$1 map_run=$2 system=$3 ds=$4 gt=$5 align=$6
+  local name="loc_${scenario}_${system}"
+  "$bin" localise --map "$out/$map_run" --dataset "$ds" --out "$out/$name" --system "$system" --quiet --force \
+    > "$out/$name.log" 2>&1 || true
+  "$bin" eval --no-plots --ref "$gt" --est "$out/$name/trajectory.txt" --alignment-from "$out/$map_run/eval/metrics.json" \
+    --out "$out/$name/eval" > /dev/null 2>&1 || true
+  local odo_ate=""
+  if [ -f "$out/$name/odometry/trajectory.txt" ]; then
+    local oa=se3
+    [ "$system" = mono ] && oa=sim3
+    [ "$align" = posyaw ] && [ "$system" != mono ] && oa=posyaw
+    "$bin" eval --no-plots --ref "$gt" --est "$out/$name/odometry/trajectory.txt" --align "$oa" --out "$out/$name/eval_odometry" \
+      > /dev/null 2>&1 || true
+  fi
+  /usr/bin/python3 - "$out" "$scenario" "$map_run" "$system" "$name" >> "$out/results.csv" <<'PY'
+import json, os, sys
+out, scenario, map_run, system, name = sys.argv[1:]
+def load(p):
+    try:
+        return json.load(open(p))
+    except Exception:
+        return {}
+s = load(f"{out}/{name}/summary.json").get("localise", {})
+ate = load(f"{out}/{name}/eval/metrics.json").get("ate", {}).get("translation_m", {}).get("rmse", "")
+mate = load(f"{out}/{map_run}/eval/metrics.json").get("ate", {}).get("translation_m", {}).get("rmse", "")
+oate = load(f"{out}/{name}/eval_odometry/metrics.json").get("ate", {}).get("translation_m", {}).get("rmse", "")
+ms = s.get("ms_per_frame", {})
+tr = load(f"{out}/{map_run}/summary.json").get("ms_per_frame", {}).get("total_mean", "")
+f = lambda x, d=4: f"{x:.{d}f}" if isinstance(x, float) else str(x)
+print(",".join([scenario, map_run, system, f(s.get("frames", "")), f(s.get("localised", "")), f(s.get("odometry", "")),
+                f(s.get("lost", "")), f(100 * s.get("localised_ratio", 0), 1), f(s.get("first_localised_s", ""), 2),
+                f(ate), f(mate), f(oate), f(ms.get("read_mean", ""), 1), f(ms.get("features_mean", ""), 1),
+                f(ms.get("localise_mean", ""), 1), f(tr, 1)]))
+PY
+}
+
+# Desk.
+simulate desk_map "$sim/office_desk_handheld.yaml"
+simulate desk_revisit "$sim/office_desk_revisit.yaml"
+"$bin" track --dataset "$out/desk_map" --out "$out/desk_rgbd" --system rgbd --quiet --force > "$out/desk_rgbd.log" 2>&1
+"$bin" eval --no-plots --ref "$(gt_of "$out/desk_map")" --est "$out/desk_rgbd/trajectory.txt" --align se3 --out "$out/desk_rgbd/eval" > /dev/null
+for s in rgbd none; do row desk desk_rgbd $s "$out/desk_revisit" "$(gt_of "$out/desk_revisit")" se3; done
+# Corridor.
+simulate corridor_map "$sim/corridor_robot.yaml"
+simulate corridor_revisit "$sim/corridor_robot_revisit.yaml"
+for m in rgbd wheel-rgbd; do
+  "$bin" track --dataset "$out/corridor_map" --out "$out/corridor_$m" --system $m --quiet --force > "$out/corridor_$m.log" 2>&1
+  "$bin" eval --no-plots --ref "$(gt_of "$out/corridor_map")" --est "$out/corridor_$m/trajectory.txt" --align posyaw \
+    --out "$out/corridor_$m/eval" > /dev/null
+  row corridor corridor_$m $m "$out/corridor_revisit" "$(gt_of "$out/corridor_revisit")" posyaw
+done
+# Vicon room, real V1_01 motion.
+simulate vicon_map "$sim/vicon_room_replay.yaml"
+simulate vicon_revisit "$sim/vicon_room_replay.yaml" --seed 2 --set trajectory.replay_start_s=30 \
+  --set render.brightness=0.85 --set render.exposure_amplitude=0.3
+"$bin" track --dataset "$out/vicon_map" --out "$out/vicon_stereo" --system stereo --quiet --force > "$out/vicon_stereo.log" 2>&1
+"$bin" eval --no-plots --ref "$(gt_of "$out/vicon_map")" --est "$out/vicon_stereo/trajectory.txt" --align se3 --out "$out/vicon_stereo/eval" > /dev/null
+for s in stereo mono vio none; do row vicon vicon_stereo $s "$out/vicon_revisit" "$(gt_of "$out/vicon_revisit")" se3; done
+# Real: TUM fr1/xyz, the first 16 frames mapped.
+tum="$data/tum/rgbd_dataset_freiburg1_xyz"
+if [ -d "$tum" ]; then
+  "$bin" track --dataset "$tum" --out "$out/tum_xyz16" --system rgbd --max-frames 16 --quiet --force > "$out/tum_xyz16.log" 2>&1
+  "$bin" eval --no-plots --ref "$tum/groundtruth.txt" --est "$out/tum_xyz16/trajectory.txt" --align se3 --out "$out/tum_xyz16/eval" > /dev/null
+  row tum tum_xyz16 rgbd "$tum" "$tum/groundtruth.txt" se3
+fi
+
+/usr/bin/python3 - "$out" > "$out/results.md" <<'PY'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1] + "/results.csv")))
+print("| scenario | map | odometry | frames | localised | by odometry | lost | localised % | first [s] | ATE [m] | map's ATE [m] | odometry alone [m] | ms read / ORB / localise | tracker ms |")
+print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+for r in rows:
+    print(f"| {r['scenario']} | {r['map']} | {r['odometry']} | {r['frames']} | {r['localised']} | {r['odometry_frames']} | {r['lost']} | "
+          f"{r['localised_pct']} | {r['first_s']} | {r['ate_m']} | {r['map_ate_m']} | {r['odometry_ate_m']} | "
+          f"{r['ms_read']} / {r['ms_orb']} / {r['ms_localise']} | {r['ms_tracker']} |")
+PY
+cat "$out/results.md"
