@@ -20,7 +20,7 @@ target_link_libraries(inspectmap PRIVATE inspectmap::pipeline)
 target_compile_definitions(inspectmap PRIVATE INSPECTMAP_VERSION="${PROJECT_VERSION}")
 # `inspectmap refine` (loop closure + global BA) and `inspectmap vocab` (lib/loop, lib/place,
 # docs/loop.md).
-target_sources(inspectmap PRIVATE refine_command.cc)
+target_sources(inspectmap PRIVATE refine_command.cc merge_command.cc)
 target_link_libraries(inspectmap PRIVATE inspectmap::loop inspectmap::place nlohmann_json::nlohmann_json fmt::fmt)
 # `inspectmap localise`: a new run localised in a saved map (lib/localise, docs/localise.md).
 target_sources(inspectmap PRIVATE localise_command.cc)

@@ -28,6 +28,8 @@ const std::vector<Command>& Commands() {
        &RunVocab},
       {"localise", "localise a new run in a saved map (map frame, status per frame, odometry spans)",
        &RunLocalise},
+      {"merge", "merge the maps of several runs of one site into one map (alignment, fusion, global BA)",
+       &RunMerge},
       {"export", "map exports: PLY, PCD, COLMAP, OctoMap, occupancy grid, GeoJSON/KML",
        &RunExport},
       {"baseline", "peer systems on the same frames: `baseline opencv-rgbd` (OpenCV RGB-D odometry)",

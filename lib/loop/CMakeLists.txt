@@ -2,6 +2,6 @@
 # geometric verification, landmark fusion, the pose graph and the global BA over a run's
 # map (docs/loop.md).
 inspectmap_module(loop
-  SOURCES map_matcher.cc refine.cc colmap_bridge.cc
+  SOURCES map_matcher.cc refine.cc merge.cc colmap_bridge.cc
   PUBLIC_DEPS inspectmap::map inspectmap::io inspectmap::place inspectmap::slam inspectmap::sensors
   PRIVATE_DEPS inspectmap::export inspectmap::slam inspectmap::features inspectmap::sensors opencv_calib3d opencv_core fmt::fmt)

@@ -498,4 +498,68 @@ int64_t PoseMatcher::BestKeyframe(const std::vector<PointMatch>& matches) const 
   return best;
 }
 
+
+double MeanReprojectionError(const LoadedMap& w) {
+  double sum = 0;
+  int n = 0;
+  for (const auto& [id, lm] : w.wm.landmarks)
+    for (const auto& [kf_id, kp] : lm.observations) {
+      const slam::Keyframe& kf = w.wm.keyframes.at(kf_id);
+      Eigen::Vector2d uv;
+      if (!w.camera->Project(kf.T_wc.inverse() * lm.p_w, &uv)) continue;
+      const cv::Point2f& pt = kf.keypoints[static_cast<size_t>(kp)].pt;
+      sum += (uv - Eigen::Vector2d(pt.x, pt.y)).norm();
+      ++n;
+    }
+  return n ? sum / n : 0.0;
+}
+
+Map ToExchangeMap(const LoadedMap& w, const Map& original) {
+  Map out = original;
+  out.points.clear();
+  for (MapKeyframe& mk : out.keyframes) {
+    const slam::Keyframe& kf = w.wm.keyframes.at(mk.id);
+    mk.T_world_cam = kf.T_wc;
+    std::vector<MapKeypoint> kps(kf.keypoints.size());
+    for (size_t i = 0; i < kps.size(); ++i) {
+      kps[i].u = kf.keypoints[i].pt.x;
+      kps[i].v = kf.keypoints[i].pt.y;
+      kps[i].depth_m = kf.depth[i];
+      kps[i].octave = kf.keypoints[i].octave;
+      kps[i].point_id = kf.point_ids[i];
+    }
+    mk.keypoints = std::move(kps);
+    mk.descriptors.resize(static_cast<size_t>(kf.descriptors.rows));
+    for (int r = 0; r < kf.descriptors.rows; ++r) std::memcpy(mk.descriptors[static_cast<size_t>(r)].data(), kf.descriptors.ptr(r), 32);
+  }
+  for (const auto& [id, lm] : w.wm.landmarks) {
+    MapPoint p;
+    p.id = id;
+    p.position = lm.p_w;
+    p.rgb = lm.rgb;
+    p.descriptor = lm.descriptor;
+    double sum = 0;
+    int n = 0;
+    for (const auto& [kf_id, kp] : lm.observations) {
+      p.observations.push_back({kf_id, kp});
+      const slam::Keyframe& kf = w.wm.keyframes.at(kf_id);
+      Eigen::Vector2d uv;
+      if (w.camera->Project(kf.T_wc.inverse() * lm.p_w, &uv)) {
+        const cv::Point2f& pt = kf.keypoints[static_cast<size_t>(kp)].pt;
+        sum += (uv - Eigen::Vector2d(pt.x, pt.y)).norm();
+        ++n;
+      }
+    }
+    p.error_px = n ? sum / n : 0;
+    out.points.push_back(std::move(p));
+  }
+  // Keypoints whose point left: unlinked (Validate needs the links to agree).
+  std::set<int64_t> kept;
+  for (const MapPoint& p : out.points) kept.insert(p.id);
+  for (MapKeyframe& mk : out.keyframes)
+    for (MapKeypoint& k : mk.keypoints)
+      if (k.point_id >= 0 && !kept.count(k.point_id)) k.point_id = -1;
+  return out;
+}
+
 }  // namespace inspectmap

@@ -159,6 +159,15 @@ class PoseMatcher {
   int covisibility_min_;
 };
 
+// Mean reprojection error of every observation of `w` [px] (behind-camera ones skipped).
+double MeanReprojectionError(const LoadedMap& w);
+
+// `w` back in the exchange format: `original`'s keyframes (those `w` was loaded from)
+// with w's poses, keypoints (replaced where ORB was extracted), descriptors and links,
+// and w's points with their mean reprojection errors; cameras, metadata, paths and
+// constraints from `original`. Keypoints whose point is gone are unlinked.
+Map ToExchangeMap(const LoadedMap& w, const Map& original);
+
 // Fills a query's normalised coordinates (undistorted x/z, y/z) from its keypoints with
 // `camera`'s model, and empty depths / point links where absent.
 void PrepareQuery(const CameraModel& camera, slam::Keyframe* q);

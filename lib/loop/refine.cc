@@ -56,32 +56,6 @@ double MsSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-// The slam core's defaults for the system that made the map (the BA weighs
-// observations as the tracker did).
-SlamOptions SlamOptionsOfSystem(const std::string& system) {
-  const bool wheels = IsWheelSystem(system);
-  const std::string base = wheels ? system.substr(6) : system;
-  if (base == "rgbd") return DefaultSlamOptions(DepthSource::kDepthImage, wheels);
-  if (base == "stereo") return DefaultSlamOptions(DepthSource::kStereo, wheels);
-  return DefaultSlamOptions(DepthSource::kMono, wheels);
-}
-
-// Mean reprojection error of every observation [px] (behind-camera ones skipped).
-double MeanReprojectionError(const LoadedMap& w) {
-  double sum = 0;
-  int n = 0;
-  for (const auto& [id, lm] : w.wm.landmarks)
-    for (const auto& [kf_id, kp] : lm.observations) {
-      const slam::Keyframe& kf = w.wm.keyframes.at(kf_id);
-      Eigen::Vector2d uv;
-      if (!w.camera->Project(kf.T_wc.inverse() * lm.p_w, &uv)) continue;
-      const cv::Point2f& pt = kf.keypoints[static_cast<size_t>(kp)].pt;
-      sum += (uv - Eigen::Vector2d(pt.x, pt.y)).norm();
-      ++n;
-    }
-  return n ? sum / n : 0.0;
-}
-
 struct Verified {
   LoopRecord record;
   std::vector<PointMatch> inliers;
@@ -413,52 +387,7 @@ RefineResult RefineMap(const Map& map, const RefineOptions& options,
   }
   st.ms_ba = MsSince(t0);
 
-  // The refined map: the input's keyframes (keypoints replaced where ORB was extracted)
-  // with the new poses and links, and the points that remain.
-  out.map = map;
-  out.map.points.clear();
-  for (MapKeyframe& mk : out.map.keyframes) {
-    const slam::Keyframe& kf = w.wm.keyframes.at(mk.id);
-    mk.T_world_cam = kf.T_wc;
-    std::vector<MapKeypoint> kps(kf.keypoints.size());
-    for (size_t i = 0; i < kps.size(); ++i) {
-      kps[i].u = kf.keypoints[i].pt.x;
-      kps[i].v = kf.keypoints[i].pt.y;
-      kps[i].depth_m = kf.depth[i];
-      kps[i].octave = kf.keypoints[i].octave;
-      kps[i].point_id = kf.point_ids[i];
-    }
-    mk.keypoints = std::move(kps);
-    mk.descriptors.resize(static_cast<size_t>(kf.descriptors.rows));
-    for (int r = 0; r < kf.descriptors.rows; ++r) std::memcpy(mk.descriptors[static_cast<size_t>(r)].data(), kf.descriptors.ptr(r), 32);
-  }
-  for (const auto& [id, lm] : w.wm.landmarks) {
-    MapPoint p;
-    p.id = id;
-    p.position = lm.p_w;
-    p.rgb = lm.rgb;
-    p.descriptor = lm.descriptor;
-    double sum = 0;
-    int n = 0;
-    for (const auto& [kf_id, kp] : lm.observations) {
-      p.observations.push_back({kf_id, kp});
-      const slam::Keyframe& kf = w.wm.keyframes.at(kf_id);
-      Eigen::Vector2d uv;
-      if (w.camera->Project(kf.T_wc.inverse() * lm.p_w, &uv)) {
-        const cv::Point2f& pt = kf.keypoints[static_cast<size_t>(kp)].pt;
-        sum += (uv - Eigen::Vector2d(pt.x, pt.y)).norm();
-        ++n;
-      }
-    }
-    p.error_px = n ? sum / n : 0;
-    out.map.points.push_back(std::move(p));
-  }
-  // Keypoints whose point left: unlinked (Validate needs the links to agree).
-  std::set<int64_t> kept;
-  for (const MapPoint& p : out.map.points) kept.insert(p.id);
-  for (MapKeyframe& mk : out.map.keyframes)
-    for (MapKeypoint& k : mk.keypoints)
-      if (k.point_id >= 0 && !kept.count(k.point_id)) k.point_id = -1;
+  out.map = ToExchangeMap(w, map);
   out.map.Validate();
   st.points_after = static_cast<int>(out.map.points.size());
   if (st.ba_backend == "ceres")

@@ -26,6 +26,14 @@ namespace inspectmap {
 
 bool IsWheelSystem(const std::string& system) { return system.rfind("wheel-", 0) == 0; }
 
+SlamOptions SlamOptionsOfSystem(const std::string& system) {
+  const bool wheels = IsWheelSystem(system);
+  const std::string base = wheels ? system.substr(6) : system;
+  if (base == "rgbd") return DefaultSlamOptions(DepthSource::kDepthImage, wheels);
+  if (base == "stereo") return DefaultSlamOptions(DepthSource::kStereo, wheels);
+  return DefaultSlamOptions(DepthSource::kMono, wheels);
+}
+
 void SlamRunOptions::Check() const {
   const std::string camera = IsWheelSystem(system) ? system.substr(6) : system;
   CheckOption((camera == "auto" && !IsWheelSystem(system)) || camera == "rgbd" || camera == "stereo" ||

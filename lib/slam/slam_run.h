@@ -49,6 +49,11 @@ struct SlamRunOptions {
 // True for the visual-wheel systems ("wheel-rgbd", "wheel-stereo", "wheel-mono").
 bool IsWheelSystem(const std::string& system);
 
+// The tracker defaults of the system a map's metadata names ("rgbd", "stereo", "mono",
+// "wheel-*"; anything else, e.g. "vio" or "", the monocular ones): a later BA weighs
+// the map's observations as the tracker did.
+SlamOptions SlamOptionsOfSystem(const std::string& system);
+
 // The camera system `requested` ("auto", "rgbd", "stereo", "mono"; a "wheel-" prefix is
 // ignored here) resolves to for `dataset`:
 // auto -> rgbd with a depth stream, else stereo with two calibrated cameras whose

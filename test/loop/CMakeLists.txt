@@ -10,3 +10,10 @@ inspectmap_benchmark(loop refine SOURCES refine_benchmark.cc DEPS inspectmap::lo
 if(TARGET bench_loop_refine)
   target_include_directories(bench_loop_refine PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 endif()
+# inspectmap merge: two simulated desk runs merged, another place left out, the CLI.
+inspectmap_test(loop merge SOURCES merge_test.cc
+                DEPS inspectmap::loop inspectmap::slam inspectmap::sim inspectmap::eval inspectmap_test_support)
+target_compile_definitions(test_loop_merge PRIVATE INSPECTMAP_BINARY="$<TARGET_FILE:inspectmap>"
+                           INSPECTMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_include_directories(test_loop_merge PRIVATE ${PROJECT_SOURCE_DIR}/test/tools)
+add_dependencies(test_loop_merge inspectmap)
