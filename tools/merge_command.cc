@@ -108,8 +108,9 @@ int RunMerge(int argc, char** argv) {
     std::string route;
     if (r.merged && trajectories[i]) {
       route = fmt::format("routes/{}.txt", i);
-      WriteTrajectory(tmp / route, MoveTrajectory(*trajectories[i], r.map_from_run), TrajectoryFormat::kTum);
-      if (i == 0) WriteTrajectory(tmp / "trajectory.txt", *trajectories[i], TrajectoryFormat::kTum);
+      const Trajectory moved = MergedRoute(*trajectories[i], r, result.map);
+      WriteTrajectory(tmp / route, moved, TrajectoryFormat::kTum);
+      if (i == 0) WriteTrajectory(tmp / "trajectory.txt", moved, TrajectoryFormat::kTum);
     }
     j["merge"]["runs"].push_back({{"name", r.name}, {"keyframes", r.keyframes}, {"localised", r.localised},
                                   {"agreeing", r.agreeing}, {"merged", r.merged}, {"reason", r.reason},

@@ -11,6 +11,7 @@
 #include <Eigen/SVD>
 
 #include "geometry/align.h"
+#include "loop/refine.h"
 #include "slam/local_ba.h"
 #include "slam/observation.h"
 #include "slam/slam_run.h"
@@ -68,6 +69,27 @@ Trajectory MoveTrajectory(const Trajectory& trajectory, const Sim3& S) {
   return out;
 }
 
+Trajectory MergedRoute(const Trajectory& trajectory, const MergeRunReport& run, const Map& merged) {
+  return CorrectTrajectory(MoveTrajectory(trajectory, run.map_from_run), run.moved, merged);
+}
+
+namespace {
+
+// Keyframe ids, stamps and poses (what CorrectTrajectory reads).
+Map PosesOnly(const std::vector<MapKeyframe>& keyframes, size_t first) {
+  Map m;
+  for (size_t i = first; i < keyframes.size(); ++i) {
+    MapKeyframe k;
+    k.id = keyframes[i].id;
+    k.t_ns = keyframes[i].t_ns;
+    k.T_world_cam = keyframes[i].T_world_cam;
+    m.keyframes.push_back(k);
+  }
+  return m;
+}
+
+}  // namespace
+
 MergeResult MergeMaps(const std::vector<Map>& maps, const std::vector<std::string>& names,
                       const std::vector<std::vector<std::filesystem::path>>& image_roots, const MergeOptions& o) {
   o.Check();
@@ -86,6 +108,7 @@ MergeResult MergeMaps(const std::vector<Map>& maps, const std::vector<std::strin
   first.name = names.front();
   first.keyframes = static_cast<int>(merged.keyframes.size());
   first.merged = true;
+  first.moved = PosesOnly(merged.keyframes, 0);
   out.runs.push_back(first);
   std::vector<std::pair<int64_t, int64_t>> fuse;  // (map point kept, moved run point)
   std::vector<size_t> fuse_run;                   // run of each pair
@@ -213,6 +236,7 @@ MergeResult MergeMaps(const std::vector<Map>& maps, const std::vector<std::strin
     for (const MapPoint& p : merged.points) max_pt = std::max(max_pt, p.id);
     rep.keyframe_id_offset = max_kf + 1;
     rep.point_id_offset = max_pt + 1;
+    const size_t first_new = merged.keyframes.size();
     for (MapKeyframe k : B.keyframes) {
       k.id += rep.keyframe_id_offset;
       k.camera_id = camera.id;
@@ -227,6 +251,7 @@ MergeResult MergeMaps(const std::vector<Map>& maps, const std::vector<std::strin
       }
       merged.keyframes.push_back(std::move(k));
     }
+    rep.moved = PosesOnly(merged.keyframes, first_new);
     for (MapPoint p : B.points) {
       p.id += rep.point_id_offset;
       p.position = S * p.position;

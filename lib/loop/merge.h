@@ -3,7 +3,7 @@
 // then loop/map_matcher.h's verification), the run's alignment (SE(3), or Sim(3) when a
 // monocular map is involved) fitted by RANSAC over the keyframes that localised, the run
 // moved into the first run's frame and appended, the points seen by both runs fused, and
-// one global BA over the union (slam/local_ba.h).
+// optionally one global BA over the union (slam/local_ba.h).
 #pragma once
 
 #include <filesystem>
@@ -30,7 +30,11 @@ struct MergeOptions {
   int min_agreeing_keyframes = 4;  // localised keyframes that agree with the alignment [-]
   double agree_m = 0.10;           // a keyframe agrees within this distance [m]
   int ransac_iterations = 200;     // [-]
-  int ba_iterations = 20;          // global BA over the union (0: none) [-]
+  // Global BA over the union (0: none) [-]. Off by default: it holds reprojection and
+  // depth only, without the wheel, stereo-disparity and IMU terms of the runs' own
+  // trackers, and bent the maps it was tried on (corridor wheel-RGB-D runs 0.029 ->
+  // 0.058 m at 20 iterations, vicon stereo 0.0069 -> 0.010 m at 5; docs/localise.md).
+  int ba_iterations = 0;
   int ba_threads = 1;              // [-]
   double max_error_growth = 1.5;   // BA refused if the mean reprojection error grows beyond [x]
   void Visit(OptionVisitor& v) {
@@ -61,6 +65,9 @@ struct MergeRunReport {
   Sim3 map_from_run;   // the run's world into the merged map's (the first run's) world
   int64_t keyframe_id_offset = 0, point_id_offset = 0;
   int fused = 0;       // its points fused with the map's
+  // Its keyframes (id, stamp, pose) in the merged frame before the global BA: with the
+  // merged map, CorrectTrajectory (loop/refine.h) moves the run's route with the BA.
+  Map moved;
 };
 
 struct MergeResult {
@@ -79,7 +86,10 @@ struct MergeResult {
 MergeResult MergeMaps(const std::vector<Map>& maps, const std::vector<std::string>& names,
                       const std::vector<std::vector<std::filesystem::path>>& image_roots, const MergeOptions& options);
 
-// A trajectory of run `report` moved into the merged frame.
+// A trajectory of a run moved into the merged frame by its alignment.
 Trajectory MoveTrajectory(const Trajectory& trajectory, const Sim3& map_from_run);
+// The same, then corrected with the global BA's keyframe corrections: the run's route
+// in the merged map.
+Trajectory MergedRoute(const Trajectory& trajectory, const MergeRunReport& run, const Map& merged);
 
 }  // namespace inspectmap

@@ -58,8 +58,14 @@ TEST_F(TwoRuns, MergesTheSecondRunIntoTheFirstsFrame) {
   EXPECT_GT(r.runs[1].fused, 100);
   EXPECT_EQ(r.map.keyframes.size(), a.keyframes.size() + b.keyframes.size());
   EXPECT_LT(r.map.points.size(), a.points.size() + b.points.size());
-  EXPECT_LE(r.error_after_px, r.error_before_px + 1e-9);
+  EXPECT_DOUBLE_EQ(r.error_after_px, r.error_before_px);  // no BA by default
   EXPECT_NO_THROW(r.map.Validate());
+  // With the optional global BA the fused map's reprojection error drops.
+  MergeOptions with_ba;
+  with_ba.ba_iterations = 5;
+  const MergeResult ba = MergeMaps({a, b}, {"a", "b"}, {{}, {}}, with_ba);
+  EXPECT_LT(ba.error_after_px, ba.error_before_px);
+  EXPECT_GT(ba.ba_observations, 1000);
   // Run b's route in the merged frame against its truth, with run a's alignment to the
   // world: as good as run a's own (~1 mm).
   EvalOptions se3;
@@ -70,7 +76,7 @@ TEST_F(TwoRuns, MergesTheSecondRunIntoTheFirstsFrame) {
   const Eigen::Quaterniond q = world_from_map.quaternion();
   const Eigen::Vector3d t = world_from_map.translation();
   fixed.fixed_alignment = {t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()};
-  const double ate = Evaluate(Truth("b"), MoveTrajectory(TrackOf("b"), r.runs[1].map_from_run), fixed).ate_trans_m.rmse;
+  const double ate = Evaluate(Truth("b"), MergedRoute(TrackOf("b"), r.runs[1], r.map), fixed).ate_trans_m.rmse;
   std::printf("merged: %d of %d keyframes agree, %d points fused, route b ATE %.4f m, BA %.3f -> %.3f px\n",
               r.runs[1].agreeing, r.runs[1].keyframes, r.runs[1].fused, ate, r.error_before_px, r.error_after_px);
   EXPECT_LT(ate, 0.005);  // measured 0.0029 m
