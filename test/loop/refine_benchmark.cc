@@ -3,9 +3,11 @@
 // keyframe) on the synthetic room (synthetic_scene.h): 1000 keyframes over 5 laps, 300
 // observations per keyframe, 100 000 points of which the tracks reach.
 //   build/test/loop/bench_loop_refine --benchmark_filter=GlobalBa
+// BM_Merge: inspectmap merge of two such runs (issue 19).
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
+#include "loop/merge.h"
 #include "loop/refine.h"
 #include "synthetic_scene.h"
 
@@ -64,6 +66,29 @@ void BM_Refine(benchmark::State& state) {
   state.counters["peak_rss_MB"] = PeakRssMb();
 }
 BENCHMARK(BM_Refine)->Unit(benchmark::kSecond)->Iterations(1);
+
+// inspectmap merge of two 1000-keyframe runs (issue 19 goal: <= 2 min): the large room
+// and a copy of it moved by a known SE(3) (keyframes, points), merged without BA.
+void BM_Merge(benchmark::State& state) {
+  const Scene& sc = LargeScene();
+  Map b = sc.map;
+  const SE3 T(SO3::Exp(Eigen::Vector3d(0.05, -0.02, 0.7)), Eigen::Vector3d(3, -1, 0.2));
+  for (MapKeyframe& k : b.keyframes) k.T_world_cam = T * k.T_world_cam;
+  for (MapPoint& p : b.points) p.position = T * p.position;
+  MergeOptions o;
+  MergeResult r;
+  for (auto _ : state) r = MergeMaps({sc.map, b}, {"a", "b"}, {{}, {}}, o);
+  const Sim3 expect(T.inverse());
+  state.counters["keyframes"] = static_cast<double>(r.map.keyframes.size());
+  state.counters["localised"] = r.runs[1].localised;
+  state.counters["agreeing"] = r.runs[1].agreeing;
+  state.counters["fused"] = r.runs[1].fused;
+  state.counters["align_err_m"] = (r.runs[1].map_from_run.translation() - expect.translation()).norm();
+  state.counters["localise_s"] = r.ms_localise / 1000.0;
+  state.counters["fusion_s"] = r.ms_ba / 1000.0;
+  state.counters["peak_rss_MB"] = PeakRssMb();
+}
+BENCHMARK(BM_Merge)->Unit(benchmark::kSecond)->Iterations(1);
 
 }  // namespace
 }  // namespace inspectmap
