@@ -1,4 +1,5 @@
 #include "baselines/opencv_rgbd_odometry.h"
+#include "util/stopwatch.h"
 
 #include <Eigen/SVD>
 #include <algorithm>
@@ -22,10 +23,6 @@ namespace inspectmap {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double MsSince(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 
 bool IsWholePositive(double v) { return v >= 1.0 && v == std::floor(v) && v <= 1000.0; }
 

@@ -1,4 +1,5 @@
 #include "frontend/semi_direct_tracker.h"
+#include "util/stopwatch.h"
 
 #include <algorithm>
 #include <chrono>
@@ -13,9 +14,6 @@ namespace {
 constexpr int kCropRadius = 10;  // reference crop half side, per level [px]
 constexpr int kLevels = 3;       // crops kept per track (levels 0..2)
 using Clock = std::chrono::steady_clock;
-double MsSince(Clock::time_point t) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-}
 }  // namespace
 
 void SemiDirectOptions::Check() const {

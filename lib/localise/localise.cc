@@ -1,5 +1,6 @@
 // Localisation of a new run in a saved map (see localise.h).
 #include "localise/localise.h"
+#include "util/stopwatch.h"
 
 #include <fmt/format.h>
 
@@ -72,10 +73,6 @@ std::vector<LocaliseFrame> ListLocaliseFrames(const Dataset& dataset, bool with_
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double MsSince(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
-
 // map_from_odometry as a similarity: T_map_cam = A o T_odo_cam.
 struct Anchor {
   double scale = 1.0;

@@ -1,5 +1,6 @@
 // Matching images against a saved map (see map_matcher.h).
 #include "loop/map_matcher.h"
+#include "util/stopwatch.h"
 
 #include <fmt/format.h>
 
@@ -36,10 +37,6 @@ void LoopVerifyOptions::Check(const std::string& p) const {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double MsSince(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
-
 place::Descriptor RowDescriptor(const cv::Mat& m, int r) {
   place::Descriptor d;
   std::memcpy(d.data(), m.ptr(r), 32);

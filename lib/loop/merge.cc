@@ -1,5 +1,6 @@
 // Merging the maps of several runs (see merge.h).
 #include "loop/merge.h"
+#include "util/stopwatch.h"
 
 #include <fmt/format.h>
 
@@ -37,10 +38,6 @@ void MergeOptions::Check() const {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double MsSince(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
-
 SE3 Apply(const Sim3& S, const SE3& T) { return SE3(S.rotation() * T.rotation(), S * T.translation()); }
 
 std::string CameraText(const MapCamera& c) {

@@ -1,5 +1,6 @@
 // The offline loop closure and global BA (see refine.h).
 #include "loop/refine.h"
+#include "util/stopwatch.h"
 
 #include <fmt/format.h>
 
@@ -52,10 +53,6 @@ void RefineOptions::Check() const {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double MsSince(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
-
 struct Verified {
   LoopRecord record;
   std::vector<PointMatch> inliers;

@@ -1,5 +1,6 @@
 // The keyframe SLAM core: tracking, keyframes and local mapping (see keyframe_tracker.h).
 #include "slam/keyframe_tracker.h"
+#include "util/stopwatch.h"
 
 #include <ceres/ceres.h>
 
@@ -40,10 +41,6 @@ namespace {
 
 using slam::kChi2Depth;
 using slam::kChi2Mono;
-
-double MsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 
 
 // True if the 3x3 neighbourhood of (u, v) holds no depth farther than
