@@ -45,7 +45,8 @@ int RunExport(int argc, char** argv) {
   std::vector<std::string> more_route_files;
   app.add_option("--route", more_route_files,
                  "another run's route in the map's frame (TUM trajectory, e.g. `inspectmap localise`'s "
-                 "trajectory.txt), drawn over the grid in its own colour (repeatable)");
+                 "trajectory.txt), drawn over the grid in its own colour and written to GeoJSON/KML as \"route N\" "
+                 "(repeatable)");
   app.add_option_function<std::string>(
          "--config",
          [&options](const std::string& file) { ReadOptionsFile(file, "export", &options); },

@@ -210,6 +210,10 @@ ExportReport ExportMap(const Map& map, const std::vector<std::string>& formats_i
     points.reserve(map.points.size());
     for (const MapPoint& p : map.points) points.push_back(p.position);
     GeoFeatures features = MakeGeoFeatures(route, points, options);
+    for (const Trajectory& t : more_routes) {
+      features.more_routes.emplace_back();
+      for (const TrajectoryPose& p : t.poses) features.more_routes.back().push_back(p.world_from_body.translation());
+    }
     for (const MapLine& l : map.lines) features.lines.emplace_back(l.start, l.end);
     features.summary.lines = static_cast<int64_t>(features.lines.size());
     report.geo = features.summary;

@@ -53,7 +53,8 @@ struct ExportReport {
 
 // Writes `formats` (names as ExportFormats(), "all" allowed) of `map` into `out_dir`
 // (created). The route is `trajectory` when given, else the keyframe positions;
-// `more_routes` (other runs in the map's frame) are drawn over the grid too and widen it.
+// `more_routes` (other runs in the map's frame) are drawn over the grid too and widen it,
+// and written as "route 1", ... in GeoJSON/KML.
 // Everything is checked before the first file is written: the options, the format
 // names, geo.anchor for geojson/kml, and the map (Validate). Throws InputError for bad
 // input (missing depth images, ...), RuntimeError when writing fails.

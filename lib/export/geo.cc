@@ -124,6 +124,21 @@ void WriteGeoJson(const std::filesystem::path& path, const GeoFeatures& f,
                           {"length_m", f.summary.route_length_m}}},
                         {"geometry", geometry}});
   }
+  for (size_t r = 0; r < f.more_routes.size(); ++r) {
+    if (f.more_routes[r].size() < 2) continue;
+    nlohmann::json coords = nlohmann::json::array();
+    double length = 0;
+    for (size_t i = 0; i < f.more_routes[r].size(); ++i) {
+      coords.push_back(Position(geo.ToGeo(f.more_routes[r][i])));
+      if (i > 0) length += (f.more_routes[r][i] - f.more_routes[r][i - 1]).norm();
+    }
+    features.push_back({{"type", "Feature"},
+                        {"properties",
+                         {{"name", "route " + std::to_string(r + 1)},
+                          {"poses", f.more_routes[r].size()},
+                          {"length_m", length}}},
+                        {"geometry", {{"type", "LineString"}, {"coordinates", coords}}}});
+  }
   if (!f.footprint.empty()) {
     nlohmann::json ring = nlohmann::json::array();
     for (const Eigen::Vector3d& p : f.footprint) ring.push_back(Position(geo.ToGeo(p)));
@@ -198,6 +213,12 @@ void WriteKml(const std::filesystem::path& path, const GeoFeatures& f,
         << "</altitudeMode><coordinates>" << KmlCoordinates(geo, f.route, false)
         << "</coordinates></LineString>\n";
     k << "  </Placemark>\n";
+  }
+  for (size_t r = 0; r < f.more_routes.size(); ++r) {
+    if (f.more_routes[r].size() < 2) continue;
+    k << "  <Placemark>\n    <name>route " << r + 1 << "</name>\n    <styleUrl>#route</styleUrl>\n"
+      << "    <LineString><tessellate>1</tessellate><altitudeMode>" << mode << "</altitudeMode><coordinates>"
+      << KmlCoordinates(geo, f.more_routes[r], false) << "</coordinates></LineString>\n  </Placemark>\n";
   }
   if (!f.footprint.empty()) {
     k << "  <Placemark>\n    <name>map footprint</name>\n    <description>"

@@ -65,6 +65,8 @@ struct GeoFeatures {
   std::vector<Eigen::Vector3d> route;      // world [m]
   std::vector<Eigen::Vector3d> footprint;  // hull corners at the height of the map origin
   std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> lines;  // map line segments, world [m]
+  // Other runs' routes in the same frame (export --route), written as "route 1", ... [m].
+  std::vector<std::vector<Eigen::Vector3d>> more_routes;
   GeoSummary summary;
 };
 GeoFeatures MakeGeoFeatures(const std::vector<Eigen::Vector3d>& route_world,

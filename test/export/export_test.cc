@@ -77,6 +77,28 @@ TEST(ExportMap, AllFormatsInOneFolder) {
   EXPECT_EQ(Listing(dir / "export").size(), 19u);
 }
 
+// Another run's route in the map's frame (a run localised in it, or merged): drawn over
+// the grid, which widens to hold it, and written to GeoJSON/KML as "route 1".
+TEST(ExportMap, OtherRoutesJoinTheGridAndGeoJson) {
+  TempDir dir;
+  const Map map = test::MakeRoomMap(dir / "room", test::RoomSpec{});
+  ExportOptions o;
+  o.geo.anchor = {47.378177, 8.540192, 408.0, 15.0};
+  Trajectory other;
+  for (int i = 0; i < 10; ++i) {
+    TrajectoryPose p;
+    p.t_ns = i * 100'000'000LL;
+    p.world_from_body = SE3(SO3(), Eigen::Vector3d(0.5 * i, 6.0, 1.2));  // beyond the room's far wall
+    other.poses.push_back(p);
+  }
+  const ExportReport alone = ExportMap(map, {"grid", "geojson", "kml"}, dir / "a", o);
+  const ExportReport both = ExportMap(map, {"grid", "geojson", "kml"}, dir / "b", o, nullptr, {other});
+  EXPECT_GT(both.grid_width * both.grid_height, alone.grid_width * alone.grid_height);
+  EXPECT_EQ(test::ReadText(dir / "a/route.geojson").find("route 1"), std::string::npos);
+  EXPECT_NE(test::ReadText(dir / "b/route.geojson").find("\"route 1\""), std::string::npos);
+  EXPECT_NE(test::ReadText(dir / "b/route.kml").find("<name>route 1</name>"), std::string::npos);
+}
+
 TEST(ExportMap, BadInputIsFoundBeforeAnythingIsWritten) {
   TempDir dir;
   const Map map = test::MakeRoomMap(dir / "room", test::RoomSpec{});

@@ -165,6 +165,19 @@ TEST_F(Revisit, AnotherPlaceIsNotLocalised) {
   EXPECT_EQ(l.result.stats.odometry, 0);  // no anchor: no made-up poses
   EXPECT_EQ(l.result.stats.lost, l.result.stats.frames);
   EXPECT_TRUE(LocalisedTrajectory(l.result).empty());
+  // The command line: one error line, exit 1; the run folder says 0 % and holds no pose.
+  const SlamRunOptions so = SlamRunOptions::ForSystem(DepthSource::kDepthImage);
+  fs::create_directories(t.path() / "corridor_run");
+  WriteSlamRun(corridor, so, t.path() / "corridor_run");
+  const test::CliResult r = test::RunCli("localise --quiet --system none --map " + (t.path() / "corridor_run").string() +
+                                         " --dataset " + (dir_->path() / "revisit").string() + " --out " +
+                                         (t.path() / "loc").string());
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("error: "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("0 % localised"), std::string::npos) << r.out;
+  const std::string traj = test::ReadText(t.path() / "loc/trajectory.txt");
+  EXPECT_EQ(std::count(traj.begin(), traj.end(), '\n'), std::count(traj.begin(), traj.end(), '#')) << traj;
+  EXPECT_NE(test::ReadText(t.path() / "loc/summary.json").find("\"localised\": 0"), std::string::npos);
 }
 
 TEST_F(Revisit, UnreadableFramesAreCountedAndLost) {
