@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "cli_util.h"
@@ -130,6 +131,7 @@ int RunLocalise(int argc, char** argv) {
 
   // The odometry of the new run: tracked now, or read from a run folder.
   Trajectory odometry;
+  std::optional<Map> odometry_map;
   bool have_odometry = false, monocular = false, with_depth = dataset->depth().has_value();
   std::string odometry_source = "none";
   double odometry_ms = 0;
@@ -140,6 +142,8 @@ int RunLocalise(int argc, char** argv) {
     ro.format = TrajectoryFormat::kTum;
     odometry = ReadTrajectory(t, ro);
     have_odometry = true;
+    if (std::filesystem::exists(std::filesystem::path(odometry_run) / "map.bin", ec))
+      odometry_map = ReadMap(std::filesystem::path(odometry_run) / "map.bin");
     odometry_source = std::filesystem::absolute(odometry_run).string();
     std::ifstream s(std::filesystem::path(odometry_run) / "summary.json");
     if (s) {
@@ -158,6 +162,7 @@ int RunLocalise(int argc, char** argv) {
       vo.Check();
       const VioRunResult r = RunVio(*dataset, vo, [&](int64_t d, int64_t t) { progress.Update(d, t); });
       WriteVioRun(r, vo, tmp / "odometry");
+      odometry_map = r.map;
       odometry = r.trajectory;
       for (const VioFrameResult& f : r.frames) odometry_ms += f.ms_total;
       if (!r.frames.empty()) odometry_ms /= static_cast<double>(r.frames.size());
@@ -171,6 +176,7 @@ int RunLocalise(int argc, char** argv) {
       const SlamRunResult r = RunSlam(*dataset, so, dataset_options.rgbd_max_gap_s,
                                       [&](int64_t d, int64_t t) { progress.Update(d, t); });
       WriteSlamRun(r, so, tmp / "odometry");
+      odometry_map = r.map;
       odometry = ToTrajectory(r.trajectory);
       for (const FrameResult& f : r.frames) odometry_ms += f.ms_features + f.ms_tracking + f.ms_mapping;
       if (!r.frames.empty()) odometry_ms /= static_cast<double>(r.frames.size());
@@ -202,6 +208,18 @@ int RunLocalise(int argc, char** argv) {
   const LocaliseStats& s = result.stats;
 
   WriteTrajectory(tmp / "trajectory.txt", LocalisedTrajectory(result), TrajectoryFormat::kTum);
+  // The new run's keyframes where the map lacks them, in the map's frame, kept apart.
+  size_t extension_keyframes = 0;
+  if (odometry_map) {
+    const Map extension = ExtensionMap(result, *odometry_map, odometry, monocular);
+    extension_keyframes = extension.keyframes.size();
+    if (extension_keyframes > 0) {
+      std::filesystem::create_directories(tmp / "extension");
+      WriteMap(extension, tmp / "extension/map.bin");
+      log.push_back(fmt::format("extension/map.bin: {} keyframes, {} points of the areas the map lacks, in its frame",
+                                extension.keyframes.size(), extension.points.size()));
+    }
+  }
   WriteFileAtomic(tmp / "frames.csv", FramesCsv(result));
   nlohmann::json j;
   j["system"] = "localise";
@@ -216,6 +234,9 @@ int RunLocalise(int argc, char** argv) {
                    {"unreadable", s.unreadable},
                    {"first_localised_s", s.first_localised_s},
                    {"odometry_scale", s.odometry_scale},
+                   {"gated", s.gated},
+                   {"smoothing_outliers", s.smoothing_outliers},
+                   {"extension_keyframes", extension_keyframes},
                    {"vocabulary", s.vocabulary},
                    {"vocabulary_words", s.vocabulary_words},
                    {"ms_per_frame", {{"read_mean", s.ms_read_mean},

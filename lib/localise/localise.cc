@@ -10,6 +10,7 @@
 #include <cstring>
 #include <deque>
 #include <map>
+#include <set>
 #include <opencv2/core.hpp>
 
 #include "geometry/align.h"
@@ -495,6 +496,52 @@ Trajectory LocalisedTrajectory(const LocaliseResult& result) {
     t.poses.push_back(p);
   }
   return t;
+}
+
+Map ExtensionMap(const LocaliseResult& result, const Map& odometry_map, const Trajectory& odometry, bool monocular) {
+  Map out;
+  if (monocular) return out;
+  std::map<TimeNs, const LocalisedFrame*> frames;
+  for (const LocalisedFrame& f : result.frames) frames[f.t_ns] = &f;
+  std::map<TimeNs, SE3> odo;
+  for (const TrajectoryPose& p : odometry.poses) odo[p.t_ns] = p.world_from_body;
+  std::map<int64_t, SE3> correction;  // included keyframe -> map_from_odometry
+  for (const MapKeyframe& k : odometry_map.keyframes) {
+    const auto f = frames.find(k.t_ns);
+    const auto o = odo.find(k.t_ns);
+    if (f == frames.end() || o == odo.end() || f->second->status != LocaliseStatus::kOdometry) continue;
+    const SE3 C = f->second->T_map_body * o->second.inverse();
+    correction[k.id] = C;
+    MapKeyframe moved = k;
+    moved.T_world_cam = C * k.T_world_cam;
+    moved.constraint_reference = -1;  // its reference may be outside the extension
+    out.keyframes.push_back(std::move(moved));
+  }
+  if (out.keyframes.empty()) return out;
+  out.cameras = odometry_map.cameras;
+  out.metadata = odometry_map.metadata;
+  out.metadata["producer"] = "inspectmap localise (keyframes of the areas the map lacks)";
+  std::set<int64_t> kept;
+  for (const MapPoint& p : odometry_map.points) {
+    MapPoint q = p;
+    q.observations.clear();
+    const SE3* C = nullptr;
+    for (const MapObservation& ob : p.observations) {
+      const auto it = correction.find(ob.keyframe_id);
+      if (it == correction.end()) continue;
+      if (!C) C = &it->second;
+      q.observations.push_back(ob);
+    }
+    if (!C) continue;
+    q.position = *C * p.position;
+    kept.insert(q.id);
+    out.points.push_back(std::move(q));
+  }
+  for (MapKeyframe& k : out.keyframes)
+    for (MapKeypoint& kp : k.keypoints)
+      if (kp.point_id >= 0 && !kept.count(kp.point_id)) kp.point_id = -1;
+  out.Validate();
+  return out;
 }
 
 std::vector<std::string> CompareCameras(const MapCamera& m, const CameraModel& c, bool map_rectified) {

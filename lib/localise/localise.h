@@ -191,6 +191,13 @@ LocaliseResult Localise(LoadedMap* map, const std::vector<LocaliseFrame>& frames
 // WriteTrajectory.
 Trajectory LocalisedTrajectory(const LocaliseResult& result);
 
+// The new keyframes of the areas the map lacks, kept apart from the map: the keyframes of
+// the new run's own (metric) odometry map that fall in odometry spans, moved into the map's
+// frame with their frame's final pose (T_map_body(t) T_odo_body(t)^-1), with the points
+// they observe (each moved with its first such keyframe). Empty when no keyframe falls in
+// a span, or for a monocular odometry (its scale is not the map's).
+Map ExtensionMap(const LocaliseResult& result, const Map& odometry_map, const Trajectory& odometry, bool monocular);
+
 // Warnings for a map made with another camera than the new run's (model, size or
 // intrinsics differing by more than 1 %), naming both; empty when they agree. A map of
 // rectified images (`map_rectified`: the stereo systems) is compared by image size only

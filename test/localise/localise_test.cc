@@ -214,6 +214,58 @@ TEST(Localise, AnotherCameraIsNamedInAWarning) {
   EXPECT_EQ(CompareCameras(other, *same, true).size(), 1u);
 }
 
+// The keyframes of the areas the map lacks (odometry spans), moved into the map's frame
+// with their frame's final pose and kept apart with the points they see.
+TEST(Localise, ExtensionHoldsTheOdometrySpansKeyframesInTheMapsFrame) {
+  Map odo_map;
+  odo_map.cameras.push_back(MapCamera{0, "pinhole", 640, 480, 500, 500, 320, 240, {}});
+  Trajectory odo;
+  LocaliseResult result;
+  const SE3 C(SO3::Exp(Eigen::Vector3d(0, 0, 0.3)), Eigen::Vector3d(1, 2, 0));  // map_from_odometry
+  for (int k = 0; k < 3; ++k) {
+    MapKeyframe kf;
+    kf.id = k;
+    kf.t_ns = (k + 1) * 1'000'000'000LL;
+    kf.T_world_cam = SE3(SO3(), Eigen::Vector3d(k, 0, 0));
+    kf.keypoints.push_back(MapKeypoint{100, 100, 2.0f, 0, k});  // point k, seen by keyframe k alone
+    kf.keypoints.push_back(MapKeypoint{200, 100, 2.0f, 0, 10});  // point 10, seen by all
+    odo_map.keyframes.push_back(kf);
+    MapPoint p;
+    p.id = k;
+    p.position = Eigen::Vector3d(k, 0, 2);
+    p.observations.push_back({k, 0});
+    odo_map.points.push_back(p);
+    TrajectoryPose tp;
+    tp.t_ns = kf.t_ns;
+    tp.world_from_body = kf.T_world_cam;
+    odo.poses.push_back(tp);
+    LocalisedFrame f;
+    f.index = k;
+    f.t_ns = kf.t_ns;
+    f.status = k == 1 ? LocaliseStatus::kOdometry : LocaliseStatus::kLocalised;
+    f.T_map_body = C * tp.world_from_body;
+    result.frames.push_back(f);
+  }
+  MapPoint shared;
+  shared.id = 10;
+  shared.position = Eigen::Vector3d(1, 1, 3);
+  for (int k = 0; k < 3; ++k) shared.observations.push_back({k, 1});
+  odo_map.points.push_back(shared);
+  ASSERT_NO_THROW(odo_map.Validate());
+  const Map ext = ExtensionMap(result, odo_map, odo, false);
+  ASSERT_EQ(ext.keyframes.size(), 1u);
+  EXPECT_EQ(ext.keyframes[0].id, 1);
+  EXPECT_MATRIX_NEAR(ext.keyframes[0].T_world_cam.matrix(), (C * odo_map.keyframes[1].T_world_cam).matrix(), 1e-12);
+  ASSERT_EQ(ext.points.size(), 2u);  // point 1 and the shared point 10, seen from keyframe 1 only
+  for (const MapPoint& p : ext.points) {
+    ASSERT_EQ(p.observations.size(), 1u);
+    EXPECT_EQ(p.observations[0].keyframe_id, 1);
+  }
+  EXPECT_MATRIX_NEAR(ext.points[0].position, C * Eigen::Vector3d(1, 0, 2), 1e-12);
+  EXPECT_NO_THROW(ext.Validate());
+  EXPECT_TRUE(ExtensionMap(result, odo_map, odo, /*monocular=*/true).keyframes.empty());
+}
+
 TEST(Localise, OptionsAreChecked) {
   LocaliseOptions o;
   EXPECT_NO_THROW(o.Check());
