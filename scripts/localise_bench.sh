@@ -11,7 +11,8 @@
 #   tum       fr1/xyz: frames 1-16 mapped, all 32 RGB-D pairs localised (real images)
 # Each localised run is evaluated with the ONE alignment fitted to its mapping run
 # (eval --alignment-from): se3, posyaw for the ground robot (its straight path leaves
-# the roll of an se3 fit free). Heavy (~10 min: the corridor renders 3158 + 1298 frames);
+# the roll of an se3 fit free). "Frames the map covers": those posed within 0.75 m and
+# 30 deg of a mapping-run keyframe, and the share of them localised. Heavy (~10 min: the corridor renders 3158 + 1298 frames);
 # not part of the tests.
 #   scripts/localise_bench.sh OUT_DIR      -> OUT_DIR/results.md, results.csv
 set -euo pipefail
@@ -33,7 +34,7 @@ simulate() {  # name scenario [args]
 gt_of() {  # simulated run -> its ground truth file
   if [ -f "$1/groundtruth.txt" ]; then echo "$1/groundtruth.txt"; else echo "$1/mav0/state_groundtruth_estimate0/data.csv"; fi
 }
-echo "scenario,map,odometry,frames,localised,odometry_frames,lost,localised_pct,first_s,ate_m,map_ate_m,odometry_ate_m,ms_read,ms_orb,ms_localise,ms_tracker" \
+echo "scenario,map,odometry,frames,localised,odometry_frames,lost,localised_pct,first_s,ate_m,map_ate_m,odometry_ate_m,ms_read,ms_orb,ms_localise,ms_tracker,covered,covered_localised_pct" \
   > "$out/results.csv"
 row() {  # scenario map_run odometry_system dataset gt alignment
   local scenario=$1 map_run=$2 system=$3 ds=$4 gt=$5 align=$6
@@ -64,11 +65,43 @@ mate = load(f"{out}/{map_run}/eval/metrics.json").get("ate", {}).get("translatio
 oate = load(f"{out}/{name}/eval_odometry/metrics.json").get("ate", {}).get("translation_m", {}).get("rmse", "")
 ms = s.get("ms_per_frame", {})
 tr = load(f"{out}/{map_run}/summary.json").get("ms_per_frame", {}).get("total_mean", "")
+# Coverage: frames whose pose (map frame) is within 0.75 m and 30 deg of a mapping-run
+# keyframe (its keyframes.txt, the same frame and rig), and how many of those localised.
+import math
+def tum(path):
+    out = []
+    try:
+        for l in open(path):
+            if l.startswith("#") or not l.strip():
+                continue
+            v = [float(x) for x in l.split()]
+            out.append(v)
+    except OSError:
+        pass
+    return out
+def angle(q1, q2):
+    d = abs(sum(a * b for a, b in zip(q1, q2)))
+    return math.degrees(2 * math.acos(min(1.0, d)))
+kfs = tum(f"{out}/{map_run}/keyframes.txt")
+poses = {round(v[0], 6): v for v in tum(f"{out}/{name}/trajectory.txt")}
+covered = covered_loc = 0
+try:
+    import csv as _csv
+    for fr in _csv.DictReader(open(f"{out}/{name}/frames.csv")):
+        v = poses.get(round(float(fr["t_s"]), 6))
+        if v is None:
+            continue
+        near = any(math.dist(v[1:4], k[1:4]) < 0.75 and angle(v[4:8], k[4:8]) < 30 for k in kfs)
+        covered += near
+        covered_loc += near and fr["status"] == "localised"
+except OSError:
+    pass
 f = lambda x, d=4: f"{x:.{d}f}" if isinstance(x, float) else str(x)
 print(",".join([scenario, map_run, system, f(s.get("frames", "")), f(s.get("localised", "")), f(s.get("odometry", "")),
                 f(s.get("lost", "")), f(100 * s.get("localised_ratio", 0), 1), f(s.get("first_localised_s", ""), 2),
                 f(ate), f(mate), f(oate), f(ms.get("read_mean", ""), 1), f(ms.get("features_mean", ""), 1),
-                f(ms.get("localise_mean", ""), 1), f(tr, 1)]))
+                f(ms.get("localise_mean", ""), 1), f(tr, 1), str(covered),
+                f(100.0 * covered_loc / covered, 1) if covered else ""]))
 PY
 }
 
@@ -105,11 +138,12 @@ fi
 /usr/bin/python3 - "$out" > "$out/results.md" <<'PY'
 import csv, sys
 rows = list(csv.DictReader(open(sys.argv[1] + "/results.csv")))
-print("| scenario | map | odometry | frames | localised | by odometry | lost | localised % | first [s] | ATE [m] | map's ATE [m] | odometry alone [m] | ms read / ORB / localise | tracker ms |")
-print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+print("| scenario | map | odometry | frames | localised | by odometry | lost | localised % | frames the map covers (of those localised) | first [s] | ATE [m] | map's ATE [m] | odometry alone [m] | ms read / ORB / localise | tracker ms |")
+print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 for r in rows:
     print(f"| {r['scenario']} | {r['map']} | {r['odometry']} | {r['frames']} | {r['localised']} | {r['odometry_frames']} | {r['lost']} | "
-          f"{r['localised_pct']} | {r['first_s']} | {r['ate_m']} | {r['map_ate_m']} | {r['odometry_ate_m']} | "
+          f"{r['localised_pct']} | {r['covered']} ({r['covered_localised_pct']} %) | {r['first_s']} | {r['ate_m']} | "
+          f"{r['map_ate_m']} | {r['odometry_ate_m']} | "
           f"{r['ms_read']} / {r['ms_orb']} / {r['ms_localise']} | {r['ms_tracker']} |")
 PY
 cat "$out/results.md"
