@@ -327,8 +327,9 @@ LocaliseResult Localise(LoadedMap* map, const std::vector<LocaliseFrame>& frames
     }
     Anchor use;
     if (a >= 0 && b >= 0 && o.correct_spans) {
-      const double alpha = NsToSeconds(f.t_ns - frames[static_cast<size_t>(a)].t_ns) /
-                           NsToSeconds(frames[static_cast<size_t>(b)].t_ns - frames[static_cast<size_t>(a)].t_ns);
+      const double span = NsToSeconds(frames[static_cast<size_t>(b)].t_ns - frames[static_cast<size_t>(a)].t_ns);
+      const double alpha =
+          span > 0 ? std::clamp(NsToSeconds(f.t_ns - frames[static_cast<size_t>(a)].t_ns) / span, 0.0, 1.0) : 0.0;
       use = InterpolateAnchor(*anchors[static_cast<size_t>(a)], *anchors[static_cast<size_t>(b)], alpha);
       f.how = "corrected";
     } else if (a >= 0) {
