@@ -82,7 +82,8 @@ int RunLocalise(int argc, char** argv) {
                  "wheel-stereo, wheel-mono, or none (frames the map does not localise are lost)");
   app.add_option("--odometry", odometry_run,
                  "use this already tracked run of the new data set (its trajectory.txt) as the odometry");
-  app.add_option("--vocabulary", config.options.vocabulary, "vocabulary file; default: trained from the map");
+  std::string vocabulary;
+  app.add_option("--vocabulary", vocabulary, "vocabulary file; default: trained from the map (or the config's)");
   AddDatasetOptions(app, &dataset_options);
   app.add_option("--set", overrides, "override a localise: option, e.g. track_min_inliers=40 (repeatable)");
   app.add_flag("--force", force, "replace an existing, non-empty output folder");
@@ -91,6 +92,7 @@ int RunLocalise(int argc, char** argv) {
   std::string config_file;
   if (CLI::Option* c = app.get_option("--config"); c->count() > 0) config_file = c->as<std::string>();
   if (!config_file.empty()) ReadOptionsFile(config_file, "localise", &config.options);
+  if (!vocabulary.empty()) config.options.vocabulary = vocabulary;  // the command line wins
   if (!system.empty()) config.system = system;
   ApplyOverrides(overrides, "--set", &config.options);
   config.options.Check();
@@ -200,6 +202,7 @@ int RunLocalise(int argc, char** argv) {
   if (dataset->rig().depth) input.depth_scale = dataset->rig().depth->depth_factor;
   input.odometry = have_odometry ? &odometry : nullptr;
   input.odometry_monocular = monocular;
+  input.map_monocular = map_system == "mono";
   Progress progress("localise", quiet);
   LocaliseResult result =
       Localise(&loaded, frames, input, config.options, [&](int64_t d, int64_t t) { progress.Update(d, t); });

@@ -90,10 +90,12 @@ struct Anchor {
   }
 };
 
+// Between two anchors along the map-frame geodesic of the correction b a^-1 (so the
+// result does not depend on where the odometry's origin lies).
 Anchor InterpolateAnchor(const Anchor& a, const Anchor& b, double alpha) {
   Anchor out;
   out.scale = (1 - alpha) * a.scale + alpha * b.scale;
-  out.T = Interpolate(a.T, b.T, alpha);
+  out.T = SE3::Exp(alpha * (b.T * a.T.inverse()).Log()) * a.T;
   return out;
 }
 
@@ -118,7 +120,8 @@ LocaliseResult Localise(LoadedMap* map, const std::vector<LocaliseFrame>& frames
   OrbExtractor orb(o.orb);
   const CameraModel& cam = *input.camera;
   const SE3 T_bc = input.body_from_camera, T_cb = T_bc.inverse();
-  const bool fit_scale = input.odometry_monocular && o.odometry_scale == "auto";
+  // The odometry's units against the map's: fitted when either is monocular.
+  const bool fit_scale = (input.odometry_monocular || input.map_monocular) && o.odometry_scale == "auto";
 
   // The odometry's camera poses at the frames' stamps (exact stamps: the same data set).
   std::map<TimeNs, SE3> odometry;
@@ -150,6 +153,8 @@ LocaliseResult Localise(LoadedMap* map, const std::vector<LocaliseFrame>& frames
     f.index = fr.index;
     f.t_ns = fr.t_ns;
     T_oc[k] = odometry_at(fr.t_ns);
+    if (k > 0 && T_oc[k] && T_oc[k - 1])
+      path_since_anchor += scale * (T_oc[k]->translation() - T_oc[k - 1]->translation()).norm();  // map units
     auto t0 = Clock::now();
     cv::Mat image, depth;
     try {
@@ -176,7 +181,7 @@ LocaliseResult Localise(LoadedMap* map, const std::vector<LocaliseFrame>& frames
     q.keypoints = fs.keypoints;
     q.descriptors = fs.descriptors;
     q.depth.assign(q.keypoints.size(), 0.f);
-    if (!depth.empty() && depth.size() == image.size())
+    if (!depth.empty() && depth.size() == image.size() && !input.map_monocular)
       for (size_t i = 0; i < q.keypoints.size(); ++i) {
         const int u = static_cast<int>(std::lround(q.keypoints[i].pt.x));
         const int v = static_cast<int>(std::lround(q.keypoints[i].pt.y));
@@ -234,7 +239,6 @@ LocaliseResult Localise(LoadedMap* map, const std::vector<LocaliseFrame>& frames
       since_attempt = 0;
     }
     ++since_attempt;
-    if (k > 0 && T_oc[k] && T_oc[k - 1]) path_since_anchor += (T_oc[k]->translation() - T_oc[k - 1]->translation()).norm();
     // A localisation that disagrees with the odometry's prediction from the anchor beyond
     // what the odometry can have drifted is refused, unless gate_patience frames in a row
     // were (then the anchor is what was wrong).
@@ -262,8 +266,6 @@ LocaliseResult Localise(LoadedMap* map, const std::vector<LocaliseFrame>& frames
       f.map_keyframe = ref_kf;
       f.status = LocaliseStatus::kLocalised;
       f.T_map_body = found.T_wc * T_cb;
-      if (f.how == "tracked") ++st.tracked;
-      else ++st.relocalised;
       if (T_oc[k]) {
         if (fit_scale) {
           scale_pairs.emplace_back(T_oc[k]->translation(), found.T_wc.translation());
@@ -347,7 +349,7 @@ LocaliseResult Localise(LoadedMap* map, const std::vector<LocaliseFrame>& frames
   if (o.smoothing == "graph" && input.odometry) {
     // A monocular odometry's motion in the map's units: the scale of all localised frames.
     double metric = 1.0;
-    if (input.odometry_monocular) {
+    if (fit_scale) {
       std::vector<Eigen::Vector3d> src, dst;
       for (size_t k = 0; k < n; ++k)
         if (T_mc[k] && T_oc[k]) src.push_back(T_oc[k]->translation()), dst.push_back(T_mc[k]->translation());
@@ -394,29 +396,43 @@ LocaliseResult Localise(LoadedMap* map, const std::vector<LocaliseFrame>& frames
     if (priors > 0) {
       // Rounds of solving and dropping the priors the solution puts beyond
       // outlier_sigmas (a localisation on a wrong solution), the odometry holding the rest.
-      std::map<int64_t, SE3> initial = poses;
-      int dropped = 0;
-      for (int round = 0; round < 3; ++round) {
+      const std::map<int64_t, SE3> initial = poses;
+      std::vector<int64_t> dropped_frames;
+      for (int round = 0; round < 4; ++round) {
         poses = initial;
         slam::SolvePoseGraph(edges, kOrigin, o.smoothing_iterations, &poses);
+        if (round == 3) break;  // the last solve follows the last removal
         std::vector<slam::PoseGraphEdge> kept;
-        int removed = 0;
+        std::vector<int64_t> removed;
         for (const slam::PoseGraphEdge& e : edges) {
           if (e.a == kOrigin) {
             const SE3 d = e.a_from_b.inverse() * poses.at(e.b);
             const double r = std::sqrt(d.translation().squaredNorm() + d.rotation().Log().squaredNorm());
             if (r > o.outlier_sigmas * o.localisation_sigma) {
-              ++removed;
+              removed.push_back(e.b);
               continue;
             }
           }
           kept.push_back(e);
         }
-        if (removed == 0) break;
-        dropped += removed;
+        if (removed.empty()) break;
+        if (static_cast<int>(removed.size()) >= priors) {  // nothing would anchor it: keep as it was
+          poses = initial;
+          break;
+        }
+        dropped_frames.insert(dropped_frames.end(), removed.begin(), removed.end());
         edges = std::move(kept);
-        priors -= removed;
-        if (priors == 0) break;
+        priors -= static_cast<int>(removed.size());
+      }
+      const int dropped = static_cast<int>(dropped_frames.size());
+      // A localisation dropped as an outlier is not one: its frame is posed by the
+      // odometry through the graph.
+      for (int64_t k : dropped_frames) {
+        LocalisedFrame& f = out.frames[static_cast<size_t>(k)];
+        f.status = LocaliseStatus::kOdometry;
+        f.how = "smoothed";
+        f.note = "localisation dropped by the smoothing as an outlier";
+        f.map_keyframe = -1;
       }
       double moved = 0;
       int count = 0;
@@ -474,7 +490,10 @@ LocaliseResult Localise(LoadedMap* map, const std::vector<LocaliseFrame>& frames
   for (const LocalisedFrame& f : out.frames) {
     ++st.frames;
     ms_r += f.ms_read, ms_f += f.ms_features, ms_l += f.ms_localise;
-    if (f.status == LocaliseStatus::kLocalised) ++st.localised;
+    if (f.status == LocaliseStatus::kLocalised) {
+      ++st.localised;
+      ++(f.how == "tracked" ? st.tracked : st.relocalised);
+    }
     else if (f.status == LocaliseStatus::kOdometry) ++st.odometry;
     else ++st.lost;
     if (f.status == LocaliseStatus::kLocalised && st.first_localised_s < 0)

@@ -130,7 +130,7 @@ struct LocalisedFrame {
   int64_t index = 0;
   TimeNs t_ns = 0;
   LocaliseStatus status = LocaliseStatus::kLost;
-  std::string how;        // localised: "tracked" | "relocalised" | "nearest"; odometry: "forward" | "corrected"
+  std::string how;        // localised: "tracked" | "relocalised" | "nearest"; odometry: "forward" | "backward" | "corrected" | "smoothed"
   SE3 T_map_body;         // valid unless lost
   int features = 0, matches = 0, inliers = 0;
   int candidates = 0;     // relocalisation candidates verified
@@ -178,6 +178,9 @@ struct LocaliseInput {
   // whether its scale is arbitrary (monocular).
   const Trajectory* odometry = nullptr;
   bool odometry_monocular = false;
+  // The map is monocular (arbitrary units): measured depths are not compared with it and
+  // a metric odometry's scale is fitted to it.
+  bool map_monocular = false;
 };
 
 // Localises `frames` in `map` (LoadMapForMatching + BuildPlaces done by the caller, or

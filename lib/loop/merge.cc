@@ -141,10 +141,13 @@ MergeResult MergeMaps(const std::vector<Map>& maps, const std::vector<std::strin
       std::vector<std::pair<int64_t, int64_t>> pairs;  // (map point, run point)
     };
     std::vector<Hit> hits;
+    const bool with_scale =
+        o.alignment == "sim3" || (o.alignment == "auto" && (SystemOf(merged) == "mono" || SystemOf(B) == "mono"));
     for (int64_t id : Bw.order) {
       const slam::Keyframe& own = Bw.wm.keyframes.at(id);
       slam::Keyframe q = own;
       q.point_ids.assign(q.keypoints.size(), -1);  // the run's ids mean nothing in the map
+      if (with_scale) q.depth.assign(q.keypoints.size(), 0.f);  // nor its depths when the units differ
       place::FeatureVector fq;
       const place::BowVector bow = A.vocabulary.Transform(Bw.BowDescriptors(id), &fq, o.direct_index_levels_up);
       for (const auto& [entry, score] : db.Query(bow, o.max_candidates)) {
@@ -162,8 +165,6 @@ MergeResult MergeMaps(const std::vector<Map>& maps, const std::vector<std::strin
     rep.localised = static_cast<int>(hits.size());
     // The alignment: RANSAC over triplets of localised keyframes (run position -> map
     // position), refitted on those that agree.
-    const bool with_scale =
-        o.alignment == "sim3" || (o.alignment == "auto" && (SystemOf(merged) == "mono" || SystemOf(B) == "mono"));
     std::vector<Eigen::Vector3d> src, dst;
     for (const Hit& h : hits) {
       src.push_back(Bw.wm.keyframes.at(h.kf).T_wc.translation());
@@ -178,10 +179,10 @@ MergeResult MergeMaps(const std::vector<Map>& maps, const std::vector<std::strin
     std::vector<size_t> best;
     Sim3 S;
     if (static_cast<int>(hits.size()) >= o.min_agreeing_keyframes) {
-      std::mt19937 rng(1);
-      std::uniform_int_distribution<size_t> pick(0, src.size() - 1);
+      std::mt19937 rng(1);  // drawn by modulo: the same samples under every standard library
+      auto pick = [&] { return static_cast<size_t>(rng() % src.size()); };
       for (int it = 0; it < o.ransac_iterations; ++it) {
-        const size_t a = pick(rng), b = pick(rng), c = pick(rng);
+        const size_t a = pick(), b = pick(), c = pick();
         if (a == b || b == c || a == c) continue;
         try {
           const Sim3 T = AlignUmeyama({src[a], src[b], src[c]}, {dst[a], dst[b], dst[c]}, with_scale);
@@ -241,6 +242,11 @@ MergeResult MergeMaps(const std::vector<Map>& maps, const std::vector<std::strin
       if (k.constraint_reference >= 0) {
         k.constraint_reference += rep.keyframe_id_offset;
         k.reference_from_this = SE3(k.reference_from_this.rotation(), S.scale() * k.reference_from_this.translation());
+        // Its information in the new units: the translation rows and columns [rho; phi]
+        // divided by the scale.
+        Eigen::Matrix<double, 6, 6> D = Eigen::Matrix<double, 6, 6>::Identity();
+        D.topLeftCorner<3, 3>() /= S.scale();
+        k.constraint_information = D * k.constraint_information * D;
       }
       for (MapKeypoint& kp : k.keypoints) {
         if (kp.point_id >= 0) kp.point_id += rep.point_id_offset;
