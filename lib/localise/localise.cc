@@ -31,6 +31,7 @@ void LocaliseOptions::Check() const {
   CheckOption(max_candidates >= 1, "max_candidates", "must be >= 1");
   CheckOption(track_min_inliers >= 6, "track_min_inliers", "must be >= 6");
   CheckOption(relocalise_every >= 1, "relocalise_every", "must be >= 1");
+
   CheckOption(nearest_keyframe_m >= 0, "nearest_keyframe_m", "must be >= 0");
   CheckOption(nearest_keyframe_deg >= 0 && nearest_keyframe_deg <= 180, "nearest_keyframe_deg", "must be in [0, 180]");
   CheckOption(odometry_scale == "auto" || odometry_scale == "fixed", "odometry_scale", "must be auto or fixed");
@@ -204,7 +205,11 @@ LocaliseResult Localise(LoadedMap* map, const std::vector<LocaliseFrame>& frames
       found = matcher.Track(q, cam, ref_kf, *predicted, o.track_min_inliers);
       if (found.accepted) f.how = "tracked", found_kf = ref_kf;
     }
-    if (!found.accepted && (last_localised || !anchor || since_attempt % o.relocalise_every == 0)) {
+    // In an odometry span (odometry-predicted, the previous frame not localised) the map
+    // keyframe nearest to the prediction is tried on every frame, the bag of words on
+    // every relocalise_every-th; otherwise the bag of words whenever tracking failed.
+    const bool in_span = !last_localised && anchor && predicted;
+    if (!found.accepted && (!in_span || since_attempt % o.relocalise_every == 0)) {
       std::vector<place::Descriptor> descs(static_cast<size_t>(q.descriptors.rows));
       for (int r = 0; r < q.descriptors.rows; ++r) std::memcpy(descs[static_cast<size_t>(r)].data(), q.descriptors.ptr(r), 32);
       place::FeatureVector fq;
@@ -220,23 +225,22 @@ LocaliseResult Localise(LoadedMap* map, const std::vector<LocaliseFrame>& frames
         }
         if (m.matches > found.matches && !found.accepted) found.matches = m.matches, found.reason = m.reason;
       }
-      // In an odometry span, the map keyframe nearest to the odometry's prediction.
-      if (!found.accepted && predicted && !last_localised) {
-        int64_t nearest = -1;
-        double best = o.nearest_keyframe_m;
-        for (const auto& [id, kf] : map->wm.keyframes) {
-          const double d = (kf.T_wc.translation() - predicted->translation()).norm();
-          if (d > best) continue;
-          if (AngleDeg(kf.T_wc.rotation().inverse() * predicted->rotation()) > o.nearest_keyframe_deg) continue;
-          best = d, nearest = id;
-        }
-        if (nearest >= 0) {
-          ++f.candidates;
-          PoseMatch m = matcher.Track(q, cam, nearest, *predicted, o.track_min_inliers);
-          if (m.accepted) found = std::move(m), f.how = "nearest", found_kf = nearest;
-        }
-      }
       since_attempt = 0;
+    }
+    if (!found.accepted && predicted && !last_localised) {
+      int64_t nearest = -1;
+      double best = o.nearest_keyframe_m;
+      for (const auto& [id, kf] : map->wm.keyframes) {
+        const double d = (kf.T_wc.translation() - predicted->translation()).norm();
+        if (d > best) continue;
+        if (AngleDeg(kf.T_wc.rotation().inverse() * predicted->rotation()) > o.nearest_keyframe_deg) continue;
+        best = d, nearest = id;
+      }
+      if (nearest >= 0) {
+        ++f.candidates;
+        PoseMatch m = matcher.Track(q, cam, nearest, *predicted, o.track_min_inliers);
+        if (m.accepted) found = std::move(m), f.how = "nearest", found_kf = nearest;
+      }
     }
     ++since_attempt;
     // A localisation that disagrees with the odometry's prediction from the anchor beyond

@@ -54,8 +54,9 @@ struct LocaliseOptions {
   int covisibility_min = 15;       // shared points for map keyframes to be covisible [-]
   int max_candidates = 3;          // bag-of-words candidates verified per relocalisation [-]
   int track_min_inliers = 30;      // inliers for a frame tracked against the map [-]
-  // In an odometry span, relocalisation is tried on every n-th frame (1: all) [-].
-  int relocalise_every = 1;
+  // In an odometry span, bag-of-words relocalisation is tried on every n-th frame (1:
+  // all); the nearest map keyframe is tried on every frame [-].
+  int relocalise_every = 3;
   // In an odometry span, the map keyframe nearest to the predicted pose is also tried
   // when within these [m, deg].
   double nearest_keyframe_m = 2.0, nearest_keyframe_deg = 45.0;
@@ -89,7 +90,8 @@ struct LocaliseOptions {
     v.Field("covisibility_min", &covisibility_min, "shared points for map keyframes to be covisible");
     v.Field("max_candidates", &max_candidates, "bag-of-words candidates verified per relocalisation");
     v.Field("track_min_inliers", &track_min_inliers, "inliers for a frame tracked against the map");
-    v.Field("relocalise_every", &relocalise_every, "in an odometry span, try relocalisation every n-th frame");
+    v.Field("relocalise_every", &relocalise_every,
+            "in an odometry span, try bag-of-words relocalisation every n-th frame (the nearest keyframe: every frame)");
     v.Field("nearest_keyframe_m", &nearest_keyframe_m, "odometry span: also try the map keyframe this near the prediction [m]");
     v.Field("nearest_keyframe_deg", &nearest_keyframe_deg, "... and within this viewing angle [deg]");
     v.Field("correct_spans", &correct_spans, "spread each re-attachment's correction over its odometry span");
