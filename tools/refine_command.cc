@@ -260,8 +260,7 @@ int RunVocab(int argc, char** argv) {
   std::vector<std::vector<place::Descriptor>> descs;
   for (const auto& f : files) {
     const FeatureSet fs = extractor.Extract(LoadImage(f, ImageLoadMode::kGray));
-    auto& d = descs.emplace_back(static_cast<size_t>(fs.descriptors.rows));
-    for (int r = 0; r < fs.descriptors.rows; ++r) std::memcpy(d[static_cast<size_t>(r)].data(), fs.descriptors.ptr(r), 32);
+    descs.push_back(OrbDescriptorRows(fs.descriptors));
   }
   const place::Vocabulary v = place::Vocabulary::Train(descs, options);
   v.Write(out);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -458,6 +459,13 @@ FeatureSet OrbExtractor::Describe(const cv::Mat& image, const std::vector<cv::Po
                       options_.initial_fast_threshold);
   orb->compute(gray, kps, out.descriptors);
   out.keypoints = std::move(kps);
+  return out;
+}
+
+std::vector<std::array<uint8_t, 32>> OrbDescriptorRows(const cv::Mat& descriptors, int rows) {
+  const int n = rows < 0 ? descriptors.rows : std::min(rows, descriptors.rows);
+  std::vector<std::array<uint8_t, 32>> out(static_cast<size_t>(std::max(n, 0)));
+  for (int r = 0; r < n; ++r) std::memcpy(out[static_cast<size_t>(r)].data(), descriptors.ptr(r), 32);
   return out;
 }
 

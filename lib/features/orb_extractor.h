@@ -8,6 +8,8 @@
 // keypoints. Includes OpenCV core: include only from code that already uses OpenCV.
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -61,6 +63,10 @@ struct FeatureSet {
   std::vector<cv::KeyPoint> keypoints;
   cv::Mat descriptors;  // CV_8U, 32 bytes a row for ORB; CV_32F for SIFT.
 };
+
+// The first `rows` (all: -1) rows of a CV_8U 32-byte descriptor matrix as 256-bit ORB
+// descriptors (the form maps and vocabularies store).
+std::vector<std::array<uint8_t, 32>> OrbDescriptorRows(const cv::Mat& descriptors, int rows = -1);
 
 class OrbExtractor {
  public:

@@ -210,10 +210,8 @@ LocaliseResult Localise(LoadedMap* map, const std::vector<LocaliseFrame>& frames
     // every relocalise_every-th; otherwise the bag of words whenever tracking failed.
     const bool in_span = !last_localised && anchor && predicted;
     if (!found.accepted && (!in_span || since_attempt % o.relocalise_every == 0)) {
-      std::vector<place::Descriptor> descs(static_cast<size_t>(q.descriptors.rows));
-      for (int r = 0; r < q.descriptors.rows; ++r) std::memcpy(descs[static_cast<size_t>(r)].data(), q.descriptors.ptr(r), 32);
       place::FeatureVector fq;
-      const place::BowVector bow = map->vocabulary.Transform(descs, &fq, o.direct_index_levels_up);
+      const place::BowVector bow = map->vocabulary.Transform(OrbDescriptorRows(q.descriptors), &fq, o.direct_index_levels_up);
       for (const auto& [entry, score] : db.Query(bow, o.max_candidates)) {
         const int64_t c_id = map->order[static_cast<size_t>(entry)];
         ++f.candidates;

@@ -37,12 +37,6 @@ void LoopVerifyOptions::Check(const std::string& p) const {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-place::Descriptor RowDescriptor(const cv::Mat& m, int r) {
-  place::Descriptor d;
-  std::memcpy(d.data(), m.ptr(r), 32);
-  return d;
-}
-
 SE3 FromCv(const cv::Mat& rvec, const cv::Mat& tvec) {
   cv::Mat R;
   cv::Rodrigues(rvec, R);
@@ -57,12 +51,7 @@ double MeanFocal(const CameraModel& c) { return 0.5 * (c.fx() + c.fy()); }
 }  // namespace
 
 std::vector<place::Descriptor> LoadedMap::BowDescriptors(int64_t kf) const {
-  const slam::Keyframe& k = wm.keyframes.at(kf);
-  const int n = bow_keypoints.at(kf);
-  std::vector<place::Descriptor> out;
-  out.reserve(static_cast<size_t>(n));
-  for (int r = 0; r < n; ++r) out.push_back(RowDescriptor(k.descriptors, r));
-  return out;
+  return OrbDescriptorRows(wm.keyframes.at(kf).descriptors, bow_keypoints.at(kf));
 }
 
 void PrepareQuery(const CameraModel& camera, slam::Keyframe* q) {
@@ -517,28 +506,13 @@ Map ToExchangeMap(const LoadedMap& w, const Map& original) {
   for (MapKeyframe& mk : out.keyframes) {
     const slam::Keyframe& kf = w.wm.keyframes.at(mk.id);
     mk.T_world_cam = kf.T_wc;
-    std::vector<MapKeypoint> kps(kf.keypoints.size());
-    for (size_t i = 0; i < kps.size(); ++i) {
-      kps[i].u = kf.keypoints[i].pt.x;
-      kps[i].v = kf.keypoints[i].pt.y;
-      kps[i].depth_m = kf.depth[i];
-      kps[i].octave = kf.keypoints[i].octave;
-      kps[i].point_id = kf.point_ids[i];
-    }
-    mk.keypoints = std::move(kps);
-    mk.descriptors.resize(static_cast<size_t>(kf.descriptors.rows));
-    for (int r = 0; r < kf.descriptors.rows; ++r) std::memcpy(mk.descriptors[static_cast<size_t>(r)].data(), kf.descriptors.ptr(r), 32);
+    slam::ExportKeypoints(kf, &mk);
   }
   for (const auto& [id, lm] : w.wm.landmarks) {
-    MapPoint p;
-    p.id = id;
-    p.position = lm.p_w;
-    p.rgb = lm.rgb;
-    p.descriptor = lm.descriptor;
+    MapPoint p = slam::ExportLandmark(id, lm);
     double sum = 0;
     int n = 0;
     for (const auto& [kf_id, kp] : lm.observations) {
-      p.observations.push_back({kf_id, kp});
       const slam::Keyframe& kf = w.wm.keyframes.at(kf_id);
       Eigen::Vector2d uv;
       if (w.camera->Project(kf.T_wc.inverse() * lm.p_w, &uv)) {

@@ -1600,37 +1600,15 @@ Map KeyframeTracker::ToMap() const {
     mk.T_world_cam = kf.T_wc;
     mk.image_path = kf.image_path;
     mk.depth_path = kf.depth_path;
-    mk.keypoints.reserve(kf.keypoints.size());
-    if (kf.descriptors.rows == static_cast<int>(kf.keypoints.size())) {
-      mk.descriptors.resize(kf.keypoints.size());
-      for (int r = 0; r < kf.descriptors.rows; ++r) std::memcpy(mk.descriptors[static_cast<size_t>(r)].data(), kf.descriptors.ptr(r), 32);
-    }
+    slam::ExportKeypoints(kf, &mk);
     if (kf.dense_reference >= 0 && impl_->map.keyframes.count(kf.dense_reference)) {
       mk.constraint_reference = kf.dense_reference;
       mk.reference_from_this = kf.T_ref_kf;
       mk.constraint_information = kf.dense_information;
     }
-    for (size_t i = 0; i < kf.keypoints.size(); ++i) {
-      MapKeypoint k;
-      k.u = kf.keypoints[i].pt.x;
-      k.v = kf.keypoints[i].pt.y;
-      k.depth_m = kf.depth[i];
-      k.octave = kf.keypoints[i].octave;
-      k.point_id = kf.point_ids[i];
-      mk.keypoints.push_back(k);
-    }
     m.keyframes.push_back(std::move(mk));
   }
-  for (const auto& [id, lm] : impl_->map.landmarks) {
-    MapPoint p;
-    p.id = id;
-    p.position = lm.p_w;
-    p.rgb = lm.rgb;
-    p.descriptor = lm.descriptor;
-    p.error_px = lm.error_px;
-    for (const auto& [kf, kp] : lm.observations) p.observations.push_back({kf, kp});
-    m.points.push_back(std::move(p));
-  }
+  for (const auto& [id, lm] : impl_->map.landmarks) m.points.push_back(slam::ExportLandmark(id, lm));
   return m;
 }
 

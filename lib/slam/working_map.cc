@@ -1,6 +1,8 @@
 // Working map bookkeeping (see working_map.h).
 #include "slam/working_map.h"
 
+#include "features/orb_extractor.h"
+
 #include <algorithm>
 #include <cstring>
 
@@ -122,6 +124,33 @@ void WorkingMap::UpdateDescriptor(int64_t lm_id) {
     }
   }
   std::memcpy(lm.descriptor.data(), ds[best], 32);
+}
+
+void ExportKeypoints(const Keyframe& kf, MapKeyframe* mk) {
+  mk->keypoints.clear();
+  mk->keypoints.reserve(kf.keypoints.size());
+  for (size_t i = 0; i < kf.keypoints.size(); ++i) {
+    MapKeypoint k;
+    k.u = kf.keypoints[i].pt.x;
+    k.v = kf.keypoints[i].pt.y;
+    k.depth_m = kf.depth[i];
+    k.octave = kf.keypoints[i].octave;
+    k.point_id = kf.point_ids[i];
+    mk->keypoints.push_back(k);
+  }
+  mk->descriptors.clear();
+  if (kf.descriptors.rows == static_cast<int>(kf.keypoints.size())) mk->descriptors = OrbDescriptorRows(kf.descriptors);
+}
+
+MapPoint ExportLandmark(int64_t id, const Landmark& lm) {
+  MapPoint p;
+  p.id = id;
+  p.position = lm.p_w;
+  p.rgb = lm.rgb;
+  p.descriptor = lm.descriptor;
+  p.error_px = lm.error_px;
+  for (const auto& [kf, kp] : lm.observations) p.observations.push_back({kf, kp});
+  return p;
 }
 
 }  // namespace inspectmap::slam

@@ -19,6 +19,7 @@
 
 #include "geometry/se3.h"
 #include "inertial/wheel_preintegration.h"
+#include "map/map.h"
 #include "util/time.h"
 
 namespace inspectmap::slam {
@@ -131,5 +132,11 @@ struct WorkingMap {
   // Picks the descriptor with the least median distance to the others (ORB-SLAM).
   void UpdateDescriptor(int64_t lm_id);
 };
+
+// The exchange format's view of a keyframe: its keypoints (pixel, depth, octave, point
+// link) and, when there is one per keypoint, their descriptors into `mk`.
+void ExportKeypoints(const Keyframe& kf, MapKeyframe* mk);
+// Landmark `id` as an exchange map point (its stored mean reprojection error).
+MapPoint ExportLandmark(int64_t id, const Landmark& lm);
 
 }  // namespace inspectmap::slam
