@@ -102,6 +102,128 @@ Anchor InterpolateAnchor(const Anchor& a, const Anchor& b, double alpha) {
 
 double AngleDeg(const SO3& R) { return R.Log().norm() * 180.0 / M_PI; }
 
+// The Umeyama scale of `dst` against `src` (odometry units -> map units), when the
+// odometry moved across the points at all; nullopt otherwise.
+std::optional<double> FitScale(const std::vector<Eigen::Vector3d>& src, const std::vector<Eigen::Vector3d>& dst) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : src) mean += p;
+  mean /= static_cast<double>(src.size());
+  double spread = 0;
+  for (const auto& p : src) spread = std::max(spread, (p - mean).norm());
+  if (spread <= 1e-6) return std::nullopt;
+  try {
+    const double s = AlignUmeyama(src, dst, true).scale();
+    if (std::isfinite(s) && s > 0) return s;
+  } catch (const InputError&) {
+  }
+  return std::nullopt;
+}
+
+// Step 6 (localise.h): one SE(3) pose graph per stretch of consecutive odometry poses
+// that holds a localised frame, odometry edges and localisation priors, rounds dropping
+// the outlier priors (their frames become odometry, how "smoothed"); rewrites the poses
+// of out->frames. T_oc: the odometry's camera poses, T_mc: the localised ones.
+void SmoothWithOdometry(const std::vector<std::optional<SE3>>& T_oc, const std::vector<std::optional<SE3>>& T_mc,
+                        const SE3& T_bc, bool fit_scale, const LocaliseOptions& o, LocaliseResult* out) {
+  const size_t n = T_oc.size();
+  const SE3 T_cb = T_bc.inverse();
+  // The odometry's motion in the map's units: the scale of all localised frames.
+  double metric = 1.0;
+  if (fit_scale) {
+    std::vector<Eigen::Vector3d> src, dst;
+    for (size_t k = 0; k < n; ++k)
+      if (T_mc[k] && T_oc[k]) src.push_back(T_oc[k]->translation()), dst.push_back(T_mc[k]->translation());
+    metric = src.size() >= 5 ? FitScale(src, dst).value_or(0.0) : 0.0;
+  }
+  if (metric <= 0) return;
+  const auto t_graph = Clock::now();
+  std::vector<slam::PoseGraphEdge> edges;
+  std::map<int64_t, SE3> poses;
+  constexpr int64_t kOrigin = -1;
+  poses[kOrigin] = SE3();
+  const double w_odo = 1.0 / (o.odometry_sigma * o.odometry_sigma);
+  const double w_loc = 1.0 / (o.localisation_sigma * o.localisation_sigma);
+  std::vector<LocalisedFrame>& frames = out->frames;
+  int priors = 0;
+  for (size_t first = 0; first < n;) {
+    size_t last = first;
+    while (last + 1 < n && T_oc[last] && T_oc[last + 1] && frames[last].status != LocaliseStatus::kLost &&
+           frames[last + 1].status != LocaliseStatus::kLost)
+      ++last;
+    bool anchored = false;
+    for (size_t k = first; k <= last; ++k) anchored |= frames[k].status == LocaliseStatus::kLocalised;
+    if (anchored && last > first) {
+      for (size_t k = first; k <= last; ++k) {
+        poses[static_cast<int64_t>(k)] = frames[k].T_map_body * T_bc;
+        if (k > first) {
+          const SE3 rel = T_oc[k - 1]->inverse() * *T_oc[k];
+          edges.push_back({static_cast<int64_t>(k - 1), static_cast<int64_t>(k),
+                           SE3(rel.rotation(), metric * rel.translation()), w_odo});
+        }
+        if (frames[k].status == LocaliseStatus::kLocalised) {
+          edges.push_back({kOrigin, static_cast<int64_t>(k), *T_mc[k], w_loc});
+          ++priors;
+        }
+      }
+    }
+    first = last + 1;
+  }
+  if (priors == 0) return;
+  // Rounds of solving and dropping the priors the solution puts beyond outlier_sigmas (a
+  // localisation on a wrong solution), the odometry holding the rest.
+  const std::map<int64_t, SE3> initial = poses;
+  std::vector<int64_t> dropped_frames;
+  for (int round = 0; round < 4; ++round) {
+    poses = initial;
+    slam::SolvePoseGraph(edges, kOrigin, o.smoothing_iterations, &poses);
+    if (round == 3) break;  // the last solve follows the last removal
+    std::vector<slam::PoseGraphEdge> kept;
+    std::vector<int64_t> removed;
+    for (const slam::PoseGraphEdge& e : edges) {
+      if (e.a == kOrigin) {
+        const SE3 d = e.a_from_b.inverse() * poses.at(e.b);
+        const double r = std::sqrt(d.translation().squaredNorm() + d.rotation().Log().squaredNorm());
+        if (r > o.outlier_sigmas * o.localisation_sigma) {
+          removed.push_back(e.b);
+          continue;
+        }
+      }
+      kept.push_back(e);
+    }
+    if (removed.empty()) break;
+    if (static_cast<int>(removed.size()) >= priors) {  // nothing would anchor it: keep as it was
+      poses = initial;
+      break;
+    }
+    dropped_frames.insert(dropped_frames.end(), removed.begin(), removed.end());
+    edges = std::move(kept);
+    priors -= static_cast<int>(removed.size());
+  }
+  // A localisation dropped as an outlier is not one: its frame is posed by the odometry
+  // through the graph.
+  for (int64_t k : dropped_frames) {
+    LocalisedFrame& f = frames[static_cast<size_t>(k)];
+    f.status = LocaliseStatus::kOdometry;
+    f.how = "smoothed";
+    f.note = "localisation dropped by the smoothing as an outlier";
+    f.map_keyframe = -1;
+  }
+  double moved = 0;
+  int count = 0;
+  for (const auto& [k, T] : poses) {
+    if (k == kOrigin) continue;
+    LocalisedFrame& f = frames[static_cast<size_t>(k)];
+    const SE3 before = f.T_map_body;
+    f.T_map_body = T * T_cb;
+    moved += (f.T_map_body.translation() - before.translation()).norm();
+    ++count;
+  }
+  out->stats.smoothing_outliers = static_cast<int>(dropped_frames.size());
+  out->log.push_back(fmt::format("smoothing: {} frames, {} localisation priors ({} dropped as outliers), mean move "
+                                 "{:.4f} m, {:.1f} ms",
+                                 count, priors, dropped_frames.size(), count ? moved / count : 0.0, MsSince(t_graph)));
+}
+
 }  // namespace
 
 LocaliseResult Localise(LoadedMap* map, const std::vector<LocaliseFrame>& frames, const LocaliseInput& input,
@@ -275,19 +397,7 @@ LocaliseResult Localise(LoadedMap* map, const std::vector<LocaliseFrame>& frames
           if (scale_pairs.size() >= 5) {
             std::vector<Eigen::Vector3d> src, dst;
             for (const auto& [a, b] : scale_pairs) src.push_back(a), dst.push_back(b);
-            // Only a window the odometry moved across gives a scale.
-            Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-            for (const auto& p : src) mean += p;
-            mean /= static_cast<double>(src.size());
-            double spread = 0;
-            for (const auto& p : src) spread = std::max(spread, (p - mean).norm());
-            if (spread > 1e-6) {
-              try {
-                const double s = AlignUmeyama(src, dst, true).scale();
-                if (std::isfinite(s) && s > 0) scale = s;
-              } catch (const InputError&) {
-              }
-            }
+            if (const auto fitted = FitScale(src, dst)) scale = *fitted;
           }
         }
         anchor = Anchor::Between(found.T_wc, *T_oc[k], scale);
@@ -346,136 +456,18 @@ LocaliseResult Localise(LoadedMap* map, const std::vector<LocaliseFrame>& frames
     f.status = LocaliseStatus::kOdometry;
     f.T_map_body = use.Apply(*T_oc[k]) * T_cb;
   }
-  // 6. Smoothing: odometry edges and localisation priors in one pose graph, over each
-  //    stretch of consecutive odometry poses that holds a localised frame.
-  if (o.smoothing == "graph" && input.odometry) {
-    // A monocular odometry's motion in the map's units: the scale of all localised frames.
-    double metric = 1.0;
-    if (fit_scale) {
-      std::vector<Eigen::Vector3d> src, dst;
-      for (size_t k = 0; k < n; ++k)
-        if (T_mc[k] && T_oc[k]) src.push_back(T_oc[k]->translation()), dst.push_back(T_mc[k]->translation());
-      metric = 0;
-      if (src.size() >= 5) try {
-          metric = AlignUmeyama(src, dst, true).scale();
-        } catch (const InputError&) {
-          metric = 0;
-        }
-    }
-    if (std::isfinite(metric) && metric > 0) {
-    const auto t_graph = Clock::now();
-    std::vector<slam::PoseGraphEdge> edges;
-    std::map<int64_t, SE3> poses;
-    constexpr int64_t kOrigin = -1;
-    poses[kOrigin] = SE3();
-    const double w_odo = 1.0 / (o.odometry_sigma * o.odometry_sigma);
-    const double w_loc = 1.0 / (o.localisation_sigma * o.localisation_sigma);
-    int priors = 0;
-    for (size_t first = 0; first < n;) {
-      size_t last = first;
-      while (last + 1 < n && T_oc[last] && T_oc[last + 1] && out.frames[last].status != LocaliseStatus::kLost &&
-             out.frames[last + 1].status != LocaliseStatus::kLost)
-        ++last;
-      bool anchored = false;
-      for (size_t k = first; k <= last; ++k) anchored |= out.frames[k].status == LocaliseStatus::kLocalised;
-      if (anchored && last > first) {
-        for (size_t k = first; k <= last; ++k) {
-          poses[static_cast<int64_t>(k)] = out.frames[k].T_map_body * T_bc;
-          if (k > first)
-          {
-            const SE3 rel = T_oc[k - 1]->inverse() * *T_oc[k];
-            edges.push_back({static_cast<int64_t>(k - 1), static_cast<int64_t>(k),
-                             SE3(rel.rotation(), metric * rel.translation()), w_odo});
-          }
-          if (out.frames[k].status == LocaliseStatus::kLocalised) {
-            edges.push_back({kOrigin, static_cast<int64_t>(k), *T_mc[k], w_loc});
-            ++priors;
-          }
-        }
-      }
-      first = last + 1;
-    }
-    if (priors > 0) {
-      // Rounds of solving and dropping the priors the solution puts beyond
-      // outlier_sigmas (a localisation on a wrong solution), the odometry holding the rest.
-      const std::map<int64_t, SE3> initial = poses;
-      std::vector<int64_t> dropped_frames;
-      for (int round = 0; round < 4; ++round) {
-        poses = initial;
-        slam::SolvePoseGraph(edges, kOrigin, o.smoothing_iterations, &poses);
-        if (round == 3) break;  // the last solve follows the last removal
-        std::vector<slam::PoseGraphEdge> kept;
-        std::vector<int64_t> removed;
-        for (const slam::PoseGraphEdge& e : edges) {
-          if (e.a == kOrigin) {
-            const SE3 d = e.a_from_b.inverse() * poses.at(e.b);
-            const double r = std::sqrt(d.translation().squaredNorm() + d.rotation().Log().squaredNorm());
-            if (r > o.outlier_sigmas * o.localisation_sigma) {
-              removed.push_back(e.b);
-              continue;
-            }
-          }
-          kept.push_back(e);
-        }
-        if (removed.empty()) break;
-        if (static_cast<int>(removed.size()) >= priors) {  // nothing would anchor it: keep as it was
-          poses = initial;
-          break;
-        }
-        dropped_frames.insert(dropped_frames.end(), removed.begin(), removed.end());
-        edges = std::move(kept);
-        priors -= static_cast<int>(removed.size());
-      }
-      const int dropped = static_cast<int>(dropped_frames.size());
-      // A localisation dropped as an outlier is not one: its frame is posed by the
-      // odometry through the graph.
-      for (int64_t k : dropped_frames) {
-        LocalisedFrame& f = out.frames[static_cast<size_t>(k)];
-        f.status = LocaliseStatus::kOdometry;
-        f.how = "smoothed";
-        f.note = "localisation dropped by the smoothing as an outlier";
-        f.map_keyframe = -1;
-      }
-      double moved = 0;
-      int count = 0;
-      for (const auto& [k, T] : poses) {
-        if (k == kOrigin) continue;
-        LocalisedFrame& f = out.frames[static_cast<size_t>(k)];
-        const SE3 before = f.T_map_body;
-        f.T_map_body = T * T_cb;
-        moved += (f.T_map_body.translation() - before.translation()).norm();
-        ++count;
-      }
-      st.smoothing_outliers = dropped;
-      out.log.push_back(fmt::format("smoothing: {} frames, {} localisation priors ({} dropped as outliers), mean move "
-                                    "{:.4f} m, {:.1f} ms",
-                                    count, priors, dropped, count ? moved / count : 0.0, MsSince(t_graph)));
-    }
-    }
-  }
+  // 6. Smoothing (metric odometry, or a fitted scale).
+  if (o.smoothing == "graph" && input.odometry) SmoothWithOdometry(T_oc, T_mc, T_bc, fit_scale, o, &out);
   // Spans of odometry frames, and the jump where the map is seen again.
-  for (size_t k = 0; k < n; ++k) {
-    if (out.frames[k].status != LocaliseStatus::kOdometry) continue;
-    if (k > 0 && out.frames[k - 1].status == LocaliseStatus::kOdometry) {
-      out.spans.back().last_index = out.frames[k].index;
-      out.spans.back().last_t_ns = out.frames[k].t_ns;
-      continue;
-    }
+  for (size_t first = 0; first < n; ++first) {
+    if (out.frames[first].status != LocaliseStatus::kOdometry) continue;
+    size_t last = first;
+    while (last + 1 < n && out.frames[last + 1].status == LocaliseStatus::kOdometry) ++last;
     OdometrySpan s;
-    s.first_index = s.last_index = out.frames[k].index;
-    s.first_t_ns = s.last_t_ns = out.frames[k].t_ns;
-    out.spans.push_back(s);
-  }
-  for (OdometrySpan& s : out.spans) {
-    size_t first = 0, last = 0;
-    for (size_t k = 0; k < n; ++k) {
-      if (out.frames[k].index == s.first_index) first = k;
-      if (out.frames[k].index == s.last_index) last = k;
-    }
+    s.first_index = out.frames[first].index, s.last_index = out.frames[last].index;
+    s.first_t_ns = out.frames[first].t_ns, s.last_t_ns = out.frames[last].t_ns;
     const int a = prev[first], b = next[last];
-    if (b >= 0 && out.frames[static_cast<size_t>(b)].status == LocaliseStatus::kLocalised &&
-        b == static_cast<int>(last) + 1)
-      s.reattached = true;
+    s.reattached = b == static_cast<int>(last) + 1 && out.frames[static_cast<size_t>(b)].status == LocaliseStatus::kLocalised;
     if (a >= 0 && b >= 0 && T_oc[static_cast<size_t>(b)]) {
       const SE3 forward = anchors[static_cast<size_t>(a)]->Apply(*T_oc[static_cast<size_t>(b)]);
       const SE3 jump = forward.inverse() * *T_mc[static_cast<size_t>(b)];
@@ -487,6 +479,8 @@ LocaliseResult Localise(LoadedMap* map, const std::vector<LocaliseFrame>& frames
                                   s.reattached ? fmt::format(", re-attached with a correction of {:.3f} m, {:.2f} deg",
                                                              s.correction_m, s.correction_deg)
                                                : ", not re-attached"));
+    out.spans.push_back(s);
+    first = last;
   }
   double ms_r = 0, ms_f = 0, ms_l = 0;
   for (const LocalisedFrame& f : out.frames) {
