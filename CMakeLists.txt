@@ -12,6 +12,14 @@ endif()
 
 option(INSPECTMAP_BUILD_TESTS "Build the unit tests" ON)
 option(INSPECTMAP_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+# Sanitizers for the whole tree, e.g. -DINSPECTMAP_SANITIZE=address,undefined
+# (scripts/sanitize.sh builds build-asan with it and runs the test suite).
+set(INSPECTMAP_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list (empty: none)")
+if(INSPECTMAP_SANITIZE)
+  add_compile_options(-fsanitize=${INSPECTMAP_SANITIZE} -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${INSPECTMAP_SANITIZE})
+endif()
 
 # ccache when present (the setup script installs it).
 find_program(CCACHE_PROGRAM ccache)

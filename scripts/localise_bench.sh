@@ -63,8 +63,8 @@ s = load(f"{out}/{name}/summary.json").get("localise", {})
 ate = load(f"{out}/{name}/eval/metrics.json").get("ate", {}).get("translation_m", {}).get("rmse", "")
 mate = load(f"{out}/{map_run}/eval/metrics.json").get("ate", {}).get("translation_m", {}).get("rmse", "")
 oate = load(f"{out}/{name}/eval_odometry/metrics.json").get("ate", {}).get("translation_m", {}).get("rmse", "")
-ms = s.get("ms_per_frame", {})
-tr = load(f"{out}/{map_run}/summary.json").get("ms_per_frame", {}).get("total_mean", "")
+ms = load(f"{out}/{name}/timing.json").get("localise", {}).get("ms_per_frame", {})
+tr = load(f"{out}/{map_run}/timing.json").get("ms_per_frame", {}).get("total_mean", "")
 # Coverage: frames whose pose (map frame) is within 0.75 m and 30 deg of a mapping-run
 # keyframe (its keyframes.txt, the same frame and rig), and how many of those localised.
 import math

@@ -100,7 +100,7 @@ for name in names + ["real_V1_01_first95"]:
         dot = sum(a * b / n for a, b in zip(gt_dir, est))
         g_err = "%.2f" % math.degrees(math.acos(max(-1.0, min(1.0, dot))))
     rss = open(os.path.join(out, name, "rss")).read().strip()
-    ms = s["ms_per_frame"]
+    ms = load(os.path.join(run, "timing.json"))["ms_per_frame"]
     first_image = None
     t0 = ""
     if init["done"]:

@@ -94,8 +94,9 @@ for name in names:
         summ = os.path.join(s, "run", "summary.json")
         if os.path.exists(summ):
             j = json.load(open(summ))
-            if "ms_per_frame" in j:
-                row["ms"] = j["ms_per_frame"]["total_mean"]
+            tj = json.load(open(os.path.join(s, "run", "timing.json")))
+            if "ms_per_frame" in tj:
+                row["ms"] = tj["ms_per_frame"]["total_mean"]
                 row["frames"] = j["frames_processed"]
                 row["loops"] = j.get("loops", "")
             w = j.get("wheel", {})

@@ -16,6 +16,7 @@
 #include "io/dataset.h"
 #include "localise/localise.h"
 #include "slam/slam_run.h"
+#include "util/run_summary.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/options.h"
@@ -260,7 +261,7 @@ int RunLocalise(int argc, char** argv) {
   j["map"] = {{"path", std::filesystem::absolute(map_path).string()}, {"id", map_id}, {"sha256", map_sha},
               {"keyframes", map.keyframes.size()}, {"points", map.points.size()}, {"system", map_system}};
   j["odometry"] = {{"source", odometry_source}, {"poses", odometry.size()}, {"monocular", monocular}};
-  WriteFileAtomic(tmp / "summary.json", j.dump(2) + "\n");
+  WriteSummaryFiles(tmp, std::move(j));
   const std::string config_text = OptionsToYaml(config);
   WriteFileAtomic(tmp / "config.yaml", config_text);
   nlohmann::json m;
@@ -269,7 +270,7 @@ int RunLocalise(int argc, char** argv) {
   m["dataset"] = std::filesystem::absolute(dataset_path).string();
   m["config_sha256"] = Sha256Hex(config_text);
   m["deterministic"] = true;
-  m["outputs"] = {"trajectory.txt", "frames.csv", "summary.json", "config.yaml", "log.txt"};
+  m["outputs"] = {"trajectory.txt", "frames.csv", "summary.json", "timing.json", "config.yaml", "log.txt"};
   WriteFileAtomic(tmp / "manifest.json", m.dump(2) + "\n");
   std::string log_text;
   for (const std::string& l : log) log_text += l + "\n";

@@ -1,8 +1,13 @@
 // inspectmap: one binary, many subcommands (`inspectmap help`).
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <iostream>
+#include <optional>
 #include <string>
+
+#include <opencv2/core/utility.hpp>
+#include <tbb/global_control.h>
 
 #include "commands.h"
 #include "util/error.h"
@@ -47,7 +52,9 @@ namespace {
 void PrintHelp(std::ostream& out) {
   out << "inspectmap — trajectories, maps and evaluation reports from recorded robot runs\n\n"
          "Usage: inspectmap <command> [options]\n       inspectmap <command> --help\n\n"
-         "Commands:\n";
+         "       inspectmap --threads N <command> [options]   (or INSPECTMAP_THREADS=N)\n\n"
+         "--threads N caps the worker threads of every stage (TBB rendering, OpenCV); outputs "
+         "do not depend on it (docs/reliability.md).\n\nCommands:\n";
   for (const Command& c : Commands()) {
     std::string name = c.name;
     name.resize(12, ' ');
@@ -62,6 +69,27 @@ void PrintHelp(std::ostream& out) {
 
 int main(int argc, char** argv) {
   using namespace inspectmap::tools;
+  // --threads N (before the command) or INSPECTMAP_THREADS=N: a process-wide cap.
+  std::string threads_text;
+  if (const char* env = std::getenv("INSPECTMAP_THREADS")) threads_text = env;
+  if (argc >= 3 && !std::strcmp(argv[1], "--threads")) {
+    threads_text = argv[2];
+    argv[2] = argv[0];
+    argc -= 2;
+    argv += 2;
+  }
+  std::optional<tbb::global_control> thread_cap;
+  if (!threads_text.empty()) {
+    char* end = nullptr;
+    const long n = std::strtol(threads_text.c_str(), &end, 10);
+    if (end == threads_text.c_str() || *end != '\0' || n < 1 || n > 1024) {
+      std::cerr << "error: --threads / INSPECTMAP_THREADS: '" << threads_text
+                << "' is not a thread count from 1 to 1024\n";
+      return kExitBadInput;
+    }
+    thread_cap.emplace(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(n));
+    cv::setNumThreads(static_cast<int>(n));
+  }
   if (argc < 2 || !std::strcmp(argv[1], "help") || !std::strcmp(argv[1], "--help") ||
       !std::strcmp(argv[1], "-h")) {
     PrintHelp(argc < 2 ? std::cerr : std::cout);

@@ -10,6 +10,7 @@
 #include "cli_util.h"
 #include "commands.h"
 #include "loop/merge.h"
+#include "util/run_summary.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/options.h"
@@ -124,7 +125,7 @@ int RunMerge(int argc, char** argv) {
                       {"mean_error_after_px", result.error_after_px}};
   j["merge"]["ms"] = {{"localise", result.ms_localise}, {"fusion_ba", result.ms_ba}};
   WriteFileAtomic(tmp / "merge.csv", csv.str());
-  WriteFileAtomic(tmp / "summary.json", j.dump(2) + "\n");
+  WriteSummaryFiles(tmp, std::move(j));
   WriteFileAtomic(tmp / "config.yaml", OptionsToYaml(MergeConfigFile{options}));
   std::string log;
   for (const std::string& l : result.log) log += l + "\n";

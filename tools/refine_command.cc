@@ -14,6 +14,7 @@
 #include "io/image_io.h"
 #include "loop/colmap_bridge.h"
 #include "loop/refine.h"
+#include "util/run_summary.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/options.h"
@@ -183,18 +184,10 @@ int RunRefine(int argc, char** argv) {
   WriteMap(refined_map, tmp / "map.bin");
   WriteFileAtomic(tmp / "loops.csv", LoopsCsv(result));
   WriteFileAtomic(tmp / "bow_scores.csv", ScoresCsv(result));
-  nlohmann::json summary;
-  std::ifstream in_summary(run_dir / "summary.json");
-  if (in_summary) {
-    try {
-      summary = nlohmann::json::parse(in_summary);
-    } catch (const nlohmann::json::exception&) {
-      summary = nlohmann::json::object();
-    }
-  }
+  nlohmann::json summary = ReadSummaryFiles(run_dir);
   summary["refine"] = StatsJson(result.stats);
   summary["refine"]["input"] = std::filesystem::absolute(run_dir).string();
-  WriteFileAtomic(tmp / "summary.json", summary.dump(2) + "\n");
+  WriteSummaryFiles(tmp, std::move(summary));
   RefineConfigFile config{options};
   WriteFileAtomic(tmp / "config.yaml", OptionsToYaml(config));
   std::string log;

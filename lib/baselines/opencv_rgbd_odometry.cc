@@ -1,4 +1,5 @@
 #include "baselines/opencv_rgbd_odometry.h"
+#include "util/run_summary.h"
 #include "util/stopwatch.h"
 
 #include <Eigen/SVD>
@@ -470,7 +471,7 @@ void WriteOpenCvRgbdOdometryRun(const std::filesystem::path& dir,
                   "# Effective options of `inspectmap baseline opencv-rgbd` (docs/baselines.md);\n"
                   "# pass back with --config to reproduce the run.\n" +
                       OptionsToYaml(config));
-  WriteFileAtomic(dir / "summary.json", OdometrySummaryJson(run, config.opencv_rgbd, ground_truth));
+  WriteSummaryFiles(dir, nlohmann::json::parse(OdometrySummaryJson(run, config.opencv_rgbd, ground_truth)));
 }
 
 }  // namespace inspectmap

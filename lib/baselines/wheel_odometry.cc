@@ -8,6 +8,7 @@
 
 #include "eval/evaluate.h"
 #include "inertial/wheel_preintegration.h"
+#include "util/run_summary.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
 
@@ -75,7 +76,7 @@ void WriteWheelOdometryRun(const std::filesystem::path& dir, const WheelOdometry
     const EvalResult e = Evaluate(*ground_truth, run.trajectory, eo);
     j["ate_se3_rmse_m"] = e.ate_trans_m.rmse;
   }
-  WriteFileAtomic(dir / "summary.json", j.dump(2) + "\n");
+  WriteSummaryFiles(dir, std::move(j));
 }
 
 }  // namespace inspectmap

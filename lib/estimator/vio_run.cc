@@ -12,6 +12,7 @@
 
 #include "io/image_io.h"
 #include "map/map.h"
+#include "util/run_summary.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/sha256.h"
@@ -283,7 +284,7 @@ void WriteVioRun(const VioRunResult& r, const VioRunOptions& options, const std:
                         {"ms_feature_alignment_mean", Mean(sd_feat)},
                         {"ms_detection_mean", Mean(sd_det)}};
   j["wall_s"] = r.wall_s;
-  WriteFileAtomic(dir / "summary.json", j.dump(2) + "\n");
+  WriteSummaryFiles(dir, std::move(j));
   const std::string config = OptionsToYaml(options);
   WriteFileAtomic(dir / "config.yaml", config);
   nlohmann::json m;
@@ -294,8 +295,7 @@ void WriteVioRun(const VioRunResult& r, const VioRunOptions& options, const std:
   m["config_sha256"] = Sha256Hex(config);
   m["deterministic"] = true;
   m["outputs"] = {"trajectory.txt", "keyframes.txt", "map.bin", "states.csv", "timing.csv",
-                  "log.txt",        "summary.json",  "config.yaml"};
-  m["wall_s"] = r.wall_s;
+                  "log.txt",        "summary.json",  "timing.json",    "config.yaml"};
   WriteFileAtomic(dir / "manifest.json", m.dump(2) + "\n");
 }
 

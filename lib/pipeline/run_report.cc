@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "eval/report.h"
+#include "util/run_summary.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
 
@@ -95,6 +96,7 @@ uintmax_t Size(const fs::path& p) {
 struct StageInfo {
   std::string name, command, status, hash;
   double seconds = 0, last_seconds = -1;
+  double peak_rss_mb = 0;  // this run's, else the last successful run's [MiB]
   fs::path dir;
 };
 
@@ -200,6 +202,9 @@ std::vector<StageInfo> StagesFromManifest(const json& m, const fs::path& run_dir
     x.seconds = s.value("seconds", 0.0);
     if (s.contains("last_success") && s["last_success"].is_object())
       x.last_seconds = s["last_success"].value("seconds", -1.0);
+    x.peak_rss_mb = s.value("peak_rss_mb", 0.0);
+    if (x.peak_rss_mb <= 0 && s.contains("last_success") && s["last_success"].is_object())
+      x.peak_rss_mb = s["last_success"].value("peak_rss_mb", 0.0);
     x.dir = run_dir / x.name;
     if (!x.name.empty()) out.push_back(x);
   }
@@ -298,10 +303,11 @@ void StagesSection(Doc& doc, const std::vector<StageInfo>& stages, bool have_man
     const std::string last = s.last_seconds >= 0 ? FormatMetric(s.last_seconds, 1) : "-";
     const std::string status =
         s.status == "running" && s.command == "report" ? "writing this report" : s.status;
-    rows.push_back({std::to_string(i + 1), s.name, s.command, status, seconds, last,
+    const std::string mib = s.peak_rss_mb > 0 ? FormatMetric(s.peak_rss_mb, 0) : "-";
+    rows.push_back({std::to_string(i + 1), s.name, s.command, status, seconds, last, mib,
                     s.hash.substr(0, 12), IsDir(s.dir) ? Doc::Link(s.dir) : "not produced"});
   }
-  doc.Table({"#", "stage", "command", "status", "seconds", "last successful run [s]",
+  doc.Table({"#", "stage", "command", "status", "seconds", "last successful run [s]", "peak memory [MiB]",
              "config hash", "output"},
             rows);
   if (!have_manifest) doc.Para("Stages found by their files (no manifest.json).");
@@ -316,7 +322,7 @@ void TrackSection(Doc& doc, const StageInfo& s, RunReportResult* result) {
     return;
   }
   result->included.push_back("track: " + s.name);
-  const json j = ReadJson(summary);
+  const json j = ReadSummaryFiles(s.dir);
   const json& ms = At(j, {"ms_per_frame"});
   doc.Table({"tracking", ""},
             {{"RGB-D pairs", Int(At(j, {"pairs"}))},
@@ -386,7 +392,7 @@ void LocaliseSection(Doc& doc, const StageInfo& s, RunReportResult* result) {
     return;
   }
   result->included.push_back("localise: " + s.name);
-  const json j = ReadJson(summary);
+  const json j = ReadSummaryFiles(s.dir);
   const json& l = At(j, {"localise"});
   const json& ms = At(l, {"ms_per_frame"});
   const json& ratio = At(l, {"localised_ratio"});

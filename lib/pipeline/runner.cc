@@ -13,6 +13,7 @@
 #include <set>
 #include <sstream>
 
+#include "util/memory.h"
 #include "util/sha256.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
@@ -63,6 +64,7 @@ struct StageState {
   std::string hash;
   double seconds = 0;
   std::string started, ended, error;
+  double peak_rss_mb = 0;
 };
 
 struct RunState {
@@ -99,6 +101,7 @@ std::optional<RunState> ReadState(const fs::path& run_dir) {
       x.started = st.value("started", "");
       x.ended = st.value("ended", "");
       x.error = st.value("error", "");
+      x.peak_rss_mb = st.value("peak_rss_mb", 0.0);
       s.stages[name] = x;
     }
   } catch (const json::exception& e) {
@@ -118,6 +121,7 @@ void WriteState(const fs::path& run_dir, const RunState& s) {
     json x = {{"status", st.status}, {"hash", st.hash}, {"seconds", st.seconds},
               {"started", st.started}, {"ended", st.ended}};
     if (!st.error.empty()) x["error"] = st.error;
+    if (st.peak_rss_mb > 0) x["peak_rss_mb"] = st.peak_rss_mb;
     j["stages"][name] = x;
   }
   WriteFileAtomic(PipelineStatePath(run_dir), j.dump(2) + "\n");
@@ -196,11 +200,13 @@ std::string FormatTimingTable(const PipelineRunResult& r) {
     return s;
   };
   std::ostringstream ss;
-  ss << pad("stage", wn) << "  " << pad("command", wc) << "  " << pad("status", 8) << "  seconds\n";
+  ss << pad("stage", wn) << "  " << pad("command", wc) << "  " << pad("status", 8) << "  seconds  peak MiB\n";
   for (const StageOutcome& s : r.stages) {
-    const std::string secs = s.status == "ran" || s.status == "failed" ? Seconds(s.seconds) : "-";
+    const bool ran = s.status == "ran" || s.status == "failed";
+    const std::string secs = ran ? Seconds(s.seconds) : "-";
+    const std::string mib = ran ? std::to_string(static_cast<long long>(s.peak_rss_mb + 0.5)) : "-";
     ss << pad(s.name, wn) << "  " << pad(s.command, wc) << "  " << pad(s.status, 8) << "  "
-       << std::setw(7) << secs << "\n";
+       << std::setw(7) << secs << "  " << std::setw(8) << mib << "\n";
   }
   ss << pad("total", wn) << "  " << pad("", wc) << "  " << pad("", 8) << "  " << std::setw(7)
      << Seconds(r.seconds) << "\n";
@@ -232,7 +238,7 @@ class Runner {
     const size_t n = p_.stages.size();
     result_.stages.resize(n);
     for (size_t i = 0; i < n; ++i)
-      result_.stages[i] = {p_.stages[i].name, p_.stages[i].command, "not run", hashes_[i], 0, ""};
+      result_.stages[i] = {p_.stages[i].name, p_.stages[i].command, "not run", hashes_[i], 0, 0, ""};
     log_->Line("== " + start_iso_ + " inspectmap run " + p_.file.string() + " -> " +
                p_.run_dir.string() + (o_.force ? " (--force)" : "") +
                (o_.from.empty() ? "" : " (--from " + o_.from + ")") +
@@ -395,6 +401,9 @@ class Runner {
       if (e.path().filename().string().rfind(tmp_prefix, 0) == 0) fs::remove_all(e.path(), ec);
 
     log_->Line(tag + ": " + JoinArgv(s.argv));
+    // Each stage runs in this process: reset the kernel's peak so the stage's own peak
+    // is measured (else it is the process's peak so far, an upper bound).
+    ResetPeakRss();
     const auto t0 = std::chrono::steady_clock::now();
     int code = 0;
     std::string error;
@@ -410,6 +419,8 @@ class Runner {
       error = "finished but wrote nothing to " + s.out_dir.string();
     outcome.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     st.seconds = outcome.seconds;
+    outcome.peak_rss_mb = PeakRssMb();
+    st.peak_rss_mb = outcome.peak_rss_mb;
     st.ended = NowIso();
     if (error.empty()) {
       st.status = "ok";
@@ -478,12 +489,14 @@ class Runner {
         stage_status = "running";
       x["status"] = stage_status;
       x["seconds"] = o ? o->seconds : 0.0;
+      if (o && o->peak_rss_mb > 0) x["peak_rss_mb"] = o->peak_rss_mb;
       if (o && !o->error.empty()) x["error"] = o->error;
       if (st != state_.stages.end()) {
         x["started"] = st->second.started;
         x["ended"] = st->second.ended;
         if (st->second.status == "ok")
-          x["last_success"] = {{"seconds", st->second.seconds}, {"ended", st->second.ended}};
+          x["last_success"] = {{"seconds", st->second.seconds}, {"ended", st->second.ended},
+                               {"peak_rss_mb", st->second.peak_rss_mb}};
       }
       if (!s.seed.empty()) {
         try {

@@ -47,6 +47,7 @@ struct StageOutcome {
   std::string status;  // "ran", "skipped", "failed", "not run"
   std::string hash;    // config hash (empty when not computed)
   double seconds = 0;  // this invocation's wall time
+  double peak_rss_mb = 0;  // peak resident memory while it ran [MiB] (0: not run)
   std::string error;   // for "failed"
 };
 

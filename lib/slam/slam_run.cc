@@ -16,6 +16,7 @@
 #include "io/image_io.h"
 #include "io/trajectory.h"
 #include "sensors/rectification.h"
+#include "util/run_summary.h"
 #include "util/atomic_file.h"
 #include "util/stats.h"
 #include "util/sha256.h"
@@ -425,7 +426,7 @@ void WriteSlamRun(const SlamRunResult& r, const SlamRunOptions& options,
                        {"mapping_mean", Mean(map_ms)}, {"total_mean", Mean(total_ms)},
                        {"total_median", Percentile(total_ms, 0.5)}, {"total_p95", Percentile(total_ms, 0.95)}};
   j["wall_s"] = r.wall_s;
-  WriteFileAtomic(dir / "summary.json", j.dump(2) + "\n");
+  WriteSummaryFiles(dir, std::move(j));
   const std::string config = OptionsToYaml(options);
   WriteFileAtomic(dir / "config.yaml", config);
 
@@ -440,8 +441,7 @@ void WriteSlamRun(const SlamRunResult& r, const SlamRunOptions& options,
   m["config_sha256"] = Sha256Hex(config);  // as the pipeline runner hashes configs
   m["deterministic"] = true;  // single-threaded; no random sampling outside fixed-seed RANSAC
   m["outputs"] = {"trajectory.txt", "keyframes.txt", "map.bin", "timing.csv", "log.txt",
-                  "summary.json", "config.yaml"};
-  m["wall_s"] = r.wall_s;
+                  "summary.json", "timing.json", "config.yaml"};
   WriteFileAtomic(dir / "manifest.json", m.dump(2) + "\n");
 }
 

@@ -26,3 +26,9 @@ inspectmap_test(tools run_cli SOURCES run_cli_test.cc DEPS inspectmap::util)
 target_compile_definitions(test_tools_run_cli PRIVATE INSPECTMAP_BINARY="$<TARGET_FILE:inspectmap>"
                            INSPECTMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_tools_run_cli inspectmap)
+# Reliability end to end (issue 22): byte-identical reruns (1 and 2 threads), SIGKILL and resume.
+inspectmap_test(tools reliability SOURCES reliability_test.cc DEPS inspectmap::util)
+target_compile_definitions(test_tools_reliability PRIVATE INSPECTMAP_BINARY="$<TARGET_FILE:inspectmap>"
+                           INSPECTMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_tools_reliability inspectmap)
+set_tests_properties(tools/reliability PROPERTIES TIMEOUT 900)
