@@ -15,6 +15,18 @@ option(INSPECTMAP_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 # Sanitizers for the whole tree, e.g. -DINSPECTMAP_SANITIZE=address,undefined
 # (scripts/sanitize.sh builds build-asan with it and runs the test suite).
 set(INSPECTMAP_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list (empty: none)")
+# libFuzzer builds (clang only; scripts/fuzz.sh): every library instrumented for
+# coverage, ASan and UBSan; the fuzz targets of test/fuzz linked with libFuzzer.
+option(INSPECTMAP_FUZZ "Build the libFuzzer targets of test/fuzz (clang)" OFF)
+if(INSPECTMAP_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "INSPECTMAP_FUZZ needs clang (CXX=clang++-14)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+  if(NOT INSPECTMAP_SANITIZE)
+    set(INSPECTMAP_SANITIZE address,undefined)
+  endif()
+endif()
 if(INSPECTMAP_SANITIZE)
   add_compile_options(-fsanitize=${INSPECTMAP_SANITIZE} -fno-omit-frame-pointer
                       -fno-sanitize-recover=all)

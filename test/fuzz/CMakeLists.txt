@@ -1,0 +1,35 @@
+# Fuzz targets of the parsers (issue 22, docs/reliability.md).
+#  - Ordinary builds: each target gets replay_main.cc and a ctest fuzz/<name> that runs
+#    it over corpus/<name>/ (seeds and every finding, kept as regression inputs).
+#  - -DINSPECTMAP_FUZZ=ON with clang (scripts/fuzz.sh): libFuzzer binaries with ASan and
+#    UBSan, for fuzzing.
+set(_fuzz_targets trajectory asl_csv calibration dataset map vocabulary mesh pipeline scenario)
+set(_fuzz_deps_trajectory inspectmap::io)
+set(_fuzz_deps_asl_csv inspectmap::io)
+set(_fuzz_deps_calibration inspectmap::sensors)
+set(_fuzz_deps_dataset inspectmap::io opencv_imgcodecs)
+set(_fuzz_deps_map inspectmap::map)
+set(_fuzz_deps_vocabulary inspectmap::place)
+set(_fuzz_deps_mesh inspectmap::sim)
+set(_fuzz_deps_pipeline inspectmap::pipeline)
+set(_fuzz_deps_scenario inspectmap::sim)
+foreach(name IN LISTS _fuzz_targets)
+  set(target fuzz_${name})
+  if(INSPECTMAP_FUZZ)
+    add_executable(${target} fuzz_${name}.cc)
+    target_link_options(${target} PRIVATE -fsanitize=fuzzer)
+  else()
+    add_executable(${target} fuzz_${name}.cc replay_main.cc)
+  endif()
+  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${target} PRIVATE ${_fuzz_deps_${name}} inspectmap::util)
+  target_compile_options(${target} PRIVATE -Wall -Wextra)
+  set_property(GLOBAL APPEND PROPERTY INSPECTMAP_FUZZ_TARGETS ${target})
+  if(NOT INSPECTMAP_FUZZ AND IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
+    add_test(NAME fuzz/${name} COMMAND ${target} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
+    set_tests_properties(fuzz/${name} PROPERTIES TIMEOUT 300
+                         ENVIRONMENT "INSPECTMAP_CONFIG_DIR=${PROJECT_SOURCE_DIR}/configs")
+  endif()
+endforeach()
+get_property(_all GLOBAL PROPERTY INSPECTMAP_FUZZ_TARGETS)
+add_custom_target(fuzz_targets DEPENDS ${_all})
