@@ -32,6 +32,7 @@ export CCACHE_DIR="${CCACHE_DIR:-$HOME/.cache/ccache}" CCACHE_BASEDIR="$here" CC
 CC=clang-14 CXX=clang++-14 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release \
   -DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DINSPECTMAP_FUZZ=ON -DINSPECTMAP_BUILD_BENCHMARKS=OFF >/dev/null
 cmake --build "$build_dir" -j "$(nproc)" --target fuzz_targets
+fuzz_bin="$(cd "$build_dir" && pwd)/test/fuzz"
 
 # Seeds: the committed corpus, then the real files (each prefixed with the selector
 # byte the target reads first, where it has one).
@@ -110,7 +111,7 @@ run_target() {
   mkdir -p "$work/findings/$t"
   # -timeout: an input taking over 10 s is a hang; -rss_limit_mb: over 2 GB is a finding.
   (cd "$work" && TMPDIR="$work" INSPECTMAP_CONFIG_DIR="$here/configs" \
-     "$here/$build_dir/test/fuzz/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+     "$fuzz_bin/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
      -max_len=65536 -print_final_stats=1 -artifact_prefix="$work/findings/$t/" "$work/corpus/$t" \
      > "$log" 2>&1) || true
 }
@@ -138,6 +139,10 @@ for t in "${targets[@]}"; do
     echo "fuzz: $t: FINDING $(basename "$f") (kept in test/fuzz/corpus/$t/; log $log)"
   done
   total_findings=$((total_findings + findings))
+  if [ "${runs:-0}" -eq 0 ]; then
+    echo "fuzz: $t did not run (see $log)"
+    total_findings=$((total_findings + 1))
+  fi
   echo "$t,$seconds,${runs:-0},$inputs,${edges:-0},$findings" >> "$csv"
 done
 {
@@ -148,7 +153,7 @@ done
   echo
   echo "| target | seconds | runs | corpus inputs | coverage edges | findings |"
   echo "|---|---|---|---|---|---|"
-  tail -n +2 "$csv" | tr ',' '|' | sed 's/^/| /; s/$/ |/; s/|/ | /g; s/  */ /g'
+  tail -n +2 "$csv" | awk -F, '{printf "| %s | %s | %s | %s | %s | %s |\n", $1, $2, $3, $4, $5, $6}'
 } > reports/fuzz/results.md
 cat reports/fuzz/results.md
 echo "fuzz: $total_findings findings; logs in $work"

@@ -5,6 +5,7 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace inspectmap;
+  using namespace inspectmap::internal;
   if (size < 1) return 0;
   const int sel = data[0] % 3;
   const auto csv = fuzz::InputFile("asl/data.csv", data + 1, size - 1);

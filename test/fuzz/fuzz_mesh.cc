@@ -5,6 +5,7 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace inspectmap;
+  using namespace inspectmap::sim;
   if (size < 1) return 0;
   const bool ply = data[0] & 1;
   const auto path = fuzz::InputFile(ply ? "mesh.ply" : "mesh.obj", data + 1, size - 1);

@@ -6,6 +6,7 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace inspectmap;
+  using namespace inspectmap::sim;
   if (size < 1) return 0;
   if (data[0] & 1) {
     const std::string yaml(reinterpret_cast<const char*>(data + 1), size - 1);

@@ -4,6 +4,7 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace inspectmap;
+  using namespace inspectmap::place;
   const auto path = fuzz::InputFile("vocabulary.bin", data, size);
   fuzz::ExpectCleanParse("vocabulary", [&] { Vocabulary::Read(path); });
   return 0;
