@@ -9,7 +9,7 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$here"
 run="${1:-/tmp/inspectmap-memory}"
-bin="$here/${BUILD_DIR:-build}/tools/inspectmap"
+bin="${INSPECTMAP_BIN:-$here/${BUILD_DIR:-build}/tools/inspectmap}"
 limit="${LIMIT_MB:-2048}"
 /usr/bin/time -v "$bin" run pipelines/memory.yaml --out "$run" --force 2> "$run.time" | tail -n 14
 mkdir -p reports/memory
