@@ -131,24 +131,39 @@ enum class Layout { kTum, kKitti, kEuroc, kInspection };
 
 const char* TypeName(Layout l) {
   switch (l) {
-    case Layout::kTum: return "tum";
-    case Layout::kKitti: return "kitti";
-    case Layout::kEuroc: return "euroc";
-    case Layout::kInspection: return "inspection";
+    case Layout::kTum:
+      return "tum";
+    case Layout::kKitti:
+      return "kitti";
+    case Layout::kEuroc:
+      return "euroc";
+    case Layout::kInspection:
+      return "inspection";
   }
   return "auto";
 }
 
 struct Case {
+  Case(std::string name, Layout layout,
+       std::function<void(const std::filesystem::path&, DatasetOptions*)> mutate, std::string file,
+       int64_t line, std::string phrase, std::string known_gap = "", std::string open = ".")
+      : name(std::move(name)),
+        layout(layout),
+        mutate(std::move(mutate)),
+        file(std::move(file)),
+        line(line),
+        phrase(std::move(phrase)),
+        known_gap(std::move(known_gap)),
+        open(std::move(open)) {}
   std::string name;
   Layout layout;
   // Breaks the valid folder `root` (and may set options).
   std::function<void(const fs::path& root, DatasetOptions* options)> mutate;
-  std::string file;    // the file the error must name, relative to root ("." = root)
-  int64_t line;        // its line (0 = not line-specific)
-  std::string phrase;  // what the message must say
+  std::string file;       // the file the error must name, relative to root ("." = root)
+  int64_t line;           // its 1-based line (0 = not line-specific)
+  std::string phrase;     // what the message must say
   std::string known_gap;  // non-empty: the library does not do this yet (skipped)
-  std::string open = ".";  // what OpenDataset opens, relative to root
+  std::string open;       // what OpenDataset opens, relative to root ("." = root)
 };
 
 void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
@@ -170,176 +185,192 @@ const std::string kDepthCsv = "mav0/depth0/data.csv";
 std::vector<Case> Cases() {
   std::vector<Case> c;
   // -- TUM --
-  c.push_back({"TumRgbTxtMissing", Layout::kTum, Remove("rgb.txt"), "rgb.txt", 0,
-               "file does not exist"});
-  c.push_back({"TumDepthTxtMissing", Layout::kTum, Remove("depth.txt"), "depth.txt", 0,
-               "file does not exist"});
-  c.push_back({"TumRgbLineWithoutFilename", Layout::kTum,
-               Write("rgb.txt", "# rgb\n1.000000 rgb/1.000000.png\n1.050000\n"), "rgb.txt", 3,
-               "expected at least 2 fields, found 1"});
-  c.push_back({"TumDepthStampNotANumber", Layout::kTum,
-               Write("depth.txt", "# depth\n1.010000 depth/1.010000.png\n1.06x depth/1.060000.png\n"),
-               "depth.txt", 3, "column 1: '1.06x' is not a number"});
-  c.push_back({"TumRgbUnsorted", Layout::kTum,
-               Write("rgb.txt", TumList("rgb", {"1.000000", "1.100000", "1.050000"})), "rgb.txt", 4,
-               "timestamps not sorted: 1050000000 after 1100000000"});
-  c.push_back({"TumDepthUnsorted", Layout::kTum,
-               Write("depth.txt", TumList("depth", {"1.060000", "1.010000", "1.110000"})),
-               "depth.txt", 3, "timestamps not sorted"});
-  c.push_back({"TumRgbDuplicateStamp", Layout::kTum,
-               Write("rgb.txt", TumList("rgb", {"1.000000", "1.050000", "1.050000"})), "rgb.txt", 4,
-               "duplicate timestamp 1050000000"});
-  c.push_back({"TumDepthDuplicateStamp", Layout::kTum,
-               Write("depth.txt", TumList("depth", {"1.010000", "1.010000", "1.110000"})),
-               "depth.txt", 3, "duplicate timestamp 1010000000"});
-  c.push_back({"TumRgbNanStamp", Layout::kTum,
-               Write("rgb.txt", "# rgb\n1.000000 rgb/1.000000.png\nnan rgb/1.050000.png\n"),
-               "rgb.txt", 3, "column 1: value 'nan' is not finite"});
-  c.push_back({"TumRgbEmpty", Layout::kTum, Write("rgb.txt", ""), "rgb.txt", 0,
-               "empty sequence: lists no images"});
-  c.push_back({"TumRgbEveryListedImageAbsent", Layout::kTum, Remove("rgb"), "rgb.txt", 0,
-               "none of the listed images exist on disk"});
-  c.push_back({"TumDepthEmpty", Layout::kTum, Write("depth.txt", "# depth\n"), "depth.txt", 0,
-               "empty sequence",
-               "an empty depth.txt gives an RGB-D data set without depth; "
-               "DatasetBuilder::Finish (lib/io/dataset.cc:200) only checks camera streams"});
-  c.push_back({"TumDepthEveryListedImageAbsent", Layout::kTum, Remove("depth"), "depth.txt", 0,
-               "none of the listed",
-               "only a warning when every depth image listed in depth.txt is missing; "
-               "DatasetBuilder::Finish (lib/io/dataset.cc:200) only checks camera streams"});
-  c.push_back({"TumCalibrationInvalidYaml", Layout::kTum,
-               Write("calibration.yaml", "cameras:\n  - name: rgb\n    intrinsics: [50, 50\n"),
-               "calibration.yaml", -1, "invalid YAML"});
-  c.push_back({"TumCalibrationBadDepthFactor", Layout::kTum,
-               Write("calibration.yaml", std::string(kTumCalibration).replace(
-                                             std::string(kTumCalibration).find("5000"), 4, "0")),
-               "calibration.yaml", 8, "depth: option 'depth_factor' must be > 0"});
-  c.push_back({"TumCalibrationUnknownKey", Layout::kTum,
-               Write("calibration.yaml", std::string(kTumCalibration) + "  max_depth: 4\n"),
-               "calibration.yaml", 9, "unknown key 'depth.max_depth'"});
-  c.push_back({"TumCalibrationWithoutCamera", Layout::kTum,
-               Write("calibration.yaml", "depth:\n  depth_factor: 5000\n"), ".", 0,
-               "missing calibration: the rig has no camera"});
-  c.push_back({"TumUnknownPreset", Layout::kTum,
-               [](const fs::path& root, DatasetOptions* o) {
-                 fs::remove(root / "calibration.yaml");
-                 o->tum_preset = "fr4";
-               },
-               "", 0, "option 'tum_preset' must be fr1, fr2, fr3 or auto"});
+  c.push_back(Case("TumRgbTxtMissing", Layout::kTum, Remove("rgb.txt"), "rgb.txt", 0,
+                   "file does not exist"));
+  c.push_back(Case("TumDepthTxtMissing", Layout::kTum, Remove("depth.txt"), "depth.txt", 0,
+                   "file does not exist"));
+  c.push_back(Case("TumRgbLineWithoutFilename", Layout::kTum,
+                   Write("rgb.txt", "# rgb\n1.000000 rgb/1.000000.png\n1.050000\n"), "rgb.txt", 3,
+                   "expected at least 2 fields, found 1"));
+  c.push_back(
+      Case("TumDepthStampNotANumber", Layout::kTum,
+           Write("depth.txt", "# depth\n1.010000 depth/1.010000.png\n1.06x depth/1.060000.png\n"),
+           "depth.txt", 3, "column 1: '1.06x' is not a number"));
+  c.push_back(Case("TumRgbUnsorted", Layout::kTum,
+                   Write("rgb.txt", TumList("rgb", {"1.000000", "1.100000", "1.050000"})),
+                   "rgb.txt", 4, "timestamps not sorted: 1050000000 after 1100000000"));
+  c.push_back(Case("TumDepthUnsorted", Layout::kTum,
+                   Write("depth.txt", TumList("depth", {"1.060000", "1.010000", "1.110000"})),
+                   "depth.txt", 3, "timestamps not sorted"));
+  c.push_back(Case("TumRgbDuplicateStamp", Layout::kTum,
+                   Write("rgb.txt", TumList("rgb", {"1.000000", "1.050000", "1.050000"})),
+                   "rgb.txt", 4, "duplicate timestamp 1050000000"));
+  c.push_back(Case("TumDepthDuplicateStamp", Layout::kTum,
+                   Write("depth.txt", TumList("depth", {"1.010000", "1.010000", "1.110000"})),
+                   "depth.txt", 3, "duplicate timestamp 1010000000"));
+  c.push_back(Case("TumRgbNanStamp", Layout::kTum,
+                   Write("rgb.txt", "# rgb\n1.000000 rgb/1.000000.png\nnan rgb/1.050000.png\n"),
+                   "rgb.txt", 3, "column 1: value 'nan' is not finite"));
+  c.push_back(Case("TumRgbEmpty", Layout::kTum, Write("rgb.txt", ""), "rgb.txt", 0,
+                   "empty sequence: lists no images"));
+  c.push_back(Case("TumRgbEveryListedImageAbsent", Layout::kTum, Remove("rgb"), "rgb.txt", 0,
+                   "none of the listed images exist on disk"));
+  c.push_back(Case("TumDepthEmpty", Layout::kTum, Write("depth.txt", "# depth\n"), "depth.txt", 0,
+                   "empty sequence",
+                   "an empty depth.txt gives an RGB-D data set without depth; "
+                   "DatasetBuilder::Finish (lib/io/dataset.cc:225) checks camera streams only"));
+  c.push_back(
+      Case("TumDepthEveryListedImageAbsent", Layout::kTum, Remove("depth"), "depth.txt", 0,
+           "none of the listed",
+           "only a warning (DatasetBuilder::SetDepth, lib/io/dataset.cc:205) when every depth "
+           "image in depth.txt is missing; Finish (lib/io/dataset.cc:225) checks cameras only"));
+  c.push_back(Case("TumCalibrationInvalidYaml", Layout::kTum,
+                   Write("calibration.yaml", "cameras:\n  - name: rgb\n    intrinsics: [50, 50\n"),
+                   // yaml-cpp reports the unclosed '[' where the text ends, line 4.
+                   "calibration.yaml", 4, "invalid YAML"));
+  c.push_back(Case(
+      "TumCalibrationBadDepthFactor", Layout::kTum,
+      Write(
+          "calibration.yaml",
+          std::string(kTumCalibration).replace(std::string(kTumCalibration).find("5000"), 4, "0")),
+      "calibration.yaml", 8, "depth: option 'depth_factor' must be > 0"));
+  c.push_back(Case("TumCalibrationUnknownKey", Layout::kTum,
+                   Write("calibration.yaml", std::string(kTumCalibration) + "  max_depth: 4\n"),
+                   "calibration.yaml", 9, "unknown key 'depth.max_depth'"));
+  c.push_back(Case("TumCalibrationWithoutCamera", Layout::kTum,
+                   Write("calibration.yaml", "depth:\n  depth_factor: 5000\n"), ".", 0,
+                   "missing calibration: the rig has no camera"));
+  c.push_back(Case(
+      "TumUnknownPreset", Layout::kTum,
+      [](const fs::path& root, DatasetOptions* o) {
+        fs::remove(root / "calibration.yaml");
+        o->tum_preset = "fr4";
+      },
+      "", 0, "option 'tum_preset' must be fr1, fr2, fr3 or auto"));
 
   // -- KITTI --
-  c.push_back({"KittiCalibTxtMissing", Layout::kKitti, Remove("calib.txt"), "calib.txt", 0,
-               "missing calibration (KITTI calib.txt; or pass --calibration RIG.yaml)"});
-  c.push_back({"KittiImage0Missing", Layout::kKitti, Remove("image_0"), ".", 0,
-               "empty sequence: no image_0/ folder"});
-  c.push_back({"KittiTimesTxtMissing", Layout::kKitti, Remove("times.txt"), "times.txt", 0,
-               "file does not exist"});
-  c.push_back({"KittiTimesTxtEmpty", Layout::kKitti, Write("times.txt", ""), "times.txt", 0,
-               "empty sequence: no timestamps"});
-  c.push_back({"KittiTimesTxtUnsorted", Layout::kKitti,
-               Write("times.txt", "0.000000e+00\n2.000000e-01\n1.000000e-01\n"), "times.txt", 3,
-               "timestamps not sorted: 100000000 after 200000000"});
-  c.push_back({"KittiTimesTxtDuplicate", Layout::kKitti,
-               Write("times.txt", "0.000000e+00\n0.000000e+00\n1.000000e-01\n"), "times.txt", 2,
-               "duplicate timestamp 0"});
-  c.push_back({"KittiTimesTxtGarbled", Layout::kKitti,
-               Write("times.txt", "0.000000e+00\n1.0e-01s\n2.000000e-01\n"), "times.txt", 2,
-               "column 1: '1.0e-01s' is not a number"});
-  c.push_back({"KittiTimesTxtNan", Layout::kKitti,
-               Write("times.txt", "0.000000e+00\nnan\n2.000000e-01\n"), "times.txt", 2,
-               "is not finite"});
-  c.push_back({"KittiStereoImage1WithoutP1", Layout::kKitti,
-               [](const fs::path& root, DatasetOptions*) {
-                 for (const char* f : {"000000.png", "000001.png", "000002.png"})
-                   WritePng(root / "image_1" / f);
-               },
-               "calib.txt", 0, "missing calibration: no P1 line"});
-  c.push_back({"KittiCalibP0GivenTwice", Layout::kKitti,
-               Write("calib.txt", std::string("P0: ") + kKittiP0 + "\nP0: " + kKittiP0 + "\n"),
-               "calib.txt", 2, "P0 given twice"});
+  c.push_back(Case("KittiCalibTxtMissing", Layout::kKitti, Remove("calib.txt"), "calib.txt", 0,
+                   "missing calibration (KITTI calib.txt; or pass --calibration RIG.yaml)"));
+  c.push_back(Case("KittiImage0Missing", Layout::kKitti, Remove("image_0"), ".", 0,
+                   "empty sequence: no image_0/ folder"));
+  c.push_back(Case("KittiTimesTxtMissing", Layout::kKitti, Remove("times.txt"), "times.txt", 0,
+                   "file does not exist"));
+  c.push_back(Case("KittiTimesTxtEmpty", Layout::kKitti, Write("times.txt", ""), "times.txt", 0,
+                   "empty sequence: no timestamps"));
+  c.push_back(Case("KittiTimesTxtUnsorted", Layout::kKitti,
+                   Write("times.txt", "0.000000e+00\n2.000000e-01\n1.000000e-01\n"), "times.txt", 3,
+                   "timestamps not sorted: 100000000 after 200000000"));
+  c.push_back(Case("KittiTimesTxtDuplicate", Layout::kKitti,
+                   Write("times.txt", "0.000000e+00\n0.000000e+00\n1.000000e-01\n"), "times.txt", 2,
+                   "duplicate timestamp 0"));
+  c.push_back(Case("KittiTimesTxtGarbled", Layout::kKitti,
+                   Write("times.txt", "0.000000e+00\n1.0e-01s\n2.000000e-01\n"), "times.txt", 2,
+                   "column 1: '1.0e-01s' is not a number"));
+  c.push_back(Case("KittiTimesTxtNan", Layout::kKitti,
+                   Write("times.txt", "0.000000e+00\nnan\n2.000000e-01\n"), "times.txt", 2,
+                   "is not finite"));
+  c.push_back(Case(
+      "KittiStereoImage1WithoutP1", Layout::kKitti,
+      [](const fs::path& root, DatasetOptions*) {
+        for (const char* f : {"000000.png", "000001.png", "000002.png"})
+          WritePng(root / "image_1" / f);
+      },
+      "calib.txt", 0, "missing calibration: no P1 line"));
+  c.push_back(Case("KittiCalibP0GivenTwice", Layout::kKitti,
+                   Write("calib.txt", std::string("P0: ") + kKittiP0 + "\nP0: " + kKittiP0 + "\n"),
+                   "calib.txt", 2, "P0 given twice"));
 
   // -- EuRoC / inspection --
-  c.push_back({"EurocCameraFolderWithoutDataCsv", Layout::kEuroc, Remove(kCam0Csv), kCam0Csv, 0,
-               "missing image index (cam0/data.csv)"});
-  c.push_back({"EurocEveryListedImageAbsent", Layout::kEuroc, Remove("mav0/cam0/data"), kCam0Csv,
-               0, "none of the listed images exist on disk"});
-  c.push_back({"EurocImageIndexLineWithoutFilename", Layout::kEuroc,
-               Write(kCam0Csv, "#timestamp [ns],filename\n1000000000,1000000000.png\n1050000000\n"),
-               kCam0Csv, 3, "expected at least 2 fields, found 1"});
-  c.push_back({"EurocImageIndexTextStamp", Layout::kEuroc,
-               Write(kCam0Csv, "#timestamp [ns],filename\nfirst,1000000000.png\n"), kCam0Csv, 2,
-               "column 1: 'first' is not an integer nanosecond timestamp"});
-  c.push_back({"EurocImageIndexSecondsStamp", Layout::kEuroc,
-               Write(kCam0Csv, "#timestamp [ns],filename\n1.0,1000000000.png\n"), kCam0Csv, 2,
-               "column 1: '1.0' is not an integer nanosecond timestamp"});
-  c.push_back({"EurocCam0DuplicateStamps", Layout::kEuroc,
-               Write(kCam0Csv, "#timestamp [ns],filename\n1000000000,1000000000.png\n"
-                               "1050000000,1050000000.png\n1050000000,1100000000.png\n"),
-               kCam0Csv, 4, "duplicate timestamp 1050000000"});
-  c.push_back({"EurocImuHeaderOnly", Layout::kEuroc,
-               Write("mav0/imu0/data.csv", "#timestamp [ns],wx,wy,wz,ax,ay,az\n"),
-               "mav0/imu0/data.csv", 0, "empty",
-               "a header-only imu0/data.csv is accepted as an IMU stream with no samples; "
-               "ReadEuroc (lib/io/euroc_reader.cc:56) / DatasetBuilder::Finish "
-               "(lib/io/dataset.cc:200) never check that the IMU stream is non-empty"});
-  c.push_back({"EurocNeitherImagesNorImu", Layout::kEuroc,
-               [](const fs::path& root, DatasetOptions*) {
-                 fs::remove_all(root / "mav0" / "cam0");
-                 WriteText(root / "mav0" / "imu0" / "data.csv", "#timestamp [ns],wx,wy,wz,ax,ay,az\n");
-               },
-               ".", 0, "empty sequence: no camera images and no IMU samples"});
-  c.push_back({"EurocRigFileMissing", Layout::kEuroc,
-               [](const fs::path& root, DatasetOptions* o) {
-                 o->calibration = (root / "nope.yaml").string();
-               },
-               "nope.yaml", 0, "file does not exist"});
-  c.push_back({"EurocRigCameraCountDiffers", Layout::kEuroc,
-               [](const fs::path& root, DatasetOptions* o) {
-                 std::string rig = "cameras:\n";
-                 for (const char* name : {"cam0", "cam1"})
-                   rig += std::string("  - name: ") + name +
-                          "\n    model: pinhole\n    width: 64\n    height: 48\n"
-                          "    intrinsics: [50, 50, 32, 24]\n";
-                 WriteText(root / "rig.yaml", rig);
-                 o->calibration = (root / "rig.yaml").string();
-               },
-               ".", 0, "missing calibration: 1 camera streams but 2 calibrated cameras"});
-  c.push_back({"EurocPathIsAFile", Layout::kEuroc, [](const fs::path&, DatasetOptions*) {},
-               kCam0Csv, 0, "is not a folder (expected a data set folder)", "", kCam0Csv});
-  c.push_back({"InspectionWheelFolderWithoutDataCsv", Layout::kInspection, Remove(kWheelCsv),
-               kWheelCsv, 0, "missing wheel readings (wheel0/data.csv)"});
-  c.push_back({"InspectionDepthFolderWithoutDataCsv", Layout::kInspection, Remove(kDepthCsv),
-               kDepthCsv, 0, "missing depth index (depth0/data.csv)"});
-  c.push_back({"InspectionWheelHeaderOnly", Layout::kInspection,
-               Write(kWheelCsv, "#timestamp [ns],left [rad/s],right [rad/s]\n"), kWheelCsv, 0,
-               "empty",
-               "a header-only wheel0/data.csv is accepted as a wheel stream with no readings; "
-               "ReadEuroc (lib/io/euroc_reader.cc:70) does not check that it is non-empty"});
-  c.push_back({"InspectionWheelDuplicateStamps", Layout::kInspection,
-               Write(kWheelCsv, "#t,l,r\n1000000000,2.0,2.5\n1010000000,2.0,2.5\n"
-                                "1010000000,2.0,2.5\n"),
-               kWheelCsv, 4, "duplicate timestamp 1010000000"});
-  c.push_back({"InspectionWheelUnsorted", Layout::kInspection,
-               Write(kWheelCsv, "#t,l,r\n1010000000,2.0,2.5\n1000000000,2.0,2.5\n"), kWheelCsv, 3,
-               "timestamps not sorted"});
-  c.push_back({"InspectionWheelShortLine", Layout::kInspection,
-               Write(kWheelCsv, "#t,l,r\n1000000000,2.0,2.5\n1010000000,2.0\n"), kWheelCsv, 3,
-               "expected at least 3 fields, found 2"});
-  c.push_back({"InspectionDepthDuplicateStamps", Layout::kInspection,
-               Write(kDepthCsv, "#timestamp [ns],filename\n1001000000,1001000000.png\n"
-                                "1001000000,1051000000.png\n"),
-               kDepthCsv, 3, "duplicate timestamp 1001000000"});
-  c.push_back({"InspectionDepthLineWithoutFilename", Layout::kInspection,
-               Write(kDepthCsv, "#timestamp [ns],filename\n1001000000\n"), kDepthCsv, 2,
-               "expected at least 2 fields, found 1"});
-  c.push_back({"InspectionDepthHeaderOnly", Layout::kInspection,
-               Write(kDepthCsv, "#timestamp [ns],filename\n"), kDepthCsv, 0, "empty sequence",
-               "a header-only depth0/data.csv is accepted as a depth stream with no images; "
-               "DatasetBuilder::Finish (lib/io/dataset.cc:200) only checks camera streams"});
-  c.push_back({"InspectionDepthEveryListedImageAbsent", Layout::kInspection,
-               Remove("mav0/depth0/data"), kDepthCsv, 0, "none of the listed",
-               "only a warning when every image in depth0/data.csv is missing; "
-               "DatasetBuilder::Finish (lib/io/dataset.cc:200) only checks camera streams"});
+  c.push_back(Case("EurocCameraFolderWithoutDataCsv", Layout::kEuroc, Remove(kCam0Csv), kCam0Csv, 0,
+                   "missing image index (cam0/data.csv)"));
+  c.push_back(Case("EurocEveryListedImageAbsent", Layout::kEuroc, Remove("mav0/cam0/data"),
+                   kCam0Csv, 0, "none of the listed images exist on disk"));
+  c.push_back(
+      Case("EurocImageIndexLineWithoutFilename", Layout::kEuroc,
+           Write(kCam0Csv, "#timestamp [ns],filename\n1000000000,1000000000.png\n1050000000\n"),
+           kCam0Csv, 3, "expected at least 2 fields, found 1"));
+  c.push_back(Case("EurocImageIndexTextStamp", Layout::kEuroc,
+                   Write(kCam0Csv, "#timestamp [ns],filename\nfirst,1000000000.png\n"), kCam0Csv, 2,
+                   "column 1: 'first' is not an integer nanosecond timestamp"));
+  c.push_back(Case("EurocImageIndexSecondsStamp", Layout::kEuroc,
+                   Write(kCam0Csv, "#timestamp [ns],filename\n1.0,1000000000.png\n"), kCam0Csv, 2,
+                   "column 1: '1.0' is not an integer nanosecond timestamp"));
+  c.push_back(Case("EurocCam0DuplicateStamps", Layout::kEuroc,
+                   Write(kCam0Csv,
+                         "#timestamp [ns],filename\n1000000000,1000000000.png\n"
+                         "1050000000,1050000000.png\n1050000000,1100000000.png\n"),
+                   kCam0Csv, 4, "duplicate timestamp 1050000000"));
+  c.push_back(Case("EurocImuHeaderOnly", Layout::kEuroc,
+                   Write("mav0/imu0/data.csv", "#timestamp [ns],wx,wy,wz,ax,ay,az\n"),
+                   "mav0/imu0/data.csv", 0, "empty",
+                   "a header-only imu0/data.csv is accepted as an IMU stream with no samples; "
+                   "ReadEuroc (lib/io/euroc_reader.cc:55) does not check that it is non-empty"));
+  c.push_back(Case(
+      "EurocNeitherImagesNorImu", Layout::kEuroc,
+      [](const fs::path& root, DatasetOptions*) {
+        fs::remove_all(root / "mav0" / "cam0");
+        WriteText(root / "mav0" / "imu0" / "data.csv", "#timestamp [ns],wx,wy,wz,ax,ay,az\n");
+      },
+      ".", 0, "empty sequence: no camera images and no IMU samples"));
+  c.push_back(Case(
+      "EurocRigFileMissing", Layout::kEuroc,
+      [](const fs::path& root, DatasetOptions* o) {
+        o->calibration = (root / "nope.yaml").string();
+      },
+      "nope.yaml", 0, "file does not exist"));
+  c.push_back(Case(
+      "EurocRigCameraCountDiffers", Layout::kEuroc,
+      [](const fs::path& root, DatasetOptions* o) {
+        std::string rig = "cameras:\n";
+        for (const char* name : {"cam0", "cam1"})
+          rig += std::string("  - name: ") + name +
+                 "\n    model: pinhole\n    width: 64\n    height: 48\n"
+                 "    intrinsics: [50, 50, 32, 24]\n";
+        WriteText(root / "rig.yaml", rig);
+        o->calibration = (root / "rig.yaml").string();
+      },
+      ".", 0, "missing calibration: 1 camera streams but 2 calibrated cameras"));
+  c.push_back(Case(
+      "EurocPathIsAFile", Layout::kEuroc, [](const fs::path&, DatasetOptions*) {}, kCam0Csv, 0,
+      "is not a folder (expected a data set folder)", "", kCam0Csv));
+  c.push_back(Case("InspectionWheelFolderWithoutDataCsv", Layout::kInspection, Remove(kWheelCsv),
+                   kWheelCsv, 0, "missing wheel readings (wheel0/data.csv)"));
+  c.push_back(Case("InspectionDepthFolderWithoutDataCsv", Layout::kInspection, Remove(kDepthCsv),
+                   kDepthCsv, 0, "missing depth index (depth0/data.csv)"));
+  c.push_back(Case("InspectionWheelHeaderOnly", Layout::kInspection,
+                   Write(kWheelCsv, "#timestamp [ns],left [rad/s],right [rad/s]\n"), kWheelCsv, 0,
+                   "empty",
+                   "a header-only wheel0/data.csv is accepted as a wheel stream with no readings; "
+                   "ReadEuroc (lib/io/euroc_reader.cc:71) does not check that it is non-empty"));
+  c.push_back(Case("InspectionWheelDuplicateStamps", Layout::kInspection,
+                   Write(kWheelCsv,
+                         "#t,l,r\n1000000000,2.0,2.5\n1010000000,2.0,2.5\n"
+                         "1010000000,2.0,2.5\n"),
+                   kWheelCsv, 4, "duplicate timestamp 1010000000"));
+  c.push_back(Case("InspectionWheelUnsorted", Layout::kInspection,
+                   Write(kWheelCsv, "#t,l,r\n1010000000,2.0,2.5\n1000000000,2.0,2.5\n"), kWheelCsv,
+                   3, "timestamps not sorted"));
+  c.push_back(Case("InspectionWheelShortLine", Layout::kInspection,
+                   Write(kWheelCsv, "#t,l,r\n1000000000,2.0,2.5\n1010000000,2.0\n"), kWheelCsv, 3,
+                   "expected at least 3 fields, found 2"));
+  c.push_back(Case("InspectionDepthDuplicateStamps", Layout::kInspection,
+                   Write(kDepthCsv,
+                         "#timestamp [ns],filename\n1001000000,1001000000.png\n"
+                         "1001000000,1051000000.png\n"),
+                   kDepthCsv, 3, "duplicate timestamp 1001000000"));
+  c.push_back(Case("InspectionDepthLineWithoutFilename", Layout::kInspection,
+                   Write(kDepthCsv, "#timestamp [ns],filename\n1001000000\n"), kDepthCsv, 2,
+                   "expected at least 2 fields, found 1"));
+  c.push_back(Case("InspectionDepthHeaderOnly", Layout::kInspection,
+                   Write(kDepthCsv, "#timestamp [ns],filename\n"), kDepthCsv, 0, "empty sequence",
+                   "a header-only depth0/data.csv is accepted as a depth stream with no images; "
+                   "ReadEuroc (lib/io/euroc_reader.cc:81) and DatasetBuilder::Finish "
+                   "(lib/io/dataset.cc:225) check camera streams only"));
+  c.push_back(
+      Case("InspectionDepthEveryListedImageAbsent", Layout::kInspection, Remove("mav0/depth0/data"),
+           kDepthCsv, 0, "none of the listed",
+           "only a warning (DatasetBuilder::SetDepth, lib/io/dataset.cc:205) when every image "
+           "in depth0/data.csv is missing; Finish (lib/io/dataset.cc:225) checks cameras only"));
   return c;
 }
 
@@ -351,10 +382,18 @@ TEST_P(ReaderBadInput, ThrowsInputErrorNamingFileLineAndProblem) {
   test::TempDir dir;
   const fs::path root = dir / "run";
   switch (c.layout) {
-    case Layout::kTum: MakeTum(root); break;
-    case Layout::kKitti: MakeKitti(root); break;
-    case Layout::kEuroc: MakeEuroc(root); break;
-    case Layout::kInspection: MakeInspection(root); break;
+    case Layout::kTum:
+      MakeTum(root);
+      break;
+    case Layout::kKitti:
+      MakeKitti(root);
+      break;
+    case Layout::kEuroc:
+      MakeEuroc(root);
+      break;
+    case Layout::kInspection:
+      MakeInspection(root);
+      break;
   }
   if (HasFatalFailure()) return;
   DatasetOptions options;
@@ -363,7 +402,9 @@ TEST_P(ReaderBadInput, ThrowsInputErrorNamingFileLineAndProblem) {
   ASSERT_NO_THROW(OpenDataset(root, options)) << "the valid " << options.type << " folder";
   c.mutate(root, &options);
   const fs::path opened = c.open == "." ? root : root / c.open;
-  const std::string file = c.file.empty() ? "" : c.file == "." ? root.string() : (root / c.file).string();
+  const std::string file = c.file.empty()  ? ""
+                           : c.file == "." ? root.string()
+                                           : (root / c.file).string();
   try {
     OpenDataset(opened, options);
     ADD_FAILURE() << "no InputError: the bad input was accepted";
@@ -371,15 +412,10 @@ TEST_P(ReaderBadInput, ThrowsInputErrorNamingFileLineAndProblem) {
     const std::string what = e.what();
     EXPECT_EQ(what.find('\n'), std::string::npos) << what;
     EXPECT_EQ(e.file(), file) << what;
-    if (c.line >= 0) {
-      EXPECT_EQ(e.line(), c.line) << what;
-      const std::string prefix =
-          file.empty() ? "" : file + (c.line > 0 ? ":" + std::to_string(c.line) : "") + ": ";
-      EXPECT_EQ(what.rfind(prefix, 0), 0u) << what << "\n does not start with " << prefix;
-    } else {
-      EXPECT_GT(e.line(), 0) << what;
-      EXPECT_EQ(what.rfind(file + ":" + std::to_string(e.line()) + ": ", 0), 0u) << what;
-    }
+    EXPECT_EQ(e.line(), c.line) << what;
+    const std::string prefix =
+        file.empty() ? "" : file + (c.line > 0 ? ":" + std::to_string(c.line) : "") + ": ";
+    EXPECT_EQ(what.rfind(prefix, 0), 0u) << what << "\n does not start with " << prefix;
     EXPECT_NE(what.find(c.phrase), std::string::npos) << what << "\n lacks: " << c.phrase;
   } catch (const std::exception& e) {
     ADD_FAILURE() << "not an InputError: " << e.what();
@@ -387,7 +423,9 @@ TEST_P(ReaderBadInput, ThrowsInputErrorNamingFileLineAndProblem) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Readers, ReaderBadInput, ::testing::ValuesIn(Cases()),
-                         [](const ::testing::TestParamInfo<Case>& info) { return info.param.name; });
+                         [](const ::testing::TestParamInfo<Case>& info) {
+                           return info.param.name;
+                         });
 
 // Not an error: imu0/ without sensor.yaml is read with default noise, and says so.
 TEST(ReaderWarnings, ImuWithoutSensorYamlWarnsOfDefaultNoise) {

@@ -15,3 +15,5 @@ inspectmap_test(sim realism SOURCES realism_test.cc sim_test_util.cc
                      opencv_features2d opencv_imgproc opencv_imgcodecs)
 target_compile_definitions(test_sim_realism PRIVATE
     INSPECTMAP_CONFIGS_DIR="${PROJECT_SOURCE_DIR}/configs")
+# Bad mesh, scenario and world files, one named test per case.
+inspectmap_test(sim mesh_bad_input SOURCES mesh_bad_input_test.cc DEPS inspectmap::sim)
