@@ -228,6 +228,12 @@ std::unique_ptr<Dataset> DatasetBuilder::Finish() {
       throw InputError(s.index.string(), 0, "none of the listed images exist on disk");
     any_image = true;
   }
+  if (d.depth_) {
+    if (d.depth_->records.empty())
+      throw InputError(d.depth_->index.string(), 0, "empty sequence: lists no depth images");
+    if (d.depth_->MissingCount() == d.depth_->records.size())
+      throw InputError(d.depth_->index.string(), 0, "none of the listed depth images exist on disk");
+  }
   if (!any_image && d.imu_.empty())
     throw InputError(d.root_.string(), 0, "empty sequence: no camera images and no IMU samples");
   if (d.rig_.cameras.size() != d.cameras_.size())

@@ -52,7 +52,10 @@ std::unique_ptr<Dataset> ReadEuroc(const fs::path& root, const DatasetOptions& o
   }
 
   if (fs::is_regular_file(mav0 / "imu0" / "data.csv", ec)) {
-    builder.SetImu(ReadAslImu(mav0 / "imu0" / "data.csv"));
+    std::vector<ImuSample> imu = ReadAslImu(mav0 / "imu0" / "data.csv");
+    if (imu.empty())
+      throw InputError((mav0 / "imu0" / "data.csv").string(), 0, "empty sequence: no IMU samples");
+    builder.SetImu(std::move(imu));
     if (!rig_override) {
       if (fs::is_regular_file(mav0 / "imu0" / "sensor.yaml", ec))
         builder.rig().imu = ReadEurocImuYaml(mav0 / "imu0" / "sensor.yaml");
@@ -68,7 +71,10 @@ std::unique_ptr<Dataset> ReadEuroc(const fs::path& root, const DatasetOptions& o
   if (inspection) {
     if (fs::is_directory(mav0 / "wheel0", ec)) {
       RequireFile(mav0 / "wheel0" / "data.csv", "wheel readings (wheel0/data.csv)");
-      builder.SetWheel(ReadAslWheel(mav0 / "wheel0" / "data.csv"));
+      std::vector<WheelSample> wheel = ReadAslWheel(mav0 / "wheel0" / "data.csv");
+      if (wheel.empty())
+        throw InputError((mav0 / "wheel0" / "data.csv").string(), 0, "empty sequence: no wheel readings");
+      builder.SetWheel(std::move(wheel));
       if (!rig_override) {
         if (!fs::is_regular_file(mav0 / "wheel0" / "sensor.yaml", ec))
           throw InputError((mav0 / "wheel0" / "sensor.yaml").string(), 0,

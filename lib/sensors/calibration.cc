@@ -345,7 +345,11 @@ CameraCalibration ReadEurocCameraYaml(const std::filesystem::path& sensor_yaml) 
   out.name = NameFromPath(sensor_yaml, "cam");
   out.body_from_camera = ReadTransform(m, "T_BS", true);
   out.rate_hz = m.ReqDouble("rate_hz");
+  if (!(out.rate_hz >= 0)) m.Fail(m.node()["rate_hz"], "key 'rate_hz': must be >= 0 (0: unknown)");
   const std::vector<double> res = m.ReqList("resolution", 2);
+  for (double r : res)
+    if (!(r >= 1 && r <= 100000 && r == std::floor(r)))
+      m.Fail(m.node()["resolution"], "key 'resolution': width and height must be whole pixels from 1 to 100000");
   const std::vector<double> k = m.ReqList("intrinsics", 4);
   const std::string model = m.ReqString("camera_model");
   std::string distortion_model = "none";

@@ -291,7 +291,11 @@ TriangleMesh LoadPly(const std::filesystem::path& path) {
         row.str(line);
       }
       const auto value = [&](PlyType t) -> double {
-        if (!ascii) return bin.Read(t);
+        if (!ascii) {
+          const double v = bin.Read(t);
+          if (!std::isfinite(v)) throw InputError(file, 0, "element " + e.name + ": value is not finite");
+          return v;
+        }
         std::string tok;
         double v = 0;
         if (!(row >> tok) || !ParseDouble(tok, &v))

@@ -216,14 +216,10 @@ std::vector<Case> Cases() {
   c.push_back(Case("TumRgbEveryListedImageAbsent", Layout::kTum, Remove("rgb"), "rgb.txt", 0,
                    "none of the listed images exist on disk"));
   c.push_back(Case("TumDepthEmpty", Layout::kTum, Write("depth.txt", "# depth\n"), "depth.txt", 0,
-                   "empty sequence",
-                   "an empty depth.txt gives an RGB-D data set without depth; "
-                   "DatasetBuilder::Finish (lib/io/dataset.cc:225) checks camera streams only"));
+                   "empty sequence"));
   c.push_back(
       Case("TumDepthEveryListedImageAbsent", Layout::kTum, Remove("depth"), "depth.txt", 0,
-           "none of the listed",
-           "only a warning (DatasetBuilder::SetDepth, lib/io/dataset.cc:205) when every depth "
-           "image in depth.txt is missing; Finish (lib/io/dataset.cc:225) checks cameras only"));
+           "none of the listed"));
   c.push_back(Case("TumCalibrationInvalidYaml", Layout::kTum,
                    Write("calibration.yaml", "cameras:\n  - name: rgb\n    intrinsics: [50, 50\n"),
                    // yaml-cpp reports the unclosed '[' where the text ends, line 4.
@@ -302,16 +298,14 @@ std::vector<Case> Cases() {
                    kCam0Csv, 4, "duplicate timestamp 1050000000"));
   c.push_back(Case("EurocImuHeaderOnly", Layout::kEuroc,
                    Write("mav0/imu0/data.csv", "#timestamp [ns],wx,wy,wz,ax,ay,az\n"),
-                   "mav0/imu0/data.csv", 0, "empty",
-                   "a header-only imu0/data.csv is accepted as an IMU stream with no samples; "
-                   "ReadEuroc (lib/io/euroc_reader.cc:55) does not check that it is non-empty"));
+                   "mav0/imu0/data.csv", 0, "empty"));
   c.push_back(Case(
       "EurocNeitherImagesNorImu", Layout::kEuroc,
       [](const fs::path& root, DatasetOptions*) {
         fs::remove_all(root / "mav0" / "cam0");
         WriteText(root / "mav0" / "imu0" / "data.csv", "#timestamp [ns],wx,wy,wz,ax,ay,az\n");
       },
-      ".", 0, "empty sequence: no camera images and no IMU samples"));
+      "mav0/imu0/data.csv", 0, "empty sequence: no IMU samples"));
   c.push_back(Case(
       "EurocRigFileMissing", Layout::kEuroc,
       [](const fs::path& root, DatasetOptions* o) {
@@ -339,9 +333,7 @@ std::vector<Case> Cases() {
                    kDepthCsv, 0, "missing depth index (depth0/data.csv)"));
   c.push_back(Case("InspectionWheelHeaderOnly", Layout::kInspection,
                    Write(kWheelCsv, "#timestamp [ns],left [rad/s],right [rad/s]\n"), kWheelCsv, 0,
-                   "empty",
-                   "a header-only wheel0/data.csv is accepted as a wheel stream with no readings; "
-                   "ReadEuroc (lib/io/euroc_reader.cc:71) does not check that it is non-empty"));
+                   "empty"));
   c.push_back(Case("InspectionWheelDuplicateStamps", Layout::kInspection,
                    Write(kWheelCsv,
                          "#t,l,r\n1000000000,2.0,2.5\n1010000000,2.0,2.5\n"
@@ -362,15 +354,10 @@ std::vector<Case> Cases() {
                    Write(kDepthCsv, "#timestamp [ns],filename\n1001000000\n"), kDepthCsv, 2,
                    "expected at least 2 fields, found 1"));
   c.push_back(Case("InspectionDepthHeaderOnly", Layout::kInspection,
-                   Write(kDepthCsv, "#timestamp [ns],filename\n"), kDepthCsv, 0, "empty sequence",
-                   "a header-only depth0/data.csv is accepted as a depth stream with no images; "
-                   "ReadEuroc (lib/io/euroc_reader.cc:81) and DatasetBuilder::Finish "
-                   "(lib/io/dataset.cc:225) check camera streams only"));
+                   Write(kDepthCsv, "#timestamp [ns],filename\n"), kDepthCsv, 0, "empty sequence"));
   c.push_back(
       Case("InspectionDepthEveryListedImageAbsent", Layout::kInspection, Remove("mav0/depth0/data"),
-           kDepthCsv, 0, "none of the listed",
-           "only a warning (DatasetBuilder::SetDepth, lib/io/dataset.cc:205) when every image "
-           "in depth0/data.csv is missing; Finish (lib/io/dataset.cc:225) checks cameras only"));
+           kDepthCsv, 0, "none of the listed"));
   return c;
 }
 

@@ -201,14 +201,9 @@ std::vector<Case> Cases() {
                  "document must be a mapping");
   c.emplace_back("CameraFileMissing", K::kCamera, std::nullopt, 0, "file does not exist");
   c.emplace_back("CameraFractionalResolution", K::kCamera,
-                 Edit(K::kCamera, 8, "resolution: [64.5, 48]"), 8, "resolution",
-                 "a fractional resolution is truncated to 64 px without a word: "
-                 "ReadEurocCameraYaml (lib/sensors/calibration.cc:362) casts res[0] to int "
-                 "unchecked (and 1e12 px would overflow the cast)");
+                 Edit(K::kCamera, 8, "resolution: [64.5, 48]"), 8, "resolution");
   c.emplace_back("CameraNegativeRate", K::kCamera, Edit(K::kCamera, 7, "rate_hz: -20"), 7,
-                 "rate_hz",
-                 "rate_hz -20 is accepted: ReadEurocCameraYaml (lib/sensors/calibration.cc:347) "
-                 "does not check it (the rig YAML requires rate_hz >= 0)");
+                 "rate_hz");
 
   // -- EuRoC IMU sensor.yaml --
   c.emplace_back("ImuSensorTypeMismatch", K::kImu, Edit(K::kImu, 2, "sensor_type: camera"), 2,

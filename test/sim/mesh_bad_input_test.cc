@@ -215,10 +215,7 @@ std::vector<Case> Cases() {
   c.emplace_back("PlyFaceWithTwoVertices", K::kPly, Edit(K::kPly, 13, "2 0 1"), 13,
                  "a face needs at least 3 vertices");
   c.emplace_back("PlyBinaryNanVertex", K::kPly, BinaryPly(std::numeric_limits<float>::quiet_NaN()),
-                 0, "not finite",
-                 "binary PLY values are not checked for NaN/Inf (the ascii path is): "
-                 "LoadPly (lib/sim/mesh.cc:294, PlyBinaryReader::Read at mesh.cc:99) "
-                 "passes a NaN vertex into the mesh");
+                 0, "not finite");
 
   // -- scenario YAML --
   c.emplace_back("ScenarioFileMissing", K::kScenario, none, 0, "file does not exist");
