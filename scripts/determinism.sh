@@ -16,8 +16,9 @@ mkdir -p "$work/out" "$work/first"
 rows=()
 failed=0
 
-record_file() {  # timings and dates by design
+record_file() {  # timings and dates by design (a pipeline run's manifest.json: its records)
   case "$(basename "$1")" in timing.json|timing.csv) return 0 ;; esac
+  [ -f "$(dirname "$1")/.pipeline/state.json" ] && [ "$(basename "$1")" = manifest.json ] && return 0
   case "$1" in */.pipeline/state.json|*/pipeline.log|*/report/index.html|*/report/report.md) return 0 ;; esac
   return 1
 }
@@ -79,7 +80,7 @@ twice localise localise --map "$work/out/rgbd" --dataset "$work/out/sim_desk2" -
 twice merge merge "$work/out/rgbd" "$work/out/rgbd2" --out @OUT@
 twice opencv_rgbd baseline opencv-rgbd --dataset "$work/out/sim_desk" --out @OUT@
 twice wheel_odometry baseline wheel-odometry --dataset "$work/out/sim_corridor" --out @OUT@
-imgs=($(ls "$work/out/sim_desk/rgb/"*.png | head -n 2))
+imgs=("$work/out/sim_desk/rgb/"*.png)
 twice features_detect features detect "${imgs[0]}" --out @OUT@
 twice features_match features match "${imgs[0]}" "${imgs[1]}" --out @OUT@
 twice vocab vocab train --images "$work/out/sim_desk/rgb" --branching 4 --depth 2 --out @OUT@

@@ -38,17 +38,25 @@ struct LocaliseConfigFile {
   void Check() const { options.Check(); }
 };
 
+// Milliseconds per frame, apart from frames.csv so that the results repeat byte for byte.
+std::string TimingCsv(const LocaliseResult& r) {
+  std::ostringstream o;
+  o << "index,t_s,ms_read,ms_features,ms_localise\n";
+  for (const LocalisedFrame& f : r.frames)
+    o << fmt::format("{},{:.6f},{:.3f},{:.3f},{:.3f}\n", f.index, NsToSeconds(f.t_ns), f.ms_read, f.ms_features,
+                     f.ms_localise);
+  return o.str();
+}
+
 std::string FramesCsv(const LocaliseResult& r) {
   std::ostringstream o;
-  o << "index,t_s,status,how,features,matches,inliers,candidates,map_keyframe,ms_read,ms_features,ms_localise,"
-       "tx,ty,tz,qx,qy,qz,qw,note\n";
+  o << "index,t_s,status,how,features,matches,inliers,candidates,map_keyframe,tx,ty,tz,qx,qy,qz,qw,note\n";
   for (const LocalisedFrame& f : r.frames) {
     const bool posed = f.status != LocaliseStatus::kLost;
     const Eigen::Vector3d t = posed ? f.T_map_body.translation() : Eigen::Vector3d::Zero();
     const Eigen::Quaterniond q = posed ? f.T_map_body.quaternion() : Eigen::Quaterniond::Identity();
-    o << fmt::format("{},{:.6f},{},{},{},{},{},{},{},{:.3f},{:.3f},{:.3f},", f.index, NsToSeconds(f.t_ns),
-                     ToString(f.status), f.how, f.features, f.matches, f.inliers, f.candidates, f.map_keyframe,
-                     f.ms_read, f.ms_features, f.ms_localise);
+    o << fmt::format("{},{:.6f},{},{},{},{},{},{},{},", f.index, NsToSeconds(f.t_ns), ToString(f.status), f.how,
+                     f.features, f.matches, f.inliers, f.candidates, f.map_keyframe);
     if (posed)
       o << fmt::format("{:.6f},{:.6f},{:.6f},{:.9f},{:.9f},{:.9f},{:.9f}", t.x(), t.y(), t.z(), q.x(), q.y(), q.z(),
                        q.w());
@@ -225,6 +233,7 @@ int RunLocalise(int argc, char** argv) {
     }
   }
   WriteFileAtomic(tmp / "frames.csv", FramesCsv(result));
+  WriteFileAtomic(tmp / "timing.csv", TimingCsv(result));
   nlohmann::json j;
   j["system"] = "localise";
   j["localise"] = {{"frames", s.frames},
@@ -248,7 +257,8 @@ int RunLocalise(int argc, char** argv) {
                                      {"localise_mean", s.ms_localise_mean},
                                      {"total_mean", s.ms_read_mean + s.ms_features_mean + s.ms_localise_mean},
                                      {"odometry_mean", odometry_ms}}},
-                   {"ms_load", s.ms_load}};
+                   {"ms_load", s.ms_load},
+                   {"ms_smoothing", s.ms_smoothing}};
   j["localise"]["spans"] = nlohmann::json::array();
   for (const OdometrySpan& sp : result.spans)
     j["localise"]["spans"].push_back({{"first_index", sp.first_index},
@@ -270,7 +280,7 @@ int RunLocalise(int argc, char** argv) {
   m["dataset"] = std::filesystem::absolute(dataset_path).string();
   m["config_sha256"] = Sha256Hex(config_text);
   m["deterministic"] = true;
-  m["outputs"] = {"trajectory.txt", "frames.csv", "summary.json", "timing.json", "config.yaml", "log.txt"};
+  m["outputs"] = {"trajectory.txt", "frames.csv", "summary.json", "timing.json", "timing.csv", "config.yaml", "log.txt"};
   WriteFileAtomic(tmp / "manifest.json", m.dump(2) + "\n");
   std::string log_text;
   for (const std::string& l : log) log_text += l + "\n";

@@ -73,8 +73,15 @@ void WriteWheelOdometryRun(const std::filesystem::path& dir, const WheelOdometry
   if (ground_truth && run.trajectory.size() >= 3) {
     EvalOptions eo;
     eo.align = "se3";
-    const EvalResult e = Evaluate(*ground_truth, run.trajectory, eo);
-    j["ate_se3_rmse_m"] = e.ate_trans_m.rmse;
+    try {
+      const EvalResult e = Evaluate(*ground_truth, run.trajectory, eo);
+      j["ate_se3_rmse_m"] = e.ate_trans_m.rmse;
+    } catch (const std::exception& e) {
+      // A straight drive leaves the SE(3) alignment degenerate: the run stays valid,
+      // only this score is not given (inspectmap eval --align posyaw scores it).
+      j["ate_se3_rmse_m"] = nullptr;
+      j["ate_note"] = e.what();
+    }
   }
   WriteSummaryFiles(dir, std::move(j));
 }

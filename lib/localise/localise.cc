@@ -219,9 +219,11 @@ void SmoothWithOdometry(const std::vector<std::optional<SE3>>& T_oc, const std::
     ++count;
   }
   out->stats.smoothing_outliers = static_cast<int>(dropped_frames.size());
+  out->stats.ms_smoothing = MsSince(t_graph);
+  // No times in the log: it is compared byte for byte between runs (docs/reliability.md).
   out->log.push_back(fmt::format("smoothing: {} frames, {} localisation priors ({} dropped as outliers), mean move "
-                                 "{:.4f} m, {:.1f} ms",
-                                 count, priors, dropped_frames.size(), count ? moved / count : 0.0, MsSince(t_graph)));
+                                 "{:.4f} m",
+                                 count, priors, dropped_frames.size(), count ? moved / count : 0.0));
 }
 
 }  // namespace

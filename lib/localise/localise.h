@@ -157,6 +157,7 @@ struct LocaliseStats {
   double first_localised_s = -1;   // since the first frame [s]; -1: never
   double ms_read_mean = 0, ms_features_mean = 0, ms_localise_mean = 0;
   double ms_load = 0;              // map loading, vocabulary and bags of words
+  double ms_smoothing = 0;         // the final smoothing over odometry and localisations
   double odometry_scale = 1.0;     // last fitted scale (monocular odometry)
   int smoothing_outliers = 0;      // localisation priors the smoothing dropped
   int64_t gated = 0;               // localisations the odometry gate refused

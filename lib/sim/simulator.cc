@@ -638,9 +638,9 @@ SimulationReport Simulate(const ScenarioOptions& o, const fs::path& out) {
     cam.body_from_camera = SE3();
     tum.cameras.push_back(cam);
     tum.depth = DepthCalibration{o.depth.depth_factor, o.depth.max_depth_m};
-    WriteFileAtomic(out / "calibration.yaml", "# simulated rig; read with --calibration " +
-                                                  (out / "calibration.yaml").string() + "\n" +
-                                                  RigToYaml(tum));
+    WriteFileAtomic(out / "calibration.yaml",
+                    "# simulated rig; the TUM reader takes it from this folder (or pass it with --calibration)\n" +
+                        RigToYaml(tum));
     Trajectory rgb_gt;  // world_from_rgb at the ground-truth rate
     for (const TrajectoryPose& p : gt.poses) {
       TrajectoryPose q;
