@@ -381,10 +381,16 @@ ImuCalibration ReadEurocImuYaml(const std::filesystem::path& sensor_yaml) {
   out.noise.gyro_random_walk = m.ReqDouble("gyroscope_random_walk");
   out.noise.accel_noise_density = m.ReqDouble("accelerometer_noise_density");
   out.noise.accel_random_walk = m.ReqDouble("accelerometer_random_walk");
-  WithLocation(file, m.node(), "", [&] {
-    out.noise.Check();
-    CheckOption(out.rate_hz > 0, "rate_hz", "must be > 0");
-  });
+  // Each value checked at its own line, by the file's key.
+  const std::pair<const char*, double> positive[] = {
+      {"rate_hz", out.rate_hz},
+      {"gyroscope_noise_density", out.noise.gyro_noise_density},
+      {"gyroscope_random_walk", out.noise.gyro_random_walk},
+      {"accelerometer_noise_density", out.noise.accel_noise_density},
+      {"accelerometer_random_walk", out.noise.accel_random_walk}};
+  for (const auto& [key, v] : positive)
+    if (!(std::isfinite(v) && v > 0)) m.Fail(m.node()[key], std::string("key '") + key + "' must be finite and > 0");
+  WithLocation(file, m.node(), "", [&] { out.noise.Check(); });
   return out;
 }
 
@@ -417,8 +423,8 @@ DepthCalibration ReadDepthSensorYaml(const std::filesystem::path& sensor_yaml) {
   std::string comment;  // free text, ignored
   m.Opt("comment", &comment);
   m.Finish();
-  if (!(out.depth_factor > 0) || !(out.max_depth_m > 0))
-    m.Fail(m.node(), "depth_factor and max_depth_m must be > 0");
+  if (!(out.depth_factor > 0)) m.Fail(m.node()["depth_factor"], "key 'depth_factor' must be > 0");
+  if (!(out.max_depth_m > 0)) m.Fail(m.node()["max_depth_m"], "key 'max_depth_m' must be > 0");
   return out;
 }
 

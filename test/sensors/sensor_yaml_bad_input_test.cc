@@ -212,12 +212,11 @@ std::vector<Case> Cases() {
                  8, "key 'gyroscope_noise_density' must be finite, got '.nan'");
   c.emplace_back("ImuRateNotANumber", K::kImu, Edit(K::kImu, 7, "rate_hz: fast"), 7,
                  "key 'rate_hz' must be a number, got 'fast'");
-  // The value checks run after reading, so they name the document's mapping (line 2).
   c.emplace_back("ImuNegativeNoiseDensity", K::kImu,
-                 Edit(K::kImu, 10, "accelerometer_noise_density: -2.0e-3"), 2,
-                 "option 'accel_noise_density' must be finite and > 0");
-  c.emplace_back("ImuZeroRate", K::kImu, Edit(K::kImu, 7, "rate_hz: 0"), 2,
-                 "option 'rate_hz' must be > 0");
+                 Edit(K::kImu, 10, "accelerometer_noise_density: -2.0e-3"), 10,
+                 "key 'accelerometer_noise_density' must be finite and > 0");
+  c.emplace_back("ImuZeroRate", K::kImu, Edit(K::kImu, 7, "rate_hz: 0"), 7,
+                 "key 'rate_hz' must be finite and > 0");
   c.emplace_back("ImuTbsNotRigid", K::kImu,
                  Edit(K::kImu, 6, "  data: [1, 0.5, 0, 0,  0, 1, 0, 0,  0, 0, 1, 0,  0, 0, 0, 1]"),
                  4, "key 'T_BS': rotation part is not a rotation matrix");
@@ -234,12 +233,12 @@ std::vector<Case> Cases() {
   // -- depth0/sensor.yaml --
   c.emplace_back("DepthSensorTypeMismatch", K::kDepth, Edit(K::kDepth, 1, "sensor_type: camera"), 1,
                  "key 'sensor_type' is 'camera', expected 'depth'");
-  c.emplace_back("DepthFactorZero", K::kDepth, Edit(K::kDepth, 2, "depth_factor: 0"), 1,
-                 "depth_factor and max_depth_m must be > 0");
-  c.emplace_back("DepthFactorNegative", K::kDepth, Edit(K::kDepth, 2, "depth_factor: -5000"), 1,
-                 "depth_factor and max_depth_m must be > 0");
-  c.emplace_back("DepthMaxDepthZero", K::kDepth, Edit(K::kDepth, 3, "max_depth_m: 0"), 1,
-                 "depth_factor and max_depth_m must be > 0");
+  c.emplace_back("DepthFactorZero", K::kDepth, Edit(K::kDepth, 2, "depth_factor: 0"), 2,
+                 "key 'depth_factor' must be > 0");
+  c.emplace_back("DepthFactorNegative", K::kDepth, Edit(K::kDepth, 2, "depth_factor: -5000"), 2,
+                 "key 'depth_factor' must be > 0");
+  c.emplace_back("DepthMaxDepthZero", K::kDepth, Edit(K::kDepth, 3, "max_depth_m: 0"), 3,
+                 "key 'max_depth_m' must be > 0");
   c.emplace_back("DepthFactorNan", K::kDepth, Edit(K::kDepth, 2, "depth_factor: .nan"), 2,
                  "key 'depth_factor' must be finite, got '.nan'");
   c.emplace_back("DepthFactorNotANumber", K::kDepth, Edit(K::kDepth, 2, "depth_factor: high"), 2,
