@@ -41,12 +41,12 @@ void TextFileReader::RequireFields(const std::vector<std::string_view>& fields, 
 double TextFileReader::ParseDouble(std::string_view field, int column) const {
   double value = 0.0;
   const char* end = field.data() + field.size();
-  auto [ptr, ec] = std::from_chars(field.data(), end, value);
-  if (ec != std::errc() || ptr != end) {
-    // from_chars rejects a leading '+'; accept it like strtod.
-    if (!field.empty() && field[0] == '+') return ParseDouble(field.substr(1), column);
+  // from_chars rejects a leading '+'; accept one, like strtod (not "++1", nor "+-1").
+  const char* begin = field.data();
+  if (!field.empty() && field[0] == '+' && field.size() > 1 && field[1] != '-' && field[1] != '+') ++begin;
+  auto [ptr, ec] = std::from_chars(begin, end, value);
+  if (ec != std::errc() || ptr != end)
     Fail("column " + std::to_string(column) + ": '" + std::string(field) + "' is not a number");
-  }
   if (!std::isfinite(value))
     Fail("column " + std::to_string(column) + ": value '" + std::string(field) +
          "' is not finite (NaN or Inf)");

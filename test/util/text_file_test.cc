@@ -51,5 +51,25 @@ TEST(TextFile, RejectsGarbageNumbers) {
   EXPECT_THROW(reader.RequireFields(fields, 3), InputError);
 }
 
+// One leading '+' is a sign, as for strtod; more is not a number. (A fuzz finding: a
+// field of many '+' recursed once per sign until the stack overflowed.)
+TEST(TextFile, PlusSignOnceAndNoMore) {
+  test::TempDir dir;
+  test::WriteText(dir / "c.csv", "+1.5,++1,+-1,+," + std::string(200000, '+') + "2\n");
+  TextFileReader reader(dir / "c.csv");
+  std::vector<std::string_view> fields;
+  ASSERT_TRUE(reader.Next(&fields));
+  ASSERT_EQ(fields.size(), 5u);
+  EXPECT_DOUBLE_EQ(reader.ParseDouble(fields[0], 1), 1.5);
+  for (int i = 1; i < 5; ++i) {
+    try {
+      reader.ParseDouble(fields[i], i + 1);
+      FAIL() << "accepted column " << i + 1;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("is not a number"), std::string::npos) << e.what();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace inspectmap
