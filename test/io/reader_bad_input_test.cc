@@ -397,6 +397,7 @@ TEST_P(ReaderBadInput, ThrowsInputErrorNamingFileLineAndProblem) {
     ADD_FAILURE() << "no InputError: the bad input was accepted";
   } catch (const InputError& e) {
     const std::string what = e.what();
+    RecordProperty("error", ::inspectmap::test::WithoutFolder(what, dir.path()));
     EXPECT_EQ(what.find('\n'), std::string::npos) << what;
     EXPECT_EQ(e.file(), file) << what;
     EXPECT_EQ(e.line(), c.line) << what;

@@ -303,6 +303,7 @@ TEST_P(VocabularyBadInput, ThrowsInputErrorNamingFileOffsetAndProblem) {
     ADD_FAILURE() << "no InputError: the corrupt vocabulary was read";
   } catch (const InputError& e) {
     const std::string what = e.what();
+    RecordProperty("error", ::inspectmap::test::WithoutFolder(what, dir.path()));
     EXPECT_EQ(what.find('\n'), std::string::npos) << what;
     EXPECT_EQ(e.file(), path.string()) << what;
     EXPECT_EQ(e.line(), 0) << what;

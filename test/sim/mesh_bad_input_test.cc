@@ -263,6 +263,7 @@ TEST_P(SimFileBadInput, ThrowsInputErrorNamingFileLineAndProblem) {
     ADD_FAILURE() << "no InputError: the bad file was accepted";
   } catch (const InputError& e) {
     const std::string what = e.what();
+    RecordProperty("error", ::inspectmap::test::WithoutFolder(what, dir.path()));
     EXPECT_EQ(what.find('\n'), std::string::npos) << what;
     EXPECT_EQ(e.file(), path.string()) << what;
     EXPECT_EQ(e.line(), c.line) << what;

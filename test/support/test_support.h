@@ -46,6 +46,14 @@ void WriteText(const std::filesystem::path& path, const std::string& content);
 // Whole file as text ("" if absent).
 std::string ReadText(const std::filesystem::path& path);
 
+// `s` with every "FOLDER/" removed: an error message as a catalogue shows it (the
+// bad-input tests record it with RecordProperty("error", ...); docs/bad_inputs.md).
+inline std::string WithoutFolder(std::string s, const std::filesystem::path& folder) {
+  const std::string prefix = folder.string() + "/";
+  for (size_t i; (i = s.find(prefix)) != std::string::npos;) s.erase(i, prefix.size());
+  return s;
+}
+
 // Central-difference Jacobian of f: R^N -> R^M at x0.
 template <int M, int N>
 Eigen::Matrix<double, M, N> NumericalJacobian(
