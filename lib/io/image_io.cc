@@ -28,6 +28,17 @@ bool PngComplete(const std::vector<uchar>& bytes) {
   return std::equal(std::begin(kIend), std::end(kIend), bytes.end() - 8);
 }
 
+// A JPEG ends with the EOI marker FF D9 (some writers pad a few bytes after it).
+bool IsJpeg(const std::vector<uchar>& bytes) {
+  return bytes.size() >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF;
+}
+bool JpegComplete(const std::vector<uchar>& bytes) {
+  const size_t from = bytes.size() > 64 ? bytes.size() - 64 : 2;
+  for (size_t i = bytes.size() - 1; i > from; --i)
+    if (bytes[i - 1] == 0xFF && bytes[i] == 0xD9) return true;
+  return false;
+}
+
 bool IsPng(const std::vector<uchar>& bytes) {
   static const uchar kSig[] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
   return bytes.size() >= 8 && std::equal(std::begin(kSig), std::end(kSig), bytes.begin());
@@ -40,6 +51,8 @@ cv::Mat LoadImage(const std::filesystem::path& path, ImageLoadMode mode) {
   if (bytes.empty()) throw InputError(path.string(), 0, "image file is empty");
   if (IsPng(bytes) && !PngComplete(bytes))
     throw InputError(path.string(), 0, "truncated PNG (no IEND chunk at the end)");
+  if (IsJpeg(bytes) && !JpegComplete(bytes))
+    throw InputError(path.string(), 0, "truncated JPEG (no end-of-image marker at the end)");
   const int flags = mode == ImageLoadMode::kGray    ? cv::IMREAD_GRAYSCALE
                     : mode == ImageLoadMode::kColor ? cv::IMREAD_COLOR
                                                     : cv::IMREAD_UNCHANGED;

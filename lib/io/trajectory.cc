@@ -270,10 +270,21 @@ void ReadKittiTimes(const std::filesystem::path& file, std::vector<Row>* rows) {
   TextFileReader reader(file);
   std::vector<std::string_view> f;
   size_t n = 0;
+  double previous = 0;
+  int64_t previous_line = 0;
   while (n < rows->size() && reader.Next(&f)) {
     if (f.size() != 1) reader.Fail("expected one time [s] per line, found " +
                                    std::to_string(f.size()) + " fields");
-    (*rows)[n].time_value = reader.ParseDouble(f[0], 1);
+    const double t = reader.ParseDouble(f[0], 1);
+    // Checked here, so that the error names times.txt and its line (not the poses').
+    if (n > 0 && t <= previous)
+      reader.Fail(t == previous ? "duplicate timestamp " + std::string(f[0]) + " s (also at line " +
+                                      std::to_string(previous_line) + ")"
+                                : "timestamp goes backwards: " + std::string(f[0]) + " s after line " +
+                                      std::to_string(previous_line));
+    previous = t;
+    previous_line = reader.line_number();
+    (*rows)[n].time_value = t;
     (*rows)[n++].time_text = std::string(f[0]);
   }
   if (n < rows->size())

@@ -398,7 +398,9 @@ SimulationReport Simulate(const ScenarioOptions& o, const fs::path& out) {
         csv << t << "," << m.gyro_rad_s.x() << "," << m.gyro_rad_s.y() << "," << m.gyro_rad_s.z()
             << "," << m.accel_m_s2.x() << "," << m.accel_m_s2.y() << "," << m.accel_m_s2.z() << "\n";
       }
-      if (imu_t.size() < 2)
+      // It must cover the whole span (up to 50 ms at either end: 10 samples at 200 Hz).
+      const TimeNs slack = 50'000'000;
+      if (imu_t.size() < 2 || imu_t.front() > t0 + slack || imu_t.back() < end - slack)
         throw InputError(o.imu.replay_file, 0,
                          "the real IMU stream does not cover the simulated time span");
     }

@@ -1373,6 +1373,10 @@ struct KeyframeTracker::Impl {
       has_velocity = false;
       return res;
     }
+    if (in.image.cols != camera.width() || in.image.rows != camera.height())
+      throw InputError(in.image_path, 0,
+                       "image is " + std::to_string(in.image.cols) + "x" + std::to_string(in.image.rows) +
+                           ", the camera " + std::to_string(camera.width()) + "x" + std::to_string(camera.height()));
     if (!in.right_image.empty() &&
         (in.right_image.cols != camera.width() || in.right_image.rows != camera.height()))
       throw InputError(in.image_path, 0,

@@ -54,7 +54,7 @@ nlohmann::json ReadJson(const std::filesystem::path& path) {
   try {
     return nlohmann::json::parse(in);
   } catch (const nlohmann::json::exception& e) {
-    throw InputError(path.string() + ": not valid JSON: " + e.what());
+    throw InputError(path.string(), 0, std::string("not valid JSON: ") + e.what());
   }
 }
 

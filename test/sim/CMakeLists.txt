@@ -17,3 +17,7 @@ target_compile_definitions(test_sim_realism PRIVATE
     INSPECTMAP_CONFIGS_DIR="${PROJECT_SOURCE_DIR}/configs")
 # Bad mesh, scenario and world files, one named test per case.
 inspectmap_test(sim mesh_bad_input SOURCES mesh_bad_input_test.cc DEPS inspectmap::sim)
+# Bad scenarios: missing or short replay files, NaN/Inf numbers (from the shipped configs).
+inspectmap_test(sim scenario_bad_input SOURCES scenario_bad_input_test.cc DEPS inspectmap::sim)
+target_compile_definitions(test_sim_scenario_bad_input PRIVATE
+    INSPECTMAP_CONFIGS_DIR="${PROJECT_SOURCE_DIR}/configs")
