@@ -10,7 +10,9 @@
 # out-of-memory input found is copied into test/fuzz/corpus/<target>/ as a regression
 # input, which the ordinary test run (ctest fuzz/<target>) replays.
 # Environment: BUILD_DIR (default build-fuzz), FUZZ_WORK (default /tmp/inspectmap-fuzz),
-# INSPECTMAP_SHARED_DATA (default ../shared/data), FUZZ_JOBS (parallel targets, default 1).
+# INSPECTMAP_SHARED_DATA (default ../shared/data), FUZZ_JOBS (parallel targets, default 1),
+# FUZZ_CORPUS_FROM (an earlier run's corpus folder to start from), FUZZ_REPORT (default
+# reports/fuzz/results: where the .md and .csv go).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$here"
@@ -56,6 +58,8 @@ seed() {  # seed TARGET SELECTOR_BYTE(-1: none) FILE...
 for t in "${targets[@]}"; do
   mkdir -p "$work/corpus/$t"
   [ -d "test/fuzz/corpus/$t" ] && cp test/fuzz/corpus/$t/* "$work/corpus/$t/" 2>/dev/null || true
+  # A corpus grown by an earlier run (its FUZZ_WORK/corpus), to go on from there.
+  [ -n "${FUZZ_CORPUS_FROM:-}" ] && [ -d "$FUZZ_CORPUS_FROM/$t" ] && cp "$FUZZ_CORPUS_FROM/$t"/* "$work/corpus/$t/" 2>/dev/null || true
 done
 tum="$data/tum/rgbd_dataset_freiburg1_xyz"
 euroc="$data/euroc/V1_01_easy_first95/mav0"
@@ -103,8 +107,9 @@ if [ -x "$bin" ] && [[ " ${targets[*]} " == *" map "* || " ${targets[*]} " == *"
   seed vocabulary -1 "$work/vocabulary.bin"
 fi
 
-mkdir -p reports/fuzz
-csv=reports/fuzz/results.csv
+report="${FUZZ_REPORT:-reports/fuzz/results}"
+mkdir -p "$(dirname "$report")"
+csv="$report.csv"
 echo "target,seconds,runs,corpus_inputs,coverage_edges,findings" > "$csv"
 run_target() {
   local t="$1" log="$work/$1.log"
@@ -154,7 +159,7 @@ done
   echo "| target | seconds | runs | corpus inputs | coverage edges | findings |"
   echo "|---|---|---|---|---|---|"
   tail -n +2 "$csv" | awk -F, '{printf "| %s | %s | %s | %s | %s | %s |\n", $1, $2, $3, $4, $5, $6}'
-} > reports/fuzz/results.md
-cat reports/fuzz/results.md
+} > "$report.md"
+cat "$report.md"
 echo "fuzz: $total_findings findings; logs in $work"
 [ "$total_findings" -eq 0 ]

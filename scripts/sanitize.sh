@@ -30,11 +30,13 @@ case "$mode" in
   reduced)
     targets=(test_util_atomic_file test_util_options test_util_text_file test_util_time test_io_dataset
              test_io_trajectory test_sensors_calibration test_sensors_camera test_map_map test_geometry_se3
-             test_place_vocabulary test_pipeline_pipeline test_sim_mesh test_sim_world fuzz_trajectory fuzz_asl_csv fuzz_calibration
+             test_place_vocabulary test_pipeline_pipeline test_sim_mesh test_sim_world test_util_run_summary
+             test_io_reader_bad_input test_io_trajectory_bad_input test_sensors_sensor_yaml_bad_input
+             test_sim_mesh_bad_input test_place_vocabulary_bad_input fuzz_trajectory fuzz_asl_csv fuzz_calibration
              fuzz_dataset fuzz_map fuzz_vocabulary fuzz_mesh fuzz_pipeline fuzz_scenario)
     cmake --build "$build_dir" -j "$jobs" --target "${targets[@]}"
     ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" \
-          -R '^(util/(atomic_file|options|text_file|time)|io/(dataset|trajectory)|sensors/(calibration|camera)|map/map|geometry/se3|place/vocabulary|pipeline/pipeline|sim/(mesh|world)|fuzz/.*)$'
+          -R '^(util/(atomic_file|options|text_file|time|run_summary)|io/(dataset|trajectory|reader_bad_input|trajectory_bad_input)|sensors/(calibration|camera|sensor_yaml_bad_input)|map/map|geometry/se3|place/(vocabulary|vocabulary_bad_input)|pipeline/pipeline|sim/(mesh|world|mesh_bad_input)|fuzz/.*)$'
     ;;
   *) echo "usage: scripts/sanitize.sh [full|reduced]" >&2; exit 2 ;;
 esac
