@@ -24,6 +24,7 @@
 #include "sensors/camera.h"
 #include "slam/keyframe_tracker.h"
 #include "slam/slam_options.h"
+#include "support/bad_input.h"
 #include "support/test_support.h"
 #include "util/error.h"
 
@@ -252,21 +253,7 @@ TEST_P(ImageBadInput, ThrowsInputErrorNamingFileAndProblem) {
   ASSERT_NO_THROW(RunLoad(c.load, file)) << "the valid " << c.file;
   c.mutate(file);
   if (HasFatalFailure()) return;
-  try {
-    RunLoad(c.load, file);
-    ADD_FAILURE() << "no InputError: the bad image was accepted";
-  } catch (const InputError& e) {
-    const std::string what = e.what();
-    RecordProperty("error", ::inspectmap::test::WithoutFolder(what, dir.path()));
-    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
-    EXPECT_EQ(e.file(), file.string()) << what;
-    EXPECT_EQ(e.line(), 0) << what;
-    const std::string prefix = file.string() + ": ";
-    EXPECT_EQ(what.rfind(prefix, 0), 0u) << what << "\n does not start with " << prefix;
-    EXPECT_NE(what.find(c.phrase), std::string::npos) << what << "\n lacks: " << c.phrase;
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "not an InputError: " << e.what();
-  }
+  test::ExpectInputError([&] { RunLoad(c.load, file); }, file.string(), 0, c.phrase, dir.path());
 }
 
 INSTANTIATE_TEST_SUITE_P(Images, ImageBadInput, ::testing::ValuesIn(Cases()),

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "io/dataset.h"
+#include "support/bad_input.h"
 #include "support/test_support.h"
 #include "util/error.h"
 
@@ -392,22 +393,7 @@ TEST_P(ReaderBadInput, ThrowsInputErrorNamingFileLineAndProblem) {
   const std::string file = c.file.empty()  ? ""
                            : c.file == "." ? root.string()
                                            : (root / c.file).string();
-  try {
-    OpenDataset(opened, options);
-    ADD_FAILURE() << "no InputError: the bad input was accepted";
-  } catch (const InputError& e) {
-    const std::string what = e.what();
-    RecordProperty("error", ::inspectmap::test::WithoutFolder(what, dir.path()));
-    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
-    EXPECT_EQ(e.file(), file) << what;
-    EXPECT_EQ(e.line(), c.line) << what;
-    const std::string prefix =
-        file.empty() ? "" : file + (c.line > 0 ? ":" + std::to_string(c.line) : "") + ": ";
-    EXPECT_EQ(what.rfind(prefix, 0), 0u) << what << "\n does not start with " << prefix;
-    EXPECT_NE(what.find(c.phrase), std::string::npos) << what << "\n lacks: " << c.phrase;
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "not an InputError: " << e.what();
-  }
+  test::ExpectInputError([&] { OpenDataset(opened, options); }, file, c.line, c.phrase, dir.path());
 }
 
 INSTANTIATE_TEST_SUITE_P(Readers, ReaderBadInput, ::testing::ValuesIn(Cases()),

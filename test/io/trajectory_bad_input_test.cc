@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "io/trajectory.h"
+#include "support/bad_input.h"
 #include "support/test_support.h"
 #include "util/error.h"
 
@@ -227,21 +228,7 @@ TEST_P(TrajectoryFileBadInput, ThrowsInputErrorNamingFileLineAndProblem) {
   test::WriteText(path, c.content);
   if (c.times) test::WriteText(options.kitti_times_file, *c.times);
   const std::string file = c.times ? options.kitti_times_file.string() : path.string();
-  try {
-    ReadTrajectory(path, options);
-    ADD_FAILURE() << "no InputError: the bad file was accepted";
-  } catch (const InputError& e) {
-    const std::string what = e.what();
-    RecordProperty("error", ::inspectmap::test::WithoutFolder(what, dir.path()));
-    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
-    EXPECT_EQ(e.file(), file) << what;
-    EXPECT_EQ(e.line(), c.line) << what;
-    const std::string prefix = file + (c.line > 0 ? ":" + std::to_string(c.line) : "") + ": ";
-    EXPECT_EQ(what.rfind(prefix, 0), 0u) << what << "\n does not start with " << prefix;
-    EXPECT_NE(what.find(c.phrase), std::string::npos) << what << "\n lacks: " << c.phrase;
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "not an InputError: " << e.what();
-  }
+  test::ExpectInputError([&] { ReadTrajectory(path, options); }, file, c.line, c.phrase, dir.path());
 }
 
 INSTANTIATE_TEST_SUITE_P(Trajectories, TrajectoryFileBadInput, ::testing::ValuesIn(Cases()),

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "sensors/calibration.h"
+#include "support/bad_input.h"
 #include "support/test_support.h"
 #include "util/error.h"
 
@@ -288,22 +289,7 @@ TEST_P(SensorYamlBadInput, ThrowsInputErrorNamingFileLineAndProblem) {
     test::WriteText(path, *c.content);
   else
     fs::remove(path);
-  try {
-    Read(c.kind, path);
-    ADD_FAILURE() << "no InputError: the bad file was accepted";
-  } catch (const InputError& e) {
-    const std::string what = e.what();
-    RecordProperty("error", ::inspectmap::test::WithoutFolder(what, dir.path()));
-    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
-    EXPECT_EQ(e.file(), path.string()) << what;
-    EXPECT_EQ(e.line(), c.line) << what;
-    const std::string prefix =
-        path.string() + (c.line > 0 ? ":" + std::to_string(c.line) : "") + ": ";
-    EXPECT_EQ(what.rfind(prefix, 0), 0u) << what << "\n does not start with " << prefix;
-    EXPECT_NE(what.find(c.phrase), std::string::npos) << what << "\n lacks: " << c.phrase;
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "not an InputError: " << e.what();
-  }
+  test::ExpectInputError([&] { Read(c.kind, path); }, path.string(), c.line, c.phrase, dir.path());
 }
 
 INSTANTIATE_TEST_SUITE_P(SensorYaml, SensorYamlBadInput, ::testing::ValuesIn(Cases()),

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "sim/simulator.h"
+#include "support/bad_input.h"
 #include "support/test_support.h"
 #include "util/error.h"
 
@@ -309,21 +310,7 @@ TEST_P(ScenarioBadInput, ThrowsInputErrorNamingFileLineAndProblem) {
   const std::string file =
       c.file == "scenario" ? path.string() : (dir / c.file).lexically_normal().string();
   const int64_t line = c.line == kEditedLine ? edited_line : c.line;
-  try {
-    load(dir / "run");
-    ADD_FAILURE() << "no InputError: the bad input was accepted";
-  } catch (const InputError& e) {
-    const std::string what = e.what();
-    RecordProperty("error", ::inspectmap::test::WithoutFolder(what, dir.path()));
-    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
-    EXPECT_EQ(e.file(), file) << what;
-    EXPECT_EQ(e.line(), line) << what;
-    const std::string prefix = file + (line > 0 ? ":" + std::to_string(line) : "") + ": ";
-    EXPECT_EQ(what.rfind(prefix, 0), 0u) << what << "\n does not start with " << prefix;
-    EXPECT_NE(what.find(c.phrase), std::string::npos) << what << "\n lacks: " << c.phrase;
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "not an InputError: " << e.what();
-  }
+  test::ExpectInputError([&] { load(dir / "run"); }, file, line, c.phrase, dir.path());
   // A scenario error comes from LoadScenario itself, before anything is simulated.
   if (c.stage == Stage::kLoad) {
     EXPECT_FALSE(fs::exists(dir / "run"));
