@@ -4,6 +4,7 @@
 #include <bit>
 #include <cctype>
 #include <charconv>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
@@ -311,7 +312,11 @@ TriangleMesh LoadPly(const std::filesystem::path& path) {
           if (n < 0 || n > 1e6) throw InputError(file, ascii ? body_line : 0, "bad list length");
           for (int i = 0; i < static_cast<int>(n); ++i) {
             const double v = value(prop.type);
-            if (static_cast<int>(k) == list) poly.push_back(static_cast<int>(v));
+            if (static_cast<int>(k) != list) continue;
+            // A vertex index: a whole number an int holds (fuzz finding: 1e14 was cast).
+            if (!(v >= 0 && v < 2147483647.0 && v == std::floor(v)))
+              throw InputError(file, ascii ? body_line : 0, "bad vertex index in element " + e.name);
+            poly.push_back(static_cast<int>(v));
           }
         } else {
           const double v = value(prop.type);

@@ -884,7 +884,11 @@ class Parser {
     t.color2 = Vec(n, "color2", 3, false, t.color2.cast<double>()).cast<float>();
     t.size = Vec(n, "size", 2, false, t.size);
     t.detail = Scalar(n, "detail", false, t.detail);
-    t.seed = static_cast<uint64_t>(Scalar(n, "seed", false, static_cast<double>(t.seed)));
+    const double seed = Scalar(n, "seed", false, static_cast<double>(t.seed));
+    // A whole number >= 0 (fuzz finding: -3 was cast to an unsigned seed).
+    if (!(seed >= 0 && seed <= 9007199254740992.0 && seed == std::floor(seed)))
+      Fail(n["seed"], "key 'seed' must be a whole number >= 0");
+    t.seed = static_cast<uint64_t>(seed);
     if (t.type == TextureType::kImage) {
       if (!n["file"]) Fail(n, "an image texture needs a 'file'");
       const std::string written = n["file"].as<std::string>();
@@ -972,8 +976,9 @@ class Parser {
     Eigen::Vector3d step = Eigen::Vector3d::Zero();
     if (const YAML::Node r = n["repeat"]) {
       CheckKeys(r, {"count", "step"}, "repeat");
-      count = static_cast<int>(Scalar(r, "count", true, 1));
-      if (count < 1 || count > 100000) Fail(r["count"], "repeat 'count' must be in 1..100000");
+      const double c = Scalar(r, "count", true, 1);
+      if (!(c >= 1 && c <= 100000)) Fail(r["count"], "repeat 'count' must be in 1..100000");
+      count = static_cast<int>(c);
       step = Vec(r, "step", 3, true);
     }
     for (int i = 0; i < count; ++i)
