@@ -1,8 +1,7 @@
 // Bad images (lib/io/image_io.h and the trackers that load them), one named test per
 // case: a valid image is written in a TempDir and loads, then it is replaced by a bad
 // one, and loading must throw an InputError whose what() starts with "FILE: " (images
-// have no line) and says what is wrong. Cases the library does not yet reject cleanly
-// are skipped with "KNOWN GAP: ..." (they state the behaviour the library should have).
+// have no line) and says what is wrong.
 //
 // image_io itself knows nothing of the calibration, so "an image whose size differs
 // from the calibration" is checked where the images meet the camera model: the
@@ -146,21 +145,19 @@ void RunLoad(Load load, const fs::path& file) {
 
 struct Case {
   Case(std::string name, std::string file, Load load, std::function<void(const fs::path&)> valid,
-       std::function<void(const fs::path&)> mutate, std::string phrase, std::string known_gap = "")
+       std::function<void(const fs::path&)> mutate, std::string phrase)
       : name(std::move(name)),
         file(std::move(file)),
         load(load),
         valid(std::move(valid)),
         mutate(std::move(mutate)),
-        phrase(std::move(phrase)),
-        known_gap(std::move(known_gap)) {}
+        phrase(std::move(phrase)) {}
   std::string name;
   std::string file;  // relative to the TempDir; the file the error must name
   Load load;
   std::function<void(const fs::path&)> valid;   // writes the valid image at the path
   std::function<void(const fs::path&)> mutate;  // breaks it
   std::string phrase;                           // what the message must say
-  std::string known_gap;                        // non-empty: not rejected yet (skipped)
 };
 
 void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
@@ -240,7 +237,6 @@ class ImageBadInput : public ::testing::TestWithParam<Case> {};
 
 TEST_P(ImageBadInput, ThrowsInputErrorNamingFileAndProblem) {
   const Case& c = GetParam();
-  if (!c.known_gap.empty()) GTEST_SKIP() << "KNOWN GAP: " << c.known_gap;
   test::TempDir dir;
   const fs::path file = dir / c.file;
   // The partner files a case needs besides its own.

@@ -1,8 +1,7 @@
 // Bad input for the data set readers (TUM, KITTI, EuRoC / inspection), one named test
 // per case: a tiny valid folder is built in a TempDir, one file is mutated, and
 // OpenDataset must throw an InputError whose what() starts with "FILE:LINE: " (or
-// "FILE: ") and says what is wrong. Cases the library does not yet reject cleanly are
-// skipped with "KNOWN GAP: ..." (they state the behaviour the library should have).
+// "FILE: ") and says what is wrong.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -147,14 +146,13 @@ const char* TypeName(Layout l) {
 struct Case {
   Case(std::string name, Layout layout,
        std::function<void(const std::filesystem::path&, DatasetOptions*)> mutate, std::string file,
-       int64_t line, std::string phrase, std::string known_gap = "", std::string open = ".")
+       int64_t line, std::string phrase, std::string open = ".")
       : name(std::move(name)),
         layout(layout),
         mutate(std::move(mutate)),
         file(std::move(file)),
         line(line),
         phrase(std::move(phrase)),
-        known_gap(std::move(known_gap)),
         open(std::move(open)) {}
   std::string name;
   Layout layout;
@@ -163,7 +161,6 @@ struct Case {
   std::string file;       // the file the error must name, relative to root ("." = root)
   int64_t line;           // its 1-based line (0 = not line-specific)
   std::string phrase;     // what the message must say
-  std::string known_gap;  // non-empty: the library does not do this yet (skipped)
   std::string open;       // what OpenDataset opens, relative to root ("." = root)
 };
 
@@ -327,7 +324,7 @@ std::vector<Case> Cases() {
       ".", 0, "missing calibration: 1 camera streams but 2 calibrated cameras"));
   c.push_back(Case(
       "EurocPathIsAFile", Layout::kEuroc, [](const fs::path&, DatasetOptions*) {}, kCam0Csv, 0,
-      "is not a folder (expected a data set folder)", "", kCam0Csv));
+      "is not a folder (expected a data set folder)", kCam0Csv));
   c.push_back(Case("InspectionWheelFolderWithoutDataCsv", Layout::kInspection, Remove(kWheelCsv),
                    kWheelCsv, 0, "missing wheel readings (wheel0/data.csv)"));
   c.push_back(Case("InspectionDepthFolderWithoutDataCsv", Layout::kInspection, Remove(kDepthCsv),
@@ -366,7 +363,6 @@ class ReaderBadInput : public ::testing::TestWithParam<Case> {};
 
 TEST_P(ReaderBadInput, ThrowsInputErrorNamingFileLineAndProblem) {
   const Case& c = GetParam();
-  if (!c.known_gap.empty()) GTEST_SKIP() << "KNOWN GAP: " << c.known_gap;
   test::TempDir dir;
   const fs::path root = dir / "run";
   switch (c.layout) {

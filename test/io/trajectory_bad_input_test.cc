@@ -1,8 +1,7 @@
 // Bad trajectory files (lib/io/trajectory.h ReadTrajectory), one named test per case:
 // a small valid file of each format (EuRoC csv, KITTI, KITTI-timed, TUM) reads, then one
 // line is edited (or the file emptied), and ReadTrajectory must throw an InputError whose
-// what() starts with "FILE:LINE: " (or "FILE: ") and says what is wrong. Cases the
-// library does not yet reject cleanly are skipped with "KNOWN GAP: ...".
+// what() starts with "FILE:LINE: " (or "FILE: ") and says what is wrong.
 // (The TUM-format errors are covered by test/io/trajectory_test.cc.)
 #include <gtest/gtest.h>
 
@@ -88,14 +87,13 @@ std::string Edit(Kind k, int line, const std::string& text) {
 
 struct Case {
   Case(std::string name, Kind kind, TrajectoryFormat format, std::string content, int64_t line,
-       std::string phrase, std::string known_gap = "", std::optional<std::string> times = {})
+       std::string phrase, std::optional<std::string> times = {})
       : name(std::move(name)),
         kind(kind),
         format(format),
         content(std::move(content)),
         line(line),
         phrase(std::move(phrase)),
-        known_gap(std::move(known_gap)),
         times(std::move(times)) {}
   std::string name;
   Kind kind;
@@ -103,7 +101,6 @@ struct Case {
   std::string content;      // the bad poses file
   int64_t line;             // 1-based line of the error (0 = not line-specific)
   std::string phrase;       // what the message must say
-  std::string known_gap;    // non-empty: not rejected yet (skipped)
   // kKittiWithTimes: the bad times.txt (the poses stay valid); the error must name it.
   std::optional<std::string> times;
 };
@@ -195,16 +192,16 @@ std::vector<Case> Cases() {
                  "timestamp goes backwards: 0.050000000 s after 0.100000000 s at line 2");
   // -- KITTI with a times.txt: the error must name times.txt --
   c.emplace_back("KittiTimesFileNan", K::kKittiWithTimes, F::kKitti, kKitti, 2,
-                 "column 1: value 'nan' is not finite (NaN or Inf)", "",
+                 "column 1: value 'nan' is not finite (NaN or Inf)",
                  EditText(kTimes, 2, "nan"));
   c.emplace_back("KittiTimesFileEmpty", K::kKittiWithTimes, F::kKitti, kKitti, 0,
-                 "has 0 times but the poses file has 3 poses", "", std::string());
+                 "has 0 times but the poses file has 3 poses", std::string());
   c.emplace_back("KittiTimesFileUnsorted", K::kKittiWithTimes, F::kKitti, kKitti, 3,
                  "timestamp goes backwards",
-                 "", EditText(kTimes, 3, "0.05"));
+                 EditText(kTimes, 3, "0.05"));
   c.emplace_back("KittiTimesFileDuplicate", K::kKittiWithTimes, F::kKitti, kKitti, 2,
                  "duplicate timestamp",
-                 "", EditText(kTimes, 2, "0.0"));
+                 EditText(kTimes, 2, "0.0"));
   return c;
 }
 
@@ -212,7 +209,6 @@ class TrajectoryFileBadInput : public ::testing::TestWithParam<Case> {};
 
 TEST_P(TrajectoryFileBadInput, ThrowsInputErrorNamingFileLineAndProblem) {
   const Case& c = GetParam();
-  if (!c.known_gap.empty()) GTEST_SKIP() << "KNOWN GAP: " << c.known_gap;
   test::TempDir dir;
   const fs::path path =
       dir / (c.kind == Kind::kEuroc || c.kind == Kind::kEuroc17 ? "data.csv" : "poses.txt");

@@ -1,7 +1,7 @@
 // Bad sensor.yaml (EuRoC camera / IMU, wheel, depth) and rig YAML files, one named
 // test per case: a valid file has one line replaced, and the reader must throw an
 // InputError whose what() starts with "FILE:LINE: " (or "FILE: ") and says what is
-// wrong. Cases the library does not yet reject are skipped with "KNOWN GAP: ...".
+// wrong.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -142,19 +142,17 @@ std::string Edit(Kind k, int line, const std::string& text) {
 
 struct Case {
   Case(std::string name, Kind kind, std::optional<std::string> content, int64_t line,
-       std::string phrase, std::string known_gap = "")
+       std::string phrase)
       : name(std::move(name)),
         kind(kind),
         content(std::move(content)),
         line(line),
-        phrase(std::move(phrase)),
-        known_gap(std::move(known_gap)) {}
+        phrase(std::move(phrase)) {}
   std::string name;
   Kind kind;
   std::optional<std::string> content;  // nullopt: the file is absent
   int64_t line;                        // 1-based line of the error (0 = not line-specific)
   std::string phrase;                  // what the message must say
-  std::string known_gap;               // non-empty: not rejected yet (skipped)
 };
 
 void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
@@ -279,7 +277,6 @@ class SensorYamlBadInput : public ::testing::TestWithParam<Case> {};
 
 TEST_P(SensorYamlBadInput, ThrowsInputErrorNamingFileLineAndProblem) {
   const Case& c = GetParam();
-  if (!c.known_gap.empty()) GTEST_SKIP() << "KNOWN GAP: " << c.known_gap;
   test::TempDir dir;
   const fs::path path = PathOf(dir.path(), c.kind);
   // The unedited file reads: the error below comes from the one edit.

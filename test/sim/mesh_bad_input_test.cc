@@ -1,7 +1,7 @@
 // Bad input for the simulator's files: OBJ/PLY meshes, scenario YAML and world YAML.
 // One named test per case: a valid file has one edit, and the loader must throw an
 // InputError whose what() starts with "FILE:LINE: " (or "FILE: ") and says what is
-// wrong. Cases the library does not yet reject are skipped with "KNOWN GAP: ...".
+// wrong.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -144,19 +144,17 @@ std::string Head(Kind k, int lines) {
 
 struct Case {
   Case(std::string name, Kind kind, std::optional<std::string> content, int64_t line,
-       std::string phrase, std::string known_gap = "")
+       std::string phrase)
       : name(std::move(name)),
         kind(kind),
         content(std::move(content)),
         line(line),
-        phrase(std::move(phrase)),
-        known_gap(std::move(known_gap)) {}
+        phrase(std::move(phrase)) {}
   std::string name;
   Kind kind;
   std::optional<std::string> content;  // nullopt: the file is absent
   int64_t line;                        // 1-based line of the error (0 = not line-specific)
   std::string phrase;                  // what the message must say
-  std::string known_gap;               // non-empty: not rejected yet (skipped)
 };
 
 void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
@@ -249,7 +247,6 @@ class SimFileBadInput : public ::testing::TestWithParam<Case> {};
 
 TEST_P(SimFileBadInput, ThrowsInputErrorNamingFileLineAndProblem) {
   const Case& c = GetParam();
-  if (!c.known_gap.empty()) GTEST_SKIP() << "KNOWN GAP: " << c.known_gap;
   inspectmap::test::TempDir dir;
   const fs::path path = PathOf(dir.path(), c.kind);
   // The unedited file loads: the error below comes from the one edit.

@@ -5,8 +5,7 @@
 // replay trajectory / IMU stream written beside it; it loads and simulates. Then one line
 // of it (or one of the replay files) is changed, and LoadScenario, or Simulate for what
 // only Simulate reads (the replay files), must throw an InputError whose what() starts
-// with "FILE:LINE: " (or "FILE: ") and says what is wrong. Cases the library does not yet
-// reject are skipped with "KNOWN GAP: ...".
+// with "FILE:LINE: " (or "FILE: ") and says what is wrong.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -154,15 +153,14 @@ enum class Stage { kLoad, kSimulate };
 
 struct Case {
   Case(std::string name, Base base, Stage stage, Change change, std::string file, int64_t line,
-       std::string phrase, std::string known_gap = "")
+       std::string phrase)
       : name(std::move(name)),
         base(base),
         stage(stage),
         change(std::move(change)),
         file(std::move(file)),
         line(line),
-        phrase(std::move(phrase)),
-        known_gap(std::move(known_gap)) {}
+        phrase(std::move(phrase)) {}
   std::string name;
   Base base;
   Stage stage;    // where the error must come from
@@ -171,7 +169,6 @@ struct Case {
   std::string file;
   int64_t line;           // its 1-based line; kEditedLine = the scenario line changed; 0 = none
   std::string phrase;     // what the message must say
-  std::string known_gap;  // non-empty: not rejected yet (skipped)
 };
 constexpr int64_t kEditedLine = -1;
 
@@ -285,7 +282,6 @@ class ScenarioBadInput : public ::testing::TestWithParam<Case> {};
 
 TEST_P(ScenarioBadInput, ThrowsInputErrorNamingFileLineAndProblem) {
   const Case& c = GetParam();
-  if (!c.known_gap.empty()) GTEST_SKIP() << "KNOWN GAP: " << c.known_gap;
   inspectmap::test::TempDir dir;
   // The shipped world beside the copied scenarios, and the replay files.
   fs::create_directories(dir / "worlds");

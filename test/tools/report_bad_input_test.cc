@@ -3,8 +3,7 @@
 // manifest.json of a run folder given to `inspectmap report --run RUN`, and a garbled
 // metrics.json given to `inspectmap eval --align fixed --alignment-from FILE`. The valid
 // set-up runs (exit 0); after the one change the command must exit 2 with one line of
-// output, "error: FILE: ..." naming the file and saying what is wrong. Cases the tool
-// does not yet reject cleanly are skipped with "KNOWN GAP: ...".
+// output, "error: FILE: ..." naming the file and saying what is wrong.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -109,19 +108,17 @@ Change Substitute(std::string from, std::string to) {
 
 struct Case {
   Case(std::string name, std::function<std::string(const fs::path&)> setup, std::string file,
-       Change change, std::string phrase, std::string known_gap = "")
+       Change change, std::string phrase)
       : name(std::move(name)),
         setup(std::move(setup)),
         file(std::move(file)),
         change(std::move(change)),
-        phrase(std::move(phrase)),
-        known_gap(std::move(known_gap)) {}
+        phrase(std::move(phrase)) {}
   std::string name;
   std::function<std::string(const fs::path& dir)> setup;  // writes files, returns the command
   std::string file;  // the file changed, relative to the TempDir; the error must name it
   Change change;
   std::string phrase;     // what the error line must say
-  std::string known_gap;  // non-empty: not rejected yet (skipped)
 };
 
 void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
@@ -172,7 +169,6 @@ class CliJsonBadInput : public ::testing::TestWithParam<Case> {};
 
 TEST_P(CliJsonBadInput, ExitsTwoWithOneLineNamingTheFile) {
   const Case& c = GetParam();
-  if (!c.known_gap.empty()) GTEST_SKIP() << "KNOWN GAP: " << c.known_gap;
   test::TempDir dir;
   const std::string command = c.setup(dir.path());
   if (HasFatalFailure()) return;
