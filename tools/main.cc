@@ -11,6 +11,7 @@
 
 #include "commands.h"
 #include "util/error.h"
+#include "util/prefetch.h"
 
 namespace inspectmap::tools {
 
@@ -18,7 +19,7 @@ const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
       {"info", "detect a data set and summarise its sensors, rates, gaps and ground truth",
        &RunInfo},
-      {"track", "RGB-D tracking and mapping: trajectory, keyframe map, point cloud",
+      {"track", "tracking and mapping (rgbd, stereo, mono, vio, wheel-*): trajectory, keyframe map",
        &RunTrack},
       {"eval", "evaluate a trajectory against ground truth: ATE, RPE, drift, reports", &RunEval},
       {"compare", "tables of many systems x sequences (Markdown, CSV, LaTeX, HTML)",
@@ -52,9 +53,11 @@ namespace {
 void PrintHelp(std::ostream& out) {
   out << "inspectmap — trajectories, maps and evaluation reports from recorded robot runs\n\n"
          "Usage: inspectmap <command> [options]\n       inspectmap <command> --help\n\n"
-         "       inspectmap --threads N <command> [options]   (or INSPECTMAP_THREADS=N)\n\n"
-         "--threads N caps the worker threads of every stage (TBB rendering, OpenCV); outputs "
-         "do not depend on it (docs/reliability.md).\n\nCommands:\n";
+         "       inspectmap [--threads N] [--prefetch N] <command> [options]\n\n"
+         "--threads N (or INSPECTMAP_THREADS=N) caps the worker threads of every stage (TBB, "
+         "OpenCV); --prefetch N (or INSPECTMAP_PREFETCH=N, default 4, 0 = off) is how many "
+         "frames are read and described ahead of the tracker on another thread. Outputs do not "
+         "depend on either (docs/reliability.md).\n\nCommands:\n";
   for (const Command& c : Commands()) {
     std::string name = c.name;
     name.resize(12, ' ');
@@ -69,26 +72,44 @@ void PrintHelp(std::ostream& out) {
 
 int main(int argc, char** argv) {
   using namespace inspectmap::tools;
-  // --threads N (before the command) or INSPECTMAP_THREADS=N: a process-wide cap.
-  std::string threads_text;
+  // Process-wide settings before the command, each also from the environment:
+  // --threads N / INSPECTMAP_THREADS=N caps the worker threads; --prefetch N /
+  // INSPECTMAP_PREFETCH=N is how many frames are read ahead (0 = none). Neither changes
+  // any output.
+  std::string threads_text, prefetch_text;
   if (const char* env = std::getenv("INSPECTMAP_THREADS")) threads_text = env;
-  if (argc >= 3 && !std::strcmp(argv[1], "--threads")) {
-    threads_text = argv[2];
+  if (const char* env = std::getenv("INSPECTMAP_PREFETCH")) prefetch_text = env;
+  while (argc >= 3 && (!std::strcmp(argv[1], "--threads") || !std::strcmp(argv[1], "--prefetch"))) {
+    (!std::strcmp(argv[1], "--threads") ? threads_text : prefetch_text) = argv[2];
     argv[2] = argv[0];
     argc -= 2;
     argv += 2;
   }
+  auto parse_count = [](const std::string& text, long lo, long hi) -> std::optional<long> {
+    char* end = nullptr;
+    const long n = std::strtol(text.c_str(), &end, 10);
+    if (end == text.c_str() || *end != '\0' || n < lo || n > hi) return std::nullopt;
+    return n;
+  };
   std::optional<tbb::global_control> thread_cap;
   if (!threads_text.empty()) {
-    char* end = nullptr;
-    const long n = std::strtol(threads_text.c_str(), &end, 10);
-    if (end == threads_text.c_str() || *end != '\0' || n < 1 || n > 1024) {
+    const std::optional<long> n = parse_count(threads_text, 1, 1024);
+    if (!n) {
       std::cerr << "error: --threads / INSPECTMAP_THREADS: '" << threads_text
                 << "' is not a thread count from 1 to 1024\n";
       return kExitBadInput;
     }
-    thread_cap.emplace(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(n));
-    cv::setNumThreads(static_cast<int>(n));
+    thread_cap.emplace(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(*n));
+    cv::setNumThreads(static_cast<int>(*n));
+  }
+  if (!prefetch_text.empty()) {
+    const std::optional<long> n = parse_count(prefetch_text, 0, 64);
+    if (!n) {
+      std::cerr << "error: --prefetch / INSPECTMAP_PREFETCH: '" << prefetch_text
+                << "' is not a frame count from 0 to 64\n";
+      return kExitBadInput;
+    }
+    inspectmap::PrefetchDepth().store(static_cast<int>(*n));
   }
   if (argc < 2 || !std::strcmp(argv[1], "help") || !std::strcmp(argv[1], "--help") ||
       !std::strcmp(argv[1], "-h")) {

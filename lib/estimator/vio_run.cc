@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <future>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
@@ -15,6 +14,7 @@
 #include "util/run_summary.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
+#include "util/prefetch.h"
 #include "util/sha256.h"
 #include "util/stats.h"
 
@@ -63,7 +63,7 @@ VioRunResult RunVio(const Dataset& dataset, const VioRunOptions& options,
                             ? std::min<int64_t>(options.max_frames, static_cast<int64_t>(stream.records.size()))
                             : static_cast<int64_t>(stream.records.size());
   int64_t before_imu = 0, after_imu = 0;
-  // The next image is decoded on a second thread while this one is processed (PNG
+  // Images are decoded on a second thread ahead of the estimator (util/prefetch.h; PNG
   // decoding is ~17 % of a run's instructions); the results do not depend on it.
   auto in_imu = [&](const ImageRecord& rec) { return rec.t_ns >= imu.front().t_ns && rec.t_ns <= imu.back().t_ns; };
   auto load = [&](int64_t k) {
@@ -72,14 +72,12 @@ VioRunResult RunVio(const Dataset& dataset, const VioRunOptions& options,
     if (!rec.present) throw InputError(rec.path.string(), 0, "listed image is missing");
     return LoadImage(rec.path, ImageLoadMode::kGray);
   };
-  std::future<cv::Mat> next = std::async(std::launch::async, load, int64_t{0});
+  OrderedPrefetch<cv::Mat> images(total, PrefetchDepth().load(), load);
   for (int64_t k = 0; k < total; ++k) {
     const ImageRecord& rec = stream.records[static_cast<size_t>(k)];
-    std::future<cv::Mat> current = std::move(next);
-    if (k + 1 < total) next = std::async(std::launch::async, load, k + 1);
     VioFrameResult r;
     if (!in_imu(rec)) {
-      current.wait();
+      images.Next();
       r.index = k;
       r.t_ns = rec.t_ns;
       r.status = VioStatus::kSkipped;
@@ -87,7 +85,7 @@ VioRunResult RunVio(const Dataset& dataset, const VioRunOptions& options,
       (rec.t_ns < imu.front().t_ns ? before_imu : after_imu)++;
     } else {
       try {
-        const cv::Mat gray = current.get();  // rethrows the loader's InputError
+        const cv::Mat gray = images.Next();  // rethrows the loader's InputError
         r = vio.Process(gray, rec.t_ns);
         r.index = k;
       } catch (const InputError& e) {

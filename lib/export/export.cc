@@ -6,6 +6,9 @@
 #include <cctype>
 #include <chrono>
 #include <cstdio>
+#include <future>
+#include <memory>
+#include <utility>
 #include <sstream>
 
 #include "export/grid.h"
@@ -94,6 +97,17 @@ ExportReport ExportMap(const Map& map, const std::vector<std::string>& formats_i
 
   ExportReport report;
   const std::vector<Eigen::Vector3d> route = RoutePositions(map, trajectory);
+  // The octree (OctoMap insertion, the slowest export) is built on its own thread while
+  // the other formats are written: the two share nothing but the read-only map, and
+  // the formats are reported in their fixed order whatever finishes first.
+  OctomapStats octomap_stats;
+  std::future<std::pair<std::unique_ptr<octomap::OcTree>, double>> octree;
+  if (wants("octomap") || wants("grid"))
+    octree = std::async(std::launch::async, [&] {
+      const auto t0 = Clock::now();
+      std::unique_ptr<octomap::OcTree> tree = BuildOctree(map, options, &octomap_stats);
+      return std::make_pair(std::move(tree), Since(t0));
+    });
   std::vector<ColouredPoint> cloud;
   double cloud_s = 0;
   if (wants("ply") || wants("pcd")) {
@@ -163,9 +177,8 @@ ExportReport ExportMap(const Map& map, const std::vector<std::string>& formats_i
     report.formats.push_back(f);
   }
   if (wants("octomap") || wants("grid")) {
-    const auto t0 = Clock::now();
-    std::unique_ptr<octomap::OcTree> tree = BuildOctree(map, options, &report.octomap);
-    const double build_s = Since(t0);
+    auto [tree, build_s] = octree.get();  // rethrows the build's error
+    report.octomap = octomap_stats;
     if (wants("grid")) {
       const auto t1 = Clock::now();
       std::vector<std::vector<Eigen::Vector3d>> more;

@@ -7,6 +7,7 @@
 #include "io/image_io.h"
 #include "sensors/camera.h"
 #include "util/error.h"
+#include "util/prefetch.h"
 
 namespace inspectmap {
 
@@ -163,9 +164,15 @@ std::vector<ColouredPoint> CollectCloud(const Map& map, const ExportOptions& opt
     cloud.reserve(map.points.size());
     for (const MapPoint& p : map.points) cloud.push_back({p.position, p.rgb});
   } else {
+    // Scans read and back-projected on a second thread ahead, in keyframe order.
     DepthBackProjector projector(map, options);
-    for (const MapKeyframe& kf : map.keyframes) {
-      const DepthScan scan = projector.Scan(kf, o.depth_step, o.min_depth_m, o.max_depth_m, true);
+    OrderedPrefetch<DepthScan> scans(static_cast<int64_t>(map.keyframes.size()), PrefetchDepth().load(),
+                                     [&](int64_t k) {
+                                       return projector.Scan(map.keyframes[static_cast<size_t>(k)], o.depth_step,
+                                                             o.min_depth_m, o.max_depth_m, true);
+                                     });
+    for (size_t k = 0; k < map.keyframes.size(); ++k) {
+      const DepthScan scan = scans.Next();
       for (size_t i = 0; i < scan.points.size(); ++i)
         cloud.push_back({scan.points[i], scan.rgb[i]});
     }

@@ -52,7 +52,8 @@ class DepthBackProjector {
   ~DepthBackProjector();
   // Every step-th pixel (x, y multiples of step) with min_depth <= z <= max_depth
   // (max_depth <= 0: no limit). `colour` also loads the colour image (grey 128 when
-  // the keyframe has none). Throws InputError naming a missing or bad image.
+  // the keyframe has none). Throws InputError naming a missing or bad image. Not
+  // thread-safe (the ray cache): one thread scans at a time.
   DepthScan Scan(const MapKeyframe& keyframe, int step, double min_depth_m, double max_depth_m,
                  bool colour);
 

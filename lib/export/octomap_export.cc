@@ -3,10 +3,12 @@
 #include <octomap/OcTree.h>
 
 #include <unordered_map>
+#include <vector>
 
 #include "export/map_cloud.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
+#include "util/prefetch.h"
 
 namespace inspectmap {
 
@@ -21,12 +23,21 @@ std::unique_ptr<octomap::OcTree> BuildOctree(const Map& map, const ExportOptions
   s.source = use_depth ? "depth" : "points";
   const double max_range = o.max_range_m > 0 ? o.max_range_m : -1.0;
   if (use_depth) {
+    // The scans are read and back-projected on a second thread ahead of the insertion
+    // (util/prefetch.h), in keyframe order: the tree is the same either way.
     DepthBackProjector projector(map, options);
-    for (const MapKeyframe& kf : map.keyframes) {
-      if (kf.depth_path.empty()) continue;
+    std::vector<const MapKeyframe*> with_depth;
+    for (const MapKeyframe& kf : map.keyframes)
+      if (!kf.depth_path.empty()) with_depth.push_back(&kf);
+    OrderedPrefetch<DepthScan> scans(static_cast<int64_t>(with_depth.size()), PrefetchDepth().load(),
+                                     [&](int64_t k) {
+                                       return projector.Scan(*with_depth[static_cast<size_t>(k)], o.pixel_step,
+                                                             o.min_depth_m, 0.0, false);
+                                     });
+    for (size_t k = 0; k < with_depth.size(); ++k) {
       // Every measured depth is inserted; rays longer than max_range are cut there and
       // only clear free space (insertPointCloud's maxrange).
-      const DepthScan scan = projector.Scan(kf, o.pixel_step, o.min_depth_m, 0.0, false);
+      const DepthScan scan = scans.Next();
       octomap::Pointcloud cloud;
       cloud.reserve(scan.points.size());
       for (const Eigen::Vector3d& p : scan.points)

@@ -19,6 +19,7 @@
 #include "io/image_io.h"
 #include "slam/loop_closure.h"
 #include "util/error.h"
+#include "util/prefetch.h"
 
 namespace inspectmap {
 
@@ -271,6 +272,32 @@ LocaliseResult Localise(LoadedMap* map, const std::vector<LocaliseFrame>& frames
   double path_since_anchor = 0;
   int gate_refusals = 0;
   const bool gate = o.gate_m > 0 && input.odometry != nullptr;
+  // Each frame's images are read and described (ORB) on a second thread ahead of the
+  // loop (util/prefetch.h); nothing there depends on the loop's state, so the result is
+  // the same with any prefetch depth.
+  struct Loaded {
+    cv::Mat image, depth;
+    FeatureSet features;
+    double ms_read = 0, ms_features = 0;
+  };
+  auto load = [&](int64_t k) {
+    const LocaliseFrame& fr = frames[static_cast<size_t>(k)];
+    Loaded l;
+    auto t0 = Clock::now();
+    if (!fr.present) throw InputError(fr.image.string(), 0, "listed image is missing");
+    l.image = LoadImage(fr.image, ImageLoadMode::kGray);
+    if (l.image.cols != cam.width() || l.image.rows != cam.height())
+      throw InputError(fr.image.string(), 0,
+                       fmt::format("image is {}x{}, the camera {}x{}", l.image.cols, l.image.rows, cam.width(),
+                                   cam.height()));
+    if (!fr.depth.empty() && o.use_depth) l.depth = LoadDepthMetres(fr.depth, input.depth_scale);
+    l.ms_read = MsSince(t0);
+    t0 = Clock::now();
+    l.features = orb.Extract(l.image);
+    l.ms_features = MsSince(t0);
+    return l;
+  };
+  OrderedPrefetch<Loaded> inputs(static_cast<int64_t>(n), PrefetchDepth().load(), load);
   out.frames.resize(n);
   for (size_t k = 0; k < n; ++k) {
     const LocaliseFrame& fr = frames[k];
@@ -280,15 +307,9 @@ LocaliseResult Localise(LoadedMap* map, const std::vector<LocaliseFrame>& frames
     T_oc[k] = odometry_at(fr.t_ns);
     if (k > 0 && T_oc[k] && T_oc[k - 1])
       path_since_anchor += scale * (T_oc[k]->translation() - T_oc[k - 1]->translation()).norm();  // map units
-    auto t0 = Clock::now();
-    cv::Mat image, depth;
+    Loaded loaded;
     try {
-      if (!fr.present) throw InputError(fr.image.string(), 0, "listed image is missing");
-      image = LoadImage(fr.image, ImageLoadMode::kGray);
-      if (image.cols != cam.width() || image.rows != cam.height())
-        throw InputError(fr.image.string(), 0,
-                         fmt::format("image is {}x{}, the camera {}x{}", image.cols, image.rows, cam.width(), cam.height()));
-      if (!fr.depth.empty() && o.use_depth) depth = LoadDepthMetres(fr.depth, input.depth_scale);
+      loaded = inputs.Next();
     } catch (const InputError& e) {
       ++st.unreadable;
       f.note = std::string("unreadable: ") + e.what();
@@ -297,9 +318,11 @@ LocaliseResult Localise(LoadedMap* map, const std::vector<LocaliseFrame>& frames
       if (progress) progress(static_cast<int64_t>(k + 1), static_cast<int64_t>(n));
       continue;
     }
-    f.ms_read = MsSince(t0);
-    t0 = Clock::now();
-    const FeatureSet fs = orb.Extract(image);
+    const cv::Mat& image = loaded.image;
+    const cv::Mat& depth = loaded.depth;
+    const FeatureSet& fs = loaded.features;
+    f.ms_read = loaded.ms_read;
+    auto t0 = Clock::now();
     slam::Keyframe q;
     q.id = fr.index;
     q.t_ns = fr.t_ns;
@@ -316,7 +339,7 @@ LocaliseResult Localise(LoadedMap* map, const std::vector<LocaliseFrame>& frames
       }
     PrepareQuery(cam, &q);
     f.features = static_cast<int>(q.keypoints.size());
-    f.ms_features = MsSince(t0);
+    f.ms_features = loaded.ms_features + MsSince(t0);
     t0 = Clock::now();
 
     // Prediction: the odometry's motion from the anchor, else the previous pose.

@@ -307,12 +307,10 @@ struct KeyframeTracker::Impl {
     }
   }
 
-  Frame Prepare(const TrackerInput& in) const {
-    Frame f;
-    f.index = in.index;
-    f.t_ns = in.t_ns;
-    f.image_path = in.image_path;
-    f.depth_path = in.depth_path;
+  // The frame's features from its images alone (no tracker state): see ExtractFeatures.
+  OrbFrameFeatures Extract(const TrackerInput& in) const {
+    const auto t0 = std::chrono::steady_clock::now();
+    OrbFrameFeatures out;
     // Stereo: the right image's ORB on a second thread (the two extractions share
     // nothing; the result is the same whichever finishes first).
     std::future<FeatureSet> right;
@@ -320,10 +318,24 @@ struct KeyframeTracker::Impl {
     if (with_right)
       right = std::async(options.stereo.parallel_extraction ? std::launch::async : std::launch::deferred,
                          [this, &in] { return orb.Extract(in.right_image); });
-    FeatureSet fs = orb.Extract(in.image);
-    f.kps = std::move(fs.keypoints);
-    if (options.tracking.subpixel_refinement && !f.kps.empty()) RefineSubpixel(in.image, &f.kps);
-    f.desc = fs.descriptors;
+    out.left = orb.Extract(in.image);
+    if (options.tracking.subpixel_refinement && !out.left.keypoints.empty())
+      RefineSubpixel(in.image, &out.left.keypoints);
+    if (with_right) out.right = right.get();
+    out.ms = MsSince(t0);
+    return out;
+  }
+
+  Frame Prepare(const TrackerInput& in) const {
+    Frame f;
+    f.index = in.index;
+    f.t_ns = in.t_ns;
+    f.image_path = in.image_path;
+    f.depth_path = in.depth_path;
+    OrbFrameFeatures features = in.features ? *in.features : Extract(in);
+    const bool with_right = stereo() && !in.right_image.empty();
+    f.kps = std::move(features.left.keypoints);
+    f.desc = features.left.descriptors;
     const size_t n = f.kps.size();
     f.depth.assign(n, 0.f);
     f.u_right.assign(n, -1.f);
@@ -344,7 +356,7 @@ struct KeyframeTracker::Impl {
       if (!DepthConsistent(in.depth_m, u, v, z, d.max_relative_spread)) return 0.f;
       return z;
     };
-    if (with_right) StereoDepth(in, right.get(), &f);
+    if (with_right) StereoDepth(in, features.right, &f);
     for (size_t i = 0; i < n; ++i) {
       const Eigen::Vector2d uv(f.kps[i].pt.x, f.kps[i].pt.y);
       float z = setup.source == DepthSource::kDepthImage ? depth_at(uv.x(), uv.y()) : f.depth[i];
@@ -1389,7 +1401,7 @@ struct KeyframeTracker::Impl {
                            std::to_string(in.depth_m.rows) + ", the camera " +
                            std::to_string(camera.width()) + "x" + std::to_string(camera.height()));
     Frame f = Prepare(in);
-    res.ms_features = MsSince(t0);
+    res.ms_features = MsSince(t0) + (in.features ? in.features->ms : 0.0);  // wherever they ran
     res.features = static_cast<int>(f.kps.size());
     for (float z : f.depth) res.features_with_depth += z > 0;
     t0 = std::chrono::steady_clock::now();
@@ -1530,6 +1542,7 @@ KeyframeTracker::KeyframeTracker(const CameraModel& camera, const SlamOptions& o
 KeyframeTracker::~KeyframeTracker() = default;
 
 FrameResult KeyframeTracker::Process(const TrackerInput& frame) { return impl_->Process(frame); }
+OrbFrameFeatures KeyframeTracker::ExtractFeatures(const TrackerInput& frame) const { return impl_->Extract(frame); }
 TrackState KeyframeTracker::state() const { return impl_->state; }
 void KeyframeTracker::Finish() {
   Impl& m = *impl_;

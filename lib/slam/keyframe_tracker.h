@@ -22,7 +22,9 @@
 // complement, Huber) over the covisible keyframes, then cull rarely found landmarks and
 // outlying observations.
 //
-// Everything runs on the calling thread: a run is deterministic.
+// Everything that depends on the tracker's state runs on the calling thread: a run is
+// deterministic. A frame's features (ExtractFeatures) depend on its images alone and may
+// be computed ahead, on another thread (slam_run prefetches them, issue 23).
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -34,6 +36,7 @@
 #include <string>
 #include <vector>
 
+#include "features/orb_extractor.h"
 #include "geometry/se3.h"
 #include "io/dataset.h"
 #include "sensors/calibration.h"
@@ -43,6 +46,14 @@
 #include "util/time.h"
 
 namespace inspectmap {
+
+// A frame's ORB features (homogenised, sub-pixel refined at the finest level) of the
+// image and, for stereo, of the right image: KeyframeTracker::ExtractFeatures.
+struct OrbFrameFeatures {
+  FeatureSet left;
+  FeatureSet right;     // empty without a right image
+  double ms = 0;        // time the extraction took, wherever it ran [ms]
+};
 
 struct TrackerInput {
   int64_t index = 0;         // frame number in the sequence
@@ -54,6 +65,9 @@ struct TrackerInput {
   std::string image_path;    // recorded in keyframes
   std::string depth_path;
   double depth_scale = 5000; // depth PNG units per metre (recorded in the map)
+  // The images' features, if computed ahead (ExtractFeatures on these images); else
+  // Process computes them. The result is the same either way.
+  std::optional<OrbFrameFeatures> features;
 };
 
 enum class TrackState { kNotInitialised, kTracking, kLost };
@@ -125,6 +139,9 @@ class KeyframeTracker {
   // Throws InputError (naming frame.depth_path / image_path) if the depth or right
   // image's size is not the camera's; the tracker's state is then unchanged.
   FrameResult Process(const TrackerInput& frame);
+  // The features Process would compute for `frame`'s images. Uses no state the tracker
+  // changes, so it may run on another thread while Process handles an earlier frame.
+  OrbFrameFeatures ExtractFeatures(const TrackerInput& frame) const;
   TrackState state() const;
   // Ends the run: the final bundle adjustment (mapping.final_ba_iterations). Call once
   // after the last frame, before reading trajectories and the map.

@@ -257,6 +257,14 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
       if (covariance.Compute(blocks, &problem)) {
         double cov[9];
         covariance.GetCovarianceBlock(calib.data(), calib.data(), cov);
+        // Rounded to 9 significant digits: SuiteSparseQR's result varies in its last bits
+        // between identical runs (1 of 4 on the corridor; likely BLAS kernels chosen by
+        // heap alignment), and only reports read it.
+        for (double& v : cov)
+          if (std::isfinite(v) && v != 0.0) {
+            const double scale = std::pow(10.0, 8 - static_cast<int>(std::floor(std::log10(std::abs(v)))));
+            v = std::round(v * scale) / scale;
+          }
         *wheel->calibration_covariance = Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(cov);
       }
     }

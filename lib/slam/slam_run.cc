@@ -21,6 +21,7 @@
 #include "util/stats.h"
 #include "util/sha256.h"
 #include "util/error.h"
+#include "util/prefetch.h"
 #include "util/time.h"
 
 namespace inspectmap {
@@ -204,7 +205,11 @@ SlamRunResult RunSlam(const Dataset& dataset, const SlamRunOptions& options, dou
   const bool colour_images = system == DepthSource::kDepthImage;
   const int64_t total = static_cast<int64_t>(jobs.size());
   bool initialised = false;
-  for (int64_t k = 0; k < total; ++k) {
+  // Frame k's images, read, decoded, rectified and described (ORB) on a second thread
+  // ahead of the tracker (util/prefetch.h): none of it depends on the tracker's state,
+  // so the run's output is the same with any prefetch depth. A bad file's error is
+  // rethrown below, at its frame.
+  auto load = [&](int64_t k) {
     const FrameJob& job = jobs[static_cast<size_t>(k)];
     const ImageRecord& c = *job.image;
     TrackerInput in;
@@ -216,23 +221,30 @@ SlamRunResult RunSlam(const Dataset& dataset, const SlamRunOptions& options, dou
       in.depth_path = job.depth->path.string();
       in.depth_t_ns = job.depth->t_ns;
     }
+    if (!c.present) throw InputError(c.path.string(), 0, "listed image is missing");
+    if (job.depth && !job.depth->present) throw InputError(job.depth->path.string(), 0, "listed depth image is missing");
+    if (job.right && !job.right->present) throw InputError(job.right->path.string(), 0, "listed image is missing");
+    in.image = LoadImage(c.path, colour_images ? ImageLoadMode::kColor : ImageLoadMode::kGray);
+    if (job.depth) in.depth_m = LoadDepthMetres(job.depth->path, depth_factor);
+    if (job.right) {
+      const cv::Mat right = LoadImage(job.right->path, ImageLoadMode::kGray);
+      if (right.cols != in.image.cols || right.rows != in.image.rows)
+        throw InputError(job.right->path.string(), 0,
+                         fmt::format("right image is {}x{}, the left {}x{}", right.cols, right.rows,
+                                     in.image.cols, in.image.rows));
+      in.image = Remap(in.image, rect->left_map_x, rect->left_map_y);
+      in.right_image = Remap(right, rect->right_map_x, rect->right_map_y);
+    }
+    // A wrong-sized image is refused by Process, before any features are used.
+    if (in.image.cols == camera->width() && in.image.rows == camera->height()) in.features = tracker.ExtractFeatures(in);
+    return in;
+  };
+  OrderedPrefetch<TrackerInput> inputs(total, PrefetchDepth().load(), load);
+  for (int64_t k = 0; k < total; ++k) {
+    const ImageRecord& c = *jobs[static_cast<size_t>(k)].image;
     FrameResult r;
     try {
-      if (!c.present) throw InputError(c.path.string(), 0, "listed image is missing");
-      if (job.depth && !job.depth->present) throw InputError(job.depth->path.string(), 0, "listed depth image is missing");
-      if (job.right && !job.right->present) throw InputError(job.right->path.string(), 0, "listed image is missing");
-      in.image = LoadImage(c.path, colour_images ? ImageLoadMode::kColor : ImageLoadMode::kGray);
-      if (job.depth) in.depth_m = LoadDepthMetres(job.depth->path, depth_factor);
-      if (job.right) {
-        const cv::Mat right = LoadImage(job.right->path, ImageLoadMode::kGray);
-        if (right.cols != in.image.cols || right.rows != in.image.rows)
-          throw InputError(job.right->path.string(), 0,
-                           fmt::format("right image is {}x{}, the left {}x{}", right.cols, right.rows,
-                                       in.image.cols, in.image.rows));
-        in.image = Remap(in.image, rect->left_map_x, rect->left_map_y);
-        in.right_image = Remap(right, rect->right_map_x, rect->right_map_y);
-      }
-      r = tracker.Process(in);
+      r = tracker.Process(inputs.Next());
     } catch (const InputError& e) {
       ++out.unreadable;
       out.log.push_back(fmt::format("frame {} ({:.3f} s) skipped: {}", k, NsToSeconds(c.t_ns), e.what()));

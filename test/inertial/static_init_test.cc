@@ -30,7 +30,7 @@ std::vector<ImuSample> StillThenMoving(const Eigen::Vector3d& up_in_imu,
   for (int k = 0; k * 0.005 <= total_s; ++k) {
     const double t = k * 0.005;
     ImuSample s;
-    s.t_ns = 1'000'000'000'000 + k * 5'000'000;
+    s.t_ns = 1'000'000'000'000 + int64_t{k} * 5'000'000;
     s.gyro_rad_s = gyro_bias + 0.002 * Eigen::Vector3d(n(rng), n(rng), n(rng));
     s.accel_m_s2 = 9.81 * up_in_imu.normalized() + 0.02 * Eigen::Vector3d(n(rng), n(rng), n(rng));
     if (t > still_s) {

@@ -1,6 +1,7 @@
 // Reliability of whole runs (issue 22, docs/reliability.md):
 //  - determinism: the same input gives byte-identical outputs, with 1 and 2 threads,
-//    on the built-in demo pipeline and on a real slice (TUM fr1/xyz);
+//    on the built-in demo pipeline and on a real slice (TUM fr1/xyz), and with and
+//    without prefetching (issue 23) in every system, export and localisation;
 //  - kill-and-resume: `inspectmap run` SIGKILLed at random points inside its stages, then
 //    run again, ends byte-identical to an uninterrupted run, and never takes a stage
 //    that was cut short as complete.
@@ -180,6 +181,38 @@ TEST(Determinism, RealSliceTrackRefineExportEvalAreByteIdenticalWith1Or2Threads)
   EXPECT_TRUE(twice.empty()) << Join(twice);
   const auto threads = Differences(tmp / "first", run);
   EXPECT_TRUE(threads.empty()) << Join(threads);
+}
+
+// Prefetching (util/prefetch.h: images read, decoded and described on a second thread)
+// changes no output: a short corridor run with stereo, depth, IMU and wheels tracked by
+// every system, refined and exported (pipelines/memory.yaml), then localised in its RGB-D
+// map, once without prefetching and once with it.
+TEST(Determinism, EverySystemIsByteIdenticalWithAndWithoutPrefetching) {
+  TempDir tmp;
+  const fs::path run = tmp / "run";
+  const std::string pipeline = std::string(INSPECTMAP_SOURCE_DIR) + "/pipelines/memory.yaml";
+  auto localise = [&](const std::string& prefetch, const fs::path& dir) {
+    return RunCli("--prefetch " + prefetch + " localise --map " + (dir / "rgbd").string() + " --dataset " +
+                  (dir / "simulate").string() + " --out " + (dir / "localise").string() + " --quiet");
+  };
+  const CliResult off = RunCli("--prefetch 0 run " + pipeline + " --out " + run.string() + " --set duration=6");
+  ASSERT_EQ(off.code, 0) << off.out;
+  const CliResult off_l = localise("0", run);
+  ASSERT_EQ(off_l.code, 0) << off_l.out;
+  // Kept aside; then every stage after the simulation again in the same folder (outputs
+  // name their paths), with prefetching.
+  fs::copy(run, tmp / "off", fs::copy_options::recursive);
+  fs::remove_all(run / "localise");
+  const CliResult on = RunCli("--prefetch 3 run " + pipeline + " --out " + run.string() + " --set duration=6 --from rgbd");
+  ASSERT_EQ(on.code, 0) << on.out;
+  const CliResult on_l = localise("3", run);
+  ASSERT_EQ(on_l.code, 0) << on_l.out;
+  const std::set<std::string> files = Files(run);
+  for (const char* stage : {"rgbd/", "stereo/", "mono/", "vio/", "wheel/", "refine/", "export/", "localise/"})
+    EXPECT_TRUE(std::any_of(files.begin(), files.end(), [&](const std::string& f) { return f.rfind(stage, 0) == 0; }))
+        << stage;
+  const auto diff = Differences(tmp / "off", run);
+  EXPECT_TRUE(diff.empty()) << "differ with and without prefetching:\n" << Join(diff);
 }
 
 // SIGKILL at points spread over every stage of the demo pipeline (fixed seed), then the
