@@ -13,6 +13,7 @@
 #include "io/dataset.h"
 #include "util/atomic_file.h"
 #include "util/options.h"
+#include "util/progress.h"
 
 namespace inspectmap::tools {
 
@@ -45,6 +46,8 @@ int RunBaseline(int argc, char** argv) {
                    "stop after this many RGB-D pairs (0 = all)");
   rgbd->add_option("--threads", config.opencv_rgbd.threads, "OpenCV threads")->capture_default_str();
   rgbd->add_flag("--force", force, "replace an existing, non-empty run folder");
+  bool quiet = false;
+  rgbd->add_flag("--quiet", quiet, "no progress line on stderr");
   CLI::App* wheel = app.add_subcommand(
       "wheel-odometry",
       "Dead reckoning of the wheel stream (wheel0/) with its nominal calibration, poses at the "
@@ -74,8 +77,11 @@ int RunBaseline(int argc, char** argv) {
   const auto dataset = OpenDataset(dataset_dir, config.dataset);
   for (const std::string& w : dataset->warnings()) std::cerr << "warning: " << w << "\n";
   AtomicOutputDir run_dir(out, force);
+  Progress progress("opencv-rgbd", quiet);
   const OpenCvRgbdOdometryRun run =
-      RunOpenCvRgbdOdometry(*dataset, config.opencv_rgbd, config.dataset.rgbd_max_gap_s);
+      RunOpenCvRgbdOdometry(*dataset, config.opencv_rgbd, config.dataset.rgbd_max_gap_s,
+                            [&](int64_t done, int64_t total) { progress.Update(done, total); });
+  progress.Finish();
   const Trajectory* gt = dataset->ground_truth() ? &*dataset->ground_truth() : nullptr;
   WriteOpenCvRgbdOdometryRun(run_dir.temp_path(), run, config, gt);
   run_dir.Commit();

@@ -11,6 +11,7 @@
 #include "export/export.h"
 #include "util/atomic_file.h"
 #include "util/options.h"
+#include "util/progress.h"
 
 namespace inspectmap::tools {
 namespace {
@@ -39,6 +40,8 @@ int RunExport(int argc, char** argv) {
       ->required()
       ->delimiter(',');
   app.add_option("--out", out, "output folder (default RUN/export)");
+  bool quiet = false;
+  app.add_flag("--quiet", quiet, "no progress line on stderr");
   app.add_option("--trajectory", trajectory_file,
                  "route as a TUM trajectory (default RUN/trajectory.txt if present, else the "
                  "keyframe positions)");
@@ -91,8 +94,11 @@ int RunExport(int argc, char** argv) {
     ro.format = TrajectoryFormat::kTum;
     more_routes.push_back(ReadTrajectory(f, ro));
   }
+  Progress progress("export octree", quiet);
   const ExportReport report =
-      ExportMap(map, wanted, out_dir, options, trajectory ? &*trajectory : nullptr, more_routes);
+      ExportMap(map, wanted, out_dir, options, trajectory ? &*trajectory : nullptr, more_routes,
+                [&](int64_t done, int64_t total) { progress.Update(done, total); });
+  progress.Finish();
   ExportConfigFile config{options};
   WriteFileAtomic(out_dir / "config.yaml", OptionsToYaml(config));
 

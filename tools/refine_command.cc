@@ -14,6 +14,7 @@
 #include "io/image_io.h"
 #include "loop/colmap_bridge.h"
 #include "loop/refine.h"
+#include "util/progress.h"
 #include "util/run_summary.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
@@ -114,7 +115,7 @@ int RunRefine(int argc, char** argv) {
       ->trigger_on_parse();
   app.add_option("--set", overrides, "override an option, e.g. verify.min_inliers=50 (repeatable)");
   app.add_flag("--force", force, "replace an existing, non-empty output folder");
-  app.add_flag("--quiet", quiet, "no summary on stdout");
+  app.add_flag("--quiet", quiet, "no summary on stdout, no progress on stderr");
   if (int code = ParseCli(app, argc, argv); code >= 0) return code;
   ApplyOverrides(overrides, "--set", &options);
   options.Check();
@@ -147,7 +148,9 @@ int RunRefine(int argc, char** argv) {
 
   const std::filesystem::path out_dir = out.empty() ? run_dir / "refine" : std::filesystem::path(out);
   AtomicOutputDir dir(out_dir, force);
-  RefineResult result = RefineMap(map, options, roots, gt ? &*gt : nullptr);
+  PhasedProgress progress("refine", quiet);
+  RefineResult result = RefineMap(map, options, roots, gt ? &*gt : nullptr, progress.Fn());
+  progress.Finish();
   if (result.stats.ba_wanted && options.ba_backend == "colmap") {
     const ColmapBaResult c = ColmapBundleAdjust(&result.map, dir.temp_path() / "colmap", options.ba_iterations);
     if (c.ran) {

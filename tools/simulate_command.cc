@@ -8,6 +8,7 @@
 #include "commands.h"
 #include "sim/simulator.h"
 #include "util/atomic_file.h"
+#include "util/progress.h"
 
 namespace inspectmap::tools {
 
@@ -20,7 +21,7 @@ int RunSimulate(int argc, char** argv) {
   int64_t seed = -1;
   double duration = -1;
   bool noise_free = false;
-  bool force = false;
+  bool force = false, quiet = false;
   app.add_option("--scenario", scenario, "scenario YAML (configs/sim/*.yaml)")->required();
   app.add_option("--out", out, "output folder")->required();
   app.add_option("--format", format, "euroc | inspection | tum | kitti (default: the scenario's)");
@@ -28,6 +29,7 @@ int RunSimulate(int argc, char** argv) {
   app.add_option("--duration", duration, "seconds to simulate (default: the scenario's)");
   app.add_flag("--noise-free", noise_free, "no noise, biases, slip or calibration errors");
   app.add_flag("--force", force, "replace an existing, non-empty output folder");
+  app.add_flag("--quiet", quiet, "no progress line on stderr");
   std::vector<std::string> overrides;
   app.add_option("--set", overrides,
                  "override a scenario option, e.g. trajectory.replay_start_s=30 or render.brightness=0.8 "
@@ -43,7 +45,10 @@ int RunSimulate(int argc, char** argv) {
   // Written into a temporary folder and renamed when complete: an interrupted run
   // leaves no folder that looks like a finished recording.
   AtomicOutputDir out_dir(out, force);
-  const sim::SimulationReport r = sim::Simulate(options, out_dir.temp_path());
+  Progress progress("simulate", quiet);
+  const sim::SimulationReport r = sim::Simulate(options, out_dir.temp_path(),
+                                                [&](int64_t done, int64_t total) { progress.Update(done, total); });
+  progress.Finish();
   out_dir.Commit();
   std::printf(
       "simulated %.2f s (%s): %lld frames x %zu camera(s), %lld IMU, %lld wheel, %lld "

@@ -191,7 +191,7 @@ std::string ToString(OdometryFrameStatus status) {
 
 OpenCvRgbdOdometryRun RunOpenCvRgbdOdometry(const Dataset& dataset,
                                             const OpenCvRgbdOdometryOptions& options,
-                                            double rgbd_max_gap_s) {
+                                            double rgbd_max_gap_s, const ProgressFn& progress) {
   options.Check();
   const auto wall0 = Clock::now();
   if (dataset.cameras().empty() || dataset.rig().cameras.empty() ||
@@ -242,6 +242,7 @@ OpenCvRgbdOdometryRun RunOpenCvRgbdOdometry(const Dataset& dataset,
   std::vector<double> odometry_ms, load_ms;
 
   for (size_t k = 0; k < pairs.size(); ++k) {
+    if (progress) progress(static_cast<int64_t>(k), static_cast<int64_t>(pairs.size()));
     const ImageRecord& crec = colour.records[pairs[k].color_index];
     const ImageRecord& drec = depth.records[pairs[k].depth_index];
     OdometryFrameRecord rec;

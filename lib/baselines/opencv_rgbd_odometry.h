@@ -35,6 +35,7 @@
 #include "io/dataset.h"
 #include "io/trajectory.h"
 #include "util/options.h"
+#include "util/progress.h"
 #include "util/time.h"
 
 namespace inspectmap {
@@ -119,9 +120,10 @@ struct OpenCvRgbdOdometryRun {
 // Throws InputError when the data set has no camera or no depth stream, when no pair
 // exists, or when an image's size differs from the calibration's (naming the file);
 // options are checked first. Per-frame failures never throw (they are lost frames).
+// `progress` is told the pairs done so far.
 OpenCvRgbdOdometryRun RunOpenCvRgbdOdometry(const Dataset& dataset,
                                             const OpenCvRgbdOdometryOptions& options,
-                                            double rgbd_max_gap_s);
+                                            double rgbd_max_gap_s, const ProgressFn& progress = {});
 
 // Everything a run reads from a --config file and writes to config.yaml: the data set
 // options (section `dataset:`) and the odometry options (section `opencv_rgbd:`).

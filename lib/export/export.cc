@@ -78,7 +78,8 @@ std::string Fmt(const char* format, auto... args) {
 
 ExportReport ExportMap(const Map& map, const std::vector<std::string>& formats_in,
                        const std::filesystem::path& out_dir, const ExportOptions& options,
-                       const Trajectory* trajectory, const std::vector<Trajectory>& more_routes) {
+                       const Trajectory* trajectory, const std::vector<Trajectory>& more_routes,
+                       const ProgressFn& progress) {
   options.Check();
   const std::vector<std::string> formats = ParseExportFormats(formats_in, options);
   auto wants = [&](const char* f) {
@@ -105,7 +106,7 @@ ExportReport ExportMap(const Map& map, const std::vector<std::string>& formats_i
   if (wants("octomap") || wants("grid"))
     octree = std::async(std::launch::async, [&] {
       const auto t0 = Clock::now();
-      std::unique_ptr<octomap::OcTree> tree = BuildOctree(map, options, &octomap_stats);
+      std::unique_ptr<octomap::OcTree> tree = BuildOctree(map, options, &octomap_stats, progress);
       return std::make_pair(std::move(tree), Since(t0));
     });
   std::vector<ColouredPoint> cloud;

@@ -58,10 +58,11 @@ struct ExportReport {
 // Everything is checked before the first file is written: the options, the format
 // names, geo.anchor for geojson/kml, and the map (Validate). Throws InputError for bad
 // input (missing depth images, ...), RuntimeError when writing fails.
+// `progress` is told the depth scans inserted into the octree so far (octomap, grid).
 ExportReport ExportMap(const Map& map, const std::vector<std::string>& formats,
                        const std::filesystem::path& out_dir, const ExportOptions& options,
                        const Trajectory* trajectory = nullptr,
-                       const std::vector<Trajectory>& more_routes = {});
+                       const std::vector<Trajectory>& more_routes = {}, const ProgressFn& progress = {});
 
 // A table of the formats, files, times and summaries (for the command line).
 std::string FormatExportReport(const ExportReport& report);

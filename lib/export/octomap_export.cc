@@ -13,7 +13,7 @@
 namespace inspectmap {
 
 std::unique_ptr<octomap::OcTree> BuildOctree(const Map& map, const ExportOptions& options,
-                                             OctomapStats* stats) {
+                                             OctomapStats* stats, const ProgressFn& progress) {
   const OctomapOptions& o = options.octomap;
   auto tree = std::make_unique<octomap::OcTree>(o.resolution_m);
   tree->setProbHit(o.prob_hit);
@@ -47,6 +47,7 @@ std::unique_ptr<octomap::OcTree> BuildOctree(const Map& map, const ExportOptions
                                     static_cast<float>(scan.origin.y()),
                                     static_cast<float>(scan.origin.z()));
       tree->insertPointCloud(cloud, origin, max_range, /*lazy_eval=*/true, o.discretize);
+      if (progress) progress(static_cast<int64_t>(k + 1), static_cast<int64_t>(with_depth.size()));
       ++s.scans;
       s.endpoints += static_cast<int64_t>(cloud.size());
     }

@@ -13,6 +13,7 @@
 
 #include "export/export_options.h"
 #include "map/map.h"
+#include "util/progress.h"
 
 namespace octomap {
 class OcTree;
@@ -33,8 +34,9 @@ struct OctomapStats {
 };
 
 // Builds the tree (options.octomap). Throws InputError for missing depth images.
+// `progress` is told the scans inserted so far.
 std::unique_ptr<octomap::OcTree> BuildOctree(const Map& map, const ExportOptions& options,
-                                             OctomapStats* stats);
+                                             OctomapStats* stats, const ProgressFn& progress = {});
 
 // Leaf counts and volumes of a tree.
 void CountOctree(const octomap::OcTree& tree, OctomapStats* stats);

@@ -96,8 +96,12 @@ void Annotate(const RefineGroundTruth* gt, TimeNs tq, TimeNs tc, double* dist, d
 }  // namespace
 
 RefineResult RefineMap(const Map& map, const RefineOptions& options,
-                       const std::vector<std::filesystem::path>& image_roots, const RefineGroundTruth* gt) {
+                       const std::vector<std::filesystem::path>& image_roots, const RefineGroundTruth* gt,
+                       const PhaseProgressFn& progress_fn) {
   options.Check();
+  auto progress = [&](const char* phase, size_t done, size_t total) {
+    if (progress_fn) progress_fn(phase, static_cast<int64_t>(done), static_cast<int64_t>(total));
+  };
   RefineResult out;
   RefineStats& st = out.stats;
   LoadedMap w = LoadMapForMatching(map, image_roots, &out.log);
@@ -111,7 +115,9 @@ RefineResult RefineMap(const Map& map, const RefineOptions& options,
   const SlamOptions slam_options = SlamOptionsOfSystem(system);
 
   // 1. Vocabulary and bags of words.
+  progress("vocabulary", 0, 1);
   BuildPlaces(&w, options.vocabulary, options.vocabulary_training, options.direct_index_levels_up);
+  progress("vocabulary", 1, 1);
   st.vocabulary = w.vocabulary_source;
   st.vocabulary_words = w.vocabulary.words();
   st.ms_vocabulary = w.ms_vocabulary;
@@ -155,6 +161,7 @@ RefineResult RefineMap(const Map& map, const RefineOptions& options,
   std::vector<double> min_scores(w.order.size(), 0.0);
   double query_ms = 0;
   for (size_t i = 0; i < w.order.size(); ++i) {
+    progress("candidates", i, w.order.size());
     const int64_t q_id = w.order[i];
     const slam::Keyframe& q = w.wm.keyframes.at(q_id);
     // The query's lowest score among its covisible keyframes (else its predecessor).
@@ -221,6 +228,7 @@ RefineResult RefineMap(const Map& map, const RefineOptions& options,
   };
   const int window = std::max(1, d.consistent_keyframes);
   for (size_t i = 0; options.loops && i < w.order.size(); ++i) {
+    progress("verification", i, w.order.size());
     const int64_t q_id = w.order[i];
     const slam::Keyframe& q = w.wm.keyframes.at(q_id);
     int tried = 0;
@@ -300,6 +308,7 @@ RefineResult RefineMap(const Map& map, const RefineOptions& options,
                                 st.accepted));
 
   // 5. Pose graph with every loop (edges measured on the odometry map, before fusion).
+  progress("pose graph", 0, 1);
   t0 = Clock::now();
   if (!accepted.empty()) {
     std::vector<slam::PoseGraphEdge> edges = slam::EssentialGraphEdges(w.wm, options.covisibility_edge_min);
@@ -359,8 +368,10 @@ RefineResult RefineMap(const Map& map, const RefineOptions& options,
     for (const auto& [id, kf] : w.wm.keyframes) w.wm.UpdateCovisibility(id);
   }
   st.ms_pose_graph = MsSince(t0);
+  progress("pose graph", 1, 1);
 
   // 6. Global BA.
+  progress("bundle adjustment", 0, 1);
   t0 = Clock::now();
   st.error_before_px = MeanReprojectionError(w);
   const bool run_ba = !accepted.empty() || options.ba_without_loops || !options.loops;
@@ -383,6 +394,7 @@ RefineResult RefineMap(const Map& map, const RefineOptions& options,
     st.error_after_px = st.error_before_px;  // no BA: the map's error is unchanged
   }
   st.ms_ba = MsSince(t0);
+  progress("bundle adjustment", 1, 1);
 
   out.map = ToExchangeMap(w, map);
   out.map.Validate();

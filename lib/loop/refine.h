@@ -44,6 +44,7 @@
 #include "map/map.h"
 #include "place/vocabulary.h"
 #include "util/options.h"
+#include "util/progress.h"
 
 namespace inspectmap {
 
@@ -190,9 +191,11 @@ struct RefineGroundTruth {
 // refine (no keyframes, no camera, images that cannot be read when needed, a bad
 // vocabulary) and RuntimeError
 // when the BA diverges (the caller keeps the previous map).
+// `progress` is told each phase's advance: vocabulary, candidates, verification, pose
+// graph, bundle adjustment.
 RefineResult RefineMap(const Map& map, const RefineOptions& options,
                        const std::vector<std::filesystem::path>& image_roots = {},
-                       const RefineGroundTruth* ground_truth = nullptr);
+                       const RefineGroundTruth* ground_truth = nullptr, const PhaseProgressFn& progress = {});
 
 // Applies the keyframes' corrections to every pose of `trajectory` (world_from_body):
 // each pose moves with the correction interpolated between its two neighbouring

@@ -340,7 +340,7 @@ SensorRig MakeSimRig(const ScenarioOptions& o) {
   return rig;
 }
 
-SimulationReport Simulate(const ScenarioOptions& o, const fs::path& out) {
+SimulationReport Simulate(const ScenarioOptions& o, const fs::path& out, const ProgressFn& progress) {
   o.Check();
   World world = LoadWorld(o.world);
   if (!o.world_moves.empty()) {
@@ -588,6 +588,7 @@ SimulationReport Simulate(const ScenarioOptions& o, const fs::path& out) {
     image_writer.Wait();
     image_writer.Run(std::move(writes));
     writes.clear();
+    if (progress) progress(static_cast<int64_t>(k + 1), static_cast<int64_t>(frame_t.size()));
   }
   image_writer.Wait();
   report.render_ms_per_frame = rendered == 0 ? 0 : 1e3 * render_s / static_cast<double>(rendered);

@@ -15,6 +15,7 @@
 #include "sim/motion.h"
 #include "sim/render.h"
 #include "util/options.h"
+#include "util/progress.h"
 #include "util/time.h"
 
 namespace inspectmap::sim {
@@ -135,7 +136,9 @@ struct SimulationReport {
 // Simulates `options` and writes the layout into out_dir (created; existing files of
 // the same names are replaced): sensor data, calibration, ground truth, and the
 // effective scenario as config.yaml (+ world.yaml) so the run can be reproduced.
-SimulationReport Simulate(const ScenarioOptions& options, const std::filesystem::path& out_dir);
+// `progress` is told the camera frames rendered so far.
+SimulationReport Simulate(const ScenarioOptions& options, const std::filesystem::path& out_dir,
+                          const ProgressFn& progress = {});
 
 // The stamp of camera frame k [ns] and its period (rounded to whole microseconds so
 // TUM/KITTI second stamps are exact).
