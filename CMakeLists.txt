@@ -27,6 +27,13 @@ if(INSPECTMAP_FUZZ)
     set(INSPECTMAP_SANITIZE address,undefined)
   endif()
 endif()
+# Test time limits are multiplied by this (sanitizer builds run 3-10x slower).
+if(INSPECTMAP_SANITIZE)
+  set(_timeout_scale 8)
+else()
+  set(_timeout_scale 1)
+endif()
+set(INSPECTMAP_TEST_TIMEOUT_SCALE ${_timeout_scale} CACHE STRING "Factor on every test's TIMEOUT")
 if(INSPECTMAP_SANITIZE)
   add_compile_options(-fsanitize=${INSPECTMAP_SANITIZE} -fno-omit-frame-pointer
                       -fno-sanitize-recover=all)

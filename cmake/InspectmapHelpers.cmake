@@ -29,7 +29,15 @@ function(inspectmap_test module name)
   target_compile_options(${target} PRIVATE -Wall -Wextra)
   add_test(NAME ${module}/${name} COMMAND ${target})
   set_tests_properties(${module}/${name} PROPERTIES
-      ENVIRONMENT "INSPECTMAP_SHARED_DATA=${INSPECTMAP_SHARED_DATA}" TIMEOUT 300)
+      ENVIRONMENT "INSPECTMAP_SHARED_DATA=${INSPECTMAP_SHARED_DATA}")
+  inspectmap_test_timeout(${module}/${name} 300)
+endfunction()
+
+# inspectmap_test_timeout(TEST SECONDS): the test's time limit, times
+# INSPECTMAP_TEST_TIMEOUT_SCALE (sanitizer builds).
+function(inspectmap_test_timeout test seconds)
+  math(EXPR limit "${seconds} * ${INSPECTMAP_TEST_TIMEOUT_SCALE}")
+  set_tests_properties(${test} PROPERTIES TIMEOUT ${limit})
 endfunction()
 
 # inspectmap_benchmark(MODULE NAME SOURCES ... [DEPS ...])

@@ -31,7 +31,7 @@ inspectmap_test(tools reliability SOURCES reliability_test.cc DEPS inspectmap::u
 target_compile_definitions(test_tools_reliability PRIVATE INSPECTMAP_BINARY="$<TARGET_FILE:inspectmap>"
                            INSPECTMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_tools_reliability inspectmap)
-set_tests_properties(tools/reliability PROPERTIES TIMEOUT 900)
+inspectmap_test_timeout(tools/reliability 900)
 # Garbled JSON inputs end to end: report --run (summary/timing/metrics/manifest.json) and
 # eval --alignment-from metrics.json: exit code 2, one line naming the file.
 inspectmap_test(tools report_bad_input SOURCES report_bad_input_test.cc DEPS inspectmap::util)
