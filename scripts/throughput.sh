@@ -11,7 +11,8 @@
 # Environment: INSPECTMAP_BIN (default build/tools/inspectmap), DATA (default
 # ../shared/data), REUSE=1 keeps simulated runs already in WORK, PREFETCH_ROWS=0 skips
 # the rows repeated with --prefetch 0, SHORT=1 simulates 1/6 of each long run (a quick
-# check of the script, not the reported figures).
+# check of the script, not the reported figures), TABLE_ONLY=1 only re-makes the table
+# from WORK/rows.tsv.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$here"
@@ -20,7 +21,6 @@ bin="${INSPECTMAP_BIN:-$here/build/tools/inspectmap}"
 data="${DATA:-$here/../shared/data}"
 mkdir -p "$work"
 rows="$work/rows.tsv"
-: > "$rows"
 scale=1
 [ "${SHORT:-0}" = 1 ] && scale=6
 
@@ -53,11 +53,13 @@ sim() {  # sim NAME SCENARIO DURATION [--set ...]
   touch "$work/$name.complete"
 }
 
-# Simulated runs: a TUM-layout hand-held RGB-D sweep as long as a full fr1 sequence
-# (24 s, 30 Hz, 640x480), the real V1_01 motion in the vicon room as EuRoC stereo
+if [ "${TABLE_ONLY:-0}" != 1 ]; then
+: > "$rows"
+# Simulated runs: a TUM-layout hand-held RGB-D sweep over the desk (30 Hz, 640x480;
+# its waypoints end after 14.7 s), the real V1_01 motion in the vicon room as EuRoC stereo
 # (752x480, 20 Hz, no depth), and the whole 212 s corridor inspection (stereo, depth,
 # IMU, wheels; 15 Hz).
-sim desk24 configs/sim/office_desk_handheld.yaml 24
+sim desk configs/sim/office_desk_handheld.yaml 24
 sim vicon60 configs/sim/vicon_room_replay.yaml 60
 sim corridor configs/sim/corridor_robot.yaml 212 --set camera.stereo=true
 
@@ -75,8 +77,8 @@ track "track rgbd: TUM fr1/desk (real)" "$desk" "$work/t_tum_desk" track --datas
 track "track stereo: EuRoC V1_01 first 95 (real)" "$euroc" "$work/t_euroc_stereo" track --dataset "$euroc" --system stereo
 track "track vio: EuRoC V1_01 first 95 (real)" "$euroc" "$work/t_euroc_vio" track --dataset "$euroc" --system vio
 track "track mono: KITTI 07 first 160 (real)" "$kitti" "$work/t_kitti_mono" track --dataset "$kitti" --system mono
-track "track rgbd: desk sweep 24 s (sim)" "$work/desk24" "$work/t_desk24" track --dataset "$work/desk24" \
-      --calibration "$work/desk24/calibration.yaml"
+track "track rgbd: desk sweep (sim)" "$work/desk" "$work/t_desk" track --dataset "$work/desk" \
+      --calibration "$work/desk/calibration.yaml"
 track "track stereo: vicon V1_01 replay (sim)" "$work/vicon60" "$work/t_vicon_stereo" track --dataset "$work/vicon60" --system stereo
 track "track mono: vicon V1_01 replay (sim)" "$work/vicon60" "$work/t_vicon_mono" track --dataset "$work/vicon60" --system mono
 track "track vio: vicon V1_01 replay (sim)" "$work/vicon60" "$work/t_vicon_vio" track --dataset "$work/vicon60" --system vio
@@ -84,8 +86,8 @@ for s in rgbd stereo mono vio wheel-rgbd; do
   track "track $s: corridor 212 s (sim)" "$work/corridor" "$work/t_corridor_$s" track --dataset "$work/corridor" --system "$s"
 done
 if [ "${PREFETCH_ROWS:-1}" = 1 ]; then
-  track "track rgbd: desk sweep 24 s (sim), --prefetch 0" "$work/desk24" "$work/t_desk24_p0" --prefetch 0 track \
-        --dataset "$work/desk24" --calibration "$work/desk24/calibration.yaml"
+  track "track rgbd: desk sweep (sim), --prefetch 0" "$work/desk" "$work/t_desk_p0" --prefetch 0 track \
+        --dataset "$work/desk" --calibration "$work/desk/calibration.yaml"
   track "track stereo: vicon V1_01 replay (sim), --prefetch 0" "$work/vicon60" "$work/t_vicon_stereo_p0" --prefetch 0 \
         track --dataset "$work/vicon60" --system stereo
   track "track rgbd: corridor 212 s (sim), --prefetch 0" "$work/corridor" "$work/t_corridor_rgbd_p0" --prefetch 0 \
@@ -97,13 +99,15 @@ timed "refine: corridor rgbd" "$work/corridor" "$work/r_corridor" -- "$bin" refi
 timed "export ply,pcd,colmap,octomap,grid: corridor rgbd" "" "$work/e_corridor" -- "$bin" export \
       --run "$work/t_corridor_rgbd" --to ply,pcd,colmap,octomap,grid --set up_axis=z --out "$work/e_corridor"
 # The peer: OpenCV contrib's RGB-D odometry (frame to frame, no map) on the same frames.
-for d in t_tum_xyz:"$tum" t_desk24:"$work/desk24" t_corridor:"$work/corridor"; do
+for d in t_tum_xyz:"$tum" t_desk:"$work/desk" t_corridor:"$work/corridor"; do
   name="${d%%:*}" ds="${d#*:}"
   extra=()
-  [ "$name" = t_desk24 ] && extra=(--calibration "$work/desk24/calibration.yaml")
+  [ "$name" = t_desk ] && extra=(--calibration "$work/desk/calibration.yaml")
   timed "baseline opencv-rgbd: ${name#t_}" "$ds" "$work/b_${name#t_}" -- "$bin" baseline opencv-rgbd \
         --dataset "$ds" --out "$work/b_${name#t_}" "${extra[@]}"
 done
+
+fi
 
 mkdir -p reports/benchmarks
 /usr/bin/python3 - "$rows" "$scale" <<'PY'
@@ -127,11 +131,12 @@ for line in open(rows_file):
     if cam and cam.get("rate_hz"):
         frames = cam["count"]
         duration = cam["last_s"] - cam["first_s"] + 1.0 / cam["rate_hz"]
-    ms = timing.get("ms_per_frame", {}).get("total_mean")
+    track = label.startswith("track")
+    ms = timing.get("ms_per_frame", {}).get("total_mean") if track else None
     rt = duration / wall if duration and wall > 0 else None
     fps = frames / wall if frames and wall > 0 else None
     out.append(dict(label=label, frames=frames, duration=duration, wall=wall, cpu=user + sys_s,
-                    rss=rss_kb / 1024.0, rt=rt, fps=fps, ms=ms, tracked=summ.get("tracked", "")))
+                    rss=rss_kb / 1024.0, rt=rt, fps=fps, ms=ms, tracked=summ.get("tracked", "") if track else ""))
 csv = ["label,frames,recording_s,wall_s,cpu_s,peak_rss_mib,real_time_factor,frames_per_s,tracker_ms_per_frame,tracked"]
 md = ["# Whole-run throughput (scripts/throughput.sh)", "",
       f"{os.cpu_count()} cores, {open('/proc/cpuinfo').read().split('model name')[1].split(':')[1].splitlines()[0].strip()}. "

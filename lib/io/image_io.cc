@@ -1,5 +1,6 @@
 #include "io/image_io.h"
 
+#include <algorithm>
 #include <fstream>
 #include <iterator>
 #include <opencv2/imgcodecs.hpp>
@@ -15,9 +16,16 @@ std::vector<uchar> ReadBytes(const std::filesystem::path& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
     throw InputError(path.string(), 0, "image file does not exist");
-  std::ifstream in(path, std::ios::binary);
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw InputError(path.string(), 0, "cannot open image file");
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  // One read of the whole file (a byte-wise stream iterator cost 4 % of an RGB-D run).
+  const std::streamoff size = in.tellg();
+  if (size < 0) throw InputError(path.string(), 0, "cannot read image file");
+  std::vector<uchar> bytes(static_cast<size_t>(size));
+  in.seekg(0);
+  if (size > 0 && !in.read(reinterpret_cast<char*>(bytes.data()), size))
+    throw InputError(path.string(), 0, "cannot read image file");
+  return bytes;
 }
 
 // A PNG must end with an IEND chunk; libpng decodes a truncated file silently
