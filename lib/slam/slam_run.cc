@@ -239,7 +239,9 @@ SlamRunResult RunSlam(const Dataset& dataset, const SlamRunOptions& options, dou
     if (in.image.cols == camera->width() && in.image.rows == camera->height()) in.features = tracker.ExtractFeatures(in);
     return in;
   };
-  OrderedPrefetch<TrackerInput> inputs(total, PrefetchDepth().load(), load);
+  // Two workers: decoding and ORB of one frame take longer than the tracker needs for
+  // it, so frames k and k+1 are prepared at once (2 cores: measured in docs/throughput.md).
+  OrderedPrefetch<TrackerInput> inputs(total, PrefetchDepth().load(), load, 2);
   for (int64_t k = 0; k < total; ++k) {
     const ImageRecord& c = *jobs[static_cast<size_t>(k)].image;
     FrameResult r;
