@@ -85,30 +85,24 @@ int main(int argc, char** argv) {
     argc -= 2;
     argv += 2;
   }
-  auto parse_count = [](const std::string& text, long lo, long hi) -> std::optional<long> {
+  // A count from lo to hi, or one error line (nullopt).
+  auto parse_count = [](const std::string& text, long lo, long hi, const char* what) -> std::optional<long> {
     char* end = nullptr;
     const long n = std::strtol(text.c_str(), &end, 10);
-    if (end == text.c_str() || *end != '\0' || n < lo || n > hi) return std::nullopt;
-    return n;
+    if (end != text.c_str() && *end == '\0' && n >= lo && n <= hi) return n;
+    std::cerr << "error: " << what << ": '" << text << "' is not a count from " << lo << " to " << hi << "\n";
+    return std::nullopt;
   };
   std::optional<tbb::global_control> thread_cap;
   if (!threads_text.empty()) {
-    const std::optional<long> n = parse_count(threads_text, 1, 1024);
-    if (!n) {
-      std::cerr << "error: --threads / INSPECTMAP_THREADS: '" << threads_text
-                << "' is not a thread count from 1 to 1024\n";
-      return kExitBadInput;
-    }
+    const std::optional<long> n = parse_count(threads_text, 1, 1024, "--threads / INSPECTMAP_THREADS");
+    if (!n) return kExitBadInput;
     thread_cap.emplace(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(*n));
     cv::setNumThreads(static_cast<int>(*n));
   }
   if (!prefetch_text.empty()) {
-    const std::optional<long> n = parse_count(prefetch_text, 0, 64);
-    if (!n) {
-      std::cerr << "error: --prefetch / INSPECTMAP_PREFETCH: '" << prefetch_text
-                << "' is not a frame count from 0 to 64\n";
-      return kExitBadInput;
-    }
+    const std::optional<long> n = parse_count(prefetch_text, 0, 64, "--prefetch / INSPECTMAP_PREFETCH");
+    if (!n) return kExitBadInput;
     inspectmap::PrefetchDepth().store(static_cast<int>(*n));
   }
   if (argc < 2 || !std::strcmp(argv[1], "help") || !std::strcmp(argv[1], "--help") ||

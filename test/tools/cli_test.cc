@@ -44,6 +44,19 @@ TEST(Cli, BadInputIsOneLineAndExitTwo) {
   EXPECT_NE(u.out.find("imu0/data.csv:3: timestamps not sorted"), std::string::npos) << u.out;
 }
 
+// --threads and --prefetch before the command: a bad count is one line and exit 2; both
+// may be given, in either order.
+TEST(Cli, ProcessWideSettingsAreCheckedCounts) {
+  for (const char* bad : {"--prefetch -1 help", "--prefetch 65 help", "--prefetch x help", "--threads 0 help"}) {
+    const CliResult r = RunCli(bad);
+    EXPECT_EQ(r.code, 2) << bad;
+    EXPECT_EQ(Lines(r.out), 1u) << r.out;
+    EXPECT_NE(r.out.find("is not a count from"), std::string::npos) << r.out;
+  }
+  EXPECT_EQ(RunCli("--prefetch 0 --threads 1 help").code, 0);
+  EXPECT_EQ(RunCli("--threads 2 --prefetch 8 help").code, 0);
+}
+
 TEST(Cli, BadConfigKeyNamesFileAndLine) {
   IM_REQUIRE_SHARED_DATA("tum/rgbd_dataset_freiburg1_xyz");
   test::TempDir dir;
