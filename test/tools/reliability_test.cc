@@ -262,10 +262,12 @@ TEST(KillAndResume, DemoPipelineKilledInsideEachStageResumesToIdenticalOutputs) 
       const CliResult resumed = RunCli(DemoArgs(run));
       ASSERT_EQ(resumed.code, 0) << "resume after a kill at " << delay << " s:\n" << resumed.out;
       // It resumes: the stages that were complete are not run again.
-      for (const auto& [name, status_text] : st)
-        if (status_text == "ok")
+      for (const auto& [name, status_text] : st) {
+        if (status_text == "ok") {
           EXPECT_NE(resumed.out.find("] " + name + ": skipped (unchanged)"), std::string::npos)
               << name << " was complete before the resume:\n" << resumed.out;
+        }
+      }
       const auto d = Differences(tmp / "reference", run);
       EXPECT_TRUE(d.empty()) << "after a kill at " << delay << " s (" << stage << ") and a resume:\n" << Join(d);
       for (const std::string& f : Files(run)) EXPECT_EQ(f.find(".tmp-"), std::string::npos) << f;
