@@ -308,7 +308,9 @@ struct KeyframeTracker::Impl {
   }
 
   // The frame's features from its images alone (no tracker state): see ExtractFeatures.
-  OrbFrameFeatures Extract(const TrackerInput& in) const {
+  // `own_thread_for_right`: the right image's ORB on a thread of its own (when the
+  // option allows); prefetch workers, already parallel, extract it on theirs.
+  OrbFrameFeatures Extract(const TrackerInput& in, bool own_thread_for_right) const {
     const auto t0 = std::chrono::steady_clock::now();
     OrbFrameFeatures out;
     // Stereo: the right image's ORB on a second thread (the two extractions share
@@ -316,7 +318,8 @@ struct KeyframeTracker::Impl {
     std::future<FeatureSet> right;
     const bool with_right = stereo() && !in.right_image.empty();
     if (with_right)
-      right = std::async(options.stereo.parallel_extraction ? std::launch::async : std::launch::deferred,
+      right = std::async(options.stereo.parallel_extraction && own_thread_for_right ? std::launch::async
+                                                                                     : std::launch::deferred,
                          [this, &in] { return orb.Extract(in.right_image); });
     out.left = orb.Extract(in.image);
     if (options.tracking.subpixel_refinement && !out.left.keypoints.empty())
@@ -332,7 +335,7 @@ struct KeyframeTracker::Impl {
     f.t_ns = in.t_ns;
     f.image_path = in.image_path;
     f.depth_path = in.depth_path;
-    OrbFrameFeatures features = in.features ? *in.features : Extract(in);
+    OrbFrameFeatures features = in.features ? *in.features : Extract(in, true);
     const bool with_right = stereo() && !in.right_image.empty();
     f.kps = std::move(features.left.keypoints);
     f.desc = features.left.descriptors;
@@ -1542,7 +1545,9 @@ KeyframeTracker::KeyframeTracker(const CameraModel& camera, const SlamOptions& o
 KeyframeTracker::~KeyframeTracker() = default;
 
 FrameResult KeyframeTracker::Process(const TrackerInput& frame) { return impl_->Process(frame); }
-OrbFrameFeatures KeyframeTracker::ExtractFeatures(const TrackerInput& frame) const { return impl_->Extract(frame); }
+OrbFrameFeatures KeyframeTracker::ExtractFeatures(const TrackerInput& frame) const {
+  return impl_->Extract(frame, false);
+}
 TrackState KeyframeTracker::state() const { return impl_->state; }
 void KeyframeTracker::Finish() {
   Impl& m = *impl_;

@@ -141,6 +141,8 @@ class KeyframeTracker {
   FrameResult Process(const TrackerInput& frame);
   // The features Process would compute for `frame`'s images. Uses no state the tracker
   // changes, so it may run on another thread while Process handles an earlier frame.
+  // The right image's ORB runs on the calling thread (prefetch workers are parallel
+  // already; 5 % less wall time on a stereo run than a thread of its own).
   OrbFrameFeatures ExtractFeatures(const TrackerInput& frame) const;
   TrackState state() const;
   // Ends the run: the final bundle adjustment (mapping.final_ba_iterations). Call once

@@ -157,11 +157,13 @@ struct StereoOptions {
   int min_new_points = 100;        // A keyframe creates at least this many stereo points [-].
   double max_gap_s = 0.003;        // Largest left/right stamp difference of a pair [s].
   // Extract the right image's ORB on a second thread (same result; off = one thread).
+  // Used only without prefetching (inspectmap --prefetch 0): the prefetch workers run
+  // frames in parallel already.
   bool parallel_extraction = true;
   void Visit(OptionVisitor& v) {
     v.Section("match", &match);
     v.Field("parallel_extraction", &parallel_extraction,
-            "extract the right image's ORB on a second thread (same result)");
+            "extract the right image's ORB on a second thread (same result; only with --prefetch 0)");
     v.Field("close_depth_baselines", &close_depth_baselines,
             "points up to this many baselines away are close (created from one frame)");
     v.Field("min_new_points", &min_new_points,
