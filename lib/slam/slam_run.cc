@@ -209,6 +209,8 @@ SlamRunResult RunSlam(const Dataset& dataset, const SlamRunOptions& options, dou
   // ahead of the tracker (util/prefetch.h): none of it depends on the tracker's state,
   // so the run's output is the same with any prefetch depth. A bad file's error is
   // rethrown below, at its frame.
+  const int prefetch_depth = PrefetchDepth().load();
+  const bool prefetching = prefetch_depth > 0;
   auto load = [&](int64_t k) {
     const FrameJob& job = jobs[static_cast<size_t>(k)];
     const ImageRecord& c = *job.image;
@@ -235,13 +237,15 @@ SlamRunResult RunSlam(const Dataset& dataset, const SlamRunOptions& options, dou
       in.image = Remap(in.image, rect->left_map_x, rect->left_map_y);
       in.right_image = Remap(right, rect->right_map_x, rect->right_map_y);
     }
-    // A wrong-sized image is refused by Process, before any features are used.
-    if (in.image.cols == camera->width() && in.image.rows == camera->height()) in.features = tracker.ExtractFeatures(in);
+    // A wrong-sized image is refused by Process, before any features are used. Without
+    // prefetching Process extracts them itself (the right image's ORB on its own thread).
+    if (prefetching && in.image.cols == camera->width() && in.image.rows == camera->height())
+      in.features = tracker.ExtractFeatures(in);
     return in;
   };
   // Two workers: decoding and ORB of one frame take longer than the tracker needs for
   // it, so frames k and k+1 are prepared at once (2 cores: measured in docs/throughput.md).
-  OrderedPrefetch<TrackerInput> inputs(total, PrefetchDepth().load(), load, 2);
+  OrderedPrefetch<TrackerInput> inputs(total, prefetch_depth, load, 2);
   for (int64_t k = 0; k < total; ++k) {
     const ImageRecord& c = *jobs[static_cast<size_t>(k)].image;
     FrameResult r;
