@@ -1,7 +1,7 @@
 # The keyframe SLAM core (issues 6 and 14): one ORB keyframe tracker, local mapper and
 # local BA for depth-image (RGB-D), stereo and monocular cameras; the run over a data set.
 inspectmap_module(slam
-  SOURCES slam_options.cc working_map.cc observation.cc keyframe_tracker.cc local_ba.cc loop_closure.cc
+  SOURCES slam_options.cc working_map.cc observation.cc epipolar_grid.cc keyframe_tracker.cc local_ba.cc loop_closure.cc
           slam_run.cc
   PUBLIC_DEPS inspectmap::rgbd inspectmap::features inspectmap::map inspectmap::io inspectmap::optim opencv_core
               Ceres::ceres

@@ -23,6 +23,7 @@
 #include "optim/pose_manifold.h"
 #include "optim/wheel_residual.h"
 #include "rgbd/dense_depth.h"
+#include "slam/epipolar_grid.h"
 #include "slam/local_ba.h"
 #include "slam/loop_closure.h"
 #include "slam/observation.h"
@@ -35,6 +36,7 @@ using slam::Hamming;
 using slam::Keyframe;
 using slam::Landmark;
 using slam::ObservationModel;
+using slam::EpipolarGrid;
 using slam::ObservationResidual;
 
 namespace {
@@ -1070,24 +1072,28 @@ struct KeyframeTracker::Impl {
           const double sigma = model.SigmaPx(k2.keypoints[j].octave) / fx;
           bound2.push_back(3.84 * sigma * sigma);
         }
+      const EpipolarGrid grid(x2, y2, bound2);
+      std::vector<int> near;
       // Best match in k2 for each free keypoint of k1; each k2 keypoint keeps its best.
       std::vector<int> match1(k1.keypoints.size(), -1);
       std::map<int, std::pair<int, int>> taken2;  // k2 keypoint -> (distance, k1 keypoint)
       for (size_t i = 0; i < k1.keypoints.size(); ++i) {
         if (k1.point_ids[i] >= 0 && map.landmarks.count(k1.point_ids[i])) continue;
         const Eigen::Vector3d l = E * k1.normalised[i].homogeneous();
-        const double n2 = std::max(1e-24, l.head<2>().squaredNorm());
         const uint8_t* d1 = k1.descriptors.ptr<uint8_t>(static_cast<int>(i));
         int best = 1 << 30, second = 1 << 30, best_j = -1;
-        for (size_t q = 0; q < free2.size(); ++q) {
-          const double e = l.x() * x2[q] + l.y() * y2[q] + l.z();
-          if (e * e > bound2[q] * n2) continue;  // distance^2 = e^2 / |l_xy|^2
-          const int j = free2[q];
+        grid.Near(l.x(), l.y(), l.z(), &near);  // within 3.84 sigma^2 of the epipolar line
+        for (int q : near) {
+          const int j = free2[static_cast<size_t>(q)];
           const int d = Hamming(d1, k2.descriptors.ptr<uint8_t>(j));
+          // In any order: the least distance (ties: the lowest index) and the second least.
           if (d < best) {
             second = best;
             best = d;
             best_j = j;
+          } else if (d == best) {
+            second = d;
+            best_j = std::min(best_j, j);
           } else if (d < second) {
             second = d;
           }

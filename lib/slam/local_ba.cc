@@ -70,6 +70,27 @@ double WheelChi2(const Keyframe& kf, const SE3& camera_from_wheel, const double*
   return chi2;
 }
 
+// A monocular observation (its third row is zero) as a 2-row residual: 2-row residuals
+// get Ceres's specialised Schur eliminator <2, 3, 6> (there is none for 3 rows), about
+// a fifth off a monocular local BA; the solution is the same.
+class ReprojectionRows final : public ceres::SizedCostFunction<2, 7, 3> {
+ public:
+  explicit ReprojectionRows(const ObservationResidual* r) : r_(r) {}
+  bool Evaluate(double const* const* p, double* res, double** j) const override {
+    double r3[3], j_pose[21], j_point[9];
+    double* j3[2] = {j && j[0] ? j_pose : nullptr, j && j[1] ? j_point : nullptr};
+    if (!r_->Evaluate(p, r3, j ? j3 : nullptr)) return false;
+    res[0] = r3[0];
+    res[1] = r3[1];
+    if (j && j[0]) std::copy(j_pose, j_pose + 14, j[0]);
+    if (j && j[1]) std::copy(j_point, j_point + 6, j[1]);
+    return true;
+  }
+
+ private:
+  const ObservationResidual* r_;
+};
+
 }  // namespace
 
 namespace {
@@ -141,6 +162,11 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
   // at the start (behind a camera) is left out, as Ceres stops at a failed evaluation.
   std::vector<std::unique_ptr<ObservationResidual>> residuals(obs.size());
   std::vector<char> use(obs.size(), 1);
+  // Without any depth or right-image row (monocular), 2-row residuals.
+  bool monocular = true;
+  for (const Obs& o : obs)
+    if (map->keyframes.at(o.kf).depth[static_cast<size_t>(o.kp)] > 0) monocular = false;
+  std::vector<std::unique_ptr<ReprojectionRows>> two_rows(monocular ? obs.size() : 0);
   auto chi2_of = [&](size_t k, bool* ok) {
     const Obs& o = obs[k];
     const double* params[] = {poses[o.kf].data(), points[o.lm].data()};
@@ -150,33 +176,50 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
   };
   for (size_t k = 0; k < obs.size(); ++k) {
     residuals[k].reset(make_residual(obs[k]));
+    if (monocular) two_rows[k] = std::make_unique<ReprojectionRows>(residuals[k].get());
     bool ok = false;
     chi2_of(k, &ok);
     use[k] = ok;
   }
   std::array<double, 3> calib{0, 0, 0};
   if (wheel && wheel->calibration) calib = {(*wheel->calibration)[0], (*wheel->calibration)[1], (*wheel->calibration)[2]};
-  auto solve = [&](const std::vector<char>& use, bool last) {
+  // The problem is built once and, after the outlier removal, solved again without the
+  // removed observations (rebuilt only when wheel factors change: new slips). The cost
+  // functions and losses outlive it.
+  ceres::HuberLoss huber_depth(std::sqrt(kChi2Depth)), huber_mono(std::sqrt(kChi2Mono));
+  std::vector<std::unique_ptr<RelativePoseResidual>> dense;
+  std::vector<std::unique_ptr<ceres::CostFunction>> wheel_costs;
+  std::unique_ptr<ceres::Problem> problem_ptr;
+  std::vector<ceres::ResidualBlockId> obs_block(obs.size(), nullptr);
+  int n = 0;  // observations and wheel factors in the problem
+  auto add_observation = [&](size_t k) {
+    const Obs& o = obs[k];
+    const bool depth = map->keyframes.at(o.kf).depth[static_cast<size_t>(o.kp)] > 0;
+    obs_block[k] = problem_ptr->AddResidualBlock(
+        monocular ? static_cast<ceres::CostFunction*>(two_rows[k].get()) : residuals[k].get(),
+        depth ? &huber_depth : &huber_mono, poses[o.kf].data(), points[o.lm].data());
+    ++n;
+  };
+  auto build = [&](const std::vector<char>& use) {
+    problem_ptr.reset();
+    dense.clear();
+    wheel_costs.clear();
     ceres::Problem::Options po;
     po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
     po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-    ceres::Problem problem(po);
+    po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    po.enable_fast_removal = true;
+    problem_ptr = std::make_unique<ceres::Problem>(po);
+    ceres::Problem& problem = *problem_ptr;
     for (auto& [id, p] : poses) {
       problem.AddParameterBlock(p.data(), 7, &manifold);
       if (!local_set.count(id) || fixed.count(id)) problem.SetParameterBlockConstant(p.data());
     }
-    int n = 0;
-    for (size_t k = 0; k < obs.size(); ++k) {
-      if (!use[k]) continue;
-      const Obs& o = obs[k];
-      const bool depth = map->keyframes.at(o.kf).depth[static_cast<size_t>(o.kp)] > 0;
-      problem.AddResidualBlock(residuals[k].get(),
-                               new ceres::HuberLoss(std::sqrt(depth ? kChi2Depth : kChi2Mono)),
-                               poses[o.kf].data(), points[o.lm].data());
-      ++n;
-    }
+    n = 0;
+    std::fill(obs_block.begin(), obs_block.end(), nullptr);
+    for (size_t k = 0; k < obs.size(); ++k)
+      if (use[k]) add_observation(k);
     // Dense depth alignments between keyframes of the problem.
-    std::vector<std::unique_ptr<RelativePoseResidual>> dense;
     for (auto& [id, p] : poses) {
       const Keyframe& kf = map->keyframes.at(id);
       if (kf.dense_reference < 0 || !poses.count(kf.dense_reference)) continue;
@@ -185,7 +228,6 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
       problem.AddResidualBlock(dense.back().get(), nullptr, poses[kf.dense_reference].data(), p.data());
     }
     // Wheel factors between temporally consecutive keyframes of the problem.
-    std::vector<std::unique_ptr<ceres::CostFunction>> wheel_costs;
     if (wheel && wheel->calibration) {
       const WheelFusionOptions& wo = *wheel->options;
       problem.AddParameterBlock(calib.data(), 3);
@@ -234,7 +276,10 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
         problem.SetParameterBlockConstant(calib.data());
       }
     }
+  };
+  auto run = [&](bool last) {
     if (n == 0) return;
+    ceres::Problem& problem = *problem_ptr;
     ceres::Solver::Options so;
     so.linear_solver_type = global && poses.size() > 100 ? ceres::SPARSE_SCHUR : ceres::DENSE_SCHUR;
     so.max_num_iterations = iterations;
@@ -270,7 +315,8 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
     }
   };
 
-  solve(use, false);
+  build(use);
+  run(false);
   // Wheel factors beyond their covariance: slips, inflated from now on.
   int new_slips = 0;
   if (wheel && wheel->calibration) {
@@ -301,7 +347,22 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
     n_bad += bad[k];
   }
   const bool want_covariance = wheel && wheel->calibration_covariance;
-  if (n_bad > 0 || new_slips > 0 || want_covariance) solve(use, true);
+  if (n_bad > 0 || new_slips > 0 || want_covariance) {
+    if (new_slips > 0) {
+      build(use);
+    } else {
+      for (size_t k = 0; k < obs.size(); ++k) {
+        if (bad[k] && obs_block[k]) {
+          problem_ptr->RemoveResidualBlock(obs_block[k]);
+          obs_block[k] = nullptr;
+          --n;
+        } else if (!bad[k] && !obs_block[k]) {  // left out at the start, fine now
+          add_observation(k);
+        }
+      }
+    }
+    run(true);
+  }
   if (wheel && wheel->calibration) *wheel->calibration = Eigen::Vector3d(calib[0], calib[1], calib[2]);
 
   // Write back.

@@ -110,8 +110,11 @@ TEST_F(Revisit, LocalisesEveryFrameOfAnotherPathInTheMapsFrame) {
   EXPECT_LE(s.first_localised_s, 1.0);
   // The map's own error (~1 mm) plus the localisation's: measured 0.0012 m.
   EXPECT_LT(l.ate_m, 0.004);
-  for (const LocalisedFrame& f : l.result.frames)
-    if (f.status == LocaliseStatus::kLocalised) EXPECT_GE(f.inliers, 30);
+  for (const LocalisedFrame& f : l.result.frames) {
+    if (f.status == LocaliseStatus::kLocalised) {
+      EXPECT_GE(f.inliers, 30);
+    }
+  }
 }
 
 TEST_F(Revisit, OdometryCarriesFramesTheMapCannotPlaceAndIsReattached) {

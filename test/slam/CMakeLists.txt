@@ -16,3 +16,5 @@ inspectmap_test(slam wheel SOURCES wheel_test.cc
                 DEPS inspectmap::slam inspectmap::baselines inspectmap::eval inspectmap::sim inspectmap::io
                      inspectmap_test_support opencv_imgcodecs opencv_core)
 target_compile_definitions(test_slam_wheel PRIVATE INSPECTMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+inspectmap_test(slam epipolar_grid SOURCES epipolar_grid_test.cc DEPS inspectmap::slam)
+inspectmap_benchmark(slam epipolar_grid SOURCES epipolar_grid_benchmark.cc DEPS inspectmap::slam)

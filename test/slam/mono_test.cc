@@ -40,12 +40,21 @@ TEST(MonoRun, RealKitti07Slice) {
   const SlamRunResult r = RunSlam(*ds, SlamRunOptions::ForSystem(DepthSource::kMono));
   EXPECT_EQ(r.pairs, 160);
   const EvalResult e = EvalSim3(ds->ground_truth().value(), r);
-  std::printf("real KITTI 07 slice, mono: ATE %.4f m (sim3, scale %.3f) over %lld of 160 frames, %zu keyframes, "
-              "%zu points (ORB-SLAM3 mono keyframes: 0.325 m)\n",
-              e.ate_trans_m.rmse, e.scale, static_cast<long long>(r.tracked), r.map.keyframes.size(),
-              r.map.points.size());
+  EvalOptions eo;
+  eo.align = "sim3";
+  eo.interpolate_ref = true;
+  const EvalResult kf = Evaluate(ds->ground_truth().value(), ToTrajectory(r.keyframes), eo);
+  std::printf("real KITTI 07 slice, mono: ATE %.4f m (sim3, scale %.3f) over %lld of 160 frames, %.4f m over its "
+              "%zu keyframes, %zu points (ORB-SLAM3 mono keyframes: 0.325 m)\n",
+              e.ate_trans_m.rmse, e.scale, static_cast<long long>(r.tracked), kf.ate_trans_m.rmse,
+              r.map.keyframes.size(), r.map.points.size());
   EXPECT_GE(r.tracked, 158);
-  EXPECT_LT(e.ate_trans_m.rmse, 0.285);  // measured 0.2575; ORB-SLAM3 0.325 on its keyframes
+  // Measured 0.2575 m over all frames, 0.2368 m over the 71 keyframes. The slice is
+  // chaotic: RANSAC seeds 0-7 of the initialisation gave 0.2575-0.3375 m over all frames
+  // and 0.24-0.32 m over the keyframes (ORB-SLAM3's protocol: its 0.325 m is of its 71),
+  // so the bounds are of that spread, not of seed 0.
+  EXPECT_LT(e.ate_trans_m.rmse, 0.36);
+  EXPECT_LT(kf.ate_trans_m.rmse, 0.325);
 }
 
 // 6 s of the real V1_01_easy motion from 10 s in, cam0 of the simulated stereo rig.

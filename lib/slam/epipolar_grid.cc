@@ -1,0 +1,97 @@
+// Epipolar candidate bands (see epipolar_grid.h).
+#include "slam/epipolar_grid.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace inspectmap::slam {
+namespace {
+
+constexpr int kPointsPerBand = 256;  // about this many points a band (at most 64 bands; 64-512 were tried on the benchmark)
+
+}  // namespace
+
+EpipolarGrid::EpipolarGrid(const std::vector<double>& x, const std::vector<double>& y,
+                           const std::vector<double>& bound2) {
+  n_ = x.size();
+  if (n_ == 0) return;
+  for (size_t q = 0; q < n_; ++q) max_bound_ = std::max(max_bound_, std::sqrt(bound2[q]));
+  Fill(y, x, x, y, bound2, &rows_);
+  Fill(x, y, x, y, bound2, &cols_);
+}
+
+void EpipolarGrid::Fill(const std::vector<double>& w, const std::vector<double>& s, const std::vector<double>& x,
+                        const std::vector<double>& y, const std::vector<double>& bound2, Bands* b) const {
+  const auto [w_min, w_max] = std::minmax_element(w.begin(), w.end());
+  b->count = std::clamp(static_cast<int>(n_) / kPointsPerBand, 1, 64);
+  b->w0 = *w_min;
+  b->height = std::max((*w_max - *w_min) / b->count * (1 + 1e-12), 1e-12);
+  std::vector<int> band_of(n_);
+  for (size_t q = 0; q < n_; ++q)
+    band_of[q] = std::min(b->count - 1, static_cast<int>((w[q] - b->w0) / b->height));
+  // Points by band, then along the band (ties by index: deterministic).
+  std::vector<int> order(n_);
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int i, int j) {
+    const size_t a = static_cast<size_t>(i), c = static_cast<size_t>(j);
+    if (band_of[a] != band_of[c]) return band_of[a] < band_of[c];
+    if (s[a] != s[c]) return s[a] < s[c];
+    return i < j;
+  });
+  b->start.assign(static_cast<size_t>(b->count) + 1, 0);
+  for (size_t q = 0; q < n_; ++q) ++b->start[static_cast<size_t>(band_of[q]) + 1];
+  for (size_t k = 1; k < b->start.size(); ++k) b->start[k] += b->start[k - 1];
+  b->s.resize(n_);
+  b->x.resize(n_);
+  b->y.resize(n_);
+  b->bound2.resize(n_);
+  b->index.resize(n_);
+  for (size_t k = 0; k < n_; ++k) {
+    const size_t q = static_cast<size_t>(order[k]);
+    b->s[k] = s[q];
+    b->x[k] = x[q];
+    b->y[k] = y[q];
+    b->bound2[k] = bound2[q];
+    b->index[k] = static_cast<int>(q);
+  }
+}
+
+void EpipolarGrid::Near(double a, double b, double c, std::vector<int>* out) const {
+  out->clear();
+  if (n_ == 0) return;
+  const double n2 = std::max(1e-24, a * a + b * b);
+  const bool steep = std::abs(a) >= std::abs(b);  // x as a function of y: bands of y
+  const Bands& B = steep ? rows_ : cols_;
+  auto test = [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) {
+      const double e = a * B.x[i] + b * B.y[i] + c;
+      if (e * e <= B.bound2[i] * n2) out->push_back(B.index[i]);
+    }
+  };
+  const double norm = std::sqrt(a * a + b * b);
+  if (!(norm > 0) || !std::isfinite(c)) {
+    // A degenerate line (k1's ray through k2's centre): the exact test decides alone.
+    test(0, n_);
+    return;
+  }
+  // On band [wa, wb] the line is at s = (-c - v w) / u; points within max_bound_ of it
+  // (plus a margin) lie within t / |u| of that stretch along s.
+  const double u = steep ? a : b, v = steep ? b : a;  // u s + v w + c = 0
+  const double ds = (max_bound_ * norm * (1 + 1e-9) + 1e-12) / std::abs(u);
+  for (int k = 0; k < B.count; ++k) {
+    const size_t begin = static_cast<size_t>(B.start[static_cast<size_t>(k)]);
+    const size_t end = static_cast<size_t>(B.start[static_cast<size_t>(k) + 1]);
+    if (begin == end) continue;
+    const double wa = B.w0 + k * B.height, wb = wa + B.height;
+    const double s1 = (-c - v * wa) / u, s2 = (-c - v * wb) / u;
+    const double lo = std::min(s1, s2) - ds, hi = std::max(s1, s2) + ds;
+    const auto first = B.s.begin() + static_cast<std::ptrdiff_t>(begin);
+    const auto last = B.s.begin() + static_cast<std::ptrdiff_t>(end);
+    const auto from = std::lower_bound(first, last, lo);
+    const auto to = std::upper_bound(from, last, hi);
+    test(static_cast<size_t>(from - B.s.begin()), static_cast<size_t>(to - B.s.begin()));
+  }
+}
+
+}  // namespace inspectmap::slam
