@@ -208,7 +208,7 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
     po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
     po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
     po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-    po.enable_fast_removal = true;
+    po.enable_fast_removal = false;  // few removals: each is a scan of the residuals
     problem_ptr = std::make_unique<ceres::Problem>(po);
     ceres::Problem& problem = *problem_ptr;
     for (auto& [id, p] : poses) {
