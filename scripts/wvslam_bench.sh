@@ -8,7 +8,8 @@
 # peak memory, the wheel calibration estimate. One core per run (taskset).
 # Heavy (renders 3158 frames for the 212 s corridor, ~4 min, then ~3 min per system):
 # not part of the tests.
-#   scripts/wvslam_bench.sh OUT_DIR [SCENARIO ...]   (default: corridor_robot corridor_robot_calib3)
+#   scripts/wvslam_bench.sh OUT_DIR [SCENARIO ...]
+#   (default: corridor_robot corridor_robot_calib3 office_loop hall_pioneer_360 hall_pioneer_slam)
 # SCENARIO names a configs/sim/SCENARIO.yaml. Writes OUT_DIR/results.md and results.csv.
 # INSPECTMAP_BENCH_SET="key=value ..." passes --set options to the wheel-* runs;
 # INSPECTMAP_BENCH_SYSTEMS overrides the systems ("wheel-odometry rgbd wheel-rgbd mono wheel-mono").
@@ -22,7 +23,7 @@ shift
 mkdir -p "$out"
 out="$(cd "$out" && pwd)"
 names=("$@")
-[ ${#names[@]} -gt 0 ] || names=(corridor_robot corridor_robot_calib3)
+[ ${#names[@]} -gt 0 ] || names=(corridor_robot corridor_robot_calib3 office_loop hall_pioneer_360 hall_pioneer_slam)
 systems=(${INSPECTMAP_BENCH_SYSTEMS:-wheel-odometry rgbd wheel-rgbd mono wheel-mono})
 wheel_set=()
 for kv in ${INSPECTMAP_BENCH_SET:-}; do wheel_set+=(--set "$kv"); done

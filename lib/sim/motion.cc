@@ -196,7 +196,7 @@ MotionState UnicycleMotion::At(double t) const {
 }
 
 void TrajectoryOptions::Visit(OptionVisitor& v) {
-  v.Field("profile", &profile, "mav | handheld | ground_robot | replay");
+  v.Field("profile", &profile, "mav | handheld | ground_robot | replay | ground_replay");
   v.Field("waypoints", &waypoints, "mav/handheld control points: x y z [m] yaw [deg], repeated");
   v.Field("speed_m_s", &speed_m_s, "mav/handheld mean speed between control points [m/s]");
   v.Field("tilt_from_acceleration", &tilt_from_acceleration,
@@ -212,14 +212,15 @@ void TrajectoryOptions::Visit(OptionVisitor& v) {
   v.Field("replay_knot_s", &replay_knot_s, "replay: smoothing spline knot spacing [s]");
   v.Field("replay_smoothing", &replay_smoothing, "replay: second-difference penalty weight");
   v.Field("replay_offset", &replay_offset, "replay: added to the positions [m]");
+  v.Field("replay_forward_axis", &replay_forward_axis,
+          "ground_replay: the replayed frame's axis the robot drives along (x or z)");
 }
 
 void TrajectoryOptions::Check() const {
-  CheckOption(
-      profile == "mav" || profile == "handheld" || profile == "ground_robot" || profile == "replay",
-      "trajectory.profile", "must be mav, handheld, ground_robot or replay");
-  CheckOption(waypoints.size() % 4 == 0 &&
-                  (profile == "ground_robot" || profile == "replay" || waypoints.size() >= 8),
+  const bool replayed = profile == "replay" || profile == "ground_replay";
+  CheckOption(profile == "mav" || profile == "handheld" || profile == "ground_robot" || replayed,
+              "trajectory.profile", "must be mav, handheld, ground_robot, replay or ground_replay");
+  CheckOption(waypoints.size() % 4 == 0 && (profile == "ground_robot" || replayed || waypoints.size() >= 8),
               "trajectory.waypoints", "must hold x y z yaw_deg for at least 2 points");
   CheckOption(speed_m_s > 0, "trajectory.speed_m_s", "must be > 0");
   CheckOption(wobble_deg >= 0 && wobble_dt_s > 0, "trajectory.wobble_deg",
@@ -231,8 +232,10 @@ void TrajectoryOptions::Check() const {
     CheckOption(drive[i] > 0, "trajectory.drive", "durations must be > 0");
   CheckOption(start.size() == 4, "trajectory.start", "must be x y z yaw_deg");
   CheckOption(drive_knot_s > 0, "trajectory.drive_knot_s", "must be > 0");
-  CheckOption(profile != "replay" || !replay_file.empty(), "trajectory.replay_file",
-              "is required for replay");
+  CheckOption(!replayed || !replay_file.empty(), "trajectory.replay_file",
+              "is required for replay and ground_replay");
+  CheckOption(replay_forward_axis == "x" || replay_forward_axis == "z", "trajectory.replay_forward_axis",
+              "must be x or z");
   CheckOption(replay_knot_s > 0 && replay_smoothing >= 0, "trajectory.replay_knot_s",
               "must be > 0 (smoothing >= 0)");
   CheckOption(replay_offset.size() == 3, "trajectory.replay_offset", "must be 3 numbers");
@@ -251,6 +254,60 @@ std::unique_ptr<Motion> MakeMotion(const TrajectoryOptions& o, double duration_s
     return std::make_unique<UnicycleMotion>(UniformBSpline(ctrl, o.drive_knot_s),
                                             Eigen::Vector3d(o.start[0], o.start[1], o.start[2]),
                                             o.start[3] * kDeg);
+  }
+  if (o.profile == "ground_replay") {
+    // A real robot's forward speed and yaw rate, driven through a differential drive:
+    // the replayed poses' planar path (x, y) and heading (the forward axis projected on
+    // the floor) are fitted with smoothing splines, v = the path velocity along the
+    // heading, w = the heading's rate; the unicycle integral of (v, w) from the first
+    // pose is the motion (so the wheels see exactly it; the path follows the real one
+    // up to the integral's drift and the lateral motion a differential drive cannot do).
+    // Repeated stamps (TUM's fr2 Pioneer ground truths have a few) are kept, sorted: the
+    // least-squares fit averages them.
+    TrajectoryReadOptions ro;
+    ro.require_monotonic = false;
+    const Trajectory traj = ReadTrajectory(o.replay_file, ro);
+    const TimeNs t0 = traj.start_ns() + static_cast<TimeNs>(o.replay_start_s * 1e9);
+    std::vector<double> t, xs, ys, psi;
+    double prev = 0;
+    for (const TrajectoryPose& pose : traj.poses) {
+      const double ts = static_cast<double>(pose.t_ns - t0) * 1e-9;
+      if (ts < 0 || (duration_s > 0 && ts > duration_s + 1.0)) continue;
+      const Eigen::Vector3d f =
+          pose.world_from_body.rotation().matrix().col(o.replay_forward_axis == "z" ? 2 : 0);
+      if (std::hypot(f.x(), f.y()) < 0.1)
+        throw InputError(o.replay_file, 0, "ground_replay: the forward axis points at the floor or ceiling");
+      prev = t.empty() ? std::atan2(f.y(), f.x()) : Unwrap(prev, std::atan2(f.y(), f.x()));
+      t.push_back(ts);
+      xs.push_back(pose.world_from_body.translation().x() + o.replay_offset[0]);
+      ys.push_back(pose.world_from_body.translation().y() + o.replay_offset[1]);
+      psi.push_back(prev);
+    }
+    if (t.size() < 10) throw InputError(o.replay_file, 0, "replay window holds fewer than 10 poses");
+    const int n = static_cast<int>(std::ceil(t.back() / o.replay_knot_s)) + 3;
+    const UniformBSpline path(
+        [&] {
+          const std::vector<double> cx = FitSpline(t, xs, o.replay_knot_s, n, o.replay_smoothing);
+          const std::vector<double> cy = FitSpline(t, ys, o.replay_knot_s, n, o.replay_smoothing);
+          const std::vector<double> cp = FitSpline(t, psi, o.replay_knot_s, n, o.replay_smoothing);
+          std::vector<Eigen::VectorXd> c(static_cast<size_t>(n));
+          for (size_t i = 0; i < c.size(); ++i) c[i] = Eigen::Vector3d(cx[i], cy[i], cp[i]);
+          return c;
+        }(),
+        o.replay_knot_s);
+    const double span = duration_s > 0 ? std::min(duration_s, path.duration()) : path.duration();
+    std::vector<Eigen::VectorXd> ctrl;
+    for (double ts = 0; ts <= span + 1e-9; ts += o.drive_knot_s) {
+      Eigen::VectorXd value, d1;
+      path.Evaluate(ts, &value, &d1);
+      const double v = d1[0] * std::cos(value[2]) + d1[1] * std::sin(value[2]);
+      ctrl.push_back(Eigen::Vector2d(v, d1[2]));
+    }
+    while (ctrl.size() < 4) ctrl.push_back(ctrl.back());
+    Eigen::VectorXd first;
+    path.Evaluate(0, &first);
+    return std::make_unique<UnicycleMotion>(UniformBSpline(ctrl, o.drive_knot_s),
+                                            Eigen::Vector3d(first[0], first[1], o.start[2]), first[2]);
   }
   if (o.profile == "replay") {
     const Trajectory traj = ReadTrajectory(o.replay_file);

@@ -13,6 +13,9 @@
 //  - "replay": a real trajectory file (ReadTrajectory) fitted with a smoothing spline
 //    (least squares with a second-difference penalty) on position and on the Euler
 //    angles of the rotation relative to the first pose.
+//  - "ground_replay": a real ground robot's forward speed and yaw rate (from its
+//    trajectory file's planar path and heading) driven through the differential drive
+//    of ground_robot, at height start[2]: the wheels and the motion agree exactly.
 //
 // Body frame: x forward, y left, z up (FLU); world z up.
 #pragma once
@@ -94,7 +97,7 @@ class UnicycleMotion : public Motion {
 };
 
 struct TrajectoryOptions {
-  std::string profile = "mav";  // mav | handheld | ground_robot | replay
+  std::string profile = "mav";  // mav | handheld | ground_robot | replay | ground_replay
   // mav / handheld: control points x, y, z [m], yaw [deg], repeated.
   std::vector<double> waypoints = {0,   0,  1, 0, 2, 0,   1, 0, 2, 2,
                                    1.5, 90, 0, 2, 1, 180, 0, 0, 1, 270};
@@ -113,6 +116,9 @@ struct TrajectoryOptions {
   double replay_knot_s = 0.05;                    // knot spacing of the smoothing spline [s]
   double replay_smoothing = 1e-3;                 // weight of the second-difference penalty
   std::vector<double> replay_offset = {0, 0, 0};  // added to the replayed positions [m]
+  // ground_replay: the replayed frame's axis along which the robot drives ("x": a body
+  // frame, FLU; "z": a camera's optical axis, as TUM's ground truth).
+  std::string replay_forward_axis = "x";
 
   void Visit(OptionVisitor& v);
   void Check() const;

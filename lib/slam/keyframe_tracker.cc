@@ -162,6 +162,10 @@ struct KeyframeTracker::Impl {
   std::optional<Frame> init_reference;
   std::vector<cv::Point2f> init_predicted;
   std::vector<Frame> init_pending;  // frames after the reference, localised once the map exists
+  // Visual-wheel mono: every frame seen before the map started (index, stamp), posed by
+  // the wheels once it has; those so posed.
+  std::vector<std::pair<int64_t, TimeNs>> pre_init_frames;
+  std::vector<int64_t> wheel_posed_before_init;
   // Visual-wheel state.
   SE3 camera_from_wheel;
   Eigen::Vector3d wheel_calib = Eigen::Vector3d::Zero();  // [d r_l, d r_r, d b] [m]
@@ -1035,9 +1039,12 @@ struct KeyframeTracker::Impl {
     std::vector<int64_t> neighbours = map.BestCovisible(kf_id, mo.triangulation_keyframes);
     if (wheels()) {
       // The previous keyframes in time too: after a wheel-only span a new keyframe shares
-      // no landmarks yet, and its wheel-posed predecessors give the baseline.
+      // no landmarks yet, and its wheel-posed predecessors give the baseline (monocular:
+      // wheel.mono_temporal_triangulation of them, since a slow robot's last two are too
+      // close for the 1.5 deg parallax).
       auto it = map.keyframes.find(kf_id);
-      for (int k = 0; k < 2 && it != map.keyframes.begin(); ++k) {
+      const int temporal = mono() ? options.wheel.mono_temporal_triangulation : 2;
+      for (int k = 0; k < temporal && it != map.keyframes.begin(); ++k) {
         --it;
         if (std::find(neighbours.begin(), neighbours.end(), it->first) == neighbours.end())
           neighbours.push_back(it->first);
@@ -1264,6 +1271,29 @@ struct KeyframeTracker::Impl {
                      [](const FrameRecord& a, const FrameRecord& b) { return a.index < b.index; });
   }
 
+  // Visual-wheel mono: the frames before the map started that vision could not pose (a
+  // robot standing or turning in place gives no parallax) get the wheels' pose relative
+  // to the reference keyframe kf0 (metric: the map's scale is the wheels'), so that a
+  // wheel-mono run has a pose for every frame with wheel data.
+  void PoseByWheelsBeforeInitialisation(int64_t kf0, const Frame& f0, const Frame& f1) {
+    std::set<int64_t> posed;
+    for (const FrameRecord& r : records) posed.insert(r.index);
+    for (const auto& [index, t_ns] : pre_init_frames) {
+      if (index >= f1.index || posed.count(index)) continue;
+      std::optional<PreintegratedWheel> w =
+          t_ns < f0.t_ns ? IntegrateWheel(t_ns, f0.t_ns) : IntegrateWheel(f0.t_ns, t_ns);
+      if (!w) continue;
+      // CameraMotion(t0 -> t1) is camera_t0_from_camera_t1; kf0 is the world here.
+      const SE3 T_kf0_c = t_ns < f0.t_ns ? CameraMotion(*w).inverse() : CameraMotion(*w);
+      records.push_back({t_ns, index, kf0, T_kf0_c, false, {}});
+      wheel_posed_before_init.push_back(index);
+      ++wheel_stats.wheel_only_frames;
+    }
+    pre_init_frames.clear();
+    std::stable_sort(records.begin(), records.end(),
+                     [](const FrameRecord& a, const FrameRecord& b) { return a.index < b.index; });
+  }
+
   // Monocular map initialisation (ORB-SLAM's Initializer): keep a reference frame,
   // match each new frame's finest-level keypoints to it in a window around where they
   // were last matched, and start the map once the two views give a pose (homography or
@@ -1348,6 +1378,7 @@ struct KeyframeTracker::Impl {
       return new_reference("only " + std::to_string(tracked) + " points after the initial BA");
     }
     double scale = 1.0 / median;
+    bool wheel_scale = false;
     Keyframe& k1 = map.keyframes.at(kf1);
     // Visual-wheel: metric scale from the wheels' distance between the two frames.
     if (const std::optional<PreintegratedWheel> w = IntegrateWheel(f0.t_ns, f.t_ns)) {
@@ -1355,6 +1386,7 @@ struct KeyframeTracker::Impl {
       const double visual = k1.T_wc.translation().norm();
       if (metric > 0.02 && visual > 0) {
         scale = metric / visual;
+        wheel_scale = true;
         res->note = "metric scale from the wheels (" + std::to_string(metric).substr(0, 5) + " m); ";
       }
     }
@@ -1375,6 +1407,7 @@ struct KeyframeTracker::Impl {
     has_velocity = true;
     state = TrackState::kTracking;
     LocalisePending(kf0, f0, f);
+    if (wheel_scale) PoseByWheelsBeforeInitialisation(kf0, f0, f);
     init_reference.reset();
     res->features_with_depth = tracked;
     res->new_points = static_cast<int>(map.landmarks.size());
@@ -1416,6 +1449,7 @@ struct KeyframeTracker::Impl {
     t0 = std::chrono::steady_clock::now();
 
     if (state == TrackState::kNotInitialised && mono()) {
+      if (wheels()) pre_init_frames.emplace_back(f.index, f.t_ns);
       const bool started = TryInitialiseMono(f, &res);
       res.ms_tracking = MsSince(t0);
       if (!started) return res;
@@ -1598,6 +1632,10 @@ std::vector<StampedPose> KeyframeTracker::FrameTrajectory() const {
     out.push_back({r.t_ns, r.index, T_wc});
   }
   return out;
+}
+
+std::vector<int64_t> KeyframeTracker::WheelPosedBeforeInitialisation() const {
+  return impl_->wheel_posed_before_init;
 }
 
 std::vector<StampedPose> KeyframeTracker::KeyframeTrajectory() const {

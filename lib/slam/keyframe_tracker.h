@@ -153,6 +153,9 @@ class KeyframeTracker {
   // reference keyframe, as ORB-SLAM). Lost frames are absent.
   std::vector<StampedPose> FrameTrajectory() const;
   std::vector<StampedPose> KeyframeTrajectory() const;
+  // Visual-wheel mono: the frames before the map started that have the wheels' pose in
+  // FrameTrajectory() (frame indices, increasing).
+  std::vector<int64_t> WheelPosedBeforeInitialisation() const;
   // The map in the exchange format (map/map.h).
   Map ToMap() const;
   size_t num_keyframes() const;

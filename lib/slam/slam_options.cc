@@ -95,6 +95,7 @@ void WheelFusionOptions::Check() const {
   CheckOption(finite_nonneg(planar_global_sigma_z_m) && finite_nonneg(planar_global_sigma_tilt_rad),
               "wheel.planar_global_sigma_z_m", "planar_global_sigma_z_m and planar_global_sigma_tilt_rad must be finite and >= 0");
   CheckOption(temporal_keyframes >= 0, "wheel.temporal_keyframes", "must be >= 0");
+  CheckOption(mono_temporal_triangulation >= 0, "wheel.mono_temporal_triangulation", "must be >= 0");
   CheckOption(finite_nonneg(baseline_min_turn_rad), "wheel.baseline_min_turn_rad", "must be finite and >= 0");
   CheckOption(std::isfinite(slip_chi2) && slip_chi2 > 0, "wheel.slip_chi2", "must be finite and > 0");
   CheckOption(std::isfinite(slip_inflation) && slip_inflation >= 1, "wheel.slip_inflation", "must be >= 1");

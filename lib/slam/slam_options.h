@@ -231,6 +231,11 @@ struct WheelFusionOptions {
   double baseline_min_turn_rad = 0.2;
   // Keyframes the wheel-system local BA optimises along time (besides the covisible ones) [-].
   int temporal_keyframes = 10;
+  // Monocular: previous keyframes in time a new keyframe triangulates against besides
+  // the covisible ones (after a wheel-only span it has none; a slow robot's last two are
+  // too close for the 1.5 deg parallax). 2 / 10 / 20 on the Pioneer replays and the
+  // corridor: docs/wvslam.md [-].
+  int mono_temporal_triangulation = 20;
   // A wheel factor whose whitened squared error exceeds this after a BA is a slip: its
   // covariance is inflated by slip_inflation for later solves (6-dof chi-square 99.9 %).
   double slip_chi2 = 22.46;
@@ -262,6 +267,8 @@ struct WheelFusionOptions {
             "wheel factors turning less leave the baseline out of the estimate [rad] (0 = none)");
     v.Field("temporal_keyframes", &temporal_keyframes,
             "keyframes the local BA optimises along time besides the covisible ones");
+    v.Field("mono_temporal_triangulation", &mono_temporal_triangulation,
+            "monocular: previous keyframes in time a new keyframe triangulates against");
     v.Field("slip_chi2", &slip_chi2, "a wheel factor beyond this whitened squared error is a slip");
     v.Field("slip_inflation", &slip_inflation, "covariance factor of a slipping wheel factor");
     v.Field("max_wheel_only_s", &max_wheel_only_s,

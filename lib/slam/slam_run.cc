@@ -308,13 +308,19 @@ SlamRunResult RunSlam(const Dataset& dataset, const SlamRunOptions& options, dou
   for (StampedPose& p : out.keyframes) p.T_wc = T_bc * p.T_wc * T_cb;
   // A monocular map starts from a reference frame and localises the frames between it
   // and the one that started the map afterwards: they are tracked, after the fact.
+  // In the visual-wheel systems the wheels pose those vision cannot.
   std::set<int64_t> posed;
   for (const StampedPose& p : out.trajectory) posed.insert(p.index);
+  const std::vector<int64_t> by_wheels = tracker.WheelPosedBeforeInitialisation();
+  const std::set<int64_t> wheel_posed(by_wheels.begin(), by_wheels.end());
   for (FrameResult& f : out.frames)
     if (!f.tracked && posed.count(f.index)) {
       f.tracked = true;
-      f.note = "localised after the map initialisation";
+      f.wheel_only = wheel_posed.count(f.index) > 0;
+      f.note = f.wheel_only ? "wheel only before the map initialisation" : "localised after the map initialisation";
     }
+  if (!by_wheels.empty())
+    out.log.push_back(fmt::format("{} frames before the map initialisation posed by the wheels", by_wheels.size()));
   // Lost spans: runs of frames without a pose.
   for (size_t k = 0; k < out.frames.size(); ++k) {
     const FrameResult& f = out.frames[k];

@@ -106,7 +106,9 @@ TEST(World, ShippedWorldsAreTextured) {
   const View views[] = {{"corridor", {5, 0, 1.2}, 0},
                         {"vicon_room", {-2, -2, 1.2}, 45},
                         {"machine_hall", {0, -8, 2}, 90},
-                        {"office_desk", {0, -0.6, 1.4}, 90}};
+                        {"office_desk", {0, -0.6, 1.4}, 90},
+                        {"hall", {0, 0, 0.9}, 135},
+                        {"office_loop", {-6, -5.5, 0.9}, 0}};
   RenderOptions ro;
   ro.supersampling = 1;
   const auto camera = MakeCameraModel(CameraModelType::kPinhole, 160, 120, 100, 100, 79.5, 59.5);
@@ -390,6 +392,50 @@ TEST(Motion, ReplayFitsRealTrajectory) {
   }
   EXPECT_LT(std::sqrt(sum / n), 0.005);  // [m]
   EXPECT_LT(std::sqrt(rot / n), 0.01);   // [rad]
+}
+
+// A real ground robot's motion (TUM fr2/pioneer_360: the Kinect's ground truth, its
+// optical axis the heading) driven through a differential drive: planar, non-holonomic,
+// and within a few centimetres of the real path (the unicycle integral's drift).
+TEST(Motion, GroundReplayFollowsTheRealPioneer) {
+  IM_REQUIRE_SHARED_DATA("tum/groundtruth/rgbd_dataset_freiburg2_pioneer_360.txt");
+  TrajectoryOptions o;
+  o.profile = "ground_replay";
+  o.replay_file =
+      (inspectmap::test::SharedDataDir() / "tum/groundtruth/rgbd_dataset_freiburg2_pioneer_360.txt").string();
+  o.replay_forward_axis = "z";
+  o.replay_knot_s = 0.1;
+  o.replay_smoothing = 0.01;
+  o.drive_knot_s = 0.1;
+  const auto m = MakeMotion(o, 0, 1);
+  EXPECT_GT(m->duration(), 70);  // the file spans 72.7 s
+  TrajectoryReadOptions ro;
+  ro.require_monotonic = false;  // the file repeats three stamps
+  const Trajectory gt = ReadTrajectory(o.replay_file, ro);
+  double sum = 0, worst = 0;
+  int n = 0;
+  for (size_t i = 0; i < gt.poses.size(); i += 20) {
+    const TrajectoryPose& p = gt.poses[i];
+    const double t = static_cast<double>(p.t_ns - gt.start_ns()) * 1e-9;
+    if (t > m->duration()) break;
+    const MotionState s = m->At(t);
+    EXPECT_DOUBLE_EQ(s.world_from_body.translation().z(), 0.3);
+    const Eigen::Vector3d vb = s.world_from_body.rotation().inverse() * s.velocity_world;
+    EXPECT_NEAR(vb.y(), 0, 1e-9);  // non-holonomic
+    const double d = (s.world_from_body.translation() - p.world_from_body.translation()).head<2>().norm();
+    sum += d * d;
+    worst = std::max(worst, d);
+    ++n;
+  }
+  std::printf("ground replay of pioneer_360: %d poses, path error rms %.3f m, max %.3f m\n", n, std::sqrt(sum / n),
+              worst);
+  EXPECT_LT(std::sqrt(sum / n), 0.07);  // measured 0.048 m
+  EXPECT_LT(worst, 0.15);               // measured 0.089 m
+  // A forward axis that points at the floor is one clear error.
+  o.replay_forward_axis = "x";  // the Kinect's x axis is horizontal too: accepted
+  EXPECT_NO_THROW(MakeMotion(o, 5, 1));
+  o.replay_forward_axis = "y";
+  EXPECT_THROW(MakeMotion(o, 5, 1), InputError);
 }
 
 }  // namespace

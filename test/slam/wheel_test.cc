@@ -156,7 +156,11 @@ TEST_F(SimulatedCorridor, BlackoutIsCarriedByTheWheelsThenVisionReattaches) {
 
 TEST_F(SimulatedCorridor, MonocularScaleIsMetricFromTheWheels) {
   const SlamRunResult r = Track(Run(), "wheel-mono");
-  ASSERT_GT(r.tracked, 60);
+  // The robot stands still for 1 s, so the map starts later; the frames before it get
+  // the wheels' pose: every frame has one.
+  EXPECT_EQ(r.lost, 0);
+  EXPECT_EQ(r.tracked, static_cast<int64_t>(r.frames.size()));
+
   // SE(3) alignment, no scale: the wheels give the map its metres.
   const double ate = Ate(GroundTruth(), r);
   EvalOptions eo;
@@ -167,6 +171,31 @@ TEST_F(SimulatedCorridor, MonocularScaleIsMetricFromTheWheels) {
   EXPECT_LT(ate, 0.02);  // measured 0.0084
   EXPECT_NEAR(sim3.scale, 1.0, 0.02);  // measured 1.0069
   EXPECT_TRUE(Logged(r, "metric scale from the wheels"));
+}
+
+// A long still start (4.5 s, more than mono.max_reference_age frames): the monocular
+// map starts once the robot drives, and the frames before it get the wheels' pose.
+TEST(WheelMono, FramesBeforeTheMapArePosedByTheWheels) {
+  test::TempDir tmp;
+  sim::ScenarioOptions o = sim::LoadScenario(SourceDir() / "configs/sim/corridor_robot.yaml");
+  o.trajectory.drive = {0, 0, 4.5, 0.5, 0, 3, 0.3, 20, 2.5};  // still, ahead, a curve
+  o.duration_s = 10;
+  o.camera.rate_hz = 10;
+  sim::Simulate(o, tmp.path() / "run");
+  const auto ds = OpenDataset(tmp.path() / "run");
+  const SlamRunResult r = RunSlam(*ds, SlamRunOptions::ForSystem(ResolveSystem(*ds, "wheel-mono"), true));
+  EXPECT_EQ(r.lost, 0);
+  EXPECT_EQ(r.tracked, static_cast<int64_t>(r.frames.size()));
+  EXPECT_TRUE(Logged(r, "frames before the map initialisation posed by the wheels"));
+  ASSERT_FALSE(r.frames.empty());
+  EXPECT_TRUE(r.frames.front().wheel_only);
+  TrajectoryReadOptions ro;
+  ro.format = TrajectoryFormat::kEuroc;
+  const Trajectory gt = ReadTrajectory(tmp.path() / "run/mav0/state_groundtruth_estimate0/data.csv", ro);
+  const double ate = Ate(gt, r);
+  std::printf("wheel-mono after a 4.5 s still start: %lld of %zu frames, ATE %.4f m (SE3)\n",
+              static_cast<long long>(r.tracked), r.frames.size(), ate);
+  EXPECT_LT(ate, 0.03);
 }
 
 TEST_F(SimulatedCorridor, MissingWheelStreamRunsVisualOnly) {
