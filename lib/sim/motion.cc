@@ -68,6 +68,25 @@ double Unwrap(double prev, double angle) {
   return angle;
 }
 
+// The poses of a replay file in its window (from replay_start_s, up to duration_s + 1 s
+// when duration_s > 0), each with its time since the window's start [s].
+struct ReplayWindow {
+  std::vector<double> t;
+  std::vector<TrajectoryPose> poses;
+};
+ReplayWindow ReadReplayWindow(const TrajectoryOptions& o, double duration_s, const TrajectoryReadOptions& ro) {
+  const Trajectory traj = ReadTrajectory(o.replay_file, ro);
+  const TimeNs t0 = traj.start_ns() + static_cast<TimeNs>(o.replay_start_s * 1e9);
+  ReplayWindow w;
+  for (const TrajectoryPose& pose : traj.poses) {
+    const double ts = static_cast<double>(pose.t_ns - t0) * 1e-9;
+    if (ts < 0 || (duration_s > 0 && ts > duration_s + 1.0)) continue;
+    w.t.push_back(ts);
+    w.poses.push_back(pose);
+  }
+  return w;
+}
+
 }  // namespace
 
 UniformBSpline::UniformBSpline(std::vector<Eigen::VectorXd> control, double dt)
@@ -266,19 +285,17 @@ std::unique_ptr<Motion> MakeMotion(const TrajectoryOptions& o, double duration_s
     // least-squares fit averages them.
     TrajectoryReadOptions ro;
     ro.require_monotonic = false;
-    const Trajectory traj = ReadTrajectory(o.replay_file, ro);
-    const TimeNs t0 = traj.start_ns() + static_cast<TimeNs>(o.replay_start_s * 1e9);
-    std::vector<double> t, xs, ys, psi;
+    const ReplayWindow window = ReadReplayWindow(o, duration_s, ro);
+    const std::vector<double>& t = window.t;
+    std::vector<double> xs, ys, psi;
     double prev = 0;
-    for (const TrajectoryPose& pose : traj.poses) {
-      const double ts = static_cast<double>(pose.t_ns - t0) * 1e-9;
-      if (ts < 0 || (duration_s > 0 && ts > duration_s + 1.0)) continue;
+    for (const TrajectoryPose& pose : window.poses) {
       const Eigen::Vector3d f =
           pose.world_from_body.rotation().matrix().col(o.replay_forward_axis == "z" ? 2 : 0);
       if (std::hypot(f.x(), f.y()) < 0.1)
         throw InputError(o.replay_file, 0, "ground_replay: the forward axis points at the floor or ceiling");
-      prev = t.empty() ? std::atan2(f.y(), f.x()) : Unwrap(prev, std::atan2(f.y(), f.x()));
-      t.push_back(ts);
+      const double heading = std::atan2(f.y(), f.x());
+      prev = psi.empty() ? heading : Unwrap(prev, heading);
       xs.push_back(pose.world_from_body.translation().x() + o.replay_offset[0]);
       ys.push_back(pose.world_from_body.translation().y() + o.replay_offset[1]);
       psi.push_back(prev);
@@ -310,15 +327,11 @@ std::unique_ptr<Motion> MakeMotion(const TrajectoryOptions& o, double duration_s
                                             Eigen::Vector3d(first[0], first[1], o.start[2]), first[2]);
   }
   if (o.profile == "replay") {
-    const Trajectory traj = ReadTrajectory(o.replay_file);
-    const TimeNs t0 = traj.start_ns() + static_cast<TimeNs>(o.replay_start_s * 1e9);
-    std::vector<double> t;
+    const ReplayWindow window = ReadReplayWindow(o, duration_s, TrajectoryReadOptions{});
+    const std::vector<double>& t = window.t;
     std::vector<Eigen::Vector3d> p;
     std::vector<Eigen::Matrix3d> r;
-    for (const TrajectoryPose& pose : traj.poses) {
-      const double ts = static_cast<double>(pose.t_ns - t0) * 1e-9;
-      if (ts < 0 || (duration_s > 0 && ts > duration_s + 1.0)) continue;
-      t.push_back(ts);
+    for (const TrajectoryPose& pose : window.poses) {
       p.push_back(pose.world_from_body.translation());
       r.push_back(pose.world_from_body.rotation().matrix());
     }

@@ -1252,7 +1252,8 @@ struct KeyframeTracker::Impl {
 
   // The frames between the monocular reference frame and the one that started the map
   // (matched then, without a map): each is solved against the new map from the pose
-  // interpolated between the two keyframes, and kept if it has min_inliers inliers.
+  // interpolated between the two keyframes, and kept if it has min_inliers inliers
+  // (appended to `records`: the caller sorts them).
   void LocalisePending(int64_t kf0, const Frame& f0, const Frame& f1) {
     std::vector<int64_t> ids;
     for (const auto& [id, lm] : map.landmarks) ids.push_back(id);
@@ -1267,14 +1268,13 @@ struct KeyframeTracker::Impl {
       records.push_back({p.t_ns, p.index, kf0, p.T_wc, false, {}});
     }
     init_pending.clear();
-    std::stable_sort(records.begin(), records.end(),
-                     [](const FrameRecord& a, const FrameRecord& b) { return a.index < b.index; });
   }
 
   // Visual-wheel mono: the frames before the map started that vision could not pose (a
   // robot standing or turning in place gives no parallax) get the wheels' pose relative
   // to the reference keyframe kf0 (metric: the map's scale is the wheels'), so that a
-  // wheel-mono run has a pose for every frame with wheel data.
+  // wheel-mono run has a pose for every frame with wheel data (appended to `records`:
+  // the caller sorts them).
   void PoseByWheelsBeforeInitialisation(int64_t kf0, const Frame& f0, const Frame& f1) {
     std::set<int64_t> posed;
     for (const FrameRecord& r : records) posed.insert(r.index);
@@ -1290,8 +1290,6 @@ struct KeyframeTracker::Impl {
       ++wheel_stats.wheel_only_frames;
     }
     pre_init_frames.clear();
-    std::stable_sort(records.begin(), records.end(),
-                     [](const FrameRecord& a, const FrameRecord& b) { return a.index < b.index; });
   }
 
   // Monocular map initialisation (ORB-SLAM's Initializer): keep a reference frame,
@@ -1408,6 +1406,9 @@ struct KeyframeTracker::Impl {
     state = TrackState::kTracking;
     LocalisePending(kf0, f0, f);
     if (wheel_scale) PoseByWheelsBeforeInitialisation(kf0, f0, f);
+    // The records of both, added after the two keyframes', in frame order.
+    std::stable_sort(records.begin(), records.end(),
+                     [](const FrameRecord& a, const FrameRecord& b) { return a.index < b.index; });
     init_reference.reset();
     res->features_with_depth = tracked;
     res->new_points = static_cast<int>(map.landmarks.size());
