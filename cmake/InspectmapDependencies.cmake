@@ -13,6 +13,10 @@ find_package(fmt REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(TBB REQUIRED)
+# libdeflate (Debian's libdeflate-dev, which libtiff-dev already depends on) inflates
+# PNG image data for lib/io/png_decode.cc; it ships no CMake config.
+find_path(LIBDEFLATE_INCLUDE_DIR libdeflate.h REQUIRED)
+find_library(LIBDEFLATE_LIBRARY deflate REQUIRED)
 find_package(Threads REQUIRED)
 find_package(octomap REQUIRED)
 list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)

@@ -21,6 +21,7 @@ packages=(
   libeigen3-dev libopencv-dev libopencv-contrib-dev libceres-dev libpcl-dev
   liboctomap-dev libgeographiclib-dev libyaml-cpp-dev libgtest-dev libgmock-dev
   libbenchmark-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libtbb-dev
+  libdeflate-dev
   colmap python3-numpy python3-matplotlib
 )
 

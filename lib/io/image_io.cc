@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <opencv2/imgcodecs.hpp>
 #include <vector>
 
+#include "io/png_decode.h"
 #include "util/error.h"
 
 namespace inspectmap {
@@ -64,6 +66,12 @@ cv::Mat LoadImage(const std::filesystem::path& path, ImageLoadMode mode) {
   const int flags = mode == ImageLoadMode::kGray    ? cv::IMREAD_GRAYSCALE
                     : mode == ImageLoadMode::kColor ? cv::IMREAD_COLOR
                                                     : cv::IMREAD_UNCHANGED;
+  if (IsPng(bytes)) {
+    const PngTarget target = mode == ImageLoadMode::kGray    ? PngTarget::kGray
+                             : mode == ImageLoadMode::kColor ? PngTarget::kColor
+                                                             : PngTarget::kUnchanged;
+    if (std::optional<cv::Mat> fast = DecodePngFast(bytes, target)) return std::move(*fast);
+  }
   cv::Mat image;
   try {
     image = cv::imdecode(bytes, flags);

@@ -6,3 +6,6 @@ inspectmap_test(io image_bad_input SOURCES image_bad_input_test.cc
                 DEPS inspectmap::io inspectmap::slam inspectmap::baselines opencv_imgcodecs opencv_core)
 # Bad trajectory files: NaN/Inf, unsorted/duplicate stamps, empty files, bad quaternions.
 inspectmap_test(io trajectory_bad_input SOURCES trajectory_bad_input_test.cc DEPS inspectmap::io)
+# The fast PNG path against cv::imdecode: every layout and filter type, declined and
+# damaged files, real TUM and EuRoC images.
+inspectmap_test(io png_decode SOURCES png_decode_test.cc DEPS inspectmap::io opencv_imgcodecs opencv_core z)
