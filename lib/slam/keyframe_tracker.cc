@@ -104,6 +104,23 @@ struct Frame {
   }
 };
 
+// An observation of a fixed world point as a function of the pose alone: the motion-only
+// solves then hold one parameter block instead of one per point (the same residual and
+// pose Jacobian; Ceres passes no point Jacobian for a constant block either).
+class PoseOnlyResidual final : public ceres::SizedCostFunction<3, 7> {
+ public:
+  PoseOnlyResidual(const ObservationResidual* full, const double* p_w) : full_(full), p_w_(p_w) {}
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    const double* both[] = {parameters[0], p_w_};
+    double* jac[] = {jacobians ? jacobians[0] : nullptr, nullptr};
+    return full_->Evaluate(both, residuals, jacobians ? jac : nullptr);
+  }
+
+ private:
+  const ObservationResidual* full_;
+  const double* p_w_;
+};
+
 struct PoseObservation {
   Eigen::Vector2d uv;
   float depth = 0;
@@ -428,21 +445,27 @@ struct KeyframeTracker::Impl {
         if (!(*outlier)[k] && !residuals[k]->Evaluate(params, r0.data(), nullptr)) (*outlier)[k] = 1;
       }
     }
+    std::vector<std::unique_ptr<PoseOnlyResidual>> pose_only;
+    pose_only.reserve(obs.size());
+    for (size_t k = 0; k < obs.size(); ++k)
+      pose_only.push_back(std::make_unique<PoseOnlyResidual>(residuals[k].get(), pts[k].data()));
+    ceres::HuberLoss huber_depth(std::sqrt(kChi2Depth)), huber_mono(std::sqrt(kChi2Mono)),
+        huber_wheel(std::sqrt(options.wheel.slip_chi2));
     for (int round = 0; round < rounds; ++round) {
       ceres::Problem::Options po;
       po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
       po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+      po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
       po.enable_fast_removal = false;
+      po.disable_all_safety_checks = true;
       ceres::Problem problem(po);
       problem.AddParameterBlock(pose.data(), 7, &manifold);
       int used = 0;
       for (size_t k = 0; k < obs.size(); ++k) {
         if ((*outlier)[k]) continue;
         ceres::LossFunction* loss =
-            round + 1 < rounds ? new ceres::HuberLoss(std::sqrt(obs[k].depth > 0 ? kChi2Depth : kChi2Mono))
-                               : nullptr;
-        problem.AddResidualBlock(residuals[k].get(), loss, pose.data(), pts[k].data());
-        problem.SetParameterBlockConstant(pts[k].data());
+            round + 1 < rounds ? (obs[k].depth > 0 ? &huber_depth : &huber_mono) : nullptr;
+        problem.AddResidualBlock(pose_only[k].get(), loss, pose.data());
         ++used;
       }
       if (used < 3) break;
@@ -457,7 +480,7 @@ struct KeyframeTracker::Impl {
         problem.SetParameterBlockConstant(previous.data());
         problem.AddParameterBlock(calib.data(), 3);
         problem.SetParameterBlockConstant(calib.data());
-        problem.AddResidualBlock(wheel_cost.get(), new ceres::HuberLoss(std::sqrt(options.wheel.slip_chi2)),
+        problem.AddResidualBlock(wheel_cost.get(), &huber_wheel,
                                  previous.data(), pose.data(), calib.data());
       }
       ceres::Solver::Options so;
