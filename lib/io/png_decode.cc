@@ -2,6 +2,9 @@
 
 #include <libdeflate.h>
 
+#include <algorithm>
+#include <opencv2/imgproc.hpp>
+
 #include <cstdlib>
 #include <cstring>
 #include <memory>
@@ -25,36 +28,61 @@ libdeflate_decompressor* ThreadDecompressor() {
   return d.get();
 }
 
-inline uchar Paeth(int a, int b, int c) {
+inline int Paeth(int a, int b, int c) {
+  // Branch-free form of the PNG predictor (a if pa <= pb, pc; else b if pb <= pc; else c).
   const int pa = std::abs(b - c), pb = std::abs(a - c), pc = std::abs(a + b - 2 * c);
-  if (pa <= pb && pa <= pc) return static_cast<uchar>(a);
-  return static_cast<uchar>(pb <= pc ? b : c);
+  const int ab = pb < pa ? b : a;
+  return pc < std::min(pa, pb) ? c : ab;
 }
 
 // Undoes one row's filter in place; `prev` is the previous unfiltered row (zeros for the
-// first). Returns false for an unknown filter type.
-bool Unfilter(int type, uchar* row, const uchar* prev, size_t n, int bpp) {
+// first), `n` a multiple of BPP. The left neighbours stay in registers: a loop that reads
+// back the byte it stored BPP bytes earlier stalls on every pixel. Returns false for an
+// unknown filter type.
+template <int BPP>
+bool Unfilter(int type, uchar* row, const uchar* prev, size_t n) {
+  int a[BPP] = {}, c[BPP] = {};
   switch (type) {
     case 0:
       return true;
     case 1:
-      for (size_t i = bpp; i < n; ++i) row[i] = static_cast<uchar>(row[i] + row[i - bpp]);
+      for (size_t i = 0; i < n; i += BPP)
+#pragma GCC unroll 4
+        for (int k = 0; k < BPP; ++k) row[i + k] = static_cast<uchar>(a[k] = (row[i + k] + a[k]) & 0xFF);
       return true;
     case 2:
       for (size_t i = 0; i < n; ++i) row[i] = static_cast<uchar>(row[i] + prev[i]);
       return true;
     case 3:
-      for (int i = 0; i < bpp; ++i) row[i] = static_cast<uchar>(row[i] + (prev[i] >> 1));
-      for (size_t i = bpp; i < n; ++i)
-        row[i] = static_cast<uchar>(row[i] + ((int{row[i - bpp]} + int{prev[i]}) >> 1));
+      for (size_t i = 0; i < n; i += BPP)
+#pragma GCC unroll 4
+        for (int k = 0; k < BPP; ++k)
+          row[i + k] = static_cast<uchar>(a[k] = (row[i + k] + ((a[k] + prev[i + k]) >> 1)) & 0xFF);
       return true;
     case 4:
-      for (int i = 0; i < bpp; ++i) row[i] = static_cast<uchar>(row[i] + prev[i]);
-      for (size_t i = bpp; i < n; ++i)
-        row[i] = static_cast<uchar>(row[i] + Paeth(row[i - bpp], prev[i], prev[i - bpp]));
+      for (size_t i = 0; i < n; i += BPP)
+#pragma GCC unroll 4
+        for (int k = 0; k < BPP; ++k) {
+          const int b = prev[i + k];
+          row[i + k] = static_cast<uchar>(a[k] = (row[i + k] + Paeth(a[k], b, c[k])) & 0xFF);
+          c[k] = b;
+        }
       return true;
     default:
       return false;
+  }
+}
+
+bool UnfilterRow(int type, uchar* row, const uchar* prev, size_t n, int bpp) {
+  switch (bpp) {
+    case 1:
+      return Unfilter<1>(type, row, prev, n);
+    case 2:
+      return Unfilter<2>(type, row, prev, n);
+    case 3:
+      return Unfilter<3>(type, row, prev, n);
+    default:
+      return Unfilter<4>(type, row, prev, n);
   }
 }
 
@@ -67,6 +95,7 @@ std::optional<cv::Mat> DecodePngFast(const std::vector<uchar>& bytes, PngTarget 
   uint32_t width = 0, height = 0;
   int bit_depth = 0, colour = -1;
   std::vector<uchar> idat;
+  idat.reserve(bytes.size());
   const size_t size = bytes.size();
   size_t pos = 8;
   bool seen_header = false, seen_end = false;
@@ -114,51 +143,40 @@ std::optional<cv::Mat> DecodePngFast(const std::vector<uchar>& bytes, PngTarget 
   const int bpp = channels * bit_depth / 8;
   const size_t row_bytes = size_t{width} * bpp;
   const size_t stride = row_bytes + 1;
-  std::vector<uchar> raw(stride * height);
+  // Not zero-filled: the inflater writes every byte or the image is declined.
+  std::unique_ptr<uchar[]> raw(new uchar[stride * height]);
   size_t produced = 0;
-  if (libdeflate_zlib_decompress(ThreadDecompressor(), idat.data(), idat.size(), raw.data(), raw.size(),
+  if (libdeflate_zlib_decompress(ThreadDecompressor(), idat.data(), idat.size(), raw.get(), stride * height,
                                  &produced) != LIBDEFLATE_SUCCESS ||
-      produced != raw.size())
+      produced != stride * height)
     return std::nullopt;
   std::vector<uchar> zeros(row_bytes, 0);
   for (uint32_t y = 0; y < height; ++y) {
     uchar* row = &raw[y * stride];
     const uchar* prev = y == 0 ? zeros.data() : row - stride + 1;
-    if (!Unfilter(row[0], row + 1, prev, row_bytes, bpp)) return std::nullopt;
+    if (!UnfilterRow(row[0], row + 1, prev, row_bytes, bpp)) return std::nullopt;
   }
 
+  // The pixels in PNG order (RGB, big-endian samples), a view into the inflated rows.
   const int rows = static_cast<int>(height), cols = static_cast<int>(width);
+  const cv::Mat png(rows, cols, CV_8UC(bpp), raw.get() + 1, stride);
   cv::Mat out;
-  if (channels == 1 && bit_depth == 16) {
+  if (bit_depth == 16) {
     out.create(rows, cols, CV_16UC1);
     for (int y = 0; y < rows; ++y) {
-      const uchar* src = &raw[y * stride + 1];
+      const uchar* src = png.ptr(y);
       uint16_t* dst = out.ptr<uint16_t>(y);
       for (int x = 0; x < cols; ++x) dst[x] = static_cast<uint16_t>((src[2 * x] << 8) | src[2 * x + 1]);
     }
-  } else if (channels == 1 && target != PngTarget::kColor) {
-    out.create(rows, cols, CV_8UC1);
-    for (int y = 0; y < rows; ++y) std::memcpy(out.ptr(y), &raw[y * stride + 1], row_bytes);
-  } else if (channels == 1) {  // grey to BGR
-    out.create(rows, cols, CV_8UC3);
-    for (int y = 0; y < rows; ++y) {
-      const uchar* src = &raw[y * stride + 1];
-      uchar* dst = out.ptr(y);
-      for (int x = 0; x < cols; ++x) dst[3 * x] = dst[3 * x + 1] = dst[3 * x + 2] = src[x];
-    }
+  } else if (channels == 1) {
+    if (target == PngTarget::kColor)
+      cv::cvtColor(png, out, cv::COLOR_GRAY2BGR);
+    else
+      png.copyTo(out);
+  } else if (channels == 3) {
+    cv::cvtColor(png, out, cv::COLOR_RGB2BGR);
   } else {
-    const int out_channels = channels == 4 && target == PngTarget::kUnchanged ? 4 : 3;
-    out.create(rows, cols, CV_MAKETYPE(CV_8U, out_channels));
-    for (int y = 0; y < rows; ++y) {
-      const uchar* src = &raw[y * stride + 1];
-      uchar* dst = out.ptr(y);
-      for (int x = 0; x < cols; ++x, src += channels, dst += out_channels) {
-        dst[0] = src[2];
-        dst[1] = src[1];
-        dst[2] = src[0];
-        if (out_channels == 4) dst[3] = src[3];
-      }
-    }
+    cv::cvtColor(png, out, target == PngTarget::kUnchanged ? cv::COLOR_RGBA2BGRA : cv::COLOR_RGBA2BGR);
   }
   return out;
 }

@@ -9,3 +9,4 @@ inspectmap_test(io trajectory_bad_input SOURCES trajectory_bad_input_test.cc DEP
 # The fast PNG path against cv::imdecode: every layout and filter type, declined and
 # damaged files, real TUM and EuRoC images.
 inspectmap_test(io png_decode SOURCES png_decode_test.cc DEPS inspectmap::io opencv_imgcodecs opencv_core z)
+inspectmap_benchmark(io png_decode SOURCES png_decode_benchmark.cc DEPS inspectmap::io opencv_imgcodecs opencv_core)
