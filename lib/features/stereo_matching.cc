@@ -8,6 +8,7 @@
 #include <limits>
 #include <opencv2/core/hal/intrin.hpp>
 
+#include "util/bit_count.h"
 #include "util/error.h"
 
 namespace inspectmap {
@@ -38,27 +39,7 @@ namespace {
 constexpr int kMaxOctave = 63;
 constexpr float kMinStoredDisparity = 0.01f;  // [px], as ORB-SLAM
 
-// Bit count by halving sums (the build targets baseline x86-64, without the popcnt
-// instruction, where std::popcount becomes a library call).
-inline int BitCount(uint64_t x) {
-  x = x - ((x >> 1) & 0x5555555555555555ull);
-  x = (x & 0x3333333333333333ull) + ((x >> 2) & 0x3333333333333333ull);
-  x = (x + (x >> 4)) & 0x0f0f0f0f0f0f0f0full;
-  return static_cast<int>((x * 0x0101010101010101ull) >> 56);
-}
-
-int HammingDistance(const uchar* a, const uchar* b, int bytes) {
-  int d = 0;
-  int k = 0;
-  for (; k + 8 <= bytes; k += 8) {
-    uint64_t x, y;
-    std::memcpy(&x, a + k, 8);
-    std::memcpy(&y, b + k, 8);
-    d += BitCount(x ^ y);
-  }
-  for (; k < bytes; ++k) d += BitCount(static_cast<uint64_t>(a[k] ^ b[k]));
-  return d;
-}
+int HammingDistance(const uchar* a, const uchar* b, int bytes) { return HammingBytes(a, b, bytes); }
 
 // The right keypoints listed under every row of their band, one list per (row,
 // octave), each sorted by u (compressed: list (row, o) holds the entries

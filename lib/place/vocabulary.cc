@@ -9,21 +9,13 @@
 #include <random>
 
 #include "util/atomic_file.h"
+#include "util/bit_count.h"
 #include "util/binary_io.h"
 #include "util/error.h"
 
 namespace inspectmap::place {
 
-int Hamming(const Descriptor& a, const Descriptor& b) {
-  int d = 0;
-  for (int i = 0; i < 32; i += 8) {
-    uint64_t x, y;
-    std::memcpy(&x, a.data() + i, 8);
-    std::memcpy(&y, b.data() + i, 8);
-    d += __builtin_popcountll(x ^ y);
-  }
-  return d;
-}
+int Hamming(const Descriptor& a, const Descriptor& b) { return Hamming256(a.data(), b.data()); }
 
 void VocabularyOptions::Check() const {
   CheckOption(branching >= 2 && branching <= 64, "branching", "must be in 2..64");

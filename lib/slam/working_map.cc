@@ -62,23 +62,33 @@ void WorkingMap::UpdateCovisibility(int64_t kf_id) {
   auto it = keyframes.find(kf_id);
   if (it == keyframes.end()) return;
   Keyframe& kf = it->second;
-  std::map<int64_t, int> counts;
+  // The other keyframes of every landmark, counted by sorting (a std::map of counts
+  // cost more than the landmark look-ups).
+  std::vector<int64_t> others;
+  others.reserve(kf.point_ids.size() * 4);
   for (int64_t lm_id : kf.point_ids) {
     if (lm_id < 0) continue;
     auto lm = landmarks.find(lm_id);
     if (lm == landmarks.end()) continue;
     for (const auto& [other, kp] : lm->second.observations)
-      if (other != kf_id) ++counts[other];
+      if (other != kf_id) others.push_back(other);
   }
+  std::sort(others.begin(), others.end());
   for (auto& [other, n] : kf.covisible) {
     auto o = keyframes.find(other);
     if (o != keyframes.end()) o->second.covisible.erase(kf_id);
   }
   kf.covisible.clear();
-  for (const auto& [other, n] : counts) {
-    if (n < 5) continue;  // ORB-SLAM's covisibility threshold (15) suits 2000-point frames
-    kf.covisible[other] = n;
-    keyframes[other].covisible[kf_id] = n;
+  for (size_t i = 0; i < others.size();) {
+    size_t j = i;
+    while (j < others.size() && others[j] == others[i]) ++j;
+    const int n = static_cast<int>(j - i);
+    // ORB-SLAM's covisibility threshold (15) suits 2000-point frames.
+    if (n >= 5) {
+      kf.covisible.emplace_hint(kf.covisible.end(), others[i], n);
+      keyframes[others[i]].covisible[kf_id] = n;
+    }
+    i = j;
   }
 }
 

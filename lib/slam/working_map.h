@@ -20,21 +20,13 @@
 #include "geometry/se3.h"
 #include "inertial/wheel_preintegration.h"
 #include "map/map.h"
+#include "util/bit_count.h"
 #include "util/time.h"
 
 namespace inspectmap::slam {
 
 // 256-bit ORB descriptor distance.
-inline int Hamming(const uint8_t* a, const uint8_t* b) {
-  int d = 0;
-  for (int i = 0; i < 32; i += 8) {
-    uint64_t x, y;
-    std::memcpy(&x, a + i, 8);
-    std::memcpy(&y, b + i, 8);
-    d += __builtin_popcountll(x ^ y);
-  }
-  return d;
-}
+inline int Hamming(const uint8_t* a, const uint8_t* b) { return Hamming256(a, b); }
 
 // Keypoint indices bucketed in 16 px cells for window queries (f(i) for each index
 // in the cells the window touches; the caller checks the radius).
