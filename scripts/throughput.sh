@@ -64,6 +64,31 @@ sim vicon60 configs/sim/vicon_room_replay.yaml 60
 sim corridor configs/sim/corridor_robot.yaml 212 --set camera.stereo=true
 
 tum="$data/tum/rgbd_dataset_freiburg1_xyz"
+# A full-length real RGB-D run: the 37 real fr1/xyz frames played forwards and back
+# (ping-pong) to 800 frames at 30 Hz, as long as the whole fr1/xyz recording (26.7 s).
+# The images are the real PNGs (symbolic links); only the stamps are new.
+pingpong="$work/tum_xyz_pingpong"
+rm -rf "$pingpong" && mkdir -p "$pingpong"
+ln -s "$tum/rgb" "$pingpong/rgb" && ln -s "$tum/depth" "$pingpong/depth"
+/usr/bin/python3 - "$tum" "$pingpong" <<'PY'
+import sys
+src, dst = sys.argv[1], sys.argv[2]
+def rows(name):
+    return [l.split() for l in open(f"{src}/{name}") if l.strip() and not l.startswith("#")]
+rgb, depth = rows("rgb.txt"), rows("depth.txt")
+order = []
+while len(order) < 800:
+    order += list(range(len(rgb))) + list(range(len(rgb) - 2, 0, -1))
+t0 = float(rgb[0][0])
+with open(f"{dst}/rgb.txt", "w") as fr, open(f"{dst}/depth.txt", "w") as fd:
+    fr.write("# fr1/xyz slice played forwards and back\n")
+    fd.write("# fr1/xyz slice played forwards and back\n")
+    for k, i in enumerate(order[:800]):
+        t = t0 + k / 30.0
+        j = min(range(len(depth)), key=lambda j: abs(float(depth[j][0]) - float(rgb[i][0])))
+        fr.write(f"{t:.6f} {rgb[i][1]}\n")
+        fd.write(f"{t - 0.005:.6f} {depth[j][1]}\n")
+PY
 desk="$data/tum/rgbd_dataset_freiburg1_desk"
 euroc="$data/euroc/V1_01_easy_first95"
 kitti="$data/kitti/07_first160"
@@ -74,6 +99,8 @@ track() {  # track LABEL DATASET OUT [args...]
 }
 track "track rgbd: TUM fr1/xyz (real)" "$tum" "$work/t_tum_xyz" track --dataset "$tum"
 track "track rgbd: TUM fr1/desk (real)" "$desk" "$work/t_tum_desk" track --dataset "$desk"
+track "track rgbd: TUM fr1/xyz real images, 800 frames ping-pong" "$pingpong" "$work/t_tum_pingpong" track \
+      --dataset "$pingpong" --tum-preset fr1
 track "track stereo: EuRoC V1_01 first 95 (real)" "$euroc" "$work/t_euroc_stereo" track --dataset "$euroc" --system stereo
 track "track vio: EuRoC V1_01 first 95 (real)" "$euroc" "$work/t_euroc_vio" track --dataset "$euroc" --system vio
 track "track mono: KITTI 07 first 160 (real)" "$kitti" "$work/t_kitti_mono" track --dataset "$kitti" --system mono

@@ -35,21 +35,23 @@ class GammaLut {
                      static_cast<float>(sigma[i]), static_cast<float>(sigma[i + 1] - sigma[i])};
     entries_[kSize + 1] = entries_[kSize];
   }
-  // DN of linear value x, and its noise std.
-  float Map(float x, float* sigma) const {
-    const float s = std::clamp(x, 0.0f, 2.0f) * (kSize / 2.0f);
-    const int i = std::min(static_cast<int>(s), kSize);
-    const float f = s - static_cast<float>(i);
-    const Entry& e = entries_[i];
-    *sigma = e.sigma + f * e.dsigma;
-    return e.dn + f * e.ddn;
-  }
-
- private:
-  static constexpr int kSize = 4096;
   struct Entry {
     float dn, ddn, sigma, dsigma;  // value and step to the next entry
   };
+  // DN of linear value x, and its noise std, from the table `entries` (data()).
+  static float Map(const Entry* entries, float x, float* sigma) {
+    const float s = std::clamp(x, 0.0f, 2.0f) * (kSize / 2.0f);
+    const int i = std::min(static_cast<int>(s), kSize);
+    const float f = s - static_cast<float>(i);
+    const Entry& e = entries[i];
+    *sigma = e.sigma + f * e.dsigma;
+    return e.dn + f * e.ddn;
+  }
+  float Map(float x, float* sigma) const { return Map(entries_.data(), x, sigma); }
+  const Entry* data() const { return entries_.data(); }
+
+ private:
+  static constexpr int kSize = 4096;
   std::vector<Entry> entries_;
 };
 
@@ -310,16 +312,28 @@ void RenderFrame(const World& world, const CameraRays& rays,
   const uint64_t noise_base = Mix64(noise_key ^ 0x6E6F697365ull);  // "noise"
   const NormalQuantiles& normals = Quantiles();
   const float gain_f = static_cast<float>(gain * o.brightness);
-  auto finish_pixel = [&](size_t pix, const Eigen::Vector3f& sum, float weight) {
-    const float scale = gain_f * rays.vignette[pix] * weight;
+  // (Everything it reads is copied to locals: the byte stores to the image may alias
+  // any memory, so captured references were re-read after every store.)
+  const float* const vignette = rays.vignette.data();
+  const GammaLut::Entry* const gamma_entries = gamma_lut.data();
+  uint8_t* const image_rgb = out->rgb.data();
+  const bool pixel_noise = noise;
+  auto finish_pixel = [normals_ptr = &normals, vignette, gamma_entries, image_rgb, pixel_noise, gain_f,
+                       noise_base](size_t pix, const Eigen::Vector3f& sum, float weight) {
+    const float scale = gain_f * vignette[pix] * weight;
     const uint64_t h = Mix64(noise_base + 0x9E3779B97F4A7C15ull * pix);
+    uint8_t dn8[3];
     for (int c = 0; c < 3; ++c) {
       float sigma;
-      float dn = gamma_lut.Map(sum[c] * scale, &sigma);
-      if (noise) dn += sigma * normals(h >> (NormalQuantiles::kBits * c));
+      float dn = GammaLut::Map(gamma_entries, sum[c] * scale, &sigma);
+      if (pixel_noise) dn += sigma * (*normals_ptr)(h >> (NormalQuantiles::kBits * c));
       // Round half away from zero (as lround) after clamping to [0, 255].
-      out->rgb[3 * pix + c] = static_cast<uint8_t>(std::clamp(dn, 0.0f, 255.0f) + 0.5f);
+      dn8[c] = static_cast<uint8_t>(std::clamp(dn, 0.0f, 255.0f) + 0.5f);
     }
+    uint8_t* p = image_rgb + 3 * pix;
+    p[0] = dn8[0];
+    p[1] = dn8[1];
+    p[2] = dn8[2];
   };
 
   // Quincunx: the pixel corners, shared by four pixels, traced once per pose (each
