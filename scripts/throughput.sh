@@ -67,7 +67,7 @@ tum="$data/tum/rgbd_dataset_freiburg1_xyz"
 # A full-length real RGB-D run: the 37 real fr1/xyz frames played forwards and back
 # (ping-pong) to 800 frames at 30 Hz, as long as the whole fr1/xyz recording (26.7 s).
 # The images are the real PNGs (symbolic links); only the stamps are new.
-pingpong="$work/tum_xyz_pingpong"
+pingpong="$work/rgbd_dataset_freiburg1_xyz_pingpong"  # (the name says fr1: inspectmap info)
 rm -rf "$pingpong" && mkdir -p "$pingpong"
 ln -s "$tum/rgb" "$pingpong/rgb" && ln -s "$tum/depth" "$pingpong/depth"
 /usr/bin/python3 - "$tum" "$pingpong" <<'PY'
