@@ -47,6 +47,8 @@ void RefineOptions::Check() const {
   CheckOption(ba_iterations >= 0, "ba_iterations", "must be >= 0");
   CheckOption(ba_backend == "ceres" || ba_backend == "colmap", "ba_backend", "must be ceres or colmap");
   CheckOption(ba_threads >= 1 && ba_threads <= 64, "ba_threads", "must be in 1..64");
+  CheckOption(slam::ParseBaLinearSolver(ba_solver).has_value(), "ba_solver",
+              "must be auto, dense_schur, sparse_schur or iterative_schur");
   CheckOption(max_error_growth > 0, "max_error_growth", "must be > 0");
 }
 
@@ -381,7 +383,8 @@ RefineResult RefineMap(const Map& map, const RefineOptions& options,
     st.ba_backend = "ceres";
     const slam::ObservationModel model(*w.camera, slam_options, 0.0);
     const slam::LocalBaStats ba =
-        slam::GlobalBundleAdjust(model, slam_options, options.ba_iterations, &w.wm, nullptr, options.ba_threads);
+        slam::GlobalBundleAdjust(model, slam_options, options.ba_iterations, &w.wm, nullptr, options.ba_threads,
+                                 *slam::ParseBaLinearSolver(options.ba_solver));
     st.ba_observations = ba.observations;
     st.ba_removed = ba.removed_observations;
     st.error_after_px = MeanReprojectionError(w);

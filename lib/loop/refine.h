@@ -90,6 +90,10 @@ struct RefineOptions {
   // 0.0287 -> 0.0293 m) while merging and refining the fused points.
   int ba_iterations = 20;
   int ba_threads = 1;               // Ceres threads (1 keeps results bit-identical) [-]
+  // The global BA's linear solver: auto (dense Schur up to 100 keyframes, sparse Schur
+  // beyond, iterative Schur for maps of more than 500 keyframes made dense by their
+  // loops; slam/local_ba.h), dense_schur, sparse_schur or iterative_schur.
+  std::string ba_solver = "auto";
   // "ceres" (slam/local_ba.h) or "colmap" (Debian's `colmap bundle_adjuster` on the map
   // exported as a COLMAP model, loop/colmap_bridge.h; run by `inspectmap refine` after
   // RefineMap, which then leaves the BA to it).
@@ -112,6 +116,8 @@ struct RefineOptions {
     v.Field("ba_iterations", &ba_iterations, "global BA iterations (0: none)");
     v.Field("ba_backend", &ba_backend, "ceres or colmap (colmap bundle_adjuster on the exported model)");
     v.Field("ba_threads", &ba_threads, "Ceres threads of the global BA (1 keeps results bit-identical)");
+    v.Field("ba_solver", &ba_solver,
+            "global BA linear solver: auto, dense_schur, sparse_schur or iterative_schur");
     v.Field("max_error_growth", &max_error_growth, "BA refused if the mean reprojection error grows by more");
     v.Field("loops", &loops, "detect and close loops (false: global BA only)");
     v.Field("ba_without_loops", &ba_without_loops, "run the global BA when no loop was accepted");

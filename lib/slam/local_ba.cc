@@ -95,6 +95,31 @@ class ReprojectionRows final : public ceres::SizedCostFunction<2, 7, 3> {
 
 namespace {
 
+// The automatic choice of the global BA's linear solver: iterative Schur beyond this many
+// keyframes when each shares landmarks with more than this many others on average.
+constexpr size_t kIterativeMinKeyframes = 500;
+constexpr double kIterativeMinCoObserving = 150;
+
+// The mean number of other keyframes a keyframe shares a landmark with, over `obs`
+// (grouped by landmark): the block density of the reduced camera system that the Schur
+// elimination of the landmarks leaves.
+double MeanCoObservingKeyframes(const std::vector<Obs>& obs, size_t keyframes) {
+  std::vector<uint64_t> pairs;
+  for (size_t a = 0; a < obs.size();) {
+    size_t b = a;
+    while (b < obs.size() && obs[b].lm == obs[a].lm) ++b;
+    for (size_t i = a; i < b; ++i)
+      for (size_t j = i + 1; j < b; ++j) {
+        const auto lo = static_cast<uint64_t>(std::min(obs[i].kf, obs[j].kf));
+        const auto hi = static_cast<uint64_t>(std::max(obs[i].kf, obs[j].kf));
+        pairs.push_back(lo << 32 | (hi & 0xFFFFFFFFull));
+      }
+    a = b;
+  }
+  std::sort(pairs.begin(), pairs.end());
+  const size_t unique = static_cast<size_t>(std::unique(pairs.begin(), pairs.end()) - pairs.begin());
+  return keyframes == 0 ? 0.0 : 2.0 * static_cast<double>(unique) / static_cast<double>(keyframes);
+}
 // The bundle adjustment of keyframes `local` (free unless in `fixed`) with every landmark
 // they observe; `fixed` keyframes anchor it. `fixed` is completed by the keyframes that
 // observe those landmarks (the most sharing first, up to ba_fixed_keyframes) unless
@@ -102,7 +127,7 @@ namespace {
 LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
                     const std::vector<int64_t>& local, std::set<int64_t> fixed_in, bool complete_fixed,
                     int iterations, WorkingMap* map, const WheelBaTerms* wheel, bool global = false,
-                    int threads = 1) {
+                    int threads = 1, BaLinearSolver solver = BaLinearSolver::kAuto) {
   LocalBaStats stats;
   const MappingOptions& mo = options.mapping;
   const std::set<int64_t> local_set(local.begin(), local.end());
@@ -281,7 +306,39 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
     if (n == 0) return;
     ceres::Problem& problem = *problem_ptr;
     ceres::Solver::Options so;
-    so.linear_solver_type = global && poses.size() > 100 ? ceres::SPARSE_SCHUR : ceres::DENSE_SCHUR;
+    // Iterative Schur: conjugate gradients with the Schur-Jacobi preconditioner, each
+    // step solved to 3 % (Ceres' default of 10 % left the 72-keyframe test room 25 %
+    // further from the truth than the direct solvers after 10 iterations; 3 % and 1 %
+    // match them within 0.1 mm).
+    auto iterative = [&so] {
+      so.linear_solver_type = ceres::ITERATIVE_SCHUR;
+      so.preconditioner_type = ceres::SCHUR_JACOBI;
+      so.eta = 0.03;
+    };
+    switch (solver) {
+      case BaLinearSolver::kAuto:
+        // Iterative where a large map's loops make the reduced camera system dense
+        // (bench_loop_refine, the synthetic 1000-keyframe room, 20 iterations,
+        // docs/loop.md): with its 670 loops fused each keyframe shares landmarks with 298
+        // others on average and sparse Schur takes 62-63 s against 15 s; without them
+        // (63 others, as the real maps: 84 on the 522-keyframe corridor stereo map) sparse
+        // Schur is the faster (15 s against 25 s).
+        if (global && poses.size() > kIterativeMinKeyframes &&
+            MeanCoObservingKeyframes(obs, poses.size()) > kIterativeMinCoObserving)
+          iterative();
+        else
+          so.linear_solver_type = global && poses.size() > 100 ? ceres::SPARSE_SCHUR : ceres::DENSE_SCHUR;
+        break;
+      case BaLinearSolver::kDenseSchur:
+        so.linear_solver_type = ceres::DENSE_SCHUR;
+        break;
+      case BaLinearSolver::kSparseSchur:
+        so.linear_solver_type = ceres::SPARSE_SCHUR;
+        break;
+      case BaLinearSolver::kIterativeSchur:
+        iterative();
+        break;
+    }
     so.max_num_iterations = iterations;
     so.num_threads = threads;
     so.logging_type = ceres::SILENT;
@@ -404,12 +461,20 @@ LocalBaStats LocalBundleAdjust(const ObservationModel& model, const SlamOptions&
   return Adjust(model, options, local, fixed, true, options.mapping.ba_iterations, map, wheel);
 }
 
+std::optional<BaLinearSolver> ParseBaLinearSolver(const std::string& name) {
+  if (name == "auto") return BaLinearSolver::kAuto;
+  if (name == "dense_schur") return BaLinearSolver::kDenseSchur;
+  if (name == "sparse_schur") return BaLinearSolver::kSparseSchur;
+  if (name == "iterative_schur") return BaLinearSolver::kIterativeSchur;
+  return std::nullopt;
+}
+
 LocalBaStats GlobalBundleAdjust(const ObservationModel& model, const SlamOptions& options, int iterations,
-                                WorkingMap* map, const WheelBaTerms* wheel, int threads) {
+                                WorkingMap* map, const WheelBaTerms* wheel, int threads, BaLinearSolver solver) {
   if (map->keyframes.size() < 2) return {};
   std::vector<int64_t> all;
   for (const auto& [id, kf] : map->keyframes) all.push_back(id);
-  return Adjust(model, options, all, {all.front()}, false, iterations, map, wheel, true, threads);
+  return Adjust(model, options, all, {all.front()}, false, iterations, map, wheel, true, threads, solver);
 }
 
 }  // namespace inspectmap::slam

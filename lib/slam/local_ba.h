@@ -7,6 +7,8 @@
 // is solved again without them; landmarks left without observations are deleted.
 #pragma once
 
+#include <optional>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -45,12 +47,21 @@ struct WheelBaTerms {
   Eigen::Matrix3d* calibration_covariance = nullptr;
 };
 
+// The linear solver of a global BA's Ceres steps. kAuto: dense Schur up to 100 keyframes,
+// sparse Schur (SuiteSparse) beyond, and iterative Schur for maps of more than 500
+// keyframes whose loops make the reduced camera system dense (each keyframe sharing
+// landmarks with more than 150 others on average). kIterativeSchur: conjugate gradients
+// on the reduced camera system with a Schur-Jacobi preconditioner.
+enum class BaLinearSolver { kAuto, kDenseSchur, kSparseSchur, kIterativeSchur };
+// "auto", "dense_schur", "sparse_schur", "iterative_schur"; nullopt for anything else.
+std::optional<BaLinearSolver> ParseBaLinearSolver(const std::string& name);
+
 // Every keyframe and landmark, the first keyframe fixed (the gauge; a monocular map's
-// scale stays free, as ORB-SLAM's global BA), with the same outlier rule. Dense Schur up
-// to 100 keyframes, sparse Schur (SuiteSparse) beyond; `threads` Ceres threads (more
-// than one may change the last bits of the result).
+// scale stays free, as ORB-SLAM's global BA), with the same outlier rule; `threads` Ceres
+// threads (more than one may change the last bits of the result).
 LocalBaStats GlobalBundleAdjust(const ObservationModel& model, const SlamOptions& options, int iterations,
-                                WorkingMap* map, const WheelBaTerms* wheel = nullptr, int threads = 1);
+                                WorkingMap* map, const WheelBaTerms* wheel = nullptr, int threads = 1,
+                                BaLinearSolver solver = BaLinearSolver::kAuto);
 
 // With `wheel`, the wheel.temporal_keyframes latest keyframes join the covisible ones and
 // the keyframe before them is held fixed.

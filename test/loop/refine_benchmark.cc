@@ -7,6 +7,8 @@
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
+#include <cmath>
+
 #include "loop/merge.h"
 #include "loop/refine.h"
 #include "synthetic_scene.h"
@@ -33,13 +35,16 @@ double PeakRssMb() {
   return static_cast<double>(u.ru_maxrss) / 1024.0;
 }
 
-// The BA alone (no loop search), 20 iterations, with `threads` Ceres threads.
+// The BA alone (no loop search), 20 iterations, with `threads` Ceres threads (first
+// argument) and the linear solver (second: 0 auto = sparse Schur for this loop-free map, 1
+// iterative Schur).
 void BM_GlobalBa(benchmark::State& state) {
   const Scene& sc = LargeScene();
   RefineOptions o;
   o.loops = false;
   o.ba_iterations = 20;
   o.ba_threads = static_cast<int>(state.range(0));
+  o.ba_solver = state.range(1) == 1 ? "iterative_schur" : "auto";
   RefineStats st;
   for (auto _ : state) st = RefineMap(sc.map, o).stats;
   state.counters["keyframes"] = st.keyframes;
@@ -49,23 +54,37 @@ void BM_GlobalBa(benchmark::State& state) {
   state.counters["error_px"] = st.error_after_px;
   state.counters["peak_rss_MB"] = PeakRssMb();
 }
-BENCHMARK(BM_GlobalBa)->Arg(1)->Arg(2)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK(BM_GlobalBa)->ArgsProduct({{1, 2}, {0, 1}})->Unit(benchmark::kSecond)->Iterations(1);
 
 // The whole refine: vocabulary from the run, detection, verification, graph, BA.
+// Argument: the BA linear solver (0 auto = iterative Schur for the looped map, 1 sparse
+// Schur).
 void BM_Refine(benchmark::State& state) {
   const Scene& sc = LargeScene();
   RefineOptions o;
   o.ba_threads = 2;
+  o.ba_solver = state.range(0) == 1 ? "sparse_schur" : "auto";
   RefineStats st;
-  for (auto _ : state) st = RefineMap(sc.map, o).stats;
+  double rmse = 0;
+  for (auto _ : state) {
+    const RefineResult r = RefineMap(sc.map, o);
+    st = r.stats;
+    // Keyframe position error against the exact truth (the first keyframe is the gauge).
+    double s = 0;
+    for (size_t k = 0; k < sc.truth.size(); ++k)
+      s += (r.map.keyframes[k].T_world_cam.translation() - sc.truth[k].translation()).squaredNorm();
+    rmse = std::sqrt(s / static_cast<double>(sc.truth.size()));
+  }
   state.counters["loops"] = st.accepted;
+  state.counters["position_rmse_m"] = rmse;
+  state.counters["error_px"] = st.error_after_px;
   state.counters["vocabulary_s"] = st.ms_vocabulary / 1000.0;
   state.counters["detect_s"] = st.ms_detect / 1000.0;
   state.counters["query_ms"] = st.ms_query_mean;
   state.counters["ba_s"] = st.ms_ba / 1000.0;
   state.counters["peak_rss_MB"] = PeakRssMb();
 }
-BENCHMARK(BM_Refine)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK(BM_Refine)->Arg(0)->Arg(1)->Unit(benchmark::kSecond)->Iterations(1);
 
 // inspectmap merge of two 1000-keyframe runs (issue 19 goal: <= 2 min): the large room
 // and a copy of it moved by a known SE(3) (keyframes, points), merged without BA.

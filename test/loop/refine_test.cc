@@ -7,6 +7,8 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <fstream>
 #include <random>
 
@@ -182,10 +184,37 @@ TEST(Refine, CorrectTrajectoryMovesFramesWithTheirKeyframes) {
   EXPECT_NEAR(c.poses[4].world_from_body.translation().x(), 3, 1e-12);  // after the last: its correction
 }
 
+// Every linear solver of the global BA reaches the same solution on the looped room
+// (iterative Schur is what large maps get by default).
+TEST(Refine, EveryBaSolverReachesTheSameSolution) {
+  const Scene sc = MakeScene(72);
+  std::vector<RefineResult> results;
+  for (const char* solver : {"dense_schur", "sparse_schur", "iterative_schur"}) {
+    RefineOptions o = FastOptions();
+    o.ba_iterations = 10;
+    o.ba_solver = solver;
+    results.push_back(RefineMap(sc.map, o));
+    EXPECT_LT(PositionRmse(results.back().map, sc.truth), 0.1 * PositionRmse(sc.map, sc.truth)) << solver;
+  }
+  for (size_t i = 1; i < results.size(); ++i) {
+    EXPECT_NEAR(results[i].stats.error_after_px, results[0].stats.error_after_px, 1e-4);
+    // (Measured: 0 for sparse Schur, 0.07 mm for iterative Schur, of 4.2 mm.)
+    EXPECT_NEAR(PositionRmse(results[i].map, sc.truth), PositionRmse(results[0].map, sc.truth), 5e-4);
+    double worst = 0;
+    for (size_t k = 0; k < sc.truth.size(); ++k)
+      worst = std::max(worst, (results[i].map.keyframes[k].T_world_cam.translation() -
+                               results[0].map.keyframes[k].T_world_cam.translation()).norm());
+    EXPECT_LT(worst, 2e-3) << "solver " << i;
+  }
+}
+
 TEST(Refine, BadInputIsOneLine) {
   EXPECT_THROW(RefineMap(Map{}, FastOptions()), InputError);
   RefineOptions o = FastOptions();
   o.verify.min_inliers = 2;
+  EXPECT_THROW(o.Check(), InputError);
+  o = FastOptions();
+  o.ba_solver = "cholesky";
   EXPECT_THROW(o.Check(), InputError);
   // A map without descriptors whose images are missing.
   Scene sc = MakeScene(3);
