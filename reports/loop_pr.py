@@ -54,6 +54,11 @@ def main(argv):
         return 2
     pairs = [p for d in args for p in read_scores(d)]
     out = out or args[0]
+    try:
+        os.makedirs(out, exist_ok=True)
+    except OSError as e:
+        print(f"error: {out}: cannot create the output folder: {e.strerror}", file=sys.stderr)
+        return 2
     positives = sum(l for _, l in pairs)
     thresholds = sorted({s for s, _ in pairs}, reverse=True)
     curve = []
