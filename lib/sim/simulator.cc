@@ -183,6 +183,9 @@ void DepthSimOptions::Visit(OptionVisitor& v) {
   v.Field("noise_coefficient", &noise_coefficient, "std = coefficient * z^2 [1/m]");
   v.Field("edge_threshold", &edge_threshold, "hole where a neighbour differs by > threshold * z");
   v.Field("dropout", &dropout, "random missing-pixel fraction");
+  v.Field("time_offset_s", &time_offset_s,
+          "depth captured this long after the colour image (negative: before), stamped at capture [s]");
+  v.Field("stamp_error_s", &stamp_error_s, "added to the depth stamps only (a lying stamp) [s]");
 }
 void DepthSimOptions::Check() const {
   CheckOption(depth_factor > 0 && max_depth_m * depth_factor <= 65535, "depth.depth_factor",
@@ -192,6 +195,10 @@ void DepthSimOptions::Check() const {
   CheckOption(noise_coefficient >= 0 && edge_threshold > 0, "depth.noise_coefficient",
               "must be >= 0 (edge_threshold > 0)");
   CheckOption(dropout >= 0 && dropout < 1, "depth.dropout", "must be in [0, 1)");
+  CheckOption(std::isfinite(time_offset_s) && std::abs(time_offset_s) < 0.5, "depth.time_offset_s",
+              "must be finite, |offset| < 0.5 s");
+  CheckOption(std::isfinite(stamp_error_s) && std::abs(stamp_error_s) < 0.5, "depth.stamp_error_s",
+              "must be finite, |error| < 0.5 s");
 }
 void ImuSimOptions::Visit(OptionVisitor& v) {
   v.Field("enabled", &enabled, "write imu0");
@@ -542,10 +549,23 @@ SimulationReport Simulate(const ScenarioOptions& o, const fs::path& out, const P
         for (const SE3& b : body_samples) cam_samples.push_back(b * rig.cameras[c].body_from_camera);
       }
       const bool depth_here = want_depth && c == 0;
+      // A depth camera capturing at another time than the colour one renders its own view
+      // (from the pose at its capture time; its colour is not used).
+      const TimeNs depth_offset = depth_here ? static_cast<TimeNs>(std::llround(o.depth.time_offset_s * 1e9)) : 0;
+      const TimeNs depth_stamp_error =
+          depth_here ? static_cast<TimeNs>(std::llround(o.depth.stamp_error_s * 1e9)) : 0;
+      const bool separate_depth = depth_here && depth_offset != 0;
       auto frame = std::make_shared<Frame>();
+      std::shared_ptr<Frame> depth_frame = frame;
       const auto start = std::chrono::steady_clock::now();
       RenderFrame(world, rays, cam_samples, gain, o.render, noise,
-                  HashKeys(seed, 3, static_cast<uint64_t>(c), k), depth_here, frame.get());
+                  HashKeys(seed, 3, static_cast<uint64_t>(c), k), depth_here && !separate_depth, frame.get());
+      if (separate_depth) {
+        depth_frame = std::make_shared<Frame>();
+        const double td = std::clamp(seconds(t + depth_offset), 0.0, motion->duration());
+        RenderFrame(world, rays, motion->At(td).world_from_body * rig.cameras[c].body_from_camera, gain,
+                    o.render, false, HashKeys(seed, 5, k), true, depth_frame.get());
+      }
       render_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       ++rendered;
       const std::string name = Stamp(t) + ".png";
@@ -562,19 +582,21 @@ SimulationReport Simulate(const ScenarioOptions& o, const fs::path& out, const P
         image_path = out / ("image_" + std::to_string(c)) / n.str();
       }
       if (depth_here) {
+        const TimeNs td = t + depth_offset + depth_stamp_error;
         if (euroc) {
-          depth_path = mav0 / "depth0" / "data" / name;
-          depth_index << t << "," << name << "\n";
+          const std::string depth_name = Stamp(td) + ".png";
+          depth_path = mav0 / "depth0" / "data" / depth_name;
+          depth_index << td << "," << depth_name << "\n";
         } else {
-          depth_path = out / "depth" / (FormatSeconds(t, 6) + ".png");
-          depth_index << FormatSeconds(t, 6) << " depth/" << FormatSeconds(t, 6) << ".png\n";
+          depth_path = out / "depth" / (FormatSeconds(td, 6) + ".png");
+          depth_index << FormatSeconds(td, 6) << " depth/" << FormatSeconds(td, 6) << ".png\n";
         }
       }
       const bool colour = o.format == "tum";
       const uint64_t depth_key = HashKeys(seed, 4, k);
-      writes.push_back([frame, image_path, depth_path, colour, depth_key, &o, noise] {
+      writes.push_back([frame, depth_frame, image_path, depth_path, colour, depth_key, &o, noise] {
         WritePng(image_path, colour ? BgrMat(*frame) : GrayMat(*frame));
-        if (!depth_path.empty()) WritePng(depth_path, DepthMat(*frame, o.depth, noise, depth_key));
+        if (!depth_path.empty()) WritePng(depth_path, DepthMat(*depth_frame, o.depth, noise, depth_key));
       });
       if (c == 0) {
         TrajectoryPose p;

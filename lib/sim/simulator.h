@@ -51,6 +51,14 @@ struct DepthSimOptions {
   double noise_coefficient = 1.5e-3;  // std = coefficient * z^2 [1/m] (Kinect-like)
   double edge_threshold = 0.05;       // hole where a 4-neighbour differs by > threshold * z
   double dropout = 0.003;             // random missing-pixel fraction
+  // The depth camera captures this long after the colour camera (negative: before), and
+  // its images are stamped with their own capture time, as a Kinect's unsynchronised
+  // streams (TUM fr1: depth stamps 10-20 ms from the colour ones). |offset| < the frame
+  // period [s].
+  double time_offset_s = 0;
+  // Added to the depth stamps only (the capture stays at time_offset_s): a stamp that
+  // lies about the capture, as a driver's unknown latency [s].
+  double stamp_error_s = 0;
 
   void Visit(OptionVisitor& v);
   void Check() const;
