@@ -327,7 +327,11 @@ std::unique_ptr<Motion> MakeMotion(const TrajectoryOptions& o, double duration_s
                                             Eigen::Vector3d(first[0], first[1], o.start[2]), first[2]);
   }
   if (o.profile == "replay") {
-    const ReplayWindow window = ReadReplayWindow(o, duration_s, TrajectoryReadOptions{});
+    // Repeated stamps (TUM's fr2/desk ground truth has some) are kept, sorted, as in
+    // ground_replay: the least-squares spline fit averages them.
+    TrajectoryReadOptions ro;
+    ro.require_monotonic = false;
+    const ReplayWindow window = ReadReplayWindow(o, duration_s, ro);
     const std::vector<double>& t = window.t;
     std::vector<Eigen::Vector3d> p;
     std::vector<Eigen::Matrix3d> r;

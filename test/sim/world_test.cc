@@ -394,6 +394,30 @@ TEST(Motion, ReplayFitsRealTrajectory) {
   EXPECT_LT(std::sqrt(rot / n), 0.01);   // [rad]
 }
 
+// A hand-held replay whose ground truth repeats stamps (TUM fr2/desk): accepted, the
+// repeats averaged by the spline fit, and the motion within millimetres of the real one.
+TEST(Motion, ReplayAcceptsRepeatedStampsAndFollowsTheRealCamera) {
+  IM_REQUIRE_SHARED_DATA("tum/groundtruth/rgbd_dataset_freiburg2_desk.txt");
+  TrajectoryOptions o;
+  o.profile = "replay";
+  o.replay_file = (inspectmap::test::SharedDataDir() / "tum/groundtruth/rgbd_dataset_freiburg2_desk.txt").string();
+  o.replay_start_s = 0;
+  const auto m = MakeMotion(o, 10, 1);
+  TrajectoryReadOptions ro;
+  ro.require_monotonic = false;
+  const Trajectory gt = ReadTrajectory(o.replay_file, ro);
+  double sum = 0;
+  int n = 0;
+  for (const TrajectoryPose& p : gt.poses) {
+    const double t = static_cast<double>(p.t_ns - gt.start_ns()) * 1e-9;
+    if (t > 10) break;
+    sum += (m->At(t).world_from_body.translation() - p.world_from_body.translation()).squaredNorm();
+    ++n;
+  }
+  ASSERT_GT(n, 500);
+  EXPECT_LT(std::sqrt(sum / n), 0.005);
+}
+
 // A real ground robot's motion (TUM fr2/pioneer_360: the Kinect's ground truth, its
 // optical axis the heading) driven through a differential drive: planar, non-holonomic,
 // and within a few centimetres of the real path (the unicycle integral's drift).
