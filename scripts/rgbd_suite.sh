@@ -20,12 +20,12 @@ bin="${INSPECTMAP_BIN:-$here/build/tools/inspectmap}"
 data="${DATA:-$here/../shared/data}"
 out="${1:?usage: scripts/rgbd_suite.sh OUT_DIR}"
 mkdir -p "$out"
-variants=(${VARIANTS:-"default: dense_off:dense.enabled=false time_offset:depth.compensate_time_offset=true dense_off+time_offset:dense.enabled=false,depth.compensate_time_offset=true"})
+read -ra variants <<< "${VARIANTS:-default: dense_off:dense.enabled=false time_offset:depth.compensate_time_offset=true dense_off+time_offset:dense.enabled=false,depth.compensate_time_offset=true}"
 
 # name|dataset|extra track arguments|ground truth
 cases=()
 for slice in rgbd_dataset_freiburg1_xyz rgbd_dataset_freiburg1_desk; do
-  cases+=("real_${slice#rgbd_dataset_freiburg}|$data/tum/$slice||$data/tum/$slice/groundtruth.txt")
+  cases+=("real_fr${slice#rgbd_dataset_freiburg}|$data/tum/$slice||$data/tum/$slice/groundtruth.txt")
 done
 for scenario in "$here"/configs/sim/tum_replay/*.yaml; do
   name="$(basename "$scenario" .yaml)"
@@ -88,13 +88,20 @@ rows = list(csv.DictReader(open(sys.argv[1])))
 variants = list(dict.fromkeys(r["variant"] for r in rows))
 cases = list(dict.fromkeys(r["case"] for r in rows))
 ate = {(r["case"], r["variant"]): r["ate_m"] for r in rows}
+tracked = {(r["case"], r["variant"]): (r["tracked"], r["frames"]) for r in rows}
 print("| case | " + " | ".join(f"ATE {v} [m]" for v in variants) + " |")
 print("|---|" + "---|" * len(variants))
 for c in cases:
     vals = [ate.get((c, v), "") for v in variants]
     nums = [float(x) for x in vals if x]
     best = min(nums) if nums else None
-    cells = [f"**{x}**" if x and best is not None and float(x) == best else (x or "failed") for x in vals]
+    cells = []
+    for v, x in zip(variants, vals):
+        cell = f"**{x}**" if x and best is not None and float(x) == best else (x or "failed")
+        t, n = tracked.get((c, v), ("", ""))
+        if x and t != n:
+            cell += f" ({t}/{n} tracked)"
+        cells.append(cell)
     print(f"| {c} | " + " | ".join(cells) + " |")
 base = variants[0]
 cells = []
@@ -102,7 +109,7 @@ for v in variants:
     logs = [math.log(float(ate[(c, v)]) / float(ate[(c, base)])) for c in cases
             if ate.get((c, v)) and ate.get((c, base)) and float(ate[(c, base)]) > 0]
     cells.append(f"{math.exp(sum(logs) / len(logs)):.3f}" if logs else "")
-print("| geometric mean of ATE / default's | " + " | ".join(cells) + " |")
+print("| geometric mean of ATE / the first column's | " + " | ".join(cells) + " |")
 PY
 mv "$out/suite.md.tmp" "$out/suite.md"
 cat "$out/suite.md"

@@ -17,7 +17,7 @@ slam:
     max_depth_m: 6.0
     max_point_depth_m: 4.0  # ORB-SLAM: 40 x baseline(0.08 m) = 3.2 m "close" depth
     sigma_inv_depth: 0.025  # ORB-SLAM's virtual baseline: 1 px / bf (40 px m)
-    compensate_time_offset: false  # fr1's +13..15 ms depth lag: worse with the dense term
+    compensate_time_offset: false  # fr1's depth 13..15 ms ahead: no consistent gain on the suite
   tracking:
     min_inliers: 30
     local_keyframes: 12
@@ -28,7 +28,7 @@ slam:
     local_ba: true
     ba_keyframes: 10
   dense:                    # point-to-plane depth alignment to the reference keyframe
-    enabled: true
+    enabled: false          # off: it lost on every replay of real TUM motion (docs/rgbd.md)
     sample_step_px: 8       # 80 x 60 samples of the frame's depth
     sigma_coeff: 0.0015     # Kinect v1: sigma_z = 0.0015 z^2 + 0.001 m
     weight: 5

@@ -43,7 +43,11 @@ struct RgbdDepthOptions {
 // frame's depth image and the reference keyframe's, solved jointly with the feature
 // residuals after the local-map solve.
 struct RgbdDenseOptions {
-  bool enabled = true;            // Refine each tracked frame with its dense depth.
+  // Refine each tracked frame with its dense depth. Off by default: on the validation
+  // suite (scripts/rgbd_suite.sh, docs/rgbd.md: the real slices and five replays of real
+  // TUM hand-held motions) it lost on all five replays (ATE x2.0 on average there, and
+  // frames lost on fr1/desk's) and won only on the 9-frame fr1/desk slice.
+  bool enabled = false;
   int sample_step_px = 8;         // Frame depth sampled every N pixels (both axes) [px].
   int reference_step_px = 2;      // Keyframe vertex/normal maps at every N pixels [px].
   double sigma_coeff = 0.0015;    // Depth noise sigma_z = k z^2 + sigma_min [1/m].

@@ -255,7 +255,7 @@ TEST(RgbdRun, RealTumFr1XyzSlice) {
   EXPECT_EQ(r.tracked, 32);
   const double ate = AteRmse(ReadTrajectory(dir / "groundtruth.txt"), r);
   std::printf("TUM fr1/xyz slice: ATE %.5f m (ORB-SLAM3 on the same frames: 0.0054 m)\n", ate);
-  EXPECT_LT(ate, 0.0053);  // measured 0.00498 with the dense alignment (0.0051 without)
+  EXPECT_LT(ate, 0.0055);  // measured 0.00517 with the defaults (0.00498 with the dense alignment)
 }
 
 TEST(RgbdRun, RealTumFr1DeskSlice) {
@@ -266,17 +266,22 @@ TEST(RgbdRun, RealTumFr1DeskSlice) {
   EXPECT_EQ(r.tracked, static_cast<int64_t>(r.pairs));
   const double ate = AteRmse(ReadTrajectory(dir / "groundtruth.txt"), r);
   std::printf("TUM fr1/desk slice: ATE %.5f m\n", ate);
-  EXPECT_LT(ate, 0.0018);  // measured 0.00147 with the dense alignment (0.0033 without)
+  // Measured 0.00319 with the defaults (the dense alignment off: it loses on the replays
+  // of real TUM motion, docs/rgbd.md); 0.00147 with it (the next test).
+  EXPECT_LT(ate, 0.0036);
 }
 
+// The dense alignment (an option, off by default) is used when on and helps on the
+// 9-frame fr1/desk slice, the one case of the validation suite where it wins.
 TEST(RgbdRun, DenseAlignmentIsUsedAndHelpsOnFr1Desk) {
   IM_REQUIRE_SHARED_DATA("tum/rgbd_dataset_freiburg1_desk");
   const fs::path dir = test::SharedDataDir() / "tum/rgbd_dataset_freiburg1_desk";
   const auto ds = OpenDataset(dir);
   const Trajectory gt = ReadTrajectory(dir / "groundtruth.txt");
-  SlamRunOptions sparse;
+  SlamRunOptions sparse, dense;
   sparse.slam.dense.enabled = false;
-  const SlamRunResult with = RunSlam(*ds, SlamRunOptions{});
+  dense.slam.dense.enabled = true;
+  const SlamRunResult with = RunSlam(*ds, dense);
   const SlamRunResult without = RunSlam(*ds, sparse);
   int refined = 0;
   for (const FrameResult& f : with.frames) refined += f.dense_points > 1000;
