@@ -20,7 +20,7 @@ bin="${INSPECTMAP_BIN:-$here/build/tools/inspectmap}"
 data="${DATA:-$here/../shared/data}"
 out="${1:?usage: scripts/rgbd_suite.sh OUT_DIR}"
 mkdir -p "$out"
-read -ra variants <<< "${VARIANTS:-default: dense_off:dense.enabled=false time_offset:depth.compensate_time_offset=true dense_off+time_offset:dense.enabled=false,depth.compensate_time_offset=true}"
+read -ra variants <<< "${VARIANTS:-default: time_offset:depth.compensate_time_offset=true dense_on:dense.enabled=true dense_on+time_offset:dense.enabled=true,depth.compensate_time_offset=true}"
 
 # name|dataset|extra track arguments|ground truth
 cases=()
