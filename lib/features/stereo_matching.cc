@@ -39,8 +39,6 @@ namespace {
 constexpr int kMaxOctave = 63;
 constexpr float kMinStoredDisparity = 0.01f;  // [px], as ORB-SLAM
 
-int HammingDistance(const uchar* a, const uchar* b, int bytes) { return HammingBytes(a, b, bytes); }
-
 // The right keypoints listed under every row of their band, one list per (row,
 // octave), each sorted by u (compressed: list (row, o) holds the entries
 // start[row * levels + o] .. start[row * levels + o + 1]); u and v are copied next to
@@ -325,7 +323,7 @@ StereoMatches MatchStereo(const std::vector<cv::KeyPoint>& left, const cv::Mat& 
            k < end && buckets.u[k] <= u_hi; ++k) {
         if (std::abs(buckets.v[k] - kl.pt.y) > band[o]) continue;
         const int j = buckets.index[k];
-        const int d = HammingDistance(dl, right_descriptors.ptr<uchar>(j), bytes);
+        const int d = HammingBytes(dl, right_descriptors.ptr<uchar>(j), bytes);
         // Ties: the smaller u, then the smaller index (octaves are scanned in order).
         if (d < best || (d == best && (right[j].pt.x < right[best_j].pt.x ||
                                        (right[j].pt.x == right[best_j].pt.x && j < best_j)))) {

@@ -317,8 +317,7 @@ void RenderFrame(const World& world, const CameraRays& rays,
   const float* const vignette = rays.vignette.data();
   const GammaLut::Entry* const gamma_entries = gamma_lut.data();
   uint8_t* const image_rgb = out->rgb.data();
-  const bool pixel_noise = noise;
-  auto finish_pixel = [normals_ptr = &normals, vignette, gamma_entries, image_rgb, pixel_noise, gain_f,
+  auto finish_pixel = [normals_ptr = &normals, vignette, gamma_entries, image_rgb, noise, gain_f,
                        noise_base](size_t pix, const Eigen::Vector3f& sum, float weight) {
     const float scale = gain_f * vignette[pix] * weight;
     const uint64_t h = Mix64(noise_base + 0x9E3779B97F4A7C15ull * pix);
@@ -326,7 +325,7 @@ void RenderFrame(const World& world, const CameraRays& rays,
     for (int c = 0; c < 3; ++c) {
       float sigma;
       float dn = GammaLut::Map(gamma_entries, sum[c] * scale, &sigma);
-      if (pixel_noise) dn += sigma * (*normals_ptr)(h >> (NormalQuantiles::kBits * c));
+      if (noise) dn += sigma * (*normals_ptr)(h >> (NormalQuantiles::kBits * c));
       // Round half away from zero (as lround) after clamping to [0, 255].
       dn8[c] = static_cast<uint8_t>(std::clamp(dn, 0.0f, 255.0f) + 0.5f);
     }

@@ -302,42 +302,37 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
       }
     }
   };
+  // The linear solver, chosen once for both solves (they share the problem's structure).
+  // Auto: dense Schur for local and small global problems, and iterative where a large
+  // map's loops make the reduced camera system dense (bench_loop_refine, the synthetic
+  // 1000-keyframe room, 20 iterations, docs/loop.md): with its 670 loops fused each
+  // keyframe shares landmarks with 298 others on average and sparse Schur takes 62-63 s
+  // against 15 s; without them (63 others, as the real maps: 84 on the 522-keyframe
+  // corridor stereo map) sparse Schur is the faster (15 s against 25 s).
+  BaLinearSolver chosen = solver;
+  if (chosen == BaLinearSolver::kAuto) {
+    if (!global || poses.size() <= 100)
+      chosen = BaLinearSolver::kDenseSchur;
+    else if (poses.size() > kIterativeMinKeyframes &&
+             MeanCoObservingKeyframes(obs, poses.size()) > kIterativeMinCoObserving)
+      chosen = BaLinearSolver::kIterativeSchur;
+    else
+      chosen = BaLinearSolver::kSparseSchur;
+  }
   auto run = [&](bool last) {
     if (n == 0) return;
     ceres::Problem& problem = *problem_ptr;
     ceres::Solver::Options so;
-    // Iterative Schur: conjugate gradients with the Schur-Jacobi preconditioner, each
-    // step solved to 3 % (Ceres' default of 10 % left the 72-keyframe test room 25 %
-    // further from the truth than the direct solvers after 10 iterations; 3 % and 1 %
-    // match them within 0.1 mm).
-    auto iterative = [&so] {
+    if (chosen == BaLinearSolver::kIterativeSchur) {
+      // Conjugate gradients with the Schur-Jacobi preconditioner, each step solved to 3 %
+      // (Ceres' default of 10 % left the 72-keyframe test room 25 % further from the
+      // truth than the direct solvers after 10 iterations; 3 % and 1 % match them within
+      // 0.1 mm).
       so.linear_solver_type = ceres::ITERATIVE_SCHUR;
       so.preconditioner_type = ceres::SCHUR_JACOBI;
       so.eta = 0.03;
-    };
-    switch (solver) {
-      case BaLinearSolver::kAuto:
-        // Iterative where a large map's loops make the reduced camera system dense
-        // (bench_loop_refine, the synthetic 1000-keyframe room, 20 iterations,
-        // docs/loop.md): with its 670 loops fused each keyframe shares landmarks with 298
-        // others on average and sparse Schur takes 62-63 s against 15 s; without them
-        // (63 others, as the real maps: 84 on the 522-keyframe corridor stereo map) sparse
-        // Schur is the faster (15 s against 25 s).
-        if (global && poses.size() > kIterativeMinKeyframes &&
-            MeanCoObservingKeyframes(obs, poses.size()) > kIterativeMinCoObserving)
-          iterative();
-        else
-          so.linear_solver_type = global && poses.size() > 100 ? ceres::SPARSE_SCHUR : ceres::DENSE_SCHUR;
-        break;
-      case BaLinearSolver::kDenseSchur:
-        so.linear_solver_type = ceres::DENSE_SCHUR;
-        break;
-      case BaLinearSolver::kSparseSchur:
-        so.linear_solver_type = ceres::SPARSE_SCHUR;
-        break;
-      case BaLinearSolver::kIterativeSchur:
-        iterative();
-        break;
+    } else {
+      so.linear_solver_type = chosen == BaLinearSolver::kSparseSchur ? ceres::SPARSE_SCHUR : ceres::DENSE_SCHUR;
     }
     so.max_num_iterations = iterations;
     so.num_threads = threads;

@@ -31,15 +31,6 @@ inline int HammingBytes(const uint8_t* a, const uint8_t* b, int bytes) {
 }
 
 // 256-bit ORB descriptor distance.
-inline int Hamming256(const uint8_t* a, const uint8_t* b) {
-  int d = 0;
-  for (int i = 0; i < 32; i += 8) {
-    uint64_t x, y;
-    std::memcpy(&x, a + i, 8);
-    std::memcpy(&y, b + i, 8);
-    d += BitCount64(x ^ y);
-  }
-  return d;
-}
+inline int Hamming256(const uint8_t* a, const uint8_t* b) { return HammingBytes(a, b, 32); }
 
 }  // namespace inspectmap

@@ -1,14 +1,12 @@
 // The fast PNG decoder must give cv::imdecode's bytes for every layout it takes, and
 // decline (std::nullopt) everything else so that OpenCV decodes it.
 #include "io/png_decode.h"
+#include "support/test_support.h"
 
 #include <gtest/gtest.h>
 #include <zlib.h>
 
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
@@ -177,17 +175,16 @@ TEST(PngDecode, DeclinesDamagedFiles) {
 }
 
 std::vector<uchar> ReadFile(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  const std::string text = test::ReadText(p);
+  return {text.begin(), text.end()};
 }
 
 // The recordings themselves: TUM colour and 16-bit depth, EuRoC grey.
 TEST(PngDecode, RealRecordingsDecodeIdentically) {
-  const char* env = std::getenv("INSPECTMAP_SHARED_DATA");
-  const std::filesystem::path data = env ? env : "../shared/data";
-  const std::filesystem::path tum = data / "tum/rgbd_dataset_freiburg1_xyz";
-  const std::filesystem::path euroc = data / "euroc/V1_01_easy_first95/mav0/cam0/data";
-  if (!std::filesystem::exists(tum) || !std::filesystem::exists(euroc)) GTEST_SKIP() << "no shared data at " << data;
+  IM_REQUIRE_SHARED_DATA("tum/rgbd_dataset_freiburg1_xyz");
+  IM_REQUIRE_SHARED_DATA("euroc/V1_01_easy_first95/mav0/cam0/data");
+  const std::filesystem::path tum = test::SharedDataDir() / "tum/rgbd_dataset_freiburg1_xyz";
+  const std::filesystem::path euroc = test::SharedDataDir() / "euroc/V1_01_easy_first95/mav0/cam0/data";
   int files = 0;
   for (const char* sub : {"rgb", "depth"}) {
     int n = 0;
