@@ -94,6 +94,10 @@ void AddTrajectoryArgs(CLI::App& app, const std::string& prefix, const std::stri
       ->capture_default_str();
   app.add_option("--" + prefix + "-kitti-times", args->kitti_times,
                  "times.txt for an untimed KITTI " + what + " file");
+  app.add_option("--" + prefix + "-duplicates", args->duplicates,
+                 "repeated stamps in the " + what +
+                     ": error, drop (keep the first, warn), auto (drop for ORB-SLAM3's files)")
+      ->capture_default_str();
 }
 
 TrajectoryReadOptions MakeTrajectoryReadOptions(const TrajectoryArgs& args) {
@@ -101,6 +105,7 @@ TrajectoryReadOptions MakeTrajectoryReadOptions(const TrajectoryArgs& args) {
   ro.format = TrajectoryFormatFromString(args.format);
   ro.time_unit = TimeUnitFromString(args.time_unit);
   ro.kitti_times_file = args.kitti_times;
+  ro.duplicates = DuplicateStampsFromString(args.duplicates);
   return ro;
 }
 

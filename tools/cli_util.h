@@ -27,6 +27,7 @@ struct TrajectoryArgs {
   std::string format = "auto";
   std::string time_unit = "auto";
   std::string kitti_times;
+  std::string duplicates = "auto";
 };
 void AddTrajectoryArgs(CLI::App& app, const std::string& prefix, const std::string& what,
                        TrajectoryArgs* args);

@@ -45,7 +45,10 @@ int RunEval(int argc, char** argv) {
   const Trajectory est = ReadTrajectory(est_path, MakeTrajectoryReadOptions(est_args), &est_info);
   inputs.ref_description = Describe(ref_info);
   inputs.est_description = Describe(est_info);
-  const EvalResult result = Evaluate(ref, est, options);
+  EvalResult result = EvaluateMaps(ref, est, est_info.map_starts, options);
+  std::vector<std::string> read_warnings = ref_info.warnings;
+  read_warnings.insert(read_warnings.end(), est_info.warnings.begin(), est_info.warnings.end());
+  result.warnings.insert(result.warnings.begin(), read_warnings.begin(), read_warnings.end());
   std::cout << FormatEvalSummary(result, inputs);
   if (!out_dir.empty()) {
     ReportOptions ro;

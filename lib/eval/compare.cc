@@ -266,8 +266,12 @@ CompareTable RunCompare(const std::filesystem::path& ref_dir,
           try {
             TrajectoryReadOptions ro;
             ro.kitti_times_file = seq.kitti_times;
-            const Trajectory est = ReadTrajectory(o.path, ro);
-            const double v = MetricValue(Evaluate(*ref, est, eo), options.metric);
+            TrajectoryReadInfo info;
+            const Trajectory est = ReadTrajectory(o.path, ro, &info);
+            const EvalResult result = EvaluateMaps(*ref, est, info.map_starts, eo);
+            o.warnings = info.warnings;
+            o.warnings.insert(o.warnings.end(), result.warnings.begin(), result.warnings.end());
+            const double v = MetricValue(result, options.metric);
             if (std::isnan(v)) {
               o.status = RunStatus::kNoValue;
               o.message = options.metric + " is n/a for this run";
@@ -463,6 +467,14 @@ void WriteCompareOutputs(const std::filesystem::path& dir, const CompareTable& t
     }
   }
   if (!failures.empty()) md << "\n## Runs without a value\n\n" << failures;
+  std::string warnings;
+  for (size_t q = 0; q < t.sequences.size(); ++q)
+    for (size_t s = 0; s < t.systems.size(); ++s)
+      for (const RunOutcome& r : t.cells[q][s].runs)
+        for (const std::string& w : r.warnings)
+          warnings += "- " + t.systems[s].name + " / " + t.sequences[q].name + " run " +
+                      std::to_string(r.run) + ": " + w + "\n";
+  if (!warnings.empty()) md << "\n## Warnings\n\n" << warnings;
   WriteFileAtomic(dir / "table.md", md.str());
   WriteFileAtomic(dir / "table.csv", CompareCsv(t));
   WriteFileAtomic(dir / "table.tex", CompareLatex(t, p));

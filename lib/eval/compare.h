@@ -72,6 +72,9 @@ struct RunOutcome {
   RunStatus status = RunStatus::kMissing;
   double value = 0.0;   // the metric when status == kOk
   std::string message;  // why it failed / has no value
+  // What the reader and the evaluation warned about (dropped repeated stamps, maps of
+  // an ORB-SLAM3 atlas evaluated one by one, ...).
+  std::vector<std::string> warnings;
 };
 
 struct CompareCell {

@@ -425,4 +425,55 @@ EvalResult Evaluate(const Trajectory& ref, const Trajectory& est, const EvalOpti
   return r;
 }
 
+EvalResult EvaluateMaps(const Trajectory& ref, const Trajectory& est,
+                        const std::vector<size_t>& map_starts, const EvalOptions& options) {
+  if (map_starts.size() <= 1) return Evaluate(ref, est, options);
+  std::vector<MapEvalResult> maps;
+  std::optional<EvalResult> best;
+  size_t best_map = 0;
+  for (size_t m = 0; m < map_starts.size(); ++m) {
+    const size_t begin = map_starts[m];
+    const size_t end = m + 1 < map_starts.size() ? map_starts[m + 1] : est.size();
+    IM_CHECK(begin < end && end <= est.size());
+    Trajectory part;
+    part.poses.assign(est.poses.begin() + static_cast<std::ptrdiff_t>(begin),
+                      est.poses.begin() + static_cast<std::ptrdiff_t>(end));
+    MapEvalResult mr;
+    mr.first_pose = begin;
+    mr.poses = part.size();
+    mr.start_ns = part.start_ns();
+    mr.end_ns = part.end_ns();
+    try {
+      EvalResult r = Evaluate(ref, part, options);
+      mr.evaluated = true;
+      mr.matched = r.matched;
+      mr.scale = r.scale;
+      mr.ate_trans_m = r.ate_trans_m;
+      mr.completeness = r.completeness;
+      if (!best || r.matched > best->matched) {
+        best = std::move(r);
+        best_map = m;
+      }
+    } catch (const InputError& e) {
+      mr.note = e.what();
+    }
+    maps.push_back(std::move(mr));
+  }
+  if (!best) throw InputError("none of the estimate's " + std::to_string(maps.size()) +
+                              " maps can be evaluated: " + maps.front().note);
+  EvalResult r = std::move(*best);
+  r.est_poses = est.size();
+  r.largest_map = best_map;
+  for (const MapEvalResult& m : maps) r.maps_completeness += m.completeness;
+  r.maps_completeness = std::min(1.0, r.maps_completeness);
+  r.warnings.insert(r.warnings.begin(),
+                    std::to_string(maps.size()) + " maps, each aligned on its own; the metrics " +
+                        "are those of map " + std::to_string(best_map) +
+                        " (most matched poses); all maps together cover " +
+                        std::to_string(static_cast<int>(std::lround(100 * r.maps_completeness))) +
+                        " % of the reference");
+  r.maps = std::move(maps);
+  return r;
+}
+
 }  // namespace inspectmap

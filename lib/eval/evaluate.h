@@ -114,6 +114,20 @@ struct PoseError {
   double rot_deg = 0.0;
 };
 
+// One map of a multi-map estimate (ORB-SLAM3's atlas, TrajectoryReadInfo::map_starts),
+// aligned and evaluated on its own.
+struct MapEvalResult {
+  size_t first_pose = 0;  // index into the estimate
+  size_t poses = 0;
+  TimeNs start_ns = 0, end_ns = 0;
+  bool evaluated = false;
+  std::string note;  // why it was not evaluated (e.g. "2 poses: fewer than 3 matched")
+  size_t matched = 0;
+  double scale = 1.0;
+  ErrorStats ate_trans_m;
+  double completeness = 0.0;  // of the reference's span, this map alone
+};
+
 struct EvalResult {
   size_t ref_poses = 0;
   size_t est_poses = 0;
@@ -131,10 +145,23 @@ struct EvalResult {
   double ref_path_length_m = 0.0;  // along the matched reference poses
   std::vector<PoseError> per_pose;
   std::vector<std::string> warnings;
+  // Empty for one map; otherwise one entry per map and the fields above are those of
+  // the map with the most matched poses (largest_map).
+  std::vector<MapEvalResult> maps;
+  size_t largest_map = 0;
+  double maps_completeness = 0.0;  // of the reference's span, all maps together
 };
 
 // The whole evaluation. Throws InputError on bad options, fewer than 3 matched poses,
 // no time overlap, degenerate alignment input or non-finite poses.
 EvalResult Evaluate(const Trajectory& ref, const Trajectory& est, const EvalOptions& options);
+
+// Evaluate for an estimate made of several maps starting at `map_starts` (ascending
+// pose indices, the first 0): each map is aligned and evaluated on its own (a map that
+// cannot be, e.g. with fewer than 3 matched poses, is listed with a note); the result
+// is that of the map with the most matched poses, with `maps` filled. One map (or an
+// empty / {0} list) is plain Evaluate. Throws InputError when no map can be evaluated.
+EvalResult EvaluateMaps(const Trajectory& ref, const Trajectory& est,
+                        const std::vector<size_t>& map_starts, const EvalOptions& options);
 
 }  // namespace inspectmap

@@ -82,6 +82,19 @@ std::vector<std::pair<std::string, std::string>> SummaryRows(const EvalResult& r
   rows.emplace_back("scale", FormatMetric(r.scale, 4));
   rows.emplace_back("completeness [%]", FormatMetric(100.0 * r.completeness, 1));
   rows.emplace_back("reference path [m]", FormatMetric(r.ref_path_length_m, 2));
+  for (size_t m = 0; m < r.maps.size(); ++m) {
+    const MapEvalResult& x = r.maps[m];
+    std::string v = std::to_string(x.poses) + " poses, " + FormatSeconds(x.start_ns, 3) + "-" +
+                    FormatSeconds(x.end_ns, 3) + " s: ";
+    v += x.evaluated ? "ATE " + FormatMetric(x.ate_trans_m.rmse) + " m, scale " +
+                           FormatMetric(x.scale, 4) + ", " +
+                           FormatMetric(100.0 * x.completeness, 1) + " % of the reference" +
+                           (m == r.largest_map ? " (the rows above)" : "")
+                     : "not evaluated (" + x.note + ")";
+    rows.emplace_back("map " + std::to_string(m), v);
+  }
+  if (!r.maps.empty())
+    rows.emplace_back("all maps, completeness [%]", FormatMetric(100.0 * r.maps_completeness, 1));
   return rows;
 }
 
@@ -162,6 +175,28 @@ std::string EvalMetricsJson(const EvalResult& r, const EvalInputs& inputs,
   j["overlap_fraction"] = r.overlap_fraction;
   j["ref_path_length_m"] = r.ref_path_length_m;
   j["warnings"] = r.warnings;
+  if (!r.maps.empty()) {
+    json maps = json::array();
+    for (const MapEvalResult& m : r.maps) {
+      json x = {{"first_pose", m.first_pose},
+                {"poses", m.poses},
+                {"start_s", NsToSeconds(m.start_ns)},
+                {"end_s", NsToSeconds(m.end_ns)},
+                {"evaluated", m.evaluated}};
+      if (m.evaluated) {
+        x["matched"] = m.matched;
+        x["scale"] = m.scale;
+        x["ate_translation_m"] = StatsJson(m.ate_trans_m);
+        x["completeness"] = m.completeness;
+      } else {
+        x["note"] = m.note;
+      }
+      maps.push_back(x);
+    }
+    j["maps"] = maps;
+    j["largest_map"] = r.largest_map;
+    j["maps_completeness"] = r.maps_completeness;
+  }
   return j.dump(2) + "\n";
 }
 

@@ -9,10 +9,12 @@
 #include <fstream>
 #include <initializer_list>
 #include <ostream>
+#include <sstream>
 
 #include "geometry/interpolation.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
+#include "util/log.h"
 #include "util/text_file.h"
 
 namespace inspectmap {
@@ -113,6 +115,24 @@ TimeUnit TimeUnitFromString(std::string_view name) {
   if (n == "nanoseconds" || n == "ns") return TimeUnit::kNanoseconds;
   throw InputError("unknown time unit '" + std::string(name) +
                    "' (expected auto, seconds or nanoseconds)");
+}
+
+std::string ToString(DuplicateStamps mode) {
+  switch (mode) {
+    case DuplicateStamps::kAuto: return "auto";
+    case DuplicateStamps::kError: return "error";
+    case DuplicateStamps::kDrop: return "drop";
+  }
+  return "?";
+}
+
+DuplicateStamps DuplicateStampsFromString(std::string_view name) {
+  const std::string n = Lower(name);
+  if (n == "auto") return DuplicateStamps::kAuto;
+  if (n == "error") return DuplicateStamps::kError;
+  if (n == "drop") return DuplicateStamps::kDrop;
+  throw InputError("unknown duplicate-stamp mode '" + std::string(name) +
+                   "' (expected auto, error or drop)");
 }
 
 // ---------------------------------------------------------------------------------
@@ -400,6 +420,50 @@ Trajectory ReadTrajectory(const std::filesystem::path& path, const TrajectoryRea
     r.pose.t_ns = *t;
   }
 
+  const std::string producer = GuessProducer(path, format);
+  const bool orbslam = producer.starts_with("ORB-SLAM3");
+  const DuplicateStamps duplicates =
+      options.duplicates != DuplicateStamps::kAuto ? options.duplicates
+      : orbslam                                    ? DuplicateStamps::kDrop
+                                                   : DuplicateStamps::kError;
+  std::vector<std::string> warnings;
+  if (!options.require_monotonic)
+    std::stable_sort(rows.begin(), rows.end(),
+                     [](const Row& a, const Row& b) { return a.pose.t_ns < b.pose.t_ns; });
+  if (duplicates == DuplicateStamps::kDrop) {
+    // Keep the first pose of each stamp; one warning per run of repeats.
+    std::vector<Row> kept;
+    kept.reserve(rows.size());
+    size_t dropped = 0;
+    for (size_t i = 0; i < rows.size();) {
+      kept.push_back(std::move(rows[i]));
+      const Row& first = kept.back();
+      size_t j = i + 1;
+      while (j < rows.size() && rows[j].pose.t_ns == first.pose.t_ns) ++j;
+      if (j > i + 1) {
+        dropped += j - i - 1;
+        std::ostringstream w;
+        w << file << ": line" << (j - i - 1 > 1 ? "s " : " ") << rows[i + 1].line;
+        if (j - i - 1 > 1) w << "-" << rows[j - 1].line;
+        w << " repeat" << (j - i - 1 > 1 ? "" : "s") << " the stamp " << FormatSeconds(first.pose.t_ns)
+          << " s of line " << first.line << ": " << (j - i - 1) << " pose"
+          << (j - i - 1 > 1 ? "s" : "") << " dropped"
+          << (orbslam ? " (ORB-SLAM3 writes the frames after its last tracked one with that "
+                        "frame's stamp)"
+                      : "");
+        warnings.push_back(w.str());
+      }
+      i = j;
+    }
+    rows = std::move(kept);
+    if (warnings.size() > 5) {  // many scattered repeats: one summary line
+      const size_t runs = warnings.size();
+      warnings.resize(3);
+      warnings.push_back(file + ": " + std::to_string(runs - 3) + " more runs of repeated stamps; " +
+                         std::to_string(dropped) + " poses dropped in all");
+    }
+  }
+
   if (options.require_monotonic) {
     for (size_t i = 1; i < rows.size(); ++i) {
       const Row& a = rows[i - 1];
@@ -409,27 +473,49 @@ Trajectory ReadTrajectory(const std::filesystem::path& path, const TrajectoryRea
       throw InputError(file, b.line,
                        b.pose.t_ns == a.pose.t_ns
                            ? "duplicate timestamp " + FormatSeconds(b.pose.t_ns) +
-                                 " s (also at line " + prev_line + ")"
+                                 " s (also at line " + prev_line +
+                                 "; read with duplicates = drop to keep the first)"
                            : "timestamp goes backwards: " + FormatSeconds(b.pose.t_ns) +
                                  " s after " + FormatSeconds(a.pose.t_ns) + " s at line " +
                                  prev_line);
     }
   }
 
+  // ORB-SLAM3 starts each map of its atlas at the exact identity.
+  std::vector<size_t> map_starts{0};
+  std::vector<int64_t> map_lines{rows.front().line};
+  if (orbslam) {
+    for (size_t i = 1; i < rows.size(); ++i) {
+      const SE3& p = rows[i].pose.world_from_body;
+      if (p.translation().norm() < 1e-9 && p.quaternion().vec().norm() < 1e-9) {
+        map_starts.push_back(i);
+        map_lines.push_back(rows[i].line);
+      }
+    }
+    if (map_starts.size() > 1) {
+      std::ostringstream w;
+      w << file << ": " << map_starts.size()
+        << " maps of ORB-SLAM3's atlas (each starts at the identity pose: lines";
+      for (int64_t l : map_lines) w << " " << l;
+      w << "); each has its own world frame and is evaluated on its own";
+      warnings.push_back(w.str());
+    }
+  }
+
   Trajectory trajectory;
   trajectory.poses.reserve(rows.size());
   for (Row& r : rows) trajectory.poses.push_back(std::move(r.pose));
-  if (!options.require_monotonic)
-    std::stable_sort(
-        trajectory.poses.begin(), trajectory.poses.end(),
-        [](const TrajectoryPose& a, const TrajectoryPose& b) { return a.t_ns < b.t_ns; });
 
   if (info) {
     info->format = format;
     info->time_unit = unit;
-    info->producer = GuessProducer(path, format);
+    info->producer = producer;
     info->description = Layout(format, columns, options) + ", " + ToString(unit) + ", " +
                         std::to_string(trajectory.size()) + " poses";
+    info->warnings = std::move(warnings);
+    info->map_starts = std::move(map_starts);
+  } else {
+    for (const std::string& w : warnings) log::Warn(w);
   }
   return trajectory;
 }

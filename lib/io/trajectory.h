@@ -83,6 +83,11 @@ class Trajectory {
 
 enum class TrajectoryFormat { kAuto, kTum, kEuroc, kKitti, kKittiTimed };
 enum class TimeUnit { kAuto, kSeconds, kNanoseconds };
+// What to do with a stamp equal to the previous line's: kError (InputError naming both
+// lines), kDrop (keep the first pose of each stamp, say in a warning which lines were
+// dropped), kAuto = kDrop for ORB-SLAM3's files (it writes the frames after its last
+// tracked one with that frame's stamp) and kError for every other file.
+enum class DuplicateStamps { kAuto, kError, kDrop };
 
 // "auto", "tum", "euroc", "kitti", "kitti-timed".
 std::string ToString(TrajectoryFormat format);
@@ -93,6 +98,9 @@ TrajectoryFormat TrajectoryFormatFromString(std::string_view name);
 std::string ToString(TimeUnit unit);
 // Inverse of ToString; also "s" and "ns". Throws InputError otherwise.
 TimeUnit TimeUnitFromString(std::string_view name);
+// "auto", "error", "drop" and back (InputError on other names).
+std::string ToString(DuplicateStamps mode);
+DuplicateStamps DuplicateStampsFromString(std::string_view name);
 
 struct TrajectoryReadOptions {
   TrajectoryFormat format = TrajectoryFormat::kAuto;
@@ -102,9 +110,10 @@ struct TrajectoryReadOptions {
   // poses; empty = frame index * kitti_period_s.
   std::filesystem::path kitti_times_file;
   double kitti_period_s = 0.1;  // [s], must be > 0
-  // Reject non-increasing (including duplicate) stamps; when false the poses are
-  // stably sorted by time instead.
+  // Reject non-increasing stamps; when false the poses are stably sorted by time
+  // instead. Equal consecutive stamps are handled by `duplicates` either way.
   bool require_monotonic = true;
+  DuplicateStamps duplicates = DuplicateStamps::kAuto;
 };
 
 // What ReadTrajectory found, for logs and reports.
@@ -116,6 +125,16 @@ struct TrajectoryReadInfo {
   std::string producer;
   // One line, e.g. "TUM (t tx ty tz qx qy qz qw), seconds, 32 poses".
   std::string description;
+  // Lines the reader dropped or split, each one sentence naming the file and lines.
+  std::vector<std::string> warnings;
+  // Indices into Trajectory::poses where a map of ORB-SLAM3's atlas begins: {0} for one
+  // map. ORB-SLAM3 starts every map at the exact identity pose ("0 0 0 -0 -0 -0 1" as
+  // written), so an ORB-SLAM3 file (by its name, see producer) whose pose is the identity
+  // to 1e-9 after its first line starts a new map there. Each map has its own world
+  // frame (and, monocular, its own scale): evaluate them separately. Its f_*.txt and
+  // kf_*.txt files hold only the atlas' largest map; CameraTrajectory.txt and
+  // KeyFrameTrajectory.txt hold every map.
+  std::vector<size_t> map_starts{0};
 };
 
 // Reads a trajectory file; throws InputError on any bad input (see the top of this

@@ -461,5 +461,44 @@ TEST(Options, TransformArgument) {
   EXPECT_THROW(ParseTransformArgument("1 2 x 0 0 0 1"), InputError);
 }
 
+// Two maps in their own frames (and scales): each aligned on its own.
+TEST(Maps, EachMapIsAlignedOnItsOwn) {
+  const std::vector<SE3> gt = Helix(60);
+  const Trajectory ref = Traj(gt);
+  const std::vector<SE3> first(gt.begin(), gt.begin() + 20);
+  const std::vector<SE3> second(gt.begin() + 25, gt.end());
+  std::vector<SE3> est = Transform(Sim3(2.0, SO3::Exp(Eigen::Vector3d(0.1, 0.2, 0.3)),
+                                        Eigen::Vector3d(1, 2, 3)),
+                                   first);
+  const std::vector<SE3> b =
+      Transform(Sim3(0.5, SO3::Exp(Eigen::Vector3d(-0.4, 0, 1)), Eigen::Vector3d(-5, 0, 1)), second);
+  est.insert(est.end(), b.begin(), b.end());
+  Trajectory e = Traj(est);
+  for (size_t i = 20; i < e.size(); ++i) e.poses[i].t_ns += 5 * 100 * kMs;  // lost for 0.5 s
+
+  const EvalResult one = Evaluate(ref, e, Opts("sim3"));
+  EXPECT_GT(one.ate_trans_m.rmse, 0.5);  // one alignment for both maps is meaningless
+  const EvalResult r = EvaluateMaps(ref, e, {0, 20}, Opts("sim3"));
+  ASSERT_EQ(r.maps.size(), 2u);
+  EXPECT_EQ(r.largest_map, 1u);
+  EXPECT_EQ(r.matched, 35u);
+  EXPECT_NEAR(r.scale, 0.5, 1e-9);  // the largest map's
+  for (const MapEvalResult& m : r.maps) {
+    EXPECT_TRUE(m.evaluated);
+    EXPECT_LT(m.ate_trans_m.rmse, 1e-9);
+  }
+  EXPECT_NEAR(r.maps[0].scale, 2.0, 1e-9);
+  EXPECT_EQ(r.maps[1].first_pose, 20u);
+  EXPECT_NEAR(r.maps_completeness, (19.0 + 34.0) / 59.0, 1e-9);
+  EXPECT_NE(r.warnings.front().find("2 maps, each aligned on its own"), std::string::npos);
+
+  // A map of two poses cannot be aligned: listed with a note, the others evaluated.
+  const EvalResult r2 = EvaluateMaps(ref, e, {0, 18, 20}, Opts("sim3"));
+  ASSERT_EQ(r2.maps.size(), 3u);
+  EXPECT_FALSE(r2.maps[1].evaluated);
+  EXPECT_NE(r2.maps[1].note.find("need at least 3"), std::string::npos) << r2.maps[1].note;
+  EXPECT_EQ(r2.largest_map, 2u);
+}
+
 }  // namespace
 }  // namespace inspectmap

@@ -141,10 +141,10 @@ std::vector<Case> Cases() {
                  "timestamp goes backwards: 1.050000000 s after 1.060000000 s at line 2");
   c.emplace_back("EurocDuplicateStamp", K::kEuroc, F::kAuto,
                  Edit(K::kEuroc, 4, "1050000000,0.2,0.1,0,1,0,0,0"), 4,
-                 "duplicate timestamp 1.050000000 s (also at line 3)");
+                 "duplicate timestamp 1.050000000 s (also at line 3; read with duplicates = drop");
   c.emplace_back("EurocDuplicateStampWithVelocity", K::kEuroc17, F::kAuto,
                  Edit(K::kEuroc17, 3, "1000000000,0.05,0,0,1,0,0,0,1,0,0,0.001,0,0,0.01,0,0"), 3,
-                 "duplicate timestamp 1.000000000 s (also at line 2)");
+                 "duplicate timestamp 1.000000000 s (also at line 2; read with duplicates = drop");
   // -- EuRoC csv: quaternions (norms outside [0.9, 1.1] are rejected) --
   c.emplace_back("EurocZeroQuaternion", K::kEuroc, F::kAuto,
                  Edit(K::kEuroc, 3, "1050000000,0.1,0,0,0,0,0,0"), 3,

@@ -511,5 +511,74 @@ TEST(TrajectoryQueries, PoseAtTakesTheShortRotationPath) {
   EXPECT_NEAR(traj.PoseAt(5)->rotation().angle(), 0.3, 1e-12);
 }
 
+// ORB-SLAM3 writes the frames after its last tracked one with that frame's stamp.
+TEST(TrajectoryOrbSlam3, RepeatedStampsAreDroppedWithAWarningInItsFilesOnly) {
+  test::TempDir dir;
+  const std::string text =
+      "1.0 0 0 0 0 0 0 1\n2.0 1 0 0 0 0 0 1\n3.0 2 0 0 0 0 0 1\n3.0 2 0 0 0 0 0 1\n"
+      "3.0 2 0 0 0 0 0 1\n4.0 3 0 0 0 0 0 1\n4.0 9 0 0 0 0 0 1\n";
+  test::WriteText(dir / "f_corr.txt", text);
+  test::WriteText(dir / "est.txt", text);
+  TrajectoryReadInfo info;
+  const Trajectory t = ReadTrajectory(dir / "f_corr.txt", {}, &info);
+  ASSERT_EQ(t.size(), 4u);
+  EXPECT_EQ(t.poses[3].world_from_body.translation().x(), 3);  // the first of a stamp
+  ASSERT_EQ(info.warnings.size(), 2u);
+  EXPECT_TRUE(Contains(info.warnings[0], "f_corr.txt: lines 4-5 repeat the stamp 3.000000000 s "
+                                         "of line 3: 2 poses dropped (ORB-SLAM3"))
+      << info.warnings[0];
+  EXPECT_TRUE(Contains(info.warnings[1], "line 7 repeats the stamp 4.000000000 s of line 6: 1 pose "
+                                         "dropped"))
+      << info.warnings[1];
+
+  // Any other file: an error naming both lines, unless asked to drop.
+  const InputError e = ExpectInputError([&] { ReadTrajectory(dir / "est.txt"); });
+  EXPECT_EQ(e.line(), 4);
+  EXPECT_TRUE(Contains(e.message(), "duplicate timestamp 3.000000000 s (also at line 3"))
+      << e.what();
+  TrajectoryReadOptions drop;
+  drop.duplicates = DuplicateStampsFromString("drop");
+  EXPECT_EQ(ReadTrajectory(dir / "est.txt", drop).size(), 4u);
+  TrajectoryReadOptions strict;
+  strict.duplicates = DuplicateStamps::kError;
+  EXPECT_EQ(ExpectInputError([&] { ReadTrajectory(dir / "f_corr.txt", strict); }).line(), 4);
+  EXPECT_THROW(DuplicateStampsFromString("keep"), InputError);
+}
+
+TEST(TrajectoryOrbSlam3, TheCorridorRunAsWritten) {
+  IM_REQUIRE_SHARED_DATA("baselines/orbslam3/sim_corridor_robot_mono/f_corr.txt");
+  TrajectoryReadInfo info;
+  const Trajectory t = ReadTrajectory(
+      SharedDataDir() / "baselines/orbslam3/sim_corridor_robot_mono/f_corr.txt", {}, &info);
+  EXPECT_EQ(t.size(), 1510u);
+  ASSERT_EQ(info.warnings.size(), 1u);
+  EXPECT_TRUE(Contains(info.warnings[0], "lines 1511-1549 repeat the stamp 1600000207.867706368 s "
+                                         "of line 1510: 39 poses dropped"))
+      << info.warnings[0];
+  EXPECT_EQ(info.map_starts, std::vector<size_t>{0});
+}
+
+// Each map of ORB-SLAM3's atlas starts at the exact identity.
+TEST(TrajectoryOrbSlam3, AtlasMapsStartAtTheIdentity) {
+  test::TempDir dir;
+  const std::string text =
+      "1.0 0.000000000 0.000000000 0.000000000 -0.000000000 -0.000000000 -0.000000000 1.000000000\n"
+      "2.0 0.1 0 0 0 0 0 1\n3.0 0.2 0 0 0 0 0 1\n"
+      "5.0 0.000000000 0.000000000 0.000000000 -0.000000000 -0.000000000 -0.000000000 1.000000000\n"
+      "6.0 0.3 0 0 0 0 0 1\n7.0 0.0000001 0 0 0 0 0 1\n";
+  test::WriteText(dir / "KeyFrameTrajectory.txt", text);
+  test::WriteText(dir / "other.txt", text);
+  TrajectoryReadInfo info;
+  ReadTrajectory(dir / "KeyFrameTrajectory.txt", {}, &info);
+  EXPECT_EQ(info.map_starts, (std::vector<size_t>{0, 3}));  // 1e-7 m is not the identity
+  ASSERT_EQ(info.warnings.size(), 1u);
+  EXPECT_TRUE(Contains(info.warnings[0], "2 maps of ORB-SLAM3's atlas (each starts at the "
+                                         "identity pose: lines 1 4)"))
+      << info.warnings[0];
+  ReadTrajectory(dir / "other.txt", {}, &info);  // not ORB-SLAM3's: one trajectory
+  EXPECT_EQ(info.map_starts, std::vector<size_t>{0});
+  EXPECT_TRUE(info.warnings.empty());
+}
+
 }  // namespace
 }  // namespace inspectmap
