@@ -17,6 +17,28 @@ find_package(TBB REQUIRED)
 # PNG image data for lib/io/png_decode.cc; it ships no CMake config.
 find_path(LIBDEFLATE_INCLUDE_DIR libdeflate.h REQUIRED)
 find_library(LIBDEFLATE_LIBRARY deflate REQUIRED)
+# Bags: ROS 1 through rosbag_storage and the ROS message headers (Debian's ROS 1
+# packages), ROS 2 .db3 through sqlite3, MCAP chunks through zstd / lz4.
+find_library(ROSBAG_STORAGE_LIBRARY rosbag_storage REQUIRED)
+find_library(ROSCPP_SERIALIZATION_LIBRARY roscpp_serialization REQUIRED)
+find_library(ROSTIME_LIBRARY rostime REQUIRED)
+find_library(CPP_COMMON_LIBRARY cpp_common REQUIRED)
+find_library(CONSOLE_BRIDGE_LIBRARY console_bridge REQUIRED)
+find_path(ROS_MESSAGE_HEADERS geometry_msgs/PoseStamped.h REQUIRED)
+# rosbag/bag.h includes pluginlib (Debian installs it and its own includes one level
+# down, /usr/include/<pkg>/<pkg>/; rosbag_storage.pc names a pluginlib.pc that does
+# not exist), so the folders are found here.
+set(ROSBAG_INCLUDE_DIRS ${ROS_MESSAGE_HEADERS})
+foreach(_h pluginlib/class_loader.hpp class_loader/class_loader.hpp
+           ament_index_cpp/get_resource.hpp rcpputils/shared_library.hpp
+           rcutils/logging_macros.h)
+  string(REGEX REPLACE "/.*" "" _pkg "${_h}")
+  find_path(_dir_${_pkg} ${_h} PATH_SUFFIXES ${_pkg} REQUIRED)
+  list(APPEND ROSBAG_INCLUDE_DIRS ${_dir_${_pkg}})
+endforeach()
+find_package(SQLite3 REQUIRED)
+find_library(ZSTD_LIBRARY zstd REQUIRED)
+find_library(LZ4_LIBRARY lz4 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(octomap REQUIRED)
 list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)

@@ -22,6 +22,8 @@ packages=(
   liboctomap-dev libgeographiclib-dev libyaml-cpp-dev libgtest-dev libgmock-dev
   libbenchmark-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libtbb-dev
   libdeflate-dev
+  librosbag-storage-dev libstd-msgs-dev libgeometry-msgs-dev libsensor-msgs-dev
+  libnav-msgs-dev libtf2-msgs-dev libsqlite3-dev libzstd-dev liblz4-dev snakemake
   colmap python3-numpy python3-matplotlib
 )
 

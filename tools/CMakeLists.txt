@@ -2,7 +2,7 @@
 # library and map errors to exit codes (0 ok, 1 failure while running, 2 bad input).
 add_executable(inspectmap main.cc cli_util.cc info_command.cc eval_command.cc
                compare_command.cc simulate_command.cc features_command.cc)
-target_link_libraries(inspectmap PRIVATE inspectmap::io inspectmap::eval inspectmap::sim inspectmap::features
+target_link_libraries(inspectmap PRIVATE inspectmap::io inspectmap::bag inspectmap::eval inspectmap::sim inspectmap::features
                       CLI11::CLI11 TBB::tbb opencv_core)
 target_compile_options(inspectmap PRIVATE -Wall -Wextra)
 # `inspectmap baseline`: peer systems (docs/baselines.md).

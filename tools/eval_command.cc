@@ -4,6 +4,7 @@
 
 #include "cli_util.h"
 #include "commands.h"
+#include "bag/bag_trajectory.h"
 #include "eval/evaluate.h"
 #include "eval/report.h"
 
@@ -25,9 +26,10 @@ int RunEval(int argc, char** argv) {
   TrajectoryArgs ref_args, est_args;
   EvalOptions options;
   bool no_plots = false;
-  app.add_option("--ref", ref_path, "reference (ground-truth) trajectory: TUM, EuRoC csv, KITTI")
+  app.add_option("--ref", ref_path, "reference (ground-truth) trajectory: TUM, EuRoC csv, KITTI, or BAG:/topic "
+                 "and BAG:/tf:PARENT.CHILD of a ROS 1/2 or MCAP bag")
       ->required();
-  app.add_option("--est", est_path, "estimated trajectory (any format, ORB-SLAM3 files as written)")
+  app.add_option("--est", est_path, "estimated trajectory (any format, ORB-SLAM3 files as written, BAG:/topic)")
       ->required();
   app.add_option("--out", out_dir,
                  "write metrics.json, pose_errors.csv, rpe_errors.csv, "
@@ -41,8 +43,8 @@ int RunEval(int argc, char** argv) {
 
   EvalInputs inputs{ref_path, est_path, "", ""};
   TrajectoryReadInfo ref_info, est_info;
-  const Trajectory ref = ReadTrajectory(ref_path, MakeTrajectoryReadOptions(ref_args), &ref_info);
-  const Trajectory est = ReadTrajectory(est_path, MakeTrajectoryReadOptions(est_args), &est_info);
+  const Trajectory ref = LoadTrajectory(ref_path, MakeTrajectoryReadOptions(ref_args), &ref_info);
+  const Trajectory est = LoadTrajectory(est_path, MakeTrajectoryReadOptions(est_args), &est_info);
   inputs.ref_description = Describe(ref_info);
   inputs.est_description = Describe(est_info);
   EvalResult result = EvaluateMaps(ref, est, est_info.map_starts, options);

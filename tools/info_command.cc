@@ -4,6 +4,8 @@
 
 #include "cli_util.h"
 #include "commands.h"
+#include "bag/bag_reader.h"
+#include "bag/bag_trajectory.h"
 #include "io/dataset.h"
 #include "io/dataset_summary.h"
 #include "util/atomic_file.h"
@@ -18,8 +20,9 @@ int RunInfo(int argc, char** argv) {
   std::string json_out;
   DatasetOptions options;
   app.add_option("path", path,
-                 "data set folder (EuRoC, TUM RGB-D, KITTI, inspection run) or trajectory file "
-                 "(TUM, EuRoC csv, KITTI, ORB-SLAM3 outputs)")
+                 "data set folder (EuRoC, TUM RGB-D, KITTI, inspection run), trajectory file "
+                 "(TUM, EuRoC csv, KITTI, ORB-SLAM3 outputs), bag (.bag, .db3, .mcap: its "
+                 "topics) or BAG:/topic")
       ->required();
   std::string traj_format = "auto", time_unit = "auto", kitti_times;
   app.add_option("--traj-format", traj_format,
@@ -31,6 +34,16 @@ int RunInfo(int argc, char** argv) {
   app.add_option("--json", json_out, "also write the summary as JSON to this file");
   if (int code = ParseCli(app, argc, argv); code >= 0) return code;
 
+  if (LooksLikeBag(path)) {
+    std::cout << DescribeBag(*BagReader::Open(path));
+    return kExitOk;
+  }
+  if (ParseBagTrajectorySpec(path)) {
+    TrajectoryReadInfo info;
+    const Trajectory trajectory = LoadTrajectory(path, {}, &info);
+    std::cout << FormatTrajectorySummary(path, trajectory, info);
+    return kExitOk;
+  }
   if (std::filesystem::is_regular_file(path)) {
     TrajectoryReadOptions ro;
     ro.format = TrajectoryFormatFromString(traj_format);

@@ -1,3 +1,4 @@
+#include "bag/bag_trajectory.h"
 #include "eval/compare.h"
 
 #include <algorithm>
@@ -240,7 +241,7 @@ CompareTable RunCompare(const std::filesystem::path& ref_dir,
     try {
       TrajectoryReadOptions ro;
       ro.kitti_times_file = seq.kitti_times;
-      ref = ReadTrajectory(seq.reference, ro);
+      ref = LoadTrajectory(seq.reference.string(), ro);
     } catch (const std::exception& e) {
       ref_error = std::string("reference: ") + e.what();
     }
@@ -256,7 +257,13 @@ CompareTable RunCompare(const std::filesystem::path& ref_dir,
         RunOutcome o;
         o.run = run;
         o.path = ExpandPattern(sys.pattern, seq.name, run);
-        if (!std::filesystem::exists(o.path)) {
+        bool is_bag = false;
+        try {
+          is_bag = ParseBagTrajectorySpec(o.path).has_value();
+        } catch (const InputError&) {
+          is_bag = true;  // a malformed bag spec: let the read below say what is wrong
+        }
+        if (!is_bag && !std::filesystem::exists(o.path)) {
           o.status = RunStatus::kMissing;
           o.message = "no file " + o.path;
         } else if (!ref) {
@@ -267,7 +274,7 @@ CompareTable RunCompare(const std::filesystem::path& ref_dir,
             TrajectoryReadOptions ro;
             ro.kitti_times_file = seq.kitti_times;
             TrajectoryReadInfo info;
-            const Trajectory est = ReadTrajectory(o.path, ro, &info);
+            const Trajectory est = LoadTrajectory(o.path, ro, &info);
             const EvalResult result = EvaluateMaps(*ref, est, info.map_starts, eo);
             o.warnings = info.warnings;
             o.warnings.insert(o.warnings.end(), result.warnings.begin(), result.warnings.end());

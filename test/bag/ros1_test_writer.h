@@ -1,0 +1,37 @@
+// Writes ROS 1 bags with the real ROS 1 API (rosbag_storage's Bag::write and the ROS
+// message classes), for the readers' tests. C++17 (the ROS message headers), hence a
+// plain interface.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <string>
+
+namespace inspectmap::test {
+
+// Pose i of the test trajectories: stamp 100 s + 0.1 s * i, a rising circle, yaw 0.1 i.
+struct TestPose {
+  int64_t stamp_ns;
+  double p[3];
+  double q[4];  // x y z w
+};
+inline TestPose TestPoseAt(int i) {
+  const double yaw = 0.1 * i;
+  return {100'000'000'000 + 100'000'000LL * i,
+          {std::cos(yaw), std::sin(yaw), 0.01 * i},
+          {0, 0, std::sin(yaw / 2), std::cos(yaw / 2)}};
+}
+
+// A bag with `n` messages on each of: /pose (geometry_msgs/PoseStamped), /odom
+// (nav_msgs/Odometry, child base_link, twist (0.5, 0, 0) / (0, 0, 0.2)), /ts
+// (geometry_msgs/TransformStamped), /tf (world->base_link, the test poses) and
+// /tf_static (base_link->camera: 0.1 m forward, once), /imu (sensor_msgs/Imu: gyro
+// (0.01 i, 0, 0), accel (0, 0, 9.81)), /cam (sensor_msgs/Image mono8 4x3, pixel value
+// = i + row * 4 + col), /cam_info (one sensor_msgs/CameraInfo 4x3, fx 2), /joints
+// (sensor_msgs/JointState left/right wheel positions 0.1 i / 0.2 i). Record time =
+// header stamp, except /pose whose messages 3 and 4 swap their record times (out of
+// order) when `shuffle` is set. `compression`: "none", "lz4" or "bz2".
+void WriteRos1TestBag(const std::string& path, int n, const std::string& compression,
+                      bool shuffle = false);
+
+}  // namespace inspectmap::test
