@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <iomanip>
 #include <numbers>
 #include <set>
 #include <sstream>
@@ -335,6 +336,67 @@ std::string SensorRig::Summary() const {
   }
   const std::string out = s.str();
   return out.empty() ? "(empty rig)\n" : out;
+}
+
+namespace {
+
+std::string YamlNum(double v) {
+  std::ostringstream s;
+  s << std::setprecision(17) << v;
+  return s.str();
+}
+std::string YamlList(const std::vector<double>& v) {
+  std::string s = "[";
+  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + YamlNum(v[i]);
+  return s + "]";
+}
+std::string TbsYaml(const SE3& T) {
+  std::vector<double> d;
+  const Eigen::Matrix4d m = T.matrix();
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) d.push_back(m(r, c));
+  return "T_BS:\n  cols: 4\n  rows: 4\n  data: " + YamlList(d) + "\n";
+}
+std::string Head(const char* type, const std::string& comment) {
+  std::string s = std::string("sensor_type: ") + type + "\n";
+  if (!comment.empty()) s += "comment: \"" + comment + "\"\n";
+  return s;
+}
+
+}  // namespace
+
+std::string EurocCameraYaml(const CameraCalibration& c, const std::string& comment) {
+  const CameraModel& m = *c.camera;
+  const std::string dist = m.type() == CameraModelType::kRadTan        ? "radial-tangential"
+                           : m.type() == CameraModelType::kEquidistant ? "equidistant"
+                                                                       : "none";
+  return Head("camera", comment) + TbsYaml(c.body_from_camera) + "rate_hz: " + YamlNum(c.rate_hz) +
+         "\nresolution: [" + std::to_string(m.width()) + ", " + std::to_string(m.height()) +
+         "]\ncamera_model: pinhole\nintrinsics: " + YamlList({m.fx(), m.fy(), m.cx(), m.cy()}) +
+         "\ndistortion_model: " + dist + "\ndistortion_coefficients: " + YamlList(m.distortion()) +
+         "\n";
+}
+
+std::string EurocImuYaml(const ImuCalibration& c, const std::string& comment) {
+  const ImuNoise& n = c.noise;
+  return Head("imu", comment) + TbsYaml(c.body_from_imu) + "rate_hz: " + YamlNum(c.rate_hz) +
+         "\ngyroscope_noise_density: " + YamlNum(n.gyro_noise_density) +
+         "\ngyroscope_random_walk: " + YamlNum(n.gyro_random_walk) +
+         "\naccelerometer_noise_density: " + YamlNum(n.accel_noise_density) +
+         "\naccelerometer_random_walk: " + YamlNum(n.accel_random_walk) + "\n";
+}
+
+std::string WheelSensorYaml(const WheelCalibration& w, const std::string& comment) {
+  return Head("wheel", comment) + TbsYaml(w.body_from_wheel) + "rate_hz: " + YamlNum(w.rate_hz) +
+         "\nradius_left_m: " + YamlNum(w.radius_left_m) + "\nradius_right_m: " +
+         YamlNum(w.radius_right_m) + "\nbaseline_m: " + YamlNum(w.baseline_m) +
+         "\nticks_per_revolution: " + std::to_string(w.ticks_per_revolution) +
+         "\nspeed_noise_density: " + YamlNum(w.speed_noise_density) + "\n";
+}
+
+std::string DepthSensorYaml(const DepthCalibration& d, const std::string& comment) {
+  return Head("depth", comment) + "depth_factor: " + YamlNum(d.depth_factor) +
+         "\nmax_depth_m: " + YamlNum(d.max_depth_m) + "\n";
 }
 
 CameraCalibration ReadEurocCameraYaml(const std::filesystem::path& sensor_yaml) {

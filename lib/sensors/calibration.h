@@ -91,6 +91,13 @@ WheelCalibration ReadWheelSensorYaml(const std::filesystem::path& sensor_yaml);
 // Inspection-run depth calibration `depth0/sensor.yaml`: depth_factor, max_depth_m.
 DepthCalibration ReadDepthSensorYaml(const std::filesystem::path& sensor_yaml);
 
+// The text of each sensor.yaml above, read back by the readers to the same values
+// (numbers at full precision). `comment` ("" = none) becomes a `comment:` line.
+std::string EurocCameraYaml(const CameraCalibration& calibration, const std::string& comment);
+std::string EurocImuYaml(const ImuCalibration& calibration, const std::string& comment);
+std::string WheelSensorYaml(const WheelCalibration& calibration, const std::string& comment);
+std::string DepthSensorYaml(const DepthCalibration& calibration, const std::string& comment);
+
 // Our own rig YAML (example: configs/rigs/example_rig.yaml). All sections optional:
 //
 //   cameras:

@@ -34,18 +34,6 @@ std::string Num(double v) {
   s << std::setprecision(17) << v;
   return s.str();
 }
-std::string List(const std::vector<double>& v) {
-  std::string s = "[";
-  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + Num(v[i]);
-  return s + "]";
-}
-std::string TbsYaml(const SE3& T) {
-  std::vector<double> d;
-  const Eigen::Matrix4d m = T.matrix();
-  for (int r = 0; r < 4; ++r)
-    for (int c = 0; c < 4; ++c) d.push_back(m(r, c));
-  return "T_BS:\n  cols: 4\n  rows: 4\n  data: " + List(d) + "\n";
-}
 void WritePng(const fs::path& path, const cv::Mat& image) {
   std::vector<uint8_t> buf;
   if (!cv::imencode(".png", image, buf)) throw RuntimeError("cannot encode " + path.string());
@@ -432,13 +420,11 @@ SimulationReport Simulate(const ScenarioOptions& o, const fs::path& out, const P
     if (euroc && o.imu.enabled) {
       report.imu_samples = static_cast<int64_t>(imu_t.size());
       WriteFileAtomic(mav0 / "imu0" / "data.csv", csv.str());
+      ImuCalibration imu_cal;
+      imu_cal.noise = n;
+      imu_cal.rate_hz = o.imu.rate_hz;
       WriteFileAtomic(mav0 / "imu0" / "sensor.yaml",
-                      "sensor_type: imu\ncomment: simulated by inspectmap (body = IMU frame)\n" +
-                          TbsYaml(SE3()) + "rate_hz: " + Num(o.imu.rate_hz) +
-                          "\ngyroscope_noise_density: " + Num(n.gyro_noise_density) +
-                          "\ngyroscope_random_walk: " + Num(n.gyro_random_walk) +
-                          "\naccelerometer_noise_density: " + Num(n.accel_noise_density) +
-                          "\naccelerometer_random_walk: " + Num(n.accel_random_walk) + "\n");
+                      EurocImuYaml(imu_cal, "simulated by inspectmap (body = IMU frame)"));
       report.files.push_back((mav0 / "imu0" / "data.csv").string());
     }
   }
@@ -503,12 +489,13 @@ SimulationReport Simulate(const ScenarioOptions& o, const fs::path& out, const P
       ++report.wheel_samples;
     }
     WriteFileAtomic(mav0 / "wheel0" / "data.csv", csv.str());
-    WriteFileAtomic(mav0 / "wheel0" / "sensor.yaml",
-                    "sensor_type: wheel\n" + TbsYaml(SE3()) + "rate_hz: " + Num(w.rate_hz) +
-                        "\nradius_left_m: " + Num(w.radius_m) + "\nradius_right_m: " +
-                        Num(w.radius_m) + "\nbaseline_m: " + Num(w.baseline_m) +
-                        "\nticks_per_revolution: " + std::to_string(w.ticks_per_revolution) +
-                        "\nspeed_noise_density: " + Num(w.speed_noise_density) + "\n");
+    WheelCalibration wheel_cal;
+    wheel_cal.rate_hz = w.rate_hz;
+    wheel_cal.radius_left_m = wheel_cal.radius_right_m = w.radius_m;
+    wheel_cal.baseline_m = w.baseline_m;
+    wheel_cal.ticks_per_revolution = w.ticks_per_revolution;
+    wheel_cal.speed_noise_density = w.speed_noise_density;
+    WriteFileAtomic(mav0 / "wheel0" / "sensor.yaml", WheelSensorYaml(wheel_cal, ""));
     report.files.push_back((mav0 / "wheel0" / "data.csv").string());
   }
 
@@ -621,25 +608,16 @@ SimulationReport Simulate(const ScenarioOptions& o, const fs::path& out, const P
       const CameraCalibration& cal = rig.cameras[c];
       const fs::path dir = mav0 / cal.name;
       WriteFileAtomic(dir / "data.csv", "#timestamp [ns],filename\n" + index[c].str());
-      const CameraModel& m = *cal.camera;
-      const std::string dist = m.type() == CameraModelType::kRadTan        ? "radial-tangential"
-                               : m.type() == CameraModelType::kEquidistant ? "equidistant"
-                                                                           : "none";
-      WriteFileAtomic(dir / "sensor.yaml",
-                      "sensor_type: camera\ncomment: simulated by inspectmap\n" +
-                          TbsYaml(cal.body_from_camera) + "rate_hz: " + Num(cal.rate_hz) +
-                          "\nresolution: [" + std::to_string(m.width()) + ", " +
-                          std::to_string(m.height()) + "]\ncamera_model: pinhole\nintrinsics: " +
-                          List({m.fx(), m.fy(), m.cx(), m.cy()}) + "\ndistortion_model: " + dist +
-                          "\ndistortion_coefficients: " + List(m.distortion()) + "\n");
+      WriteFileAtomic(dir / "sensor.yaml", EurocCameraYaml(cal, "simulated by inspectmap"));
       report.files.push_back((dir / "data.csv").string());
     }
     if (want_depth) {
       WriteFileAtomic(mav0 / "depth0" / "data.csv",
                       "#timestamp [ns],filename\n" + depth_index.str());
-      WriteFileAtomic(mav0 / "depth0" / "sensor.yaml",
-                      "sensor_type: depth\ndepth_factor: " + Num(o.depth.depth_factor) +
-                          "\nmax_depth_m: " + Num(o.depth.max_depth_m) + "\n");
+      DepthCalibration depth_cal;
+      depth_cal.depth_factor = o.depth.depth_factor;
+      depth_cal.max_depth_m = o.depth.max_depth_m;
+      WriteFileAtomic(mav0 / "depth0" / "sensor.yaml", DepthSensorYaml(depth_cal, ""));
       report.files.push_back((mav0 / "depth0" / "data.csv").string());
     }
     WriteTrajectory(mav0 / "state_groundtruth_estimate0" / "data.csv", gt,
