@@ -5,6 +5,8 @@ add_executable(inspectmap main.cc cli_util.cc info_command.cc eval_command.cc
 target_link_libraries(inspectmap PRIVATE inspectmap::io inspectmap::bag inspectmap::eval inspectmap::sim inspectmap::features
                       CLI11::CLI11 TBB::tbb opencv_core)
 target_compile_options(inspectmap PRIVATE -Wall -Wextra)
+# `inspectmap import`: bags into run folders (lib/bag).
+target_sources(inspectmap PRIVATE import_command.cc)
 # `inspectmap baseline`: peer systems (docs/baselines.md).
 target_sources(inspectmap PRIVATE baseline_command.cc)
 target_link_libraries(inspectmap PRIVATE inspectmap::baselines)

@@ -21,6 +21,8 @@ const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
       {"info", "detect a data set and summarise its sensors, rates, gaps and ground truth",
        &RunInfo},
+      {"import", "a ROS 1 / ROS 2 / MCAP bag into an inspection run folder (images, IMU, wheels, poses)",
+       &RunImport},
       {"track", "tracking and mapping (rgbd, stereo, mono, vio, wheel-*): trajectory, keyframe map",
        &RunTrack},
       {"eval", "evaluate a trajectory against ground truth: ATE, RPE, drift, reports", &RunEval},

@@ -1,7 +1,7 @@
 # Bag readers, message decoders, trajectories from bags. The ROS 1 test bags are
 # written with the real rosbag API (ros1_test_writer.cc, C++17 for the ROS headers).
-inspectmap_test(bag bag SOURCES bag_test.cc ros1_test_writer.cc
-                DEPS inspectmap::bag SQLite::SQLite3 ${ROSBAG_STORAGE_LIBRARY}
+inspectmap_test(bag bag SOURCES bag_test.cc import_test.cc ros1_test_writer.cc
+                DEPS inspectmap::bag inspectmap::io SQLite::SQLite3 yaml-cpp opencv_imgcodecs opencv_core ${ROSBAG_STORAGE_LIBRARY}
                      ${ROSCPP_SERIALIZATION_LIBRARY} ${ROSTIME_LIBRARY} ${CPP_COMMON_LIBRARY}
                      ${CONSOLE_BRIDGE_LIBRARY})
 target_include_directories(test_bag_bag SYSTEM PRIVATE ${ROSBAG_INCLUDE_DIRS})

@@ -11,7 +11,13 @@
 #include <sensor_msgs/JointState.h>
 #include <tf2_msgs/TFMessage.h>
 
+#include <yaml-cpp/yaml.h>
+
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
 #include <stdexcept>
+#include <vector>
 
 namespace inspectmap::test {
 namespace {
@@ -122,6 +128,108 @@ void WriteRos1TestBag(const std::string& path, int n, const std::string& compres
     bag.write("/joints", t, js);
   }
   bag.close();
+}
+
+int WriteRos1BagFromEuroc(const std::string& root, const std::string& path, int max_frames,
+                          const std::string& compression) {
+  const std::string mav0 = root + "/mav0";
+  const YAML::Node cam = YAML::LoadFile(mav0 + "/cam0/sensor.yaml");
+  const auto k = cam["intrinsics"].as<std::vector<double>>();
+  const auto d = cam["distortion_coefficients"].as<std::vector<double>>();
+  const auto res = cam["resolution"].as<std::vector<int>>();
+  const auto tbs = cam["T_BS"]["data"].as<std::vector<double>>();
+  auto rows = [](const std::string& file) {
+    std::vector<std::vector<std::string>> out;
+    std::ifstream in(file);
+    std::string line;
+    while (std::getline(in, line)) {
+      if (line.empty() || line[0] == '#') continue;
+      if (line.back() == '\r') line.pop_back();
+      std::vector<std::string> f;
+      std::stringstream ss(line);
+      std::string x;
+      while (std::getline(ss, x, ',')) f.push_back(x);
+      out.push_back(f);
+    }
+    return out;
+  };
+  rosbag::Bag bag;
+  bag.open(path, rosbag::bagmode::Write);
+  if (compression == "lz4") bag.setCompression(rosbag::compression::LZ4);
+  const auto images = rows(mav0 + "/cam0/data.csv");
+  const auto imu = rows(mav0 + "/imu0/data.csv");
+  const int n = std::min<int>(max_frames, static_cast<int>(images.size()));
+  const int64_t last = std::stoll(images[n - 1][0]);
+  {
+    // T_BS = body(imu0)_from_cam0, row-major 4x4.
+    geometry_msgs::TransformStamped t;
+    t.header.stamp = Stamp(std::stoll(images[0][0]));
+    t.header.frame_id = "imu0";
+    t.child_frame_id = "cam0";
+    t.transform.translation.x = tbs[3], t.transform.translation.y = tbs[7],
+    t.transform.translation.z = tbs[11];
+    const double r00 = tbs[0], r01 = tbs[1], r02 = tbs[2], r10 = tbs[4], r11 = tbs[5],
+                 r12 = tbs[6], r20 = tbs[8], r21 = tbs[9], r22 = tbs[10];
+    // Rotation matrix -> quaternion (Shepperd).
+    double qw, qx, qy, qz;
+    const double tr = r00 + r11 + r22;
+    if (tr > 0) {
+      const double S = std::sqrt(tr + 1.0) * 2;
+      qw = 0.25 * S, qx = (r21 - r12) / S, qy = (r02 - r20) / S, qz = (r10 - r01) / S;
+    } else if (r00 > r11 && r00 > r22) {
+      const double S = std::sqrt(1.0 + r00 - r11 - r22) * 2;
+      qw = (r21 - r12) / S, qx = 0.25 * S, qy = (r01 + r10) / S, qz = (r02 + r20) / S;
+    } else if (r11 > r22) {
+      const double S = std::sqrt(1.0 + r11 - r00 - r22) * 2;
+      qw = (r02 - r20) / S, qx = (r01 + r10) / S, qy = 0.25 * S, qz = (r12 + r21) / S;
+    } else {
+      const double S = std::sqrt(1.0 + r22 - r00 - r11) * 2;
+      qw = (r10 - r01) / S, qx = (r02 + r20) / S, qy = (r12 + r21) / S, qz = 0.25 * S;
+    }
+    t.transform.rotation.x = qx, t.transform.rotation.y = qy, t.transform.rotation.z = qz,
+    t.transform.rotation.w = qw;
+    tf2_msgs::TFMessage st;
+    st.transforms.push_back(t);
+    bag.write("/tf_static", t.header.stamp, st);
+  }
+  size_t j = 0;
+  for (int i = 0; i < n; ++i) {
+    const int64_t t_img = std::stoll(images[i][0]);
+    for (; j < imu.size() && std::stoll(imu[j][0]) <= std::max(t_img, i + 1 == n ? last : t_img); ++j) {
+      sensor_msgs::Imu m;
+      m.header.stamp = Stamp(std::stoll(imu[j][0]));
+      m.header.frame_id = "imu0";
+      m.angular_velocity.x = std::stod(imu[j][1]), m.angular_velocity.y = std::stod(imu[j][2]),
+      m.angular_velocity.z = std::stod(imu[j][3]);
+      m.linear_acceleration.x = std::stod(imu[j][4]), m.linear_acceleration.y = std::stod(imu[j][5]),
+      m.linear_acceleration.z = std::stod(imu[j][6]);
+      bag.write("/imu0", m.header.stamp, m);
+    }
+    const cv::Mat g = cv::imread(mav0 + "/cam0/data/" + images[i][1], cv::IMREAD_GRAYSCALE);
+    if (g.empty()) throw std::runtime_error("cannot read " + images[i][1]);
+    sensor_msgs::Image im;
+    im.header.stamp = Stamp(t_img);
+    im.header.frame_id = "cam0";
+    im.height = static_cast<uint32_t>(g.rows);
+    im.width = static_cast<uint32_t>(g.cols);
+    im.encoding = "mono8";
+    im.step = static_cast<uint32_t>(g.cols);
+    im.data.assign(g.data, g.data + g.total());
+    bag.write("/cam0/image_raw", im.header.stamp, im);
+    sensor_msgs::CameraInfo ci;
+    ci.header = im.header;
+    ci.height = static_cast<uint32_t>(res[1]);
+    ci.width = static_cast<uint32_t>(res[0]);
+    ci.distortion_model = "plumb_bob";
+    ci.D = d;
+    ci.D.resize(5, 0.0);
+    ci.K = {k[0], 0, k[2], 0, k[1], k[3], 0, 0, 1};
+    ci.R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    ci.P = {k[0], 0, k[2], 0, 0, k[1], k[3], 0, 0, 0, 1, 0};
+    bag.write("/cam0/camera_info", im.header.stamp, ci);
+  }
+  bag.close();
+  return n;
 }
 
 }  // namespace inspectmap::test

@@ -34,4 +34,12 @@ inline TestPose TestPoseAt(int i) {
 void WriteRos1TestBag(const std::string& path, int n, const std::string& compression,
                       bool shuffle = false);
 
+// A EuRoC folder (mav0/cam0 images + sensor.yaml, imu0/data.csv) as a ROS 1 bag the
+// way a recorder writes one: /cam0/image_raw (sensor_msgs/Image mono8, frame cam0),
+// /cam0/camera_info (every frame), /imu0 (sensor_msgs/Imu, frame imu0), /tf_static
+// imu0 -> cam0 from cam0's T_BS. At most `max_frames` images (and the IMU up to the
+// last one). Returns the number of images written.
+int WriteRos1BagFromEuroc(const std::string& euroc_root, const std::string& path, int max_frames,
+                          const std::string& compression);
+
 }  // namespace inspectmap::test
