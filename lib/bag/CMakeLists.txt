@@ -5,7 +5,7 @@ inspectmap_module(bag
   PRIVATE_DEPS ${ROSBAG_STORAGE_LIBRARY} ${ROSCPP_SERIALIZATION_LIBRARY} ${ROSTIME_LIBRARY}
                ${CPP_COMMON_LIBRARY} ${CONSOLE_BRIDGE_LIBRARY} SQLite::SQLite3
                ${ZSTD_LIBRARY} ${LZ4_LIBRARY} yaml-cpp nlohmann_json::nlohmann_json
-               opencv_core opencv_imgproc opencv_imgcodecs)
+               opencv_core opencv_imgproc opencv_imgcodecs TBB::tbb)
 target_include_directories(inspectmap_bag SYSTEM PRIVATE ${ROSBAG_INCLUDE_DIRS})
 # The ROS 1 message headers need C++17 (std::allocator<void>::rebind): one file.
 target_sources(inspectmap_bag PRIVATE ros1_messages.cc)

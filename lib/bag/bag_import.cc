@@ -3,11 +3,14 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <fstream>
 #include <map>
 #include <optional>
@@ -319,6 +322,14 @@ BagImportReport ImportBag(const fs::path& bag_path, const fs::path& out,
   fs::path staging = out;
   staging += ".partial";
   fs::remove_all(staging);
+  // A failure on the way (bad message, unsupported encoding) leaves nothing behind.
+  struct RemoveOnThrow {
+    fs::path dir;
+    ~RemoveOnThrow() {
+      std::error_code ec;
+      if (std::uncaught_exceptions() > 0) fs::remove_all(dir, ec);
+    }
+  } cleanup{staging};
   const fs::path mav0 = staging / "mav0";
   for (ImageStream* s : {&cam0, &cam1, &depth0})
     if (s->topic >= 0) fs::create_directories(mav0 / s->name / "data");
@@ -364,6 +375,19 @@ BagImportReport ImportBag(const fs::path& bag_path, const fs::path& out,
   auto where = [&](const BagTopic& t, size_t n) {
     return bag_name + ": " + t.name + " message " + std::to_string(n);
   };
+  // PNG encoding is most of the time: batches encoded on every core (the files do not
+  // depend on the order).
+  constexpr size_t kPngBatch = 16;
+  std::vector<std::pair<fs::path, cv::Mat>> pending_png;
+  auto flush_png = [&] {
+    std::atomic<bool> failed{false};
+    tbb::parallel_for(size_t{0}, pending_png.size(), [&](size_t i) {
+      if (!cv::imwrite(pending_png[i].first.string(), pending_png[i].second, png_params))
+        failed = true;
+    });
+    if (failed) throw RuntimeError("cannot write the images in " + (mav0.string()));
+    pending_png.clear();
+  };
   std::map<size_t, size_t> counts;
   report.read = bag->Read(chosen, [&](const BagMessage& m) {
     const BagTopic& topic = bag->topics()[m.topic];
@@ -406,11 +430,12 @@ BagImportReport ImportBag(const fs::path& bag_path, const fs::path& out,
           s.frame_id = im.header.frame_id;
           s.stamps.Add(stamp, m.record_ns);
           if (!s.seen.insert(stamp).second) return true;
-          const cv::Mat mat = ImageToMat(im, s.depth, o.depth_factor, where(topic, n));
+          cv::Mat mat = ImageToMat(im, s.depth, o.depth_factor, where(topic, n));
+          if (mat.data == im.data.data()) mat = mat.clone();  // the message buffer is reused
           s.width = mat.cols, s.height = mat.rows;
           file = std::to_string(stamp) + ".png";
-          if (!cv::imwrite((mav0 / s.name / "data" / file).string(), mat, png_params))
-            throw RuntimeError("cannot write " + (mav0 / s.name / "data" / file).string());
+          pending_png.push_back({mav0 / s.name / "data" / file, std::move(mat)});
+          if (pending_png.size() >= kPngBatch) flush_png();
         }
         s.rows.push_back({stamp, file});
       } else if (r == "imu0") {
@@ -464,6 +489,7 @@ BagImportReport ImportBag(const fs::path& bag_path, const fs::path& out,
     if (progress && (++done % 256 == 0 || done == total)) progress(done, total);
     return true;
   });
+  flush_png();
   report.truncated = report.read.truncated;
   if (report.truncated) report.warnings.push_back(report.read.truncation);
 

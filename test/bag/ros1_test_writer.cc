@@ -130,6 +130,69 @@ void WriteRos1TestBag(const std::string& path, int n, const std::string& compres
   bag.close();
 }
 
+int64_t WriteLargeRos1Bag(const std::string& root, const std::string& path, int frames) {
+  const std::string mav0 = root + "/mav0";
+  std::vector<cv::Mat> images;
+  {
+    std::ifstream in(mav0 + "/cam0/data.csv");
+    for (std::string line; std::getline(in, line);) {
+      if (line.empty() || line[0] == '#') continue;
+      if (line.back() == '\r') line.pop_back();
+      images.push_back(cv::imread(mav0 + "/cam0/data/" + line.substr(line.find(',') + 1),
+                                  cv::IMREAD_GRAYSCALE));
+    }
+  }
+  std::vector<std::vector<double>> imu;
+  {
+    std::ifstream in(mav0 + "/imu0/data.csv");
+    for (std::string line; std::getline(in, line);) {
+      if (line.empty() || line[0] == '#') continue;
+      std::vector<double> v;
+      std::stringstream ss(line);
+      for (std::string x; std::getline(ss, x, ',');) v.push_back(std::stod(x));
+      imu.push_back(v);
+    }
+  }
+  rosbag::Bag bag;
+  bag.open(path, rosbag::bagmode::Write);
+  const int64_t t0 = 1'600'000'000'000'000'000;
+  size_t k = 0;
+  for (int i = 0; i < frames; ++i) {
+    const int64_t t = t0 + int64_t{50'000'000} * i;
+    for (; t0 + int64_t{5'000'000} * static_cast<int64_t>(k) <= t; ++k) {
+      const std::vector<double>& v = imu[k % imu.size()];
+      sensor_msgs::Imu m;
+      m.header.stamp = Stamp(t0 + int64_t{5'000'000} * static_cast<int64_t>(k));
+      m.header.frame_id = "imu0";
+      m.angular_velocity.x = v[1], m.angular_velocity.y = v[2], m.angular_velocity.z = v[3];
+      m.linear_acceleration.x = v[4], m.linear_acceleration.y = v[5], m.linear_acceleration.z = v[6];
+      bag.write("/imu0", m.header.stamp, m);
+    }
+    const cv::Mat& g = images[static_cast<size_t>(i) % images.size()];
+    sensor_msgs::Image im;
+    im.header.stamp = Stamp(t);
+    im.header.frame_id = "cam0";
+    im.height = static_cast<uint32_t>(g.rows);
+    im.width = static_cast<uint32_t>(g.cols);
+    im.encoding = "mono8";
+    im.step = static_cast<uint32_t>(g.cols);
+    im.data.assign(g.data, g.data + g.total());
+    bag.write("/cam0/image_raw", im.header.stamp, im);
+    if (i == 0) {
+      sensor_msgs::CameraInfo ci;
+      ci.header = im.header;
+      ci.width = im.width, ci.height = im.height;
+      ci.distortion_model = "plumb_bob";
+      ci.D = {-0.28, 0.07, 0, 0, 0};
+      ci.K = {458.6, 0, 367.2, 0, 457.3, 248.4, 0, 0, 1};
+      bag.write("/cam0/camera_info", im.header.stamp, ci);
+    }
+  }
+  bag.close();
+  std::ifstream f(path, std::ios::binary | std::ios::ate);
+  return static_cast<int64_t>(f.tellg());
+}
+
 int WriteRos1BagFromEuroc(const std::string& root, const std::string& path, int max_frames,
                           const std::string& compression) {
   const std::string mav0 = root + "/mav0";

@@ -42,4 +42,9 @@ void WriteRos1TestBag(const std::string& path, int n, const std::string& compres
 int WriteRos1BagFromEuroc(const std::string& euroc_root, const std::string& path, int max_frames,
                           const std::string& compression);
 
+// For benchmarks: `frames` images at 20 Hz cycling through the EuRoC slice's cam0
+// images (new stamps), with its IMU rows cycled at 200 Hz, plus the CameraInfo.
+// Returns the file's size in bytes.
+int64_t WriteLargeRos1Bag(const std::string& euroc_root, const std::string& path, int frames);
+
 }  // namespace inspectmap::test
