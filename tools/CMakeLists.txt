@@ -17,7 +17,7 @@ target_link_libraries(inspectmap PRIVATE inspectmap::slam inspectmap::estimator)
 target_sources(inspectmap PRIVATE export_command.cc)
 target_link_libraries(inspectmap PRIVATE inspectmap::export)
 # `inspectmap run` (pipelines) and `inspectmap report` (lib/pipeline, docs/pipelines.md).
-target_sources(inspectmap PRIVATE run_command.cc report_command.cc)
+target_sources(inspectmap PRIVATE run_command.cc report_command.cc batch_command.cc)
 target_link_libraries(inspectmap PRIVATE inspectmap::pipeline)
 target_compile_definitions(inspectmap PRIVATE INSPECTMAP_VERSION="${PROJECT_VERSION}")
 # `inspectmap refine` (loop closure + global BA) and `inspectmap vocab` (lib/loop, lib/place,

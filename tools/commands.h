@@ -33,6 +33,7 @@ int RunVocab(int argc, char** argv);
 int RunLocalise(int argc, char** argv);
 int RunMerge(int argc, char** argv);
 int RunImport(int argc, char** argv);
+int RunBatch(int argc, char** argv);
 
 // All subcommands, in the order `inspectmap help` lists them.
 const std::vector<Command>& Commands();

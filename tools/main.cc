@@ -48,6 +48,8 @@ const std::vector<Command>& Commands() {
        &RunRun},
       {"report", "one HTML page (and report.md) of a run folder: stages, tracking, metrics, exports",
        &RunReport},
+      {"batch", "many runs at once on Snakemake (local or Slurm): every system x data set x repeat, one table",
+       &RunBatch},
   };
   return commands;
 }

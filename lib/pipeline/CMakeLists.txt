@@ -1,5 +1,5 @@
 inspectmap_module(pipeline
-  SOURCES pipeline.cc runner.cc run_report.cc
+  SOURCES pipeline.cc runner.cc run_report.cc batch.cc
   PUBLIC_DEPS inspectmap::util
   PRIVATE_DEPS inspectmap::eval yaml-cpp nlohmann_json::nlohmann_json)
 # ${source_dir} of pipeline files, and the version and compiler in RUN/manifest.json.

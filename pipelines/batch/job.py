@@ -1,0 +1,232 @@
+"""The jobs of the batch workflow (Snakefile beside this file), run in the batch folder.
+
+  job.py simulate batch.json DS         inspectmap simulate into data/DS
+  job.py run batch.json DS SYS K        inspectmap run of SYS's pipeline on DS into
+                                        runs/DS/SYS/runK; its status (exit code, seconds)
+                                        in runs/DS/SYS/runK.status.json; exits 0 even
+                                        when the run fails (the row says so)
+  job.py compare batch.json             references/ + inspectmap compare into compare/
+  job.py report batch.json              report/index.html: the compare table, per-system
+                                        summaries, plots, every run's status and time
+"""
+import csv
+import html
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+
+
+def load(path):
+    with open(path) as f:
+        return json.load(f)
+
+
+def dataset_path(cfg, name):
+    d = next(x for x in cfg["datasets"] if x["name"] == name)
+    return d["path"] or os.path.abspath(os.path.join("data", name))
+
+
+def reference_path(cfg, name):
+    d = next(x for x in cfg["datasets"] if x["name"] == name)
+    ref = d["reference"]
+    if ":/" in ref or os.path.isabs(ref):
+        return ref
+    return os.path.join(dataset_path(cfg, name), ref)
+
+
+def write_json(path, value):
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        json.dump(value, f, indent=2)
+    os.replace(tmp, path)
+
+
+def simulate(cfg, name):
+    d = next(x for x in cfg["datasets"] if x["name"] == name)
+    out = os.path.join("data", name)
+    cmd = [cfg["inspectmap"], "simulate", "--scenario", d["simulate"], "--out", out, "--quiet", "--force"]
+    if d["duration_s"]:
+        cmd += ["--duration", str(d["duration_s"])]
+    print(" ".join(cmd), flush=True)
+    subprocess.run(cmd, check=True)
+    open(os.path.join(out, ".complete"), "w").close()
+
+
+def run(cfg, ds, sysname, k):
+    s = next(x for x in cfg["systems"] if x["name"] == sysname)
+    out = os.path.join("runs", ds, sysname, "run" + k)
+    cmd = [cfg["inspectmap"], "run", s["pipeline"], "--dataset", dataset_path(cfg, ds), "--out", out]
+    for kv in s["set"]:
+        cmd += ["--set", kv]
+    if "reference=" not in " ".join(s["set"]):
+        cmd += ["--set", "reference=" + reference_path(cfg, ds)] if pipeline_has(s["pipeline"], "reference") else []
+    print(" ".join(cmd), flush=True)
+    start = time.time()
+    rc = subprocess.call(cmd)
+    end = time.time()
+    traj = os.path.join(out, s["trajectory"])
+    write_json(out + ".status.json", {
+        "dataset": ds, "system": sysname, "repeat": int(k), "exit": rc,
+        "ok": rc == 0 and os.path.isfile(traj), "seconds": end - start, "start": start, "end": end,
+        "command": cmd, "trajectory": traj})
+
+
+def pipeline_has(pipeline, variable):
+    """Whether the pipeline file declares `variable` (so --set is accepted)."""
+    with open(pipeline) as f:
+        in_vars = False
+        for line in f:
+            if line.startswith("variables:"):
+                in_vars = True
+                continue
+            if in_vars:
+                if line and not line[0].isspace() and not line.startswith("#"):
+                    break
+                if line.strip().split(":")[0] == variable:
+                    return True
+    return False
+
+
+def compare(cfg):
+    shutil.rmtree("references", ignore_errors=True)
+    os.makedirs("references")
+    for d in cfg["datasets"]:
+        ref = reference_path(cfg, d["name"])
+        ext = ".csv" if ref.endswith(".csv") else ".txt"
+        os.symlink(os.path.abspath(ref), os.path.join("references", d["name"] + ext))
+    cmd = [cfg["inspectmap"], "compare", "--ref-dir", "references", "--runs", str(cfg["repeats"]),
+           "--metric", cfg["compare"]["metric"], "--align", cfg["compare"]["align"],
+           "--max-diff", str(cfg["compare"]["max_diff_s"]), "--out", "compare"]
+    for s in cfg["systems"]:
+        name = s["name"] + (":" + s["align"] if s["align"] else "")
+        pattern = os.path.abspath(os.path.join("runs", "{seq}", s["name"], "run{run}", s["trajectory"]))
+        cmd += ["--system", name + "=" + pattern]
+    for b in cfg["baselines"]:
+        cmd += ["--system", b["name"] + (":" + b["align"] if b["align"] else "") + "=" + b["pattern"]]
+    print(" ".join(cmd), flush=True)
+    subprocess.run(cmd, check=True)
+
+
+def statuses(cfg):
+    out = []
+    for s in cfg["systems"]:
+        for d in s["datasets"]:
+            for k in range(1, cfg["repeats"] + 1):
+                p = os.path.join("runs", d, s["name"], "run%d.status.json" % k)
+                if os.path.isfile(p):
+                    out.append(load(p))
+    return out
+
+
+def plots(cfg, rows, systems):
+    """A grouped bar chart of the table (one group per sequence); None without matplotlib."""
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return None
+    seqs = sorted({r["sequence"] for r in rows})
+    fig, ax = plt.subplots(figsize=(max(6, 1.2 * len(seqs) * len(systems) / 2), 4))
+    width = 0.8 / max(1, len(systems))
+    for i, s in enumerate(systems):
+        vals = []
+        for q in seqs:
+            v = [r for r in rows if r["sequence"] == q and r["system"] == s and r["median"]]
+            vals.append(float(v[0]["median"]) if v else float("nan"))
+        ax.bar([j + i * width for j in range(len(seqs))], vals, width, label=s)
+    ax.set_xticks([j + 0.4 - width / 2 for j in range(len(seqs))])
+    ax.set_xticklabels(seqs, rotation=20, ha="right")
+    ax.set_ylabel(cfg["compare"]["metric"] + " [m]")
+    ax.set_yscale("log")
+    ax.legend()
+    fig.tight_layout()
+    os.makedirs("report", exist_ok=True)
+    fig.savefig("report/table.png", dpi=110)
+    return "table.png"
+
+
+def report(cfg):
+    with open("compare/table.csv") as f:
+        rows = list(csv.DictReader(f))
+    systems = [s["name"] for s in cfg["systems"]] + [b["name"] for b in cfg["baselines"]]
+    sts = statuses(cfg)
+    total = sum(s["seconds"] for s in sts)
+    span = (max(s["end"] for s in sts) - min(s["start"] for s in sts)) if sts else 0.0
+    png = plots(cfg, rows, systems)
+    table_html = ""
+    if os.path.isfile("compare/table.html"):
+        with open("compare/table.html") as f:
+            body = f.read()
+        start, end = body.find("<body>"), body.find("</body>")
+        table_html = body[start + 6:end] if start >= 0 and end > start else body
+    summary_rows = ""
+    if os.path.isfile("compare/summary.csv"):
+        with open("compare/summary.csv") as f:
+            rd = list(csv.reader(f))
+        if rd:
+            summary_rows = "<table><tr>" + "".join("<th>%s</th>" % html.escape(c) for c in rd[0]) + "</tr>"
+            for r in rd[1:]:
+                summary_rows += "<tr>" + "".join("<td>%s</td>" % html.escape(c) for c in r) + "</tr>"
+            summary_rows += "</table>"
+    runs = "".join(
+        "<tr><td>%s</td><td>%s</td><td>%d</td><td class=\"%s\">%s</td><td>%.1f</td></tr>" % (
+            html.escape(s["dataset"]), html.escape(s["system"]), s["repeat"],
+            "ok" if s["ok"] else "fail", "ok" if s["ok"] else "failed (exit %d)" % s["exit"], s["seconds"])
+        for s in sorted(sts, key=lambda s: (s["dataset"], s["system"], s["repeat"])))
+    page = """<!DOCTYPE html>
+<html><head><meta charset="utf-8"><title>Batch %(name)s</title>
+<style>
+body{font-family:sans-serif;margin:2em;max-width:70em}
+table{border-collapse:collapse;margin:1em 0}
+td,th{border:1px solid #bbb;padding:.3em .6em;text-align:right}
+td:first-child,th:first-child{text-align:left}
+.fail{color:#b00}.ok{color:#070}
+</style></head><body>
+<h1>Batch %(name)s</h1>
+<p>%(jobs)d runs (%(repeats)d repeat%(s)s), %(ok)d ok, %(failed)d failed; run time summed %(total).1f s,
+from the first run's start to the last one's end %(span).1f s. Batch file: <code>%(file)s</code>.</p>
+<h2>%(metric)s</h2>
+%(table)s
+%(plot)s
+<h2>Per system</h2>
+%(summary)s
+<h2>Runs</h2>
+<table><tr><th>data set</th><th>system</th><th>repeat</th><th>status</th><th>seconds</th></tr>
+%(runs)s</table>
+<p>Tables in every format: <code>compare/</code> (table.md, .csv, .tex, .html, summary.csv).
+Each run's folder: <code>runs/DATASET/SYSTEM/runK/</code> (its own report in report/).</p>
+</body></html>
+""" % {"name": html.escape(cfg["name"]), "jobs": len(sts), "repeats": cfg["repeats"],
+       "s": "" if cfg["repeats"] == 1 else "s", "ok": sum(s["ok"] for s in sts),
+       "failed": sum(not s["ok"] for s in sts), "total": total, "span": span,
+       "file": html.escape(cfg["batch_file"]), "metric": html.escape(cfg["compare"]["metric"]),
+       "table": table_html,
+       "plot": '<p><img src="%s" alt="table as bars"></p>' % png if png else "<p>(no plot: matplotlib missing)</p>",
+       "summary": summary_rows, "runs": runs}
+    os.makedirs("report", exist_ok=True)
+    with open("report/index.html.tmp", "w") as f:
+        f.write(page)
+    os.replace("report/index.html.tmp", "report/index.html")
+    write_json("report/timing.json", {"runs": len(sts), "seconds_summed": total, "span_s": span})
+
+
+def main(argv):
+    mode, cfg = argv[1], load(argv[2])
+    if mode == "simulate":
+        simulate(cfg, argv[3])
+    elif mode == "run":
+        run(cfg, argv[3], argv[4], argv[5])
+    elif mode == "compare":
+        compare(cfg)
+    elif mode == "report":
+        report(cfg)
+    else:
+        sys.exit("job.py: unknown mode " + mode)
+
+
+if __name__ == "__main__":
+    main(sys.argv)
