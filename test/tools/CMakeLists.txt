@@ -37,3 +37,8 @@ inspectmap_test_timeout(tools/reliability 900)
 inspectmap_test(tools report_bad_input SOURCES report_bad_input_test.cc DEPS inspectmap::util)
 target_compile_definitions(test_tools_report_bad_input PRIVATE INSPECTMAP_BINARY="$<TARGET_FILE:inspectmap>")
 add_dependencies(test_tools_report_bad_input inspectmap)
+# inspectmap batch end to end on Snakemake (the small batch, a failing row, bad files).
+inspectmap_test(tools batch_cli SOURCES batch_cli_test.cc DEPS inspectmap::util)
+target_compile_definitions(test_tools_batch_cli PRIVATE INSPECTMAP_BINARY="$<TARGET_FILE:inspectmap>"
+                           INSPECTMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_tools_batch_cli inspectmap)
