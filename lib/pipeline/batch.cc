@@ -291,7 +291,7 @@ BatchRunResult RunBatch(const BatchSpec& spec, const BatchRunOptions& o) {
     result.ran_locally_instead = true;
     slurm = false;
   }
-  fs::create_directories(o.out);
+  fs::create_directories(o.out / "logs" / "slurm");  // sbatch does not create --output's folder
   // Rewritten only when it changes: compare and the report depend on it, so a batch
   // that gains a system or a data set re-runs them (and so the new runs).
   const std::string config = BatchConfigJson(spec, o.inspectmap, o.python);
@@ -318,12 +318,10 @@ BatchRunResult RunBatch(const BatchSpec& spec, const BatchRunOptions& o) {
                                 "--directory", o.out.string(), "--configfile",
                                 (o.out / "batch.json").string(), "--cores",
                                 std::to_string(o.cores), "--keep-going", "--rerun-incomplete"};
-  if (!o.profile.empty()) argv.insert(argv.end(), {"--profile", o.profile});
-  if (slurm) {
-    argv.insert(argv.end(), {"--slurm", "--jobs", std::to_string(std::max<size_t>(1, spec.JobCount())),
-                             "--default-resources", "mem_mb=" + std::to_string(spec.mem_mb),
-                             "runtime=" + std::to_string(spec.runtime_min)});
-  }
+  // Slurm: the profile beside the Snakefile (sbatch per job, states from scontrol).
+  const std::string profile =
+      !o.profile.empty() ? o.profile : slurm ? (BatchSnakefile().parent_path() / "slurm").string() : "";
+  if (!profile.empty()) argv.insert(argv.end(), {"--profile", profile});
   if (o.dry_run) argv.push_back("--dry-run");
   const auto t0 = std::chrono::steady_clock::now();
   result.exit_code = Spawn(argv);

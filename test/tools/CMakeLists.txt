@@ -42,3 +42,8 @@ inspectmap_test(tools batch_cli SOURCES batch_cli_test.cc DEPS inspectmap::util)
 target_compile_definitions(test_tools_batch_cli PRIVATE INSPECTMAP_BINARY="$<TARGET_FILE:inspectmap>"
                            INSPECTMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_tools_batch_cli inspectmap)
+# The same batch through a real single-node Slurm (scripts/slurm_local.sh); label heavy.
+add_test(NAME tools/batch_slurm
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/batch_slurm_test.sh $<TARGET_FILE:inspectmap> ${PROJECT_SOURCE_DIR})
+set_tests_properties(tools/batch_slurm PROPERTIES LABELS "heavy;slurm" TIMEOUT 600
+                     ENVIRONMENT "INSPECTMAP_SHARED_DATA=${INSPECTMAP_SHARED_DATA}")
