@@ -20,6 +20,8 @@ find_library(LIBDEFLATE_LIBRARY deflate REQUIRED)
 # Bags: ROS 1 through rosbag_storage and the ROS message headers (Debian's ROS 1
 # packages), ROS 2 .db3 through sqlite3, MCAP chunks through zstd / lz4.
 find_library(ROSBAG_STORAGE_LIBRARY rosbag_storage REQUIRED)
+find_library(ROSLZ4_LIBRARY roslz4 REQUIRED)
+find_package(BZip2 REQUIRED)
 find_library(ROSCPP_SERIALIZATION_LIBRARY roscpp_serialization REQUIRED)
 find_library(ROSTIME_LIBRARY rostime REQUIRED)
 find_library(CPP_COMMON_LIBRARY cpp_common REQUIRED)

@@ -40,11 +40,11 @@ int RunBatch(int argc, char** argv) {
   const BatchRunResult r = RunBatch(spec, o);
   for (const std::string& note : r.notes) std::cout << "note: " << note << "\n";
   if (!o.dry_run) {
+    const double jobs_s = r.run_seconds_summed + r.simulation_seconds_summed;
     std::cout << "batch " << spec.name << ": " << r.runs << " runs (" << r.failed << " failed), "
-              << "run time summed " << r.run_seconds_summed << " s, wall " << r.wall_s
-              << " s at --cores " << o.cores;
-    if (r.run_seconds_summed > 0)
-      std::cout << " (wall / (sum / cores) = " << r.wall_s / (r.run_seconds_summed / o.cores) << ")";
+              << "run time summed " << r.run_seconds_summed << " s (+ " << r.simulation_seconds_summed
+              << " s simulating), wall " << r.wall_s << " s at --cores " << o.cores;
+    if (jobs_s > 0) std::cout << " (wall / (jobs' time / cores) = " << r.wall_s / (jobs_s / o.cores) << ")";
     std::cout << "\nreport: " << (o.out / "report" / "index.html").string() << "\n";
   }
   return r.exit_code == 0 ? (r.failed > 0 ? kExitFailure : kExitOk) : kExitFailure;

@@ -315,8 +315,10 @@ BagImportReport ImportBag(const fs::path& bag_path, const fs::path& out,
                      : ChooseTopic(*bag, o.gt_topic, "--gt-topic", "a pose",
                                    [](const BagTopic& t) { return IsPoseType(t.type); }, {});
   const int tf_static = bag->FindTopic("/tf_static");
-  if (cam0.topic < 0 && imu < 0 && depth0.topic < 0)
-    throw InputError(bag_name, 0, "no image, depth or IMU topic to import");
+  if (cam0.topic < 0 && imu < 0 && depth0.topic < 0 && odom < 0 && joints < 0 && gt < 0)
+    throw InputError(bag_name, 0,
+                     "nothing to import: no image, depth, IMU, odometry, joint state or --gt-topic "
+                     "topic");
 
   // Staging folder.
   fs::path staging = out;

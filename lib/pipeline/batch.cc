@@ -124,7 +124,7 @@ BatchSpec LoadBatch(const fs::path& file) {
     r.Fail(root, "the batch needs a non-empty list of datasets");
   std::set<std::string> ds_names;
   for (const YAML::Node& d : root["datasets"]) {
-    r.Keys(d, {"name", "path", "simulate", "duration_s", "reference"}, "a data set");
+    r.Keys(d, {"name", "path", "simulate", "duration_s", "set", "reference"}, "a data set");
     if (!d["name"]) r.Fail(d, "a data set has no name");
     r.Name(d["name"], "data set name");
     BatchDataset x;
@@ -140,6 +140,11 @@ BatchSpec LoadBatch(const fs::path& file) {
       x.simulate = Absolute(base, ExpandEnv(r, d["simulate"], r.Str(d["simulate"], "simulate")));
       if (!fs::is_regular_file(x.simulate))
         r.Fail(d["simulate"], "data set '" + x.name + "': no such scenario " + x.simulate);
+      if (d["set"])
+        for (const std::string& kv : r.List(d["set"], "set")) {
+          if (kv.find('=') == std::string::npos) r.Fail(d["set"], "set items are name=value, not '" + kv + "'");
+          x.set.push_back(ExpandEnv(r, d["set"], kv));
+        }
       if (d["duration_s"]) {
         x.duration_s = r.Num<double>(d["duration_s"], "duration_s");
         if (!(x.duration_s > 0)) r.Fail(d["duration_s"], "duration_s must be > 0");
@@ -228,6 +233,7 @@ std::string BatchConfigJson(const BatchSpec& b, const std::string& inspectmap, c
                              {"path", d.path},
                              {"simulate", d.simulate},
                              {"duration_s", d.duration_s},
+                             {"set", d.set},
                              {"reference", d.reference}});
   for (const BatchSystem& s : b.systems)
     j["systems"].push_back({{"name", s.name},
@@ -339,6 +345,12 @@ BatchRunResult RunBatch(const BatchSpec& spec, const BatchRunOptions& o) {
         result.failed += !j.value("ok", false);
         result.run_seconds_summed += j.value("seconds", 0.0);
       }
+  for (const BatchDataset& d : spec.datasets) {
+    if (d.simulate.empty()) continue;
+    std::ifstream in(o.out / "data" / (d.name + ".status.json"));
+    const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+    if (!j.is_discarded()) result.simulation_seconds_summed += j.value("seconds", 0.0);
+  }
   return result;
 }
 

@@ -12,6 +12,7 @@
 //     - name: corridor              # the sequence name in the tables
 //       simulate: configs/sim/corridor_robot.yaml   # a job writes DIR/data/corridor
 //       duration_s: 30              # optional, for simulate
+//       set: ["trajectory.replay_file=${INSPECTMAP_SHARED_DATA}/euroc/groundtruth/V1_01_easy.txt"]
 //       reference: mav0/state_groundtruth_estimate0/data.csv   # in the data set
 //     - name: fr1_xyz
 //       path: ../shared/data/tum/rgbd_dataset_freiburg1_xyz
@@ -48,6 +49,7 @@ struct BatchDataset {
   std::string path;      // absolute; "" when simulated
   std::string simulate;  // scenario, absolute; "" for a folder
   double duration_s = 0;  // 0 = the scenario's
+  std::vector<std::string> set;  // simulate --set overrides (paths: ${ENV} expanded)
   std::string reference;  // relative to the data set folder, absolute, or BAG:/topic
 };
 
@@ -104,6 +106,7 @@ struct BatchRunResult {
   size_t runs = 0;             // status files present after the run
   size_t failed = 0;
   double run_seconds_summed = 0;
+  double simulation_seconds_summed = 0;  // the simulate jobs
   bool ran_locally_instead = false;
   std::vector<std::string> notes;
 };

@@ -50,8 +50,13 @@ def simulate(cfg, name):
     cmd = [cfg["inspectmap"], "simulate", "--scenario", d["simulate"], "--out", out, "--quiet", "--force"]
     if d["duration_s"]:
         cmd += ["--duration", str(d["duration_s"])]
+    for kv in d.get("set", []):
+        cmd += ["--set", kv]
     print(" ".join(cmd), flush=True)
+    start = time.time()
     subprocess.run(cmd, check=True)
+    write_json(os.path.join("data", name + ".status.json"),
+               {"dataset": name, "seconds": time.time() - start, "command": cmd})
     open(os.path.join(out, ".complete"), "w").close()
 
 
@@ -154,7 +159,10 @@ def report(cfg):
         rows = list(csv.DictReader(f))
     systems = [s["name"] for s in cfg["systems"]] + [b["name"] for b in cfg["baselines"]]
     sts = statuses(cfg)
+    sims = [load(os.path.join("data", d["name"] + ".status.json")) for d in cfg["datasets"]
+            if d["simulate"] and os.path.isfile(os.path.join("data", d["name"] + ".status.json"))]
     total = sum(s["seconds"] for s in sts)
+    sim_total = sum(s["seconds"] for s in sims)
     span = (max(s["end"] for s in sts) - min(s["start"] for s in sts)) if sts else 0.0
     png = plots(cfg, rows, systems)
     table_html = ""
@@ -187,8 +195,9 @@ td:first-child,th:first-child{text-align:left}
 .fail{color:#b00}.ok{color:#070}
 </style></head><body>
 <h1>Batch %(name)s</h1>
-<p>%(jobs)d runs (%(repeats)d repeat%(s)s), %(ok)d ok, %(failed)d failed; run time summed %(total).1f s,
-from the first run's start to the last one's end %(span).1f s. Batch file: <code>%(file)s</code>.</p>
+<p>%(jobs)d runs (%(repeats)d repeat%(s)s), %(ok)d ok, %(failed)d failed; run time summed %(total).1f s
+(and %(sim).1f s simulating %(nsim)d data sets), from the first run's start to the last one's end
+%(span).1f s. Batch file: <code>%(file)s</code>.</p>
 <h2>%(metric)s</h2>
 %(table)s
 %(plot)s
@@ -203,6 +212,7 @@ Each run's folder: <code>runs/DATASET/SYSTEM/runK/</code> (its own report in rep
 """ % {"name": html.escape(cfg["name"]), "jobs": len(sts), "repeats": cfg["repeats"],
        "s": "" if cfg["repeats"] == 1 else "s", "ok": sum(s["ok"] for s in sts),
        "failed": sum(not s["ok"] for s in sts), "total": total, "span": span,
+       "sim": sim_total, "nsim": len(sims),
        "file": html.escape(cfg["batch_file"]), "metric": html.escape(cfg["compare"]["metric"]),
        "table": table_html,
        "plot": '<p><img src="%s" alt="table as bars"></p>' % png if png else "<p>(no plot: matplotlib missing)</p>",
@@ -211,7 +221,8 @@ Each run's folder: <code>runs/DATASET/SYSTEM/runK/</code> (its own report in rep
     with open("report/index.html.tmp", "w") as f:
         f.write(page)
     os.replace("report/index.html.tmp", "report/index.html")
-    write_json("report/timing.json", {"runs": len(sts), "seconds_summed": total, "span_s": span})
+    write_json("report/timing.json", {"runs": len(sts), "seconds_summed": total,
+                                      "simulation_seconds_summed": sim_total, "span_s": span})
 
 
 def main(argv):

@@ -433,12 +433,33 @@ TEST(BagBadInput, OneLineErrorsNamingTheBag) {
                        "a tf trajectory is BAG:/tf:PARENT.CHILD"));
   // A path that is not an existing file is not a bag spec: the plain reader answers.
   EXPECT_FALSE(ParseBagTrajectorySpec((dir / "missing.bag").string() + ":/pose"));
-  // Truncated ROS 1 bag: one line (rosbag_storage needs the index at the end).
-  std::ifstream in(file, std::ios::binary);
-  const std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  test::WriteText(dir / "cut.bag", all.substr(0, all.size() / 2));
-  const std::string e = InputErrorOf([&] { LoadTrajectory((dir / "cut.bag").string() + ":/pose"); });
-  EXPECT_TRUE(Contains(e, "cut.bag")) << e;
+}
+
+// Cut short while recording (no index, no trailing connection records): every complete
+// chunk is read, and the reader says how much.
+TEST(Ros1BagCut, ReadUpToTheLastCompleteChunk) {
+  for (const std::string compression : {"none", "lz4", "bz2"}) {
+    test::TempDir dir;
+    const std::filesystem::path file = dir / "t.bag";
+    test::WriteRos1TestBag(file.string(), 200, compression);
+    std::ifstream in(file, std::ios::binary);
+    const std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    test::WriteText(dir / "cut.bag", all.substr(0, all.size() / 2));
+    auto bag = BagReader::Open(dir / "cut.bag");
+    EXPECT_TRUE(Contains(bag->note(), "has no index")) << compression << ": " << bag->note();
+    const int pose = bag->FindTopic("/pose");
+    ASSERT_GE(pose, 0) << compression;
+    const size_t n = bag->topics()[static_cast<size_t>(pose)].count;
+    EXPECT_GT(n, 40u) << compression;
+    EXPECT_LT(n, 200u) << compression;
+    const Trajectory t = LoadTrajectory((dir / "cut.bag").string() + ":/pose");
+    ASSERT_EQ(t.size(), n);
+    for (size_t i = 0; i < n; i += 7) ExpectTestPose(t.poses[i], static_cast<int>(i));
+    const BagReadStats st = bag->Read({}, [](const BagMessage&) { return true; });
+    EXPECT_TRUE(st.truncated);
+    EXPECT_LT(st.bytes_read, st.file_bytes);
+    EXPECT_GT(st.bytes_read, st.file_bytes / 3);
+  }
 }
 
 }  // namespace

@@ -178,14 +178,44 @@ TEST(BagImport, BadInput) {
   o.wheel_radius_m = 0.1;  // without a baseline
   EXPECT_NE(InputErrorOf([&] { ImportBag(bag, dir / "x", o); }).find("must be given together"),
             std::string::npos);
-  // A cut ROS 1 bag: one line naming it, and nothing written.
+  // Not a bag at all: one line, nothing written.
+  test::WriteText(dir / "junk.bag", "#ROSBAG V2.0\n garbage");
+  const std::string e = InputErrorOf([&] { ImportBag(dir / "junk.bag", dir / "y", {}); });
+  EXPECT_NE(e.find("junk.bag"), std::string::npos) << e;
+  EXPECT_FALSE(fs::exists(dir / "y"));
+  EXPECT_FALSE(fs::exists(dir / "y.partial"));
+}
+
+// A bag cut short while recording: imported up to its last complete chunk into
+// OUT.partial, reported as truncated (the command exits 1); OUT is not written.
+TEST(BagImport, TruncatedBagsStopAtTheLastCompleteChunk) {
+  test::TempDir dir;
+  const fs::path bag = dir / "robot.bag";
+  test::WriteRos1TestBag(bag.string(), 300, "lz4");
   std::ifstream in(bag, std::ios::binary);
   const std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   test::WriteText(dir / "cut.bag", all.substr(0, all.size() * 2 / 3));
-  const std::string e = InputErrorOf([&] { ImportBag(dir / "cut.bag", dir / "y", {}); });
-  EXPECT_NE(e.find("cut.bag"), std::string::npos) << e;
-  EXPECT_FALSE(fs::exists(dir / "y"));
-  EXPECT_FALSE(fs::exists(dir / "y.partial"));
+  const BagImportReport r = ImportBag(dir / "cut.bag", dir / "run", {});
+  EXPECT_TRUE(r.truncated);
+  EXPECT_EQ(r.output, dir / "run.partial");
+  EXPECT_FALSE(fs::exists(dir / "run"));
+  const size_t images = Lines(dir / "run.partial/mav0/cam0/data.csv").size();
+  EXPECT_GT(images, 100u);
+  EXPECT_LT(images, 300u);
+  EXPECT_NE(FormatImportReport(r).find("partly imported"), std::string::npos);
+  // The real MCAP, cut inside its data: odometry up to the last complete chunk.
+  IM_REQUIRE_SHARED_DATA("rosbag/nav2_turtlebot.mcap");
+  std::ifstream m(test::SharedDataDir() / "rosbag/nav2_turtlebot.mcap", std::ios::binary);
+  const std::string mcap((std::istreambuf_iterator<char>(m)), std::istreambuf_iterator<char>());
+  const BagImportReport full = ImportBag(test::SharedDataDir() / "rosbag/nav2_turtlebot.mcap", dir / "nav2",
+                                         [] {
+                                           BagImportOptions o;
+                                           o.gt_topic = "/amcl_pose";
+                                           return o;
+                                         }());
+  EXPECT_FALSE(full.truncated);
+  EXPECT_EQ(ReadTrajectory(dir / "nav2/mav0/odom0/data.csv").size(), 2639u);
+  EXPECT_EQ(ReadTrajectory(dir / "nav2/mav0/state_groundtruth_estimate0/data.csv").size(), 135u);
 }
 
 }  // namespace
