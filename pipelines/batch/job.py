@@ -135,7 +135,7 @@ def plots(cfg, rows, systems):
     except ImportError:
         return None
     seqs = sorted({r["sequence"] for r in rows})
-    fig, ax = plt.subplots(figsize=(max(6, 1.2 * len(seqs) * len(systems) / 2), 4))
+    fig, ax = plt.subplots(figsize=(10, 4.5))
     width = 0.8 / max(1, len(systems))
     for i, s in enumerate(systems):
         vals = []
@@ -147,11 +147,61 @@ def plots(cfg, rows, systems):
     ax.set_xticklabels(seqs, rotation=20, ha="right")
     ax.set_ylabel(cfg["compare"]["metric"] + " [m]")
     ax.set_yscale("log")
-    ax.legend()
+    ax.legend(fontsize=8, ncol=min(4, len(systems)))
     fig.tight_layout()
     os.makedirs("report", exist_ok=True)
     fig.savefig("report/table.png", dpi=110)
     return "table.png"
+
+
+def table(cfg, rows, precision=4):
+    """The papers' layout: sequences as rows, systems as columns, best in bold; a cell is
+    the median over the repeats with the spread, "failed" when runs failed, "n/a" where
+    the system was not scheduled on that data set."""
+    scheduled = {s["name"]: set(s["datasets"]) for s in cfg["systems"]}
+    systems = [s["name"] for s in cfg["systems"]] + [b["name"] for b in cfg["baselines"]]
+    seqs = sorted({r["sequence"] for r in rows})
+    cell = {(r["sequence"], r["system"]): r for r in rows}
+    out = "<table><tr><th>sequence</th>" + "".join("<th>%s</th>" % html.escape(x) for x in systems) + "</tr>"
+    for q in seqs:
+        out += "<tr><td>%s</td>" % html.escape(q)
+        for x in systems:
+            r = cell.get((q, x))
+            if x in scheduled and q not in scheduled[x]:
+                out += '<td class="na">n/a</td>'
+            elif r is None or not r["median"]:
+                what = "failed" if r is not None and r["status"] == "failed" else ("missing" if x in scheduled else "&ndash;")
+                out += '<td class="fail">%s</td>' % what if x in scheduled else "<td>%s</td>" % what
+            else:
+                v = "%.*f" % (precision, float(r["median"]))
+                if int(r["runs"]) > 1:
+                    v += ' <span class="spread">(&Delta; %.*f)</span>' % (precision, float(r["spread"] or 0))
+                if int(r["ok_runs"]) < int(r["runs"]):
+                    v += " [%s/%s]" % (r["ok_runs"], r["runs"])
+                out += "<td>%s</td>" % ("<b>%s</b>" % v if r["best"] == "1" else v)
+        out += "</tr>\n"
+    return out + "</table>"
+
+
+def summary(cfg, rows, sts):
+    """Per system, over the data sets it was scheduled on."""
+    out = ("<table><tr><th>system</th><th>sequences with a value</th><th>runs ok</th>"
+           "<th>best in rows</th><th>mean of medians [m]</th><th>seconds per run (mean)</th></tr>")
+    for s in cfg["systems"]:
+        mine = [r for r in rows if r["system"] == s["name"] and r["sequence"] in s["datasets"]]
+        vals = [float(r["median"]) for r in mine if r["median"]]
+        runs = [x for x in sts if x["system"] == s["name"]]
+        out += "<tr><td>%s</td><td>%d/%d</td><td>%d/%d</td><td>%d</td><td>%s</td><td>%.1f</td></tr>" % (
+            html.escape(s["name"]), len(vals), len(s["datasets"]), sum(x["ok"] for x in runs),
+            len(s["datasets"]) * cfg["repeats"], sum(r["best"] == "1" for r in mine),
+            "%.4f" % (sum(vals) / len(vals)) if vals else "n/a",
+            sum(x["seconds"] for x in runs) / len(runs) if runs else 0)
+    for b in cfg["baselines"]:
+        mine = [r for r in rows if r["system"] == b["name"] and r["median"]]
+        out += "<tr><td>%s (baseline)</td><td>%d</td><td></td><td>%d</td><td>%s</td><td></td></tr>" % (
+            html.escape(b["name"]), len(mine), sum(r["best"] == "1" for r in mine),
+            "%.4f" % (sum(float(r["median"]) for r in mine) / len(mine)) if mine else "n/a")
+    return out + "</table>"
 
 
 def report(cfg):
@@ -165,21 +215,13 @@ def report(cfg):
     sim_total = sum(s["seconds"] for s in sims)
     span = (max(s["end"] for s in sts) - min(s["start"] for s in sts)) if sts else 0.0
     png = plots(cfg, rows, systems)
-    table_html = ""
-    if os.path.isfile("compare/table.html"):
-        with open("compare/table.html") as f:
-            body = f.read()
-        start, end = body.find("<body>"), body.find("</body>")
-        table_html = body[start + 6:end] if start >= 0 and end > start else body
-    summary_rows = ""
-    if os.path.isfile("compare/summary.csv"):
-        with open("compare/summary.csv") as f:
-            rd = list(csv.reader(f))
-        if rd:
-            summary_rows = "<table><tr>" + "".join("<th>%s</th>" % html.escape(c) for c in rd[0]) + "</tr>"
-            for r in rd[1:]:
-                summary_rows += "<tr>" + "".join("<td>%s</td>" % html.escape(c) for c in r) + "</tr>"
-            summary_rows += "</table>"
+    warnings = ""
+    if os.path.isfile("compare/table.md"):
+        with open("compare/table.md") as f:
+            md = f.read()
+        if "## Warnings" in md:
+            items = [l[2:] for l in md.split("## Warnings", 1)[1].splitlines() if l.startswith("- ")]
+            warnings = "<h2>Warnings</h2><ul>" + "".join("<li>%s</li>" % html.escape(w) for w in items) + "</ul>"
     runs = "".join(
         "<tr><td>%s</td><td>%s</td><td>%d</td><td class=\"%s\">%s</td><td>%.1f</td></tr>" % (
             html.escape(s["dataset"]), html.escape(s["system"]), s["repeat"],
@@ -192,31 +234,34 @@ body{font-family:sans-serif;margin:2em;max-width:70em}
 table{border-collapse:collapse;margin:1em 0}
 td,th{border:1px solid #bbb;padding:.3em .6em;text-align:right}
 td:first-child,th:first-child{text-align:left}
-.fail{color:#b00}.ok{color:#070}
+.fail{color:#b00}.ok{color:#070}.na{color:#999}.spread{color:#666;font-size:85%%}
+img{max-width:100%%}
 </style></head><body>
 <h1>Batch %(name)s</h1>
 <p>%(jobs)d runs (%(repeats)d repeat%(s)s), %(ok)d ok, %(failed)d failed; run time summed %(total).1f s
 (and %(sim).1f s simulating %(nsim)d data sets), from the first run's start to the last one's end
 %(span).1f s. Batch file: <code>%(file)s</code>.</p>
-<h2>%(metric)s</h2>
+<h2>%(metric)s [m]</h2>
+<p>Median over the repeats (&Delta; = max - min), best per row in bold; n/a: not scheduled; [k/N]: k of N runs gave a value.</p>
 %(table)s
 %(plot)s
 <h2>Per system</h2>
 %(summary)s
+%(warnings)s
 <h2>Runs</h2>
 <table><tr><th>data set</th><th>system</th><th>repeat</th><th>status</th><th>seconds</th></tr>
 %(runs)s</table>
-<p>Tables in every format: <code>compare/</code> (table.md, .csv, .tex, .html, summary.csv).
-Each run's folder: <code>runs/DATASET/SYSTEM/runK/</code> (its own report in report/).</p>
+<p>The tables in Markdown, CSV, LaTeX and HTML: <code>compare/</code>. Each run's folder:
+<code>runs/DATASET/SYSTEM/runK/</code> (its own report in report/).</p>
 </body></html>
 """ % {"name": html.escape(cfg["name"]), "jobs": len(sts), "repeats": cfg["repeats"],
        "s": "" if cfg["repeats"] == 1 else "s", "ok": sum(s["ok"] for s in sts),
        "failed": sum(not s["ok"] for s in sts), "total": total, "span": span,
        "sim": sim_total, "nsim": len(sims),
        "file": html.escape(cfg["batch_file"]), "metric": html.escape(cfg["compare"]["metric"]),
-       "table": table_html,
-       "plot": '<p><img src="%s" alt="table as bars"></p>' % png if png else "<p>(no plot: matplotlib missing)</p>",
-       "summary": summary_rows, "runs": runs}
+       "table": table(cfg, rows),
+       "plot": '<p><img src="%s" alt="the table as bars"></p>' % png if png else "<p>(no plot: matplotlib missing)</p>",
+       "summary": summary(cfg, rows, sts), "warnings": warnings, "runs": runs}
     os.makedirs("report", exist_ok=True)
     with open("report/index.html.tmp", "w") as f:
         f.write(page)
