@@ -23,7 +23,8 @@ packages=(
   libbenchmark-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libtbb-dev
   libdeflate-dev
   librosbag-storage-dev libstd-msgs-dev libgeometry-msgs-dev libsensor-msgs-dev
-  libnav-msgs-dev libtf2-msgs-dev libsqlite3-dev libzstd-dev liblz4-dev snakemake
+  libnav-msgs-dev libtf2-msgs-dev libsqlite3-dev libzstd-dev liblz4-dev libbz2-dev
+  libroslz4-dev snakemake slurm-wlm munge
   colmap python3-numpy python3-matplotlib
 )
 

@@ -72,6 +72,22 @@ class Reader {
     if (!std::regex_match(Str(n, what), ok))
       Fail(n, what + " '" + n.as<std::string>() + "' must use letters, digits, _ . and -");
   }
+  // The entries of the non-empty list root[key].
+  YAML::Node Entries(const YAML::Node& root, const std::string& key) const {
+    if (!root[key] || !root[key].IsSequence() || root[key].size() == 0)
+      Fail(root, "the batch needs a non-empty list of " + key);
+    return root[key];
+  }
+  // One entry's keys checked and its name, unique among `names`.
+  std::string EntryName(const YAML::Node& e, const std::set<std::string>& keys, const std::string& what,
+                        std::set<std::string>* names) const {
+    Keys(e, keys, "a " + what);
+    if (!e["name"]) Fail(e, "a " + what + " has no name");
+    Name(e["name"], what + " name");
+    const std::string name = e["name"].as<std::string>();
+    if (!names->insert(name).second) Fail(e["name"], what + " '" + name + "' is listed twice");
+    return name;
+  }
 
  private:
   std::string file_;
@@ -120,16 +136,11 @@ BatchSpec LoadBatch(const fs::path& file) {
     b.repeats = r.Num<int>(root["repeats"], "repeats");
     if (b.repeats < 1 || b.repeats > 100) r.Fail(root["repeats"], "repeats must be 1..100");
   }
-  if (!root["datasets"] || !root["datasets"].IsSequence() || root["datasets"].size() == 0)
-    r.Fail(root, "the batch needs a non-empty list of datasets");
   std::set<std::string> ds_names;
-  for (const YAML::Node& d : root["datasets"]) {
-    r.Keys(d, {"name", "path", "simulate", "duration_s", "set", "reference"}, "a data set");
-    if (!d["name"]) r.Fail(d, "a data set has no name");
-    r.Name(d["name"], "data set name");
+  for (const YAML::Node& d : r.Entries(root, "datasets")) {
     BatchDataset x;
-    x.name = d["name"].as<std::string>();
-    if (!ds_names.insert(x.name).second) r.Fail(d["name"], "data set '" + x.name + "' is listed twice");
+    x.name = r.EntryName(d, {"name", "path", "simulate", "duration_s", "set", "reference"}, "data set",
+                         &ds_names);
     if (!!d["path"] == !!d["simulate"])
       r.Fail(d, "data set '" + x.name + "' needs exactly one of path and simulate");
     if (d["path"]) {
@@ -159,16 +170,10 @@ BatchSpec LoadBatch(const fs::path& file) {
     }
     b.datasets.push_back(x);
   }
-  if (!root["systems"] || !root["systems"].IsSequence() || root["systems"].size() == 0)
-    r.Fail(root, "the batch needs a non-empty list of systems");
   std::set<std::string> names;
-  for (const YAML::Node& s : root["systems"]) {
-    r.Keys(s, {"name", "pipeline", "set", "trajectory", "align", "datasets"}, "a system");
-    if (!s["name"]) r.Fail(s, "a system has no name");
-    r.Name(s["name"], "system name");
+  for (const YAML::Node& s : r.Entries(root, "systems")) {
     BatchSystem x;
-    x.name = s["name"].as<std::string>();
-    if (!names.insert(x.name).second) r.Fail(s["name"], "system '" + x.name + "' is listed twice");
+    x.name = r.EntryName(s, {"name", "pipeline", "set", "trajectory", "align", "datasets"}, "system", &names);
     if (!s["pipeline"]) r.Fail(s, "system '" + x.name + "' has no pipeline");
     x.pipeline = Absolute(base, ExpandEnv(r, s["pipeline"], r.Str(s["pipeline"], "pipeline")));
     if (!fs::is_regular_file(x.pipeline))

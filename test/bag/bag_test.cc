@@ -26,17 +26,6 @@ bool Contains(const std::string& s, const std::string& part) {
   return s.find(part) != std::string::npos;
 }
 
-template <typename F>
-std::string InputErrorOf(F f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no InputError";
-  return "";
-}
-
 void ExpectTestPose(const TrajectoryPose& got, int i, double tol = 1e-12) {
   const test::TestPose want = TestPoseAt(i);
   EXPECT_EQ(got.t_ns, want.stamp_ns) << i;
@@ -287,18 +276,18 @@ TEST(Ros2Cdr, ShortOrForeignMessagesAreInputErrors) {
   CdrWriter w;
   w.Header(5, "x");
   std::vector<uint8_t> bytes = w.bytes();
-  EXPECT_TRUE(Contains(InputErrorOf([&] { DecodeImu(MessageEncoding::kCdr, bytes); }),
+  EXPECT_TRUE(Contains(test::ErrorOf<InputError>([&] { DecodeImu(MessageEncoding::kCdr, bytes); }),
                        "damaged CDR message of sensor_msgs/Imu: too short"));
   bytes[1] = 0x00;  // big endian
-  EXPECT_TRUE(Contains(InputErrorOf([&] { DecodeImu(MessageEncoding::kCdr, bytes); }),
+  EXPECT_TRUE(Contains(test::ErrorOf<InputError>([&] { DecodeImu(MessageEncoding::kCdr, bytes); }),
                        "big-endian"));
-  EXPECT_TRUE(Contains(InputErrorOf([&] {
+  EXPECT_TRUE(Contains(test::ErrorOf<InputError>([&] {
                          DecodePoses("sensor_msgs/Imu", MessageEncoding::kCdr, w.bytes());
                        }),
                        "have no pose"));
   const std::vector<uint8_t> junk(7, 0xff);
   EXPECT_TRUE(Contains(
-      InputErrorOf([&] { DecodePoses("geometry_msgs/PoseStamped", MessageEncoding::kRos1, junk); }),
+      test::ErrorOf<InputError>([&] { DecodePoses("geometry_msgs/PoseStamped", MessageEncoding::kRos1, junk); }),
       "damaged ROS 1 message of geometry_msgs/PoseStamped"));
 }
 
@@ -405,31 +394,31 @@ TEST(RealBags, TruncatedMcapIsReadUpToItsLastCompleteRecord) {
   const BagReadStats stats = cut->Read({}, [](const BagMessage&) { return true; });
   EXPECT_TRUE(stats.truncated);
   EXPECT_EQ(stats.messages, 0u);
-  EXPECT_TRUE(Contains(InputErrorOf([&] { LoadTrajectory((dir / "cut.mcap").string() + ":/odom"); }),
+  EXPECT_TRUE(Contains(test::ErrorOf<InputError>([&] { LoadTrajectory((dir / "cut.mcap").string() + ":/odom"); }),
                        "the file ends inside a record"));
 }
 
 TEST(BagBadInput, OneLineErrorsNamingTheBag) {
   test::TempDir dir;
   test::WriteText(dir / "x.bag", "hello, not a bag\n");
-  EXPECT_TRUE(Contains(InputErrorOf([&] { BagReader::Open(dir / "x.bag"); }),
+  EXPECT_TRUE(Contains(test::ErrorOf<InputError>([&] { BagReader::Open(dir / "x.bag"); }),
                        "x.bag: not a ROS bag"));
   test::WriteText(dir / "old.bag", "#ROSBAG V1.2\n");
-  EXPECT_TRUE(Contains(InputErrorOf([&] { BagReader::Open(dir / "old.bag"); }),
+  EXPECT_TRUE(Contains(test::ErrorOf<InputError>([&] { BagReader::Open(dir / "old.bag"); }),
                        "version 1.2 is not supported"));
   const std::filesystem::path file = dir / "t.bag";
   test::WriteRos1TestBag(file.string(), 5, "none");
   const std::string f = file.string();
-  const std::string nope = InputErrorOf([&] { LoadTrajectory(f + ":/nope"); });
+  const std::string nope = test::ErrorOf<InputError>([&] { LoadTrajectory(f + ":/nope"); });
   EXPECT_TRUE(Contains(nope, "t.bag: no topic /nope; topics with poses: ")) << nope;
   EXPECT_TRUE(Contains(nope, "/pose (geometry_msgs/PoseStamped, 5)")) << nope;
-  EXPECT_TRUE(Contains(InputErrorOf([&] { LoadTrajectory(f + ":/imu"); }),
+  EXPECT_TRUE(Contains(test::ErrorOf<InputError>([&] { LoadTrajectory(f + ":/imu"); }),
                        "topic /imu is sensor_msgs/Imu, which has no pose"));
-  EXPECT_TRUE(Contains(InputErrorOf([&] { LoadTrajectory(f + ":/tf"); }),
+  EXPECT_TRUE(Contains(test::ErrorOf<InputError>([&] { LoadTrajectory(f + ":/tf"); }),
                        "read tf as BAG:/tf:PARENT.CHILD"));
-  EXPECT_TRUE(Contains(InputErrorOf([&] { LoadTrajectory(f + ":/tf:world.moon"); }),
+  EXPECT_TRUE(Contains(test::ErrorOf<InputError>([&] { LoadTrajectory(f + ":/tf:world.moon"); }),
                        "frames 'world' and 'moon' are not connected; links: "));
-  EXPECT_TRUE(Contains(InputErrorOf([&] { LoadTrajectory(f + ":/tf:world"); }),
+  EXPECT_TRUE(Contains(test::ErrorOf<InputError>([&] { LoadTrajectory(f + ":/tf:world"); }),
                        "a tf trajectory is BAG:/tf:PARENT.CHILD"));
   // A path that is not an existing file is not a bag spec: the plain reader answers.
   EXPECT_FALSE(ParseBagTrajectorySpec((dir / "missing.bag").string() + ":/pose"));

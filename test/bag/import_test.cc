@@ -28,17 +28,6 @@ std::vector<std::string> Lines(const fs::path& f) {
   return out;
 }
 
-template <typename F>
-std::string InputErrorOf(F f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no InputError";
-  return "";
-}
-
 TEST(BagImport, RealEurocSliceRoundTrip) {
   IM_REQUIRE_SHARED_DATA("euroc/V1_01_easy_first95");
   const fs::path euroc = test::SharedDataDir() / "euroc/V1_01_easy_first95";
@@ -105,7 +94,7 @@ TEST(BagImport, RealEurocSliceRoundTrip) {
   EXPECT_TRUE(fs::exists(dir / "run/import.json"));
 
   // The output exists: refused, unless --overwrite.
-  EXPECT_NE(InputErrorOf([&] { ImportBag(bag, dir / "run", {}); }).find("the output exists"),
+  EXPECT_NE(test::ErrorOf<InputError>([&] { ImportBag(bag, dir / "run", {}); }).find("the output exists"),
             std::string::npos);
   BagImportOptions again;
   again.overwrite = true;
@@ -168,19 +157,19 @@ TEST(BagImport, BadInput) {
   test::WriteRos1TestBag(bag.string(), 5, "none");
   BagImportOptions o;
   o.image_topic = "/nope";
-  EXPECT_NE(InputErrorOf([&] { ImportBag(bag, dir / "x", o); }).find("no topic /nope (--image-topic)"),
+  EXPECT_NE(test::ErrorOf<InputError>([&] { ImportBag(bag, dir / "x", o); }).find("no topic /nope (--image-topic)"),
             std::string::npos);
   o.image_topic = "/imu";
-  EXPECT_NE(InputErrorOf([&] { ImportBag(bag, dir / "x", o); })
+  EXPECT_NE(test::ErrorOf<InputError>([&] { ImportBag(bag, dir / "x", o); })
                 .find("topic /imu is sensor_msgs/Imu, not image (--image-topic)"),
             std::string::npos);
   o = {};
   o.wheel_radius_m = 0.1;  // without a baseline
-  EXPECT_NE(InputErrorOf([&] { ImportBag(bag, dir / "x", o); }).find("must be given together"),
+  EXPECT_NE(test::ErrorOf<InputError>([&] { ImportBag(bag, dir / "x", o); }).find("must be given together"),
             std::string::npos);
   // Not a bag at all: one line, nothing written.
   test::WriteText(dir / "junk.bag", "#ROSBAG V2.0\n garbage");
-  const std::string e = InputErrorOf([&] { ImportBag(dir / "junk.bag", dir / "y", {}); });
+  const std::string e = test::ErrorOf<InputError>([&] { ImportBag(dir / "junk.bag", dir / "y", {}); });
   EXPECT_NE(e.find("junk.bag"), std::string::npos) << e;
   EXPECT_FALSE(fs::exists(dir / "y"));
   EXPECT_FALSE(fs::exists(dir / "y.partial"));

@@ -49,6 +49,19 @@ geometry_msgs::TransformStamped TransformMsg(const TestPose& p, const std::strin
   return m;
 }
 
+// A mono8 sensor_msgs/Image of `g` in frame cam0.
+sensor_msgs::Image MonoImage(const cv::Mat& g, int64_t stamp_ns) {
+  sensor_msgs::Image im;
+  im.header.stamp = Stamp(stamp_ns);
+  im.header.frame_id = "cam0";
+  im.height = static_cast<uint32_t>(g.rows);
+  im.width = static_cast<uint32_t>(g.cols);
+  im.encoding = "mono8";
+  im.step = static_cast<uint32_t>(g.cols);
+  im.data.assign(g.data, g.data + g.total());
+  return im;
+}
+
 }  // namespace
 
 void WriteRos1TestBag(const std::string& path, int n, const std::string& compression,
@@ -168,15 +181,7 @@ int64_t WriteLargeRos1Bag(const std::string& root, const std::string& path, int 
       m.linear_acceleration.x = v[4], m.linear_acceleration.y = v[5], m.linear_acceleration.z = v[6];
       bag.write("/imu0", m.header.stamp, m);
     }
-    const cv::Mat& g = images[static_cast<size_t>(i) % images.size()];
-    sensor_msgs::Image im;
-    im.header.stamp = Stamp(t);
-    im.header.frame_id = "cam0";
-    im.height = static_cast<uint32_t>(g.rows);
-    im.width = static_cast<uint32_t>(g.cols);
-    im.encoding = "mono8";
-    im.step = static_cast<uint32_t>(g.cols);
-    im.data.assign(g.data, g.data + g.total());
+    const sensor_msgs::Image im = MonoImage(images[static_cast<size_t>(i) % images.size()], t);
     bag.write("/cam0/image_raw", im.header.stamp, im);
     if (i == 0) {
       sensor_msgs::CameraInfo ci;
@@ -270,14 +275,7 @@ int WriteRos1BagFromEuroc(const std::string& root, const std::string& path, int 
     }
     const cv::Mat g = cv::imread(mav0 + "/cam0/data/" + images[i][1], cv::IMREAD_GRAYSCALE);
     if (g.empty()) throw std::runtime_error("cannot read " + images[i][1]);
-    sensor_msgs::Image im;
-    im.header.stamp = Stamp(t_img);
-    im.header.frame_id = "cam0";
-    im.height = static_cast<uint32_t>(g.rows);
-    im.width = static_cast<uint32_t>(g.cols);
-    im.encoding = "mono8";
-    im.step = static_cast<uint32_t>(g.cols);
-    im.data.assign(g.data, g.data + g.total());
+    const sensor_msgs::Image im = MonoImage(g, t_img);
     bag.write("/cam0/image_raw", im.header.stamp, im);
     sensor_msgs::CameraInfo ci;
     ci.header = im.header;

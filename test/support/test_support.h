@@ -54,6 +54,19 @@ inline std::string WithoutFolder(std::string s, const std::filesystem::path& fol
   return s;
 }
 
+// What the exception of type E that f() throws says; "" and a test failure when f
+// throws nothing.
+template <typename E, typename F>
+std::string ErrorOf(F f) {
+  try {
+    f();
+  } catch (const E& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no exception thrown";
+  return "";
+}
+
 // Central-difference Jacobian of f: R^N -> R^M at x0.
 template <int M, int N>
 Eigen::Matrix<double, M, N> NumericalJacobian(
