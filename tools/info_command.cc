@@ -42,6 +42,7 @@ int RunInfo(int argc, char** argv) {
     TrajectoryReadInfo info;
     const Trajectory trajectory = LoadTrajectory(path, {}, &info);
     std::cout << FormatTrajectorySummary(path, trajectory, info);
+    for (const std::string& w : info.warnings) std::cout << "warning: " << w << "\n";
     return kExitOk;
   }
   if (std::filesystem::is_regular_file(path)) {
@@ -52,6 +53,7 @@ int RunInfo(int argc, char** argv) {
     TrajectoryReadInfo info;
     const Trajectory trajectory = ReadTrajectory(path, ro, &info);
     std::cout << FormatTrajectorySummary(path, trajectory, info);
+    for (const std::string& w : info.warnings) std::cout << "warning: " << w << "\n";
     return kExitOk;
   }
   auto dataset = OpenDataset(path, options);

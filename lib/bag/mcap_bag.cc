@@ -264,6 +264,9 @@ class McapBag final : public BagReader {
           const std::span<const uint8_t> body = r.Bytes(n);
           const uint8_t* p = body.data();
           size_t size = body.size();
+          if (!compression.empty() && uncompressed > (uint64_t{1} << 30))  // writers use ~1-8 MiB
+            throw InputError(file_.string(), 0, "damaged chunk at " + Where(record) + ": it claims " +
+                                                    std::to_string(uncompressed) + " bytes uncompressed");
           if (compression == "zstd") {
             chunk.resize(uncompressed);
             const size_t got = ZSTD_decompress(chunk.data(), chunk.size(), p, size);

@@ -148,6 +148,7 @@ class Ros1UnindexedBag final : public BagReader {
         const uint8_t* body = r.data;
         uint32_t body_size = r.size;
         if (compression == "bz2" || compression == "lz4") {
+          if (size > (1u << 30)) break;  // a damaged header (recorders write ~768 KiB chunks)
           chunk.resize(size);
           unsigned int out = size;
           const int rc =

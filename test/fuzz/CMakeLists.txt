@@ -3,7 +3,7 @@
 #    it over corpus/<name>/ (seeds and every finding, kept as regression inputs).
 #  - -DINSPECTMAP_FUZZ=ON with clang (scripts/fuzz.sh): libFuzzer binaries with ASan and
 #    UBSan, for fuzzing.
-set(_fuzz_targets trajectory asl_csv calibration dataset map vocabulary mesh pipeline scenario)
+set(_fuzz_targets trajectory asl_csv calibration dataset map vocabulary mesh pipeline scenario bag)
 set(_fuzz_deps_trajectory inspectmap::io)
 set(_fuzz_deps_asl_csv inspectmap::io)
 set(_fuzz_deps_calibration inspectmap::sensors)
@@ -13,6 +13,7 @@ set(_fuzz_deps_vocabulary inspectmap::place)
 set(_fuzz_deps_mesh inspectmap::sim)
 set(_fuzz_deps_pipeline inspectmap::pipeline)
 set(_fuzz_deps_scenario inspectmap::sim)
+set(_fuzz_deps_bag inspectmap::bag)
 foreach(name IN LISTS _fuzz_targets)
   set(target fuzz_${name})
   if(INSPECTMAP_FUZZ)

@@ -47,3 +47,7 @@ add_test(NAME tools/batch_slurm
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/batch_slurm_test.sh $<TARGET_FILE:inspectmap> ${PROJECT_SOURCE_DIR})
 set_tests_properties(tools/batch_slurm PROPERTIES LABELS "heavy;slurm" TIMEOUT 600
                      ENVIRONMENT "INSPECTMAP_SHARED_DATA=${INSPECTMAP_SHARED_DATA}")
+# Bags on the command line: info, eval between bag topics, import (and cut short).
+inspectmap_test(tools bag_cli SOURCES bag_cli_test.cc DEPS inspectmap::util)
+target_compile_definitions(test_tools_bag_cli PRIVATE INSPECTMAP_BINARY="$<TARGET_FILE:inspectmap>")
+add_dependencies(test_tools_bag_cli inspectmap)
