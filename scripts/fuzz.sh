@@ -19,7 +19,7 @@ cd "$here"
 seconds="${1:-300}"
 shift || true
 targets=("$@")
-[ ${#targets[@]} -eq 0 ] && targets=(trajectory asl_csv calibration dataset map vocabulary mesh pipeline scenario)
+[ ${#targets[@]} -eq 0 ] && targets=(trajectory asl_csv calibration dataset map vocabulary mesh pipeline scenario bag)
 build_dir="${BUILD_DIR:-build-fuzz}"
 work="${FUZZ_WORK:-/tmp/inspectmap-fuzz}"
 data="${INSPECTMAP_SHARED_DATA:-$here/../shared/data}"
@@ -69,6 +69,7 @@ seed trajectory 1 "$euroc/state_groundtruth_estimate0/data.csv"
 seed trajectory 2 "$tum/groundtruth.txt"
 seed trajectory 3 "$euroc/state_groundtruth_estimate0/data.csv"
 seed trajectory 4 "$kitti"/poses_*.txt
+seed bag -1 "$data/rosbag/tf_example.bag"
 seed asl_csv 0 "$euroc/imu0/data.csv"
 seed asl_csv 2 "$euroc/cam0/data.csv"
 seed calibration 0 "$euroc/cam0/sensor.yaml" "$euroc/cam1/sensor.yaml"

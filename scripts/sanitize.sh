@@ -33,10 +33,10 @@ case "$mode" in
              test_place_vocabulary test_pipeline_pipeline test_sim_mesh test_sim_world test_util_run_summary
              test_io_reader_bad_input test_io_trajectory_bad_input test_sensors_sensor_yaml_bad_input
              test_sim_mesh_bad_input test_place_vocabulary_bad_input fuzz_trajectory fuzz_asl_csv fuzz_calibration
-             fuzz_dataset fuzz_map fuzz_vocabulary fuzz_mesh fuzz_pipeline fuzz_scenario)
+             fuzz_dataset fuzz_map fuzz_vocabulary fuzz_mesh fuzz_pipeline fuzz_scenario fuzz_bag test_bag_bag)
     cmake --build "$build_dir" -j "$jobs" --target "${targets[@]}"
     ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" \
-          -R '^(util/(atomic_file|options|text_file|time|run_summary)|io/(dataset|trajectory|reader_bad_input|trajectory_bad_input)|sensors/(calibration|camera|sensor_yaml_bad_input)|map/map|geometry/se3|place/(vocabulary|vocabulary_bad_input)|pipeline/pipeline|sim/(mesh|world|mesh_bad_input)|fuzz/.*)$'
+          -R '^(util/(atomic_file|options|text_file|time|run_summary)|io/(dataset|trajectory|reader_bad_input|trajectory_bad_input)|sensors/(calibration|camera|sensor_yaml_bad_input)|map/map|geometry/se3|place/(vocabulary|vocabulary_bad_input)|pipeline/pipeline|sim/(mesh|world|mesh_bad_input)|bag/bag|fuzz/.*)$'
     ;;
   *) echo "usage: scripts/sanitize.sh [full|reduced]" >&2; exit 2 ;;
 esac

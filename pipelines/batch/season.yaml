@@ -2,7 +2,8 @@
 # (docs/batch.md "Measured"): the real TUM fr1/xyz and fr1/desk slices (RGB-D) and the
 # real EuRoC V1_01 slice (stereo, VIO), and simulated runs: the V1_01 motion replayed in
 # the vicon room (20 s: stereo, mono, VIO), the TUM Pioneer 360 drive replayed by a ground
-# robot in the hall (30 s: RGB-D and the visual-wheel systems). ORB-SLAM3's outputs are ingested where they exist.
+# robot in the hall (30 s, RGB-D + stereo: RGB-D, stereo and the visual-wheel systems),
+# and the whole simulated corridor (212 s: RGB-D, wheel-RGB-D, beside ORB-SLAM3's RGB-D). ORB-SLAM3's outputs are ingested where they exist.
 #
 #   INSPECTMAP_SHARED_DATA=../shared/data inspectmap batch pipelines/batch/season.yaml \
 #       --out runs/season --cores 2
@@ -26,17 +27,21 @@ datasets:
   - name: sim_hall_pioneer_360_30s
     simulate: ../../configs/sim/hall_pioneer_360.yaml
     duration_s: 30
-    set: ["trajectory.replay_file=${INSPECTMAP_SHARED_DATA}/tum/groundtruth/rgbd_dataset_freiburg2_pioneer_360.txt"]
+    set: ["trajectory.replay_file=${INSPECTMAP_SHARED_DATA}/tum/groundtruth/rgbd_dataset_freiburg2_pioneer_360.txt",
+          camera.stereo=true]
+    reference: mav0/state_groundtruth_estimate0/data.csv
+  - name: sim_corridor_robot_rgbd        # ORB-SLAM3's RGB-D output on it is in the baselines
+    simulate: ../../configs/sim/corridor_robot.yaml
     reference: mav0/state_groundtruth_estimate0/data.csv
 systems:
   - name: rgbd
     pipeline: track_eval.yaml
     set: [system=rgbd]
-    datasets: [tum_fr1_xyz_first37_rgbd, tum_fr1_desk, sim_hall_pioneer_360_30s]
+    datasets: [tum_fr1_xyz_first37_rgbd, tum_fr1_desk, sim_hall_pioneer_360_30s, sim_corridor_robot_rgbd]
   - name: stereo
     pipeline: track_eval.yaml
     set: [system=stereo, "track_config=${source_dir}/configs/slam/euroc_stereo.yaml"]
-    datasets: [euroc_v101_first95, sim_v101_replay_20s]
+    datasets: [euroc_v101_first95, sim_v101_replay_20s, sim_hall_pioneer_360_30s]
   - name: mono
     pipeline: track_eval.yaml
     set: [system=mono, "track_config=${source_dir}/configs/slam/euroc_mono.yaml", align=sim3]
@@ -49,6 +54,10 @@ systems:
   - name: wheel-rgbd
     pipeline: track_eval.yaml
     set: [system=wheel-rgbd]
+    datasets: [sim_hall_pioneer_360_30s, sim_corridor_robot_rgbd]
+  - name: wheel-stereo
+    pipeline: track_eval.yaml
+    set: [system=wheel-stereo]
     datasets: [sim_hall_pioneer_360_30s]
   - name: wheel-mono
     pipeline: track_eval.yaml
