@@ -1,6 +1,6 @@
 # Bag readers, message decoders, trajectories from bags. The ROS 1 test bags are
 # written with the real rosbag API (ros1_test_writer.cc, C++17 for the ROS headers).
-inspectmap_test(bag bag SOURCES bag_test.cc import_test.cc ros1_test_writer.cc
+inspectmap_test(bag bag SOURCES bag_test.cc import_test.cc ros1_test_writer.cc ros2_test_writer.cc
                 DEPS inspectmap::bag inspectmap::io SQLite::SQLite3 yaml-cpp opencv_imgcodecs opencv_core ${ROSBAG_STORAGE_LIBRARY}
                      ${ROSCPP_SERIALIZATION_LIBRARY} ${ROSTIME_LIBRARY} ${CPP_COMMON_LIBRARY}
                      ${CONSOLE_BRIDGE_LIBRARY})

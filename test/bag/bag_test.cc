@@ -13,6 +13,7 @@
 #include "bag/bag_trajectory.h"
 #include "bag/ros_messages.h"
 #include "ros1_test_writer.h"
+#include "ros2_test_writer.h"
 #include "support/test_support.h"
 #include "util/error.h"
 
@@ -20,7 +21,9 @@ namespace inspectmap {
 namespace {
 
 using test::SharedDataDir;
+using test::CdrWriter;
 using test::TestPoseAt;
+using test::WriteRos2TestBag;
 
 bool Contains(const std::string& s, const std::string& part) {
   return s.find(part) != std::string::npos;
@@ -136,97 +139,6 @@ TEST(Ros1BagOrder, PosesAreSortedByHeaderStampAndRepeatsDropped) {
 
 // ---------------------------------------------------------------------------------
 // ROS 2 sqlite3, written here in rosbag2's schema with CDR messages.
-
-class CdrWriter {
- public:
-  CdrWriter() : b_{0x00, 0x01, 0x00, 0x00} {}
-  template <typename T>
-  void Put(T v) {
-    while ((b_.size() - 4) % sizeof(T) != 0) b_.push_back(0);
-    const auto* p = reinterpret_cast<const uint8_t*>(&v);
-    b_.insert(b_.end(), p, p + sizeof(T));
-  }
-  void String(const std::string& s) {
-    Put<uint32_t>(static_cast<uint32_t>(s.size() + 1));
-    b_.insert(b_.end(), s.begin(), s.end());
-    b_.push_back(0);
-  }
-  void Header(int64_t ns, const std::string& frame) {
-    Put<int32_t>(static_cast<int32_t>(ns / 1'000'000'000));
-    Put<uint32_t>(static_cast<uint32_t>(ns % 1'000'000'000));
-    String(frame);
-  }
-  const std::vector<uint8_t>& bytes() const { return b_; }
-
- private:
-  std::vector<uint8_t> b_;
-};
-
-void Exec(sqlite3* db, const std::string& sql) {
-  char* err = nullptr;
-  ASSERT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &err), SQLITE_OK) << err;
-}
-
-// A rosbag2 sqlite3 file with /odom (Odometry), /imu (Imu), /cam (Image mono8 3x2 with
-// an odd-length encoding string to exercise the alignment).
-void WriteRos2TestBag(const std::filesystem::path& file, int n) {
-  sqlite3* db = nullptr;
-  ASSERT_EQ(sqlite3_open(file.c_str(), &db), SQLITE_OK);
-  Exec(db,
-       "CREATE TABLE topics(id INTEGER PRIMARY KEY, name TEXT NOT NULL, type TEXT NOT NULL, "
-       "serialization_format TEXT NOT NULL, offered_qos_profiles TEXT NOT NULL);"
-       "CREATE TABLE messages(id INTEGER PRIMARY KEY, topic_id INTEGER NOT NULL, timestamp "
-       "INTEGER NOT NULL, data BLOB NOT NULL);"
-       "INSERT INTO topics VALUES(1, '/odom', 'nav_msgs/msg/Odometry', 'cdr', '');"
-       "INSERT INTO topics VALUES(2, '/imu', 'sensor_msgs/msg/Imu', 'cdr', '');"
-       "INSERT INTO topics VALUES(3, '/cam', 'sensor_msgs/msg/Image', 'cdr', '');");
-  sqlite3_stmt* st = nullptr;
-  ASSERT_EQ(sqlite3_prepare_v2(db, "INSERT INTO messages(topic_id, timestamp, data) VALUES(?,?,?)",
-                               -1, &st, nullptr),
-            SQLITE_OK);
-  auto insert = [&](int topic, int64_t t, const std::vector<uint8_t>& data) {
-    sqlite3_bind_int(st, 1, topic);
-    sqlite3_bind_int64(st, 2, t);
-    sqlite3_bind_blob(st, 3, data.data(), static_cast<int>(data.size()), SQLITE_TRANSIENT);
-    ASSERT_EQ(sqlite3_step(st), SQLITE_DONE);
-    sqlite3_reset(st);
-  };
-  for (int i = n - 1; i >= 0; --i) {  // inserted backwards: the reader orders by time
-    const test::TestPose p = TestPoseAt(i);
-    CdrWriter od;
-    od.Header(p.stamp_ns, "odom");
-    od.String("base_link");
-    for (double v : p.p) od.Put<double>(v);
-    for (double v : p.q) od.Put<double>(v);
-    for (int k = 0; k < 36; ++k) od.Put<double>(0);
-    od.Put<double>(0.5), od.Put<double>(0), od.Put<double>(0);
-    od.Put<double>(0), od.Put<double>(0), od.Put<double>(0.2);
-    for (int k = 0; k < 36; ++k) od.Put<double>(0);
-    insert(1, p.stamp_ns, od.bytes());
-
-    CdrWriter imu;
-    imu.Header(p.stamp_ns, "imu_link_x");  // 11 bytes: the doubles after it realign
-    for (double v : {0.0, 0.0, 0.0, 1.0}) imu.Put<double>(v);
-    for (int k = 0; k < 9; ++k) imu.Put<double>(0);
-    imu.Put<double>(0.01 * i), imu.Put<double>(0), imu.Put<double>(0);
-    for (int k = 0; k < 9; ++k) imu.Put<double>(0);
-    imu.Put<double>(0), imu.Put<double>(0), imu.Put<double>(9.81);
-    for (int k = 0; k < 9; ++k) imu.Put<double>(0);
-    insert(2, p.stamp_ns, imu.bytes());
-
-    CdrWriter im;
-    im.Header(p.stamp_ns, "cam");
-    im.Put<uint32_t>(2), im.Put<uint32_t>(3);
-    im.String("mono8");
-    im.Put<uint8_t>(0);
-    im.Put<uint32_t>(3);
-    im.Put<uint32_t>(6);
-    for (int k = 0; k < 6; ++k) im.Put<uint8_t>(static_cast<uint8_t>(10 * i + k));
-    insert(3, p.stamp_ns, im.bytes());
-  }
-  sqlite3_finalize(st);
-  sqlite3_close(db);
-}
 
 TEST(Ros2SqliteBag, CdrMessagesInTimeOrder) {
   test::TempDir dir;

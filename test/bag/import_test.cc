@@ -10,6 +10,7 @@
 #include "io/dataset.h"
 #include "io/trajectory.h"
 #include "ros1_test_writer.h"
+#include "ros2_test_writer.h"
 #include "sensors/calibration.h"
 #include "sensors/camera.h"
 #include "support/test_support.h"
@@ -149,6 +150,35 @@ TEST(BagImport, WheelsPosesAndStampsFromATestBag) {
                                 cv::IMREAD_UNCHANGED);
   ASSERT_FALSE(im.empty());
   EXPECT_EQ(im.at<uint8_t>(1, 1), 2 + 5);
+}
+
+// A ROS 2 sqlite3 bag (CDR): images, IMU and odometry imported; no CameraInfo, said.
+TEST(BagImport, Ros2SqliteBagWithImagesImuAndOdometry) {
+  test::TempDir dir;
+  const fs::path bag = dir / "robot.db3";
+  test::WriteRos2TestBag(bag, 12);
+  const BagImportReport r = ImportBag(bag, dir / "run", {});
+  EXPECT_EQ(r.format, BagFormat::kRos2Sqlite);
+  EXPECT_FALSE(r.truncated);
+  const std::vector<std::string> cam = Lines(dir / "run/mav0/cam0/data.csv");
+  ASSERT_EQ(cam.size(), 12u);
+  EXPECT_EQ(cam[5], std::to_string(TestPoseAt(5).stamp_ns) + "," + std::to_string(TestPoseAt(5).stamp_ns) + ".png");
+  const cv::Mat im = cv::imread((dir / "run/mav0/cam0/data" / (std::to_string(TestPoseAt(5).stamp_ns) + ".png")).string(),
+                                cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(im.rows, 2);
+  ASSERT_EQ(im.cols, 3);
+  EXPECT_EQ(im.at<uint8_t>(1, 1), 10 * 5 + 4);
+  const std::vector<std::string> imu = Lines(dir / "run/mav0/imu0/data.csv");
+  ASSERT_EQ(imu.size(), 12u);
+  EXPECT_EQ(imu[3].substr(0, imu[3].find(',')), std::to_string(TestPoseAt(3).stamp_ns));
+  EXPECT_NEAR(std::stod(imu[3].substr(imu[3].find(',') + 1)), 0.03, 1e-12);
+  const Trajectory odom = ReadTrajectory(dir / "run/mav0/odom0/data.csv");
+  ASSERT_EQ(odom.size(), 12u);
+  EXPECT_NEAR(odom.poses[7].world_from_body.translation().x(), TestPoseAt(7).p[0], 1e-12);
+  bool said = false;
+  for (const std::string& w : r.warnings) said |= w.find("no sensor_msgs/CameraInfo") != std::string::npos;
+  EXPECT_TRUE(said);
+  EXPECT_FALSE(fs::exists(dir / "run/mav0/cam0/sensor.yaml"));
 }
 
 TEST(BagImport, BadInput) {
