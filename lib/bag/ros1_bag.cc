@@ -13,6 +13,7 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <set>
 
 #include "bag/bag_reader.h"
 #include "util/error.h"
@@ -255,7 +256,64 @@ class Ros1Bag final : public BagReader {
 
 }  // namespace
 
+namespace {
+
+// rosbag_storage allocates whatever a record's length fields say (a damaged bag asks
+// for gigabytes; fuzz finding) and seeks to the index position the bag header names.
+// So before it sees a bag: every top-level record must fit in the file, chunks must
+// claim a plausible size (<= 1 GiB), and the index position and every chunk position
+// must be record boundaries. Otherwise the bag goes to the bounded walker.
+bool RecordsConsistent(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  in.seekg(0, std::ios::end);
+  const uint64_t size = static_cast<uint64_t>(in.tellg());
+  std::set<uint64_t> boundaries;
+  std::vector<uint64_t> targets;  // positions other records point at
+  uint64_t pos = 13;              // after "#ROSBAG V2.0\n"
+  std::string header;
+  while (pos < size) {
+    if (pos + 4 > size) return false;
+    uint32_t hlen = 0, dlen = 0;
+    in.seekg(static_cast<std::streamoff>(pos));
+    in.read(reinterpret_cast<char*>(&hlen), 4);
+    if (!in || hlen > (64u << 20) || pos + 8 + hlen > size) return false;
+    header.resize(hlen);
+    in.read(header.data(), hlen);
+    in.read(reinterpret_cast<char*>(&dlen), 4);
+    if (!in || pos + 8 + hlen + dlen > size) return false;
+    Record r;
+    const std::string bytes = std::string(reinterpret_cast<const char*>(&hlen), 4) + header +
+                              std::string(4, '\0');
+    const uint8_t* b = reinterpret_cast<const uint8_t*>(bytes.data());
+    if (!NextRecord(b, b + bytes.size(), &r)) return false;
+    const uint8_t op = r.op();
+    if (op == 0x05 && r.U32("size") > (1u << 30)) return false;
+    if (op == 0x03 || op == 0x06) {
+      const std::string key = op == 0x03 ? "index_pos" : "chunk_pos";
+      const auto it = r.fields.find(key);
+      if (it == r.fields.end() || it->second.size() != 8) return false;
+      uint64_t target = 0;
+      std::memcpy(&target, it->second.data(), 8);
+      if (op == 0x03 && target == 0) return false;  // unindexed: the walker reads it
+      targets.push_back(target);
+    }
+    boundaries.insert(pos);
+    pos += 8 + hlen + dlen;
+  }
+  for (uint64_t t : targets)
+    if (!boundaries.count(t)) return false;
+  return true;
+}
+
+}  // namespace
+
 std::unique_ptr<BagReader> OpenRos1Bag(const std::filesystem::path& path) {
+  if (!RecordsConsistent(path)) {
+    auto bag = std::make_unique<Ros1UnindexedBag>(path);
+    if (bag->topics().empty())
+      throw InputError(path.string(), 0, "damaged ROS 1 bag: no complete chunk with a connection");
+    return bag;
+  }
   try {
     return std::make_unique<Ros1Bag>(path);
   } catch (const rosbag::BagUnindexedException&) {
