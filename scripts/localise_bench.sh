@@ -135,6 +135,50 @@ if [ -d "$tum" ]; then
   row tum tum_xyz16 rgbd "$tum" "$tum/groundtruth.txt" se3
 fi
 
+# Merging (docs/localise.md): each mapping run with its revisit's odometry run, the global
+# BA off and on; both routes in the merged frame evaluated with the mapping run's
+# alignment (the first: does the BA keep the map; the second: does it pull the revisit in).
+echo "scenario,map,odometry,ba_iterations,keyframes,localised,agreeing,fused,route0_ate_m,route1_ate_m,wall_s,peak_mb" \
+  > "$out/merge.csv"
+merge_row() {  # scenario map_run localised_run map_gt revisit_gt ba_iterations
+  local scenario=$1 map_run=$2 loc=$3 gt0=$4 gt1=$5 ba=$6
+  local name="merge_${scenario}_${loc#loc_${scenario}_}_ba$ba"
+  /usr/bin/time -f "%e %M" -o "$out/$name.time" "$bin" merge "$out/$map_run" "$out/$loc/odometry" --out "$out/$name" \
+    --set ba_iterations="$ba" --quiet --force > "$out/$name.log" 2>&1 || true
+  for i in 0 1; do
+    local gt=$gt0
+    [ $i = 1 ] && gt=$gt1
+    "$bin" eval --no-plots --ref "$gt" --est "$out/$name/routes/$i.txt" --alignment-from "$out/$map_run/eval/metrics.json" \
+      --out "$out/$name/eval$i" > /dev/null 2>&1 || true
+  done
+  /usr/bin/python3 - "$out" "$scenario" "$map_run" "$loc" "$name" "$ba" >> "$out/merge.csv" <<'PY'
+import json, sys
+out, scenario, map_run, loc, name, ba = sys.argv[1:]
+def load(p):
+    try:
+        return json.load(open(p))
+    except Exception:
+        return {}
+m = load(f"{out}/{name}/summary.json").get("merge", {})
+runs = m.get("runs", [{}, {}])
+r1 = runs[1] if len(runs) > 1 else {}
+ate = lambda i: load(f"{out}/{name}/eval{i}/metrics.json").get("ate", {}).get("translation_m", {}).get("rmse", "")
+try:
+    wall, kb = open(f"{out}/{name}.time").read().split()[-2:]
+except Exception:
+    wall, kb = "", "0"
+f = lambda x: f"{x:.4f}" if isinstance(x, float) else str(x)
+print(",".join([scenario, map_run, loc.split("_")[-1], ba, f"{runs[0].get('keyframes', '')}+{r1.get('keyframes', '')}",
+                str(r1.get("localised", "")), str(r1.get("agreeing", "")), str(r1.get("fused_points", "")),
+                f(ate(0)), f(ate(1)), wall, f"{int(kb) / 1024:.0f}"]))
+PY
+}
+for ba in 0 20; do
+  merge_row desk desk_rgbd loc_desk_rgbd "$(gt_of "$out/desk_map")" "$(gt_of "$out/desk_revisit")" $ba
+  merge_row corridor corridor_wheel-rgbd loc_corridor_wheel-rgbd "$(gt_of "$out/corridor_map")" "$(gt_of "$out/corridor_revisit")" $ba
+  merge_row vicon vicon_stereo loc_vicon_stereo "$(gt_of "$out/vicon_map")" "$(gt_of "$out/vicon_revisit")" $ba
+done
+
 /usr/bin/python3 - "$out" > "$out/results.md" <<'PY'
 import csv, sys
 rows = list(csv.DictReader(open(sys.argv[1] + "/results.csv")))
@@ -145,5 +189,15 @@ for r in rows:
           f"{r['localised_pct']} | {r['covered']} ({r['covered_localised_pct']} %) | {r['first_s']} | {r['ate_m']} | "
           f"{r['map_ate_m']} | {r['odometry_ate_m']} | "
           f"{r['ms_read']} / {r['ms_orb']} / {r['ms_localise']} | {r['ms_tracker']} |")
+PY
+/usr/bin/python3 - "$out" >> "$out/results.md" <<'PY'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1] + "/merge.csv")))
+print()
+print("| runs merged | odometry | BA iterations | keyframes | localised | agreeing | fused points | mapping run's route [m] | revisit's route [m] | wall [s] | peak [MB] |")
+print("|---|---|---|---|---|---|---|---|---|---|---|")
+for r in rows:
+    print(f"| {r['map']} + revisit | {r['odometry']} | {r['ba_iterations']} | {r['keyframes']} | {r['localised']} | {r['agreeing']} | "
+          f"{r['fused']} | {r['route0_ate_m']} | {r['route1_ate_m']} | {r['wall_s']} | {r['peak_mb']} |")
 PY
 cat "$out/results.md"

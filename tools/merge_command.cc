@@ -78,7 +78,16 @@ int RunMerge(int argc, char** argv) {
       trajectories.back() = ReadTrajectory(dir / "trajectory.txt", ro);
     }
   }
-  const MergeResult result = MergeMaps(maps, names, roots, options);
+  // Visual-wheel runs bring their wheel factors to the BA (their data sets read again).
+  std::vector<std::optional<slam::SavedRunWheels>> wheels;
+  for (size_t i = 0; i < maps.size(); ++i) {
+    std::string why;
+    wheels.push_back(options.ba_iterations > 0 ? slam::LoadSavedRunWheels(roots[i].front(), maps[i], &why)
+                                               : std::nullopt);
+    if (options.ba_iterations > 0 && !wheels.back() && why != "not a visual-wheel run" && !quiet)
+      std::fprintf(stderr, "warning: %s: the BA holds it without its wheels: %s\n", names[i].c_str(), why.c_str());
+  }
+  const MergeResult result = MergeMaps(maps, names, roots, options, std::move(wheels));
   std::vector<std::string> failed;
   for (const MergeRunReport& r : result.runs)
     if (!r.merged) failed.push_back(r.name + " (" + r.reason + ")");
@@ -121,6 +130,8 @@ int RunMerge(int argc, char** argv) {
   j["merge"]["points"] = result.map.points.size();
   j["merge"]["ba"] = {{"observations", result.ba_observations},
                       {"removed", result.ba_removed},
+                      {"odometry_priors", result.odometry_priors},
+                      {"wheel_factors", result.wheel_factors},
                       {"mean_error_before_px", result.error_before_px},
                       {"mean_error_after_px", result.error_after_px}};
   j["merge"]["ms"] = {{"localise", result.ms_localise}, {"fusion_ba", result.ms_ba}};

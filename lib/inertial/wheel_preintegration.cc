@@ -271,3 +271,27 @@ void WheelPreintegrator::Run(const Eigen::Vector3d& correction) {
 }
 
 }  // namespace inspectmap
+
+namespace inspectmap {
+
+std::optional<PreintegratedWheel> IntegrateWheelSpan(std::span<const WheelSample> w,
+                                                     const WheelCalibration& calibration,
+                                                     const WheelPreintegratorOptions& options, TimeNs t0, TimeNs t1,
+                                                     const Eigen::Vector3d& correction) {
+  if (w.size() < 2 || t1 <= t0 || w.front().t_ns > t0 || w.back().t_ns < t1) return std::nullopt;
+  const auto by_time = [](const WheelSample& a, TimeNs t) { return a.t_ns < t; };
+  size_t k0 = static_cast<size_t>(std::lower_bound(w.begin(), w.end(), t0, by_time) - w.begin());
+  if (k0 > 0) --k0;
+  size_t k1 = static_cast<size_t>(std::lower_bound(w.begin() + static_cast<std::ptrdiff_t>(k0), w.end(), t1,
+                                                   by_time) - w.begin());
+  k1 = std::min(k1 + 1, w.size());
+  try {
+    WheelPreintegrator pre(calibration, options);
+    pre.Integrate(w.subspan(k0, k1 - k0), t0, t1, correction);
+    return pre.result();
+  } catch (const InputError&) {
+    return std::nullopt;  // a gap in the stream
+  }
+}
+
+}  // namespace inspectmap

@@ -36,6 +36,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -109,6 +110,16 @@ struct CleanedWheelStream {
 };
 CleanedWheelStream CleanWheelSamples(std::span<const WheelSample> samples, const WheelCalibration& calibration,
                                      double max_speed_rad_s);
+
+// The preintegrated wheel odometry of `samples` (strictly increasing) over [t0, t1] with
+// the calibration correction `correction` [m], or nothing where the stream does not
+// cover the span or has a gap beyond options.max_sample_gap_s (the span is then visual
+// only). The samples around the span are found by bisection.
+std::optional<PreintegratedWheel> IntegrateWheelSpan(std::span<const WheelSample> samples,
+                                                            const WheelCalibration& calibration,
+                                                            const WheelPreintegratorOptions& options,
+                                                            TimeNs t0, TimeNs t1,
+                                                            const Eigen::Vector3d& correction);
 
 class WheelPreintegrator {
  public:

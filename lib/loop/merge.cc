@@ -33,6 +33,9 @@ void MergeOptions::Check() const {
   CheckOption(ba_iterations >= 0, "ba_iterations", "must be >= 0");
   CheckOption(ba_threads >= 1 && ba_threads <= 64, "ba_threads", "must be in 1..64");
   CheckOption(max_error_growth > 0, "max_error_growth", "must be > 0");
+  CheckOption(std::isfinite(odometry_sigma_m), "odometry_sigma_m", "must be finite");
+  CheckOption(odometry_sigma_ratio >= 0, "odometry_sigma_ratio", "must be >= 0");
+  CheckOption(odometry_sigma_deg > 0, "odometry_sigma_deg", "must be > 0");
 }
 
 namespace {
@@ -85,14 +88,42 @@ Map PosesOnly(const std::vector<MapKeyframe>& keyframes, size_t first) {
   return m;
 }
 
+// The odometry priors of the global BA (MergeOptions::odometry_sigma_m): each keyframe of
+// a run (in order) without a constraint gets one to its predecessor, measured by their
+// current relative pose. Returns how many were added.
+int AddOdometryPriors(const std::vector<int64_t>& run_keyframes, const MergeOptions& o, slam::WorkingMap* wm) {
+  if (o.odometry_sigma_m <= 0) return 0;
+  int added = 0;
+  const double sr = o.odometry_sigma_deg * M_PI / 180.0;
+  for (size_t i = 1; i < run_keyframes.size(); ++i) {
+    auto prev = wm->keyframes.find(run_keyframes[i - 1]);
+    auto kf = wm->keyframes.find(run_keyframes[i]);
+    if (prev == wm->keyframes.end() || kf == wm->keyframes.end() || kf->second.dense_reference >= 0 ||
+        kf->second.wheel)
+      continue;
+    const SE3 step = prev->second.T_wc.inverse() * kf->second.T_wc;
+    const double st = o.odometry_sigma_m + o.odometry_sigma_ratio * step.translation().norm();
+    Eigen::Matrix<double, 6, 1> d;
+    d << Eigen::Vector3d::Constant(1.0 / (st * st)), Eigen::Vector3d::Constant(1.0 / (sr * sr));
+    kf->second.dense_reference = prev->first;
+    kf->second.T_ref_kf = step;
+    kf->second.dense_information = d.asDiagonal();
+    ++added;
+  }
+  return added;
+}
+
 }  // namespace
 
 MergeResult MergeMaps(const std::vector<Map>& maps, const std::vector<std::string>& names,
-                      const std::vector<std::vector<std::filesystem::path>>& image_roots, const MergeOptions& o) {
+                      const std::vector<std::vector<std::filesystem::path>>& image_roots, const MergeOptions& o,
+                      std::vector<std::optional<slam::SavedRunWheels>> wheels) {
   o.Check();
   if (maps.empty()) throw InputError("merge: no maps given");
-  if (names.size() != maps.size() || image_roots.size() != maps.size())
-    throw InputError("merge: one name and one list of image folders per map");
+  if (names.size() != maps.size() || image_roots.size() != maps.size() ||
+      !(wheels.empty() || wheels.size() == maps.size()))
+    throw InputError("merge: one name and one list of image folders (and of wheels, if any) per map");
+  wheels.resize(maps.size());
   MergeResult out;
   Map merged = maps.front();
   if (merged.keyframes.empty()) throw InputError(names.front() + ": the first map has no keyframes");
@@ -311,7 +342,28 @@ MergeResult MergeMaps(const std::vector<Map>& maps, const std::vector<std::strin
   if (o.ba_iterations > 0 && U.wm.keyframes.size() >= 2) {
     const SlamOptions so = SlamOptionsOfSystem(SystemOf(merged));
     const slam::ObservationModel model(*U.camera, so, 0.0);
-    const slam::LocalBaStats ba = slam::GlobalBundleAdjust(model, so, o.ba_iterations, &U.wm, nullptr, o.ba_threads);
+    // Each run's own terms: its wheel factors where it has wheels (the first such run's
+    // calibration serves all: one robot), else odometry priors.
+    slam::WheelBaTerms wheel_terms;
+    bool with_wheels = false;
+    for (size_t r = 0; r < out.runs.size(); ++r) {
+      const MergeRunReport& run = out.runs[r];
+      if (!run.merged) continue;
+      std::vector<int64_t> ids;
+      for (const MapKeyframe& k : run.moved.keyframes) ids.push_back(k.id);
+      if (wheels[r]) {
+        if (!with_wheels) wheel_terms = wheels[r]->Terms();
+        with_wheels = true;
+        out.wheel_factors += slam::AttachWheelFactors(*wheels[r], ids, &U.wm);
+      }
+      out.odometry_priors += AddOdometryPriors(ids, o, &U.wm);
+    }
+    std::set<int64_t> held;
+    if (o.ba_hold_reference)
+      for (const MapKeyframe& k : out.runs.front().moved.keyframes) held.insert(k.id);
+    const slam::LocalBaStats ba = slam::GlobalBundleAdjust(model, so, o.ba_iterations, &U.wm,
+                                                           with_wheels ? &wheel_terms : nullptr, o.ba_threads,
+                                                           slam::BaLinearSolver::kAuto, held);
     out.ba_observations = ba.observations;
     out.ba_removed = ba.removed_observations;
     out.error_after_px = MeanReprojectionError(U);
@@ -324,8 +376,9 @@ MergeResult MergeMaps(const std::vector<Map>& maps, const std::vector<std::strin
   out.map = ToExchangeMap(U, merged);
   out.map.Validate();
   out.log.push_back(fmt::format("fused {} point pairs; global BA: mean reprojection error {:.3f} -> {:.3f} px, {} "
-                                "observations removed",
-                                replaced.size(), out.error_before_px, out.error_after_px, out.ba_removed));
+                                "observations removed, {} odometry priors, {} wheel factors",
+                                replaced.size(), out.error_before_px, out.error_after_px, out.ba_removed,
+                                out.odometry_priors, out.wheel_factors));
   return out;
 }
 

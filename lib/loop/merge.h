@@ -7,6 +7,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,7 @@
 #include "io/trajectory.h"
 #include "loop/map_matcher.h"
 #include "map/map.h"
+#include "slam/saved_run_wheels.h"
 #include "util/options.h"
 
 namespace inspectmap {
@@ -30,12 +32,27 @@ struct MergeOptions {
   int min_agreeing_keyframes = 4;  // localised keyframes that agree with the alignment [-]
   double agree_m = 0.10;           // a keyframe agrees within this distance [m]
   int ransac_iterations = 200;     // [-]
-  // Global BA over the union (0: none) [-]. Off by default: it holds reprojection and
-  // depth only, without the wheel, stereo-disparity and IMU terms of the runs' own
-  // trackers, and bent the maps it was tried on (corridor wheel-RGB-D runs 0.029 ->
-  // 0.058 m at 20 iterations, vicon stereo 0.0069 -> 0.010 m at 5; docs/localise.md).
-  int ba_iterations = 0;
+  // Global BA over the union (0: none) [-], the first run's keyframes held
+  // (ba_hold_reference), each run with its own wheel factors (visual-wheel runs whose data
+  // set can be read again) or odometry priors. It registers the runs to each other: the
+  // revisits' merged routes against their localisation in the map (`inspectmap
+  // localise`), corridor wheel-RGB-D 31.8 -> 5.8 mm, vicon stereo 27.0 -> 11.8 mm, desk
+  // RGB-D 0.9 -> 1.4 mm (docs/localise.md). With every keyframe free (only the first
+  // held) it bends a long corridor even with the wheel factors (0.022 -> 0.10 m).
+  int ba_iterations = 20;
   int ba_threads = 1;              // [-]
+  // Hold the first run's keyframes in the BA (the reference map's frame and shape; the
+  // other runs and the points move). false: only its first keyframe is held.
+  bool ba_hold_reference = true;
+  // Odometry priors of the global BA: each keyframe of a run without a relative-pose
+  // constraint of its own (the RGB-D dense term) gets one to the run's previous
+  // keyframe, measured by the run's own (tracked) relative pose, so that the BA holds
+  // what the run's wheel, stereo or IMU terms held and the fused points move the runs
+  // against each other. Standard deviation of a keyframe step: odometry_sigma_m +
+  // odometry_sigma_ratio x its length, and odometry_sigma_deg; odometry_sigma_m <= 0: none.
+  double odometry_sigma_m = 0.01;      // [m]
+  double odometry_sigma_ratio = 0.02;  // [-]
+  double odometry_sigma_deg = 0.5;     // [deg]
   double max_error_growth = 1.5;   // BA refused if the mean reprojection error grows beyond [x]
   void Visit(OptionVisitor& v) {
     v.Field("vocabulary", &vocabulary, "vocabulary file; empty: trained from the first run's keyframes");
@@ -50,6 +67,12 @@ struct MergeOptions {
     v.Field("ransac_iterations", &ransac_iterations, "alignment RANSAC iterations");
     v.Field("ba_iterations", &ba_iterations, "global BA iterations over the union (0: none)");
     v.Field("ba_threads", &ba_threads, "Ceres threads of the global BA");
+    v.Field("ba_hold_reference", &ba_hold_reference,
+            "hold the first run's keyframes in the BA (false: only its first keyframe)");
+    v.Field("odometry_sigma_m", &odometry_sigma_m,
+            "global BA: a keyframe step's odometry prior, translation sigma [m] (<= 0: no priors)");
+    v.Field("odometry_sigma_ratio", &odometry_sigma_ratio, "... plus this x the step's length [-]");
+    v.Field("odometry_sigma_deg", &odometry_sigma_deg, "... and its rotation sigma [deg]");
     v.Field("max_error_growth", &max_error_growth, "BA refused if the mean reprojection error grows by more");
   }
   void Check() const;
@@ -75,6 +98,8 @@ struct MergeResult {
   std::vector<MergeRunReport> runs;  // one per input, the first the reference
   double error_before_px = 0, error_after_px = 0;
   int ba_observations = 0, ba_removed = 0;
+  int odometry_priors = 0;  // keyframe steps held by an odometry prior in the BA
+  int wheel_factors = 0;    // ... by a wheel factor
   double ms_localise = 0, ms_ba = 0;
   std::vector<std::string> log;
 };
@@ -82,9 +107,11 @@ struct MergeResult {
 // Merges `maps` (one camera model, within 1 %) into the first one's frame. `names` label
 // the runs; `image_roots[i]` resolve map i's relative image paths. Throws InputError for
 // bad options, an empty list, maps of other cameras; a run that cannot be aligned is left
-// out (its report says why); RuntimeError when the BA diverges.
+// out (its report says why); RuntimeError when the BA diverges. `wheels[i]` (empty, or
+// one per map): map i's wheels (slam/saved_run_wheels.h), whose factors join the BA.
 MergeResult MergeMaps(const std::vector<Map>& maps, const std::vector<std::string>& names,
-                      const std::vector<std::vector<std::filesystem::path>>& image_roots, const MergeOptions& options);
+                      const std::vector<std::vector<std::filesystem::path>>& image_roots, const MergeOptions& options,
+                      std::vector<std::optional<slam::SavedRunWheels>> wheels = {});
 
 // A trajectory of a run moved into the merged frame by its alignment.
 Trajectory MoveTrajectory(const Trajectory& trajectory, const Sim3& map_from_run);

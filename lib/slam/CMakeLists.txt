@@ -2,7 +2,7 @@
 # local BA for depth-image (RGB-D), stereo and monocular cameras; the run over a data set.
 inspectmap_module(slam
   SOURCES slam_options.cc working_map.cc observation.cc epipolar_grid.cc keyframe_tracker.cc local_ba.cc loop_closure.cc
-          slam_run.cc
+          slam_run.cc saved_run_wheels.cc
   PUBLIC_DEPS inspectmap::rgbd inspectmap::features inspectmap::map inspectmap::io inspectmap::optim opencv_core
               Ceres::ceres
   PRIVATE_DEPS inspectmap::sensors opencv_calib3d opencv_imgproc fmt::fmt

@@ -207,22 +207,8 @@ struct KeyframeTracker::Impl {
   // The preintegrated wheel odometry over [t0, t1], or nothing where the stream does not
   // cover it (or has a gap beyond wheel.preintegration.max_sample_gap_s).
   std::optional<PreintegratedWheel> IntegrateWheel(TimeNs t0, TimeNs t1) const {
-    if (!wheels() || t1 <= t0) return std::nullopt;
-    const std::span<const WheelSample> w = setup.wheel;
-    if (w.front().t_ns > t0 || w.back().t_ns < t1) return std::nullopt;
-    const auto by_time = [](const WheelSample& a, TimeNs t) { return a.t_ns < t; };
-    size_t k0 = static_cast<size_t>(std::lower_bound(w.begin(), w.end(), t0, by_time) - w.begin());
-    if (k0 > 0) --k0;
-    size_t k1 = static_cast<size_t>(std::lower_bound(w.begin() + static_cast<std::ptrdiff_t>(k0), w.end(), t1,
-                                                     by_time) - w.begin());
-    k1 = std::min(k1 + 1, w.size());
-    try {
-      WheelPreintegrator pre(*setup.wheel_calibration, options.wheel.preintegration);
-      pre.Integrate(w.subspan(k0, k1 - k0), t0, t1, wheel_calib);
-      return pre.result();
-    } catch (const InputError&) {
-      return std::nullopt;  // a gap in the stream: this span is visual only
-    }
+    if (!wheels()) return std::nullopt;
+    return IntegrateWheelSpan(setup.wheel, *setup.wheel_calibration, options.wheel.preintegration, t0, t1, wheel_calib);
   }
 
   // The camera's motion camera_t0_from_camera_t1 by the wheels.

@@ -465,11 +465,13 @@ std::optional<BaLinearSolver> ParseBaLinearSolver(const std::string& name) {
 }
 
 LocalBaStats GlobalBundleAdjust(const ObservationModel& model, const SlamOptions& options, int iterations,
-                                WorkingMap* map, const WheelBaTerms* wheel, int threads, BaLinearSolver solver) {
+                                WorkingMap* map, const WheelBaTerms* wheel, int threads, BaLinearSolver solver,
+                                std::set<int64_t> fixed) {
   if (map->keyframes.size() < 2) return {};
   std::vector<int64_t> all;
   for (const auto& [id, kf] : map->keyframes) all.push_back(id);
-  return Adjust(model, options, all, {all.front()}, false, iterations, map, wheel, true, threads, solver);
+  if (fixed.empty()) fixed.insert(all.front());
+  return Adjust(model, options, all, std::move(fixed), false, iterations, map, wheel, true, threads, solver);
 }
 
 }  // namespace inspectmap::slam

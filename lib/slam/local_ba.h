@@ -8,6 +8,7 @@
 #pragma once
 
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -59,9 +60,10 @@ std::optional<BaLinearSolver> ParseBaLinearSolver(const std::string& name);
 // Every keyframe and landmark, the first keyframe fixed (the gauge; a monocular map's
 // scale stays free, as ORB-SLAM's global BA), with the same outlier rule; `threads` Ceres
 // threads (more than one may change the last bits of the result).
+// `fixed`: keyframes held instead of the first (e.g. a reference map's, loop/merge.h).
 LocalBaStats GlobalBundleAdjust(const ObservationModel& model, const SlamOptions& options, int iterations,
                                 WorkingMap* map, const WheelBaTerms* wheel = nullptr, int threads = 1,
-                                BaLinearSolver solver = BaLinearSolver::kAuto);
+                                BaLinearSolver solver = BaLinearSolver::kAuto, std::set<int64_t> fixed = {});
 
 // With `wheel`, the wheel.temporal_keyframes latest keyframes join the covisible ones and
 // the keyframe before them is held fixed.

@@ -58,14 +58,25 @@ TEST_F(TwoRuns, MergesTheSecondRunIntoTheFirstsFrame) {
   EXPECT_GT(r.runs[1].fused, 100);
   EXPECT_EQ(r.map.keyframes.size(), a.keyframes.size() + b.keyframes.size());
   EXPECT_LT(r.map.points.size(), a.points.size() + b.points.size());
-  EXPECT_DOUBLE_EQ(r.error_after_px, r.error_before_px);  // no BA by default
   EXPECT_NO_THROW(r.map.Validate());
-  // With the optional global BA the fused map's reprojection error drops.
-  MergeOptions with_ba;
-  with_ba.ba_iterations = 5;
-  const MergeResult ba = MergeMaps({a, b}, {"a", "b"}, {{}, {}}, with_ba);
-  EXPECT_LT(ba.error_after_px, ba.error_before_px);
-  EXPECT_GT(ba.ba_observations, 1000);
+  // The global BA (on by default) lowers the fused map's reprojection error, holds run
+  // a's keyframes (the reference frame) and keeps run b's steps by odometry priors.
+  EXPECT_LT(r.error_after_px, r.error_before_px);
+  EXPECT_GT(r.ba_observations, 1000);
+  EXPECT_EQ(r.odometry_priors, static_cast<int>(a.keyframes.size() + b.keyframes.size()) - 2);
+  for (size_t i = 0; i < a.keyframes.size(); ++i)
+    EXPECT_EQ(r.map.keyframes[i].T_world_cam.translation(), a.keyframes[i].T_world_cam.translation());
+  MergeOptions no_ba;
+  no_ba.ba_iterations = 0;
+  const MergeResult plain = MergeMaps({a, b}, {"a", "b"}, {{}, {}}, no_ba);
+  EXPECT_DOUBLE_EQ(plain.error_after_px, plain.error_before_px);
+  EXPECT_EQ(plain.odometry_priors, 0);
+  // Run b's keyframes moved by the BA (the merged routes differ).
+  double moved_m = 0;
+  for (size_t i = a.keyframes.size(); i < r.map.keyframes.size(); ++i)
+    moved_m = std::max(moved_m, (r.map.keyframes[i].T_world_cam.translation() -
+                                 plain.map.keyframes[i].T_world_cam.translation()).norm());
+  EXPECT_GT(moved_m, 1e-5);
   // Run b's route in the merged frame against its truth, with run a's alignment to the
   // world: as good as run a's own (~1 mm).
   EvalOptions se3;

@@ -19,6 +19,7 @@
 #include "io/dataset.h"
 #include "io/trajectory.h"
 #include "sim/simulator.h"
+#include "slam/saved_run_wheels.h"
 #include "support/test_support.h"
 #include "util/error.h"
 
@@ -108,6 +109,65 @@ TEST_F(SimulatedCorridor, WheelsLowerTheRgbdError) {
   EXPECT_TRUE(std::isfinite(fused.wheel.covariance(0, 0)));
   EXPECT_GT(fused.wheel.covariance(0, 0), 0);
   EXPECT_TRUE(Logged(fused, "wheel calibration: radius left"));
+}
+
+// The offline back ends (loop/merge.h) read a saved run's wheels again: every keyframe
+// step gets its wheel factor, which moves the camera as the tracked keyframes moved.
+TEST_F(SimulatedCorridor, SavedRunWheelsGiveEveryKeyframeStepItsFactor) {
+  const SlamRunResult fused = Track(Run(), "wheel-rgbd");
+  const fs::path run = tmp_.path() / "wheel_run";
+  fs::create_directories(run);
+  WriteSlamRun(fused, SlamRunOptions::ForSystem(DepthSource::kDepthImage, true), run);
+  const Map map = ReadMap(run / "map.bin");
+  std::string why;
+  std::optional<slam::SavedRunWheels> w = slam::LoadSavedRunWheels(run, map, &why);
+  ASSERT_TRUE(w) << why;
+  for (int k = 0; k < 3; ++k)  // the run's estimate, from summary.json
+    EXPECT_NEAR(w->correction[k], fused.wheel.correction[k], 1e-12);
+  slam::WorkingMap wm;
+  std::vector<int64_t> ids;
+  for (const MapKeyframe& mk : map.keyframes) {
+    slam::Keyframe kf;
+    kf.id = mk.id;
+    kf.t_ns = mk.t_ns;
+    kf.T_wc = mk.T_world_cam;
+    wm.keyframes[mk.id] = kf;
+    ids.push_back(mk.id);
+  }
+  ASSERT_GE(ids.size(), 5u);
+  EXPECT_EQ(slam::AttachWheelFactors(*w, ids, &wm), static_cast<int>(ids.size()) - 1);
+  std::vector<double> diff_m;
+  for (size_t i = 1; i < ids.size(); ++i) {
+    const slam::Keyframe& a = wm.keyframes.at(ids[i - 1]);
+    const slam::Keyframe& b = wm.keyframes.at(ids[i]);
+    ASSERT_TRUE(b.wheel);
+    EXPECT_EQ(b.wheel_previous, a.id);
+    const SE3 by_wheels = w->camera_from_wheel * b.wheel->CorrectedDelta(w->correction) * w->camera_from_wheel.inverse();
+    const SE3 tracked = a.T_wc.inverse() * b.T_wc;
+    diff_m.push_back((by_wheels.translation() - tracked.translation()).norm());
+  }
+  std::sort(diff_m.begin(), diff_m.end());
+  const double median_m = diff_m[diff_m.size() / 2];
+  std::printf("saved run's wheel factors: %zu; step difference to the tracked keyframes: median %.4f m, largest "
+              "%.4f m (the simulated wheels slip)\n",
+              ids.size() - 1, median_m, diff_m.back());
+  EXPECT_LT(median_m, 0.012);
+  EXPECT_LT(diff_m.back(), 0.04);
+  // (In the wheel frame instead of the camera's, the forward steps would be sideways.)
+  const slam::Keyframe& k1 = wm.keyframes.at(ids.back());
+  const SE3 raw = k1.wheel->CorrectedDelta(w->correction);
+  const SE3 tracked_last = wm.keyframes.at(k1.wheel_previous).T_wc.inverse() * k1.T_wc;
+  EXPECT_GT((raw.translation() - tracked_last.translation()).norm(), 3 * median_m);
+  EXPECT_EQ(slam::AttachWheelFactors(*w, ids, &wm), 0);  // already attached
+  // A visual-only run, and a wheel run whose data set is gone, have none (and say why).
+  Map visual = map;
+  visual.metadata["system"] = "rgbd";
+  EXPECT_FALSE(slam::LoadSavedRunWheels(run, visual, &why));
+  EXPECT_EQ(why, "not a visual-wheel run");
+  Map moved = map;
+  moved.metadata["dataset"] = (tmp_.path() / "gone").string();
+  EXPECT_FALSE(slam::LoadSavedRunWheels(run, moved, &why));
+  EXPECT_NE(why.find("gone"), std::string::npos) << why;
 }
 
 TEST_F(SimulatedCorridor, WheelDeadReckoningDriftsWhereTheFusionDoesNot) {
