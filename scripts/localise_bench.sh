@@ -9,6 +9,8 @@
 #             (another part of the real flight, darker, seed 2) localised with stereo,
 #             mono, VIO odometry and without odometry
 #   tum       fr1/xyz: frames 1-16 mapped, all 32 RGB-D pairs localised (real images)
+# Then each mapping run merged with its revisit (inspectmap merge; merge.csv), and the
+# vicon map grown by its revisit's extension/ for a third flight (grow.csv).
 # Each localised run is evaluated with the ONE alignment fitted to its mapping run
 # (eval --alignment-from): se3, posyaw for the ground robot (its straight path leaves
 # the roll of an se3 fit free). "Frames the map covers": those posed within 0.75 m and
@@ -136,9 +138,10 @@ if [ -d "$tum" ]; then
 fi
 
 # Merging (docs/localise.md): each mapping run with its revisit's odometry run, the global
-# BA off and on; both routes in the merged frame evaluated with the mapping run's
-# alignment (the first: does the BA keep the map; the second: does it pull the revisit in).
-echo "scenario,map,odometry,ba_iterations,keyframes,localised,agreeing,fused,route0_ate_m,route1_ate_m,wall_s,peak_mb" \
+# BA off and on (default, the mapping run held); both routes in the merged frame evaluated
+# with the mapping run's alignment, and the revisit's route against its localisation in
+# the map (--align none): how well the two runs are registered to each other.
+echo "scenario,map,odometry,ba_iterations,keyframes,localised,agreeing,fused,route0_ate_m,route1_ate_m,route1_vs_localised_m,error_before_px,error_after_px,wall_s,peak_mb" \
   > "$out/merge.csv"
 merge_row() {  # scenario map_run localised_run map_gt revisit_gt ba_iterations
   local scenario=$1 map_run=$2 loc=$3 gt0=$4 gt1=$5 ba=$6
@@ -151,6 +154,9 @@ merge_row() {  # scenario map_run localised_run map_gt revisit_gt ba_iterations
     "$bin" eval --no-plots --ref "$gt" --est "$out/$name/routes/$i.txt" --alignment-from "$out/$map_run/eval/metrics.json" \
       --out "$out/$name/eval$i" > /dev/null 2>&1 || true
   done
+  # The revisit's merged route against its localisation in the map: are the runs registered?
+  "$bin" eval --no-plots --ref "$out/$loc/trajectory.txt" --est "$out/$name/routes/1.txt" --align none \
+    --out "$out/$name/eval_vs_localised" > /dev/null 2>&1 || true
   /usr/bin/python3 - "$out" "$scenario" "$map_run" "$loc" "$name" "$ba" >> "$out/merge.csv" <<'PY'
 import json, sys
 out, scenario, map_run, loc, name, ba = sys.argv[1:]
@@ -163,6 +169,8 @@ m = load(f"{out}/{name}/summary.json").get("merge", {})
 runs = m.get("runs", [{}, {}])
 r1 = runs[1] if len(runs) > 1 else {}
 ate = lambda i: load(f"{out}/{name}/eval{i}/metrics.json").get("ate", {}).get("translation_m", {}).get("rmse", "")
+vs = load(f"{out}/{name}/eval_vs_localised/metrics.json").get("ate", {}).get("translation_m", {}).get("rmse", "")
+bam = m.get("ba", {})
 try:
     wall, kb = open(f"{out}/{name}.time").read().split()[-2:]
 except Exception:
@@ -170,13 +178,42 @@ except Exception:
 f = lambda x: f"{x:.4f}" if isinstance(x, float) else str(x)
 print(",".join([scenario, map_run, loc.split("_")[-1], ba, f"{runs[0].get('keyframes', '')}+{r1.get('keyframes', '')}",
                 str(r1.get("localised", "")), str(r1.get("agreeing", "")), str(r1.get("fused_points", "")),
-                f(ate(0)), f(ate(1)), wall, f"{int(kb) / 1024:.0f}"]))
+                f(ate(0)), f(ate(1)), f(vs), f(bam.get("mean_error_before_px", "")), f(bam.get("mean_error_after_px", "")),
+                wall, f"{int(kb) / 1024:.0f}"]))
 PY
 }
 for ba in 0 20; do
   merge_row desk desk_rgbd loc_desk_rgbd "$(gt_of "$out/desk_map")" "$(gt_of "$out/desk_revisit")" $ba
   merge_row corridor corridor_wheel-rgbd loc_corridor_wheel-rgbd "$(gt_of "$out/corridor_map")" "$(gt_of "$out/corridor_revisit")" $ba
   merge_row vicon vicon_stereo loc_vicon_stereo "$(gt_of "$out/vicon_map")" "$(gt_of "$out/vicon_revisit")" $ba
+done
+
+# Growing the map (docs/localise.md): the vicon map merged with the areas the stereo
+# revisit added (its extension/, already in the map's frame: alignment none), then a third
+# flight (40-70 s of the real motion, seed 3) localised in the map and in the grown map.
+simulate vicon_third "$sim/vicon_room_replay.yaml" --seed 3 --set trajectory.replay_start_s=40 --set render.brightness=0.9
+"$bin" merge "$out/vicon_stereo" "$out/loc_vicon_stereo/extension" --out "$out/vicon_grown" --set alignment=none \
+  --quiet --force > "$out/vicon_grown.log" 2>&1
+echo "map,keyframes,points,localised,frames,localised_pct,ate_m" > "$out/grow.csv"
+for m in vicon_stereo vicon_grown; do
+  "$bin" localise --map "$out/$m" --dataset "$out/vicon_third" --out "$out/third_in_$m" --system stereo --quiet --force \
+    > "$out/third_in_$m.log" 2>&1 || true
+  "$bin" eval --no-plots --ref "$(gt_of "$out/vicon_third")" --est "$out/third_in_$m/trajectory.txt" \
+    --alignment-from "$out/vicon_stereo/eval/metrics.json" --out "$out/third_in_$m/eval" > /dev/null 2>&1 || true
+  /usr/bin/python3 - "$out" "$m" >> "$out/grow.csv" <<'PY'
+import json, sys
+out, m = sys.argv[1:]
+def load(p):
+    try:
+        return json.load(open(p))
+    except Exception:
+        return {}
+s = load(f"{out}/third_in_{m}/summary.json")
+l, mp = s.get("localise", {}), s.get("map", {})
+ate = load(f"{out}/third_in_{m}/eval/metrics.json").get("ate", {}).get("translation_m", {}).get("rmse", "")
+print(",".join(str(x) for x in [m, mp.get("keyframes", ""), mp.get("points", ""), l.get("localised", ""), l.get("frames", ""),
+                                f"{100 * l.get('localised_ratio', 0):.1f}", f"{ate:.4f}" if ate != "" else ""]))
+PY
 done
 
 /usr/bin/python3 - "$out" > "$out/results.md" <<'PY'
@@ -194,10 +231,20 @@ PY
 import csv, sys
 rows = list(csv.DictReader(open(sys.argv[1] + "/merge.csv")))
 print()
-print("| runs merged | odometry | BA iterations | keyframes | localised | agreeing | fused points | mapping run's route [m] | revisit's route [m] | wall [s] | peak [MB] |")
-print("|---|---|---|---|---|---|---|---|---|---|---|")
+print("| runs merged | odometry | BA iterations | keyframes | localised | agreeing | fused points | mapping run's route [m] | revisit's route [m] | revisit vs its localisation [m] | reprojection before / after [px] | wall [s] | peak [MB] |")
+print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 for r in rows:
     print(f"| {r['map']} + revisit | {r['odometry']} | {r['ba_iterations']} | {r['keyframes']} | {r['localised']} | {r['agreeing']} | "
-          f"{r['fused']} | {r['route0_ate_m']} | {r['route1_ate_m']} | {r['wall_s']} | {r['peak_mb']} |")
+          f"{r['fused']} | {r['route0_ate_m']} | {r['route1_ate_m']} | {r['route1_vs_localised_m']} | "
+          f"{r['error_before_px'][:5]} / {r['error_after_px'][:5]} | {r['wall_s']} | {r['peak_mb']} |")
+PY
+/usr/bin/python3 - "$out" >> "$out/results.md" <<'PY'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1] + "/grow.csv")))
+print()
+print("| third flight localised in | map keyframes | map points | localised | localised % | ATE [m] |")
+print("|---|---|---|---|---|---|")
+for r in rows:
+    print(f"| {r['map']} | {r['keyframes']} | {r['points']} | {r['localised']} of {r['frames']} | {r['localised_pct']} | {r['ate_m']} |")
 PY
 cat "$out/results.md"

@@ -26,7 +26,8 @@ void MergeOptions::Check() const {
   CheckOption(direct_index_levels_up >= 0 && direct_index_levels_up <= 8, "direct_index_levels_up", "must be in 0..8");
   CheckOption(covisibility_min >= 1, "covisibility_min", "must be >= 1");
   CheckOption(max_candidates >= 1, "max_candidates", "must be >= 1");
-  CheckOption(alignment == "auto" || alignment == "se3" || alignment == "sim3", "alignment", "must be auto, se3 or sim3");
+  CheckOption(alignment == "auto" || alignment == "se3" || alignment == "sim3" || alignment == "none", "alignment",
+              "must be auto, se3, sim3 or none");
   CheckOption(min_agreeing_keyframes >= 3, "min_agreeing_keyframes", "must be >= 3");
   CheckOption(agree_m > 0, "agree_m", "must be > 0");
   CheckOption(ransac_iterations >= 1, "ransac_iterations", "must be >= 1");
@@ -209,7 +210,9 @@ MergeResult MergeMaps(const std::vector<Map>& maps, const std::vector<std::strin
     };
     std::vector<size_t> best;
     Sim3 S;
-    if (static_cast<int>(hits.size()) >= o.min_agreeing_keyframes) {
+    const bool given = o.alignment == "none";  // the run is in the map's frame already
+    if (given) best = agreeing(S);
+    if (!given && static_cast<int>(hits.size()) >= o.min_agreeing_keyframes) {
       std::mt19937 rng(1);  // drawn by modulo: the same samples under every standard library
       auto pick = [&] { return static_cast<size_t>(rng() % src.size()); };
       for (int it = 0; it < o.ransac_iterations; ++it) {
@@ -250,7 +253,7 @@ MergeResult MergeMaps(const std::vector<Map>& maps, const std::vector<std::strin
       }
     }
     rep.agreeing = static_cast<int>(best.size());
-    if (rep.agreeing < o.min_agreeing_keyframes) {
+    if (!given && rep.agreeing < o.min_agreeing_keyframes) {
       rep.reason = fmt::format("{} of {} keyframes localised in the map, {} agree on one alignment (at least {} needed)",
                                rep.localised, rep.keyframes, rep.agreeing, o.min_agreeing_keyframes);
       out.log.push_back(names[r] + ": not merged: " + rep.reason);

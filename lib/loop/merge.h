@@ -27,7 +27,9 @@ struct MergeOptions {
   LoopVerifyOptions verify;
   int covisibility_min = 15;       // shared points for covisible keyframes [-]
   int max_candidates = 3;          // bag-of-words candidates verified per keyframe [-]
-  // Alignment: "auto" (sim3 when either map is monocular, else se3), "se3" or "sim3".
+  // Alignment: "auto" (sim3 when either map is monocular, else se3), "se3", "sim3" or
+  // "none": the runs are in the first one's frame already (e.g. `inspectmap localise`'s
+  // extension/ of the areas the map lacks), merged as they are, fused where they overlap.
   std::string alignment = "auto";
   int min_agreeing_keyframes = 4;  // localised keyframes that agree with the alignment [-]
   double agree_m = 0.10;           // a keyframe agrees within this distance [m]
@@ -61,7 +63,8 @@ struct MergeOptions {
     v.Section("verify", &verify);
     v.Field("covisibility_min", &covisibility_min, "shared points for covisible keyframes");
     v.Field("max_candidates", &max_candidates, "bag-of-words candidates verified per keyframe");
-    v.Field("alignment", &alignment, "auto (sim3 with a monocular map, else se3), se3 or sim3");
+    v.Field("alignment", &alignment,
+            "auto (sim3 with a monocular map, else se3), se3, sim3 or none (runs in the first's frame already)");
     v.Field("min_agreeing_keyframes", &min_agreeing_keyframes, "localised keyframes agreeing with a run's alignment");
     v.Field("agree_m", &agree_m, "a localised keyframe agrees with the alignment within this distance [m]");
     v.Field("ransac_iterations", &ransac_iterations, "alignment RANSAC iterations");

@@ -93,6 +93,31 @@ TEST_F(TwoRuns, MergesTheSecondRunIntoTheFirstsFrame) {
   EXPECT_LT(ate, 0.005);  // measured 0.0029 m
 }
 
+// alignment: none merges a run that is in the map's frame already (a localised run's
+// extension/) as it is, fusing the points where the two overlap.
+TEST_F(TwoRuns, RunsInTheMapsFrameAreMergedAsTheyAre) {
+  const Map a = MapOf("a");
+  Map shifted = a;  // a's own map moved by 3 cm: the given alignment is kept, not fitted
+  const Eigen::Vector3d shift(0.03, 0, 0);
+  for (MapKeyframe& k : shifted.keyframes)
+    k.T_world_cam = SE3(k.T_world_cam.rotation(), k.T_world_cam.translation() + shift);
+  for (MapPoint& p : shifted.points) p.position += shift;
+  MergeOptions o;
+  o.alignment = "none";
+  o.ba_iterations = 0;
+  const MergeResult r = MergeMaps({a, shifted}, {"a", "a_shifted"}, {{}, {}}, o);
+  ASSERT_TRUE(r.runs[1].merged) << r.runs[1].reason;
+  EXPECT_DOUBLE_EQ(r.runs[1].map_from_run.translation().norm(), 0.0);
+  EXPECT_DOUBLE_EQ(r.runs[1].map_from_run.scale(), 1.0);
+  EXPECT_EQ(r.map.keyframes.size(), 2 * a.keyframes.size());
+  EXPECT_NEAR(r.map.keyframes[a.keyframes.size()].T_world_cam.translation().x(),
+              a.keyframes[0].T_world_cam.translation().x() + 0.03, 1e-9);
+  EXPECT_GT(r.runs[1].fused, 100);
+  MergeOptions bad;
+  bad.alignment = "identity";
+  EXPECT_THROW(MergeMaps({a, shifted}, {"a", "b"}, {{}, {}}, bad), InputError);
+}
+
 TEST_F(TwoRuns, AnotherPlaceIsLeftOutAndAnotherCameraRefused) {
   // A run of another place with the desk's camera: the corridor world seen through it.
   test::TempDir t;
