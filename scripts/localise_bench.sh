@@ -218,33 +218,28 @@ done
 
 /usr/bin/python3 - "$out" > "$out/results.md" <<'PY'
 import csv, sys
-rows = list(csv.DictReader(open(sys.argv[1] + "/results.csv")))
-print("| scenario | map | odometry | frames | localised | by odometry | lost | localised % | frames the map covers (of those localised) | first [s] | ATE [m] | map's ATE [m] | odometry alone [m] | ms read / ORB / localise | tracker ms |")
-print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
-for r in rows:
-    print(f"| {r['scenario']} | {r['map']} | {r['odometry']} | {r['frames']} | {r['localised']} | {r['odometry_frames']} | {r['lost']} | "
-          f"{r['localised_pct']} | {r['covered']} ({r['covered_localised_pct']} %) | {r['first_s']} | {r['ate_m']} | "
-          f"{r['map_ate_m']} | {r['odometry_ate_m']} | "
-          f"{r['ms_read']} / {r['ms_orb']} / {r['ms_localise']} | {r['ms_tracker']} |")
-PY
-/usr/bin/python3 - "$out" >> "$out/results.md" <<'PY'
-import csv, sys
-rows = list(csv.DictReader(open(sys.argv[1] + "/merge.csv")))
-print()
-print("| runs merged | odometry | BA iterations | keyframes | localised | agreeing | fused points | mapping run's route [m] | revisit's route [m] | revisit vs its localisation [m] | reprojection before / after [px] | wall [s] | peak [MB] |")
-print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
-for r in rows:
-    print(f"| {r['map']} + revisit | {r['odometry']} | {r['ba_iterations']} | {r['keyframes']} | {r['localised']} | {r['agreeing']} | "
-          f"{r['fused']} | {r['route0_ate_m']} | {r['route1_ate_m']} | {r['route1_vs_localised_m']} | "
-          f"{r['error_before_px'][:5]} / {r['error_after_px'][:5]} | {r['wall_s']} | {r['peak_mb']} |")
-PY
-/usr/bin/python3 - "$out" >> "$out/results.md" <<'PY'
-import csv, sys
-rows = list(csv.DictReader(open(sys.argv[1] + "/grow.csv")))
-print()
-print("| third flight localised in | map keyframes | map points | localised | localised % | ATE [m] |")
-print("|---|---|---|---|---|---|")
-for r in rows:
-    print(f"| {r['map']} | {r['keyframes']} | {r['points']} | {r['localised']} of {r['frames']} | {r['localised_pct']} | {r['ate_m']} |")
+def table(csv_name, header, cells):
+    rows = list(csv.DictReader(open(sys.argv[1] + "/" + csv_name)))
+    print("| " + " | ".join(header) + " |")
+    print("|" + "---|" * len(header))
+    for r in rows:
+        print("| " + " | ".join(cells(r)) + " |")
+    print()
+table("results.csv", ["scenario", "map", "odometry", "frames", "localised", "by odometry", "lost", "localised %",
+                      "frames the map covers (of those localised)", "first [s]", "ATE [m]", "map's ATE [m]",
+                      "odometry alone [m]", "ms read / ORB / localise", "tracker ms"],
+      lambda r: [r["scenario"], r["map"], r["odometry"], r["frames"], r["localised"], r["odometry_frames"], r["lost"],
+                 r["localised_pct"], f"{r['covered']} ({r['covered_localised_pct']} %)", r["first_s"], r["ate_m"],
+                 r["map_ate_m"], r["odometry_ate_m"], f"{r['ms_read']} / {r['ms_orb']} / {r['ms_localise']}",
+                 r["ms_tracker"]])
+table("merge.csv", ["runs merged", "odometry", "BA iterations", "keyframes", "localised", "agreeing", "fused points",
+                    "mapping run's route [m]", "revisit's route [m]", "revisit vs its localisation [m]",
+                    "reprojection before / after [px]", "wall [s]", "peak [MB]"],
+      lambda r: [r["map"] + " + revisit", r["odometry"], r["ba_iterations"], r["keyframes"], r["localised"],
+                 r["agreeing"], r["fused"], r["route0_ate_m"], r["route1_ate_m"], r["route1_vs_localised_m"],
+                 f"{r['error_before_px'][:5]} / {r['error_after_px'][:5]}", r["wall_s"], r["peak_mb"]])
+table("grow.csv", ["third flight localised in", "map keyframes", "map points", "localised", "localised %", "ATE [m]"],
+      lambda r: [r["map"], r["keyframes"], r["points"], f"{r['localised']} of {r['frames']}", r["localised_pct"],
+                 r["ate_m"]])
 PY
 cat "$out/results.md"
