@@ -70,6 +70,7 @@ nlohmann::json StatsJson(const RefineStats& s) {
              {"colmap_seconds", s.ba_seconds_colmap},
              {"observations", s.ba_observations},
              {"removed", s.ba_removed},
+             {"wheel_factors", s.ba_wheel_factors},
              {"mean_error_before_px", s.error_before_px},
              {"mean_error_after_px", s.error_after_px}};
   j["ms"] = {{"vocabulary", s.ms_vocabulary}, {"bow", s.ms_bow},       {"detect_verify", s.ms_detect},
@@ -149,7 +150,16 @@ int RunRefine(int argc, char** argv) {
   const std::filesystem::path out_dir = out.empty() ? run_dir / "refine" : std::filesystem::path(out);
   AtomicOutputDir dir(out_dir, force);
   PhasedProgress progress("refine", quiet);
-  RefineResult result = RefineMap(map, options, roots, gt ? &*gt : nullptr, progress.Fn());
+  // A visual-wheel run's wheels join the global BA (its data set read again).
+  std::optional<slam::SavedRunWheels> wheels;
+  if (options.ba_iterations > 0 && options.ba_backend == "ceres") {
+    std::string why;
+    wheels = slam::LoadSavedRunWheels(run_dir, map, &why);
+    if (!wheels && why != "not a visual-wheel run" && !quiet)
+      std::fprintf(stderr, "warning: %s: the global BA holds it without its wheels: %s\n", run_dir.string().c_str(),
+                   why.c_str());
+  }
+  RefineResult result = RefineMap(map, options, roots, gt ? &*gt : nullptr, progress.Fn(), std::move(wheels));
   progress.Finish();
   if (result.stats.ba_wanted && options.ba_backend == "colmap") {
     const ColmapBaResult c = ColmapBundleAdjust(&result.map, dir.temp_path() / "colmap", options.ba_iterations);

@@ -99,7 +99,7 @@ void Annotate(const RefineGroundTruth* gt, TimeNs tq, TimeNs tc, double* dist, d
 
 RefineResult RefineMap(const Map& map, const RefineOptions& options,
                        const std::vector<std::filesystem::path>& image_roots, const RefineGroundTruth* gt,
-                       const PhaseProgressFn& progress_fn) {
+                       const PhaseProgressFn& progress_fn, std::optional<slam::SavedRunWheels> wheels) {
   options.Check();
   auto progress = [&](const char* phase, size_t done, size_t total) {
     if (progress_fn) progress_fn(phase, static_cast<int64_t>(done), static_cast<int64_t>(total));
@@ -382,9 +382,17 @@ RefineResult RefineMap(const Map& map, const RefineOptions& options,
   if (st.ba_wanted && options.ba_backend == "ceres") {
     st.ba_backend = "ceres";
     const slam::ObservationModel model(*w.camera, slam_options, 0.0);
+    // A visual-wheel run's wheel factors between its keyframes in time.
+    slam::WheelBaTerms wheel_terms;
+    if (wheels) {
+      std::vector<int64_t> by_time;
+      for (const MapKeyframe& k : map.keyframes) by_time.push_back(k.id);
+      st.ba_wheel_factors = slam::AttachWheelFactors(*wheels, by_time, &w.wm);
+      wheel_terms = wheels->Terms();
+    }
     const slam::LocalBaStats ba =
-        slam::GlobalBundleAdjust(model, slam_options, options.ba_iterations, &w.wm, nullptr, options.ba_threads,
-                                 *slam::ParseBaLinearSolver(options.ba_solver));
+        slam::GlobalBundleAdjust(model, slam_options, options.ba_iterations, &w.wm, wheels ? &wheel_terms : nullptr,
+                                 options.ba_threads, *slam::ParseBaLinearSolver(options.ba_solver));
     st.ba_observations = ba.observations;
     st.ba_removed = ba.removed_observations;
     st.error_after_px = MeanReprojectionError(w);
@@ -403,8 +411,10 @@ RefineResult RefineMap(const Map& map, const RefineOptions& options,
   out.map.Validate();
   st.points_after = static_cast<int>(out.map.points.size());
   if (st.ba_backend == "ceres")
-    out.log.push_back(fmt::format("global BA: mean reprojection error {:.3f} -> {:.3f} px, {} observations removed",
-                                  st.error_before_px, st.error_after_px, st.ba_removed));
+    out.log.push_back(fmt::format("global BA: mean reprojection error {:.3f} -> {:.3f} px, {} observations removed{}",
+                                  st.error_before_px, st.error_after_px, st.ba_removed,
+                                  st.ba_wheel_factors ? fmt::format(", {} wheel factors", st.ba_wheel_factors)
+                                                      : std::string()));
   return out;
 }
 

@@ -43,6 +43,7 @@
 #include "loop/map_matcher.h"
 #include "map/map.h"
 #include "place/vocabulary.h"
+#include "slam/saved_run_wheels.h"
 #include "util/options.h"
 #include "util/progress.h"
 
@@ -156,6 +157,7 @@ struct RefineStats {
   int keyframes = 0, points_before = 0, points_after = 0;
   int candidates = 0, verified = 0, accepted = 0, fused = 0;
   int ba_observations = 0, ba_removed = 0;
+  int ba_wheel_factors = 0;  // a visual-wheel run's wheel factors in the BA (slam/saved_run_wheels.h)
   double error_before_px = 0, error_after_px = 0;  // mean reprojection error of the map
   double ms_vocabulary = 0, ms_bow = 0, ms_detect = 0, ms_pose_graph = 0, ms_ba = 0;
   double ms_query_mean = 0;  // database query per keyframe
@@ -199,9 +201,12 @@ struct RefineGroundTruth {
 // when the BA diverges (the caller keeps the previous map).
 // `progress` is told each phase's advance: vocabulary, candidates, verification, pose
 // graph, bundle adjustment.
+// `wheels`: a visual-wheel run's wheels (slam/saved_run_wheels.h), whose factors join the
+// global BA.
 RefineResult RefineMap(const Map& map, const RefineOptions& options,
                        const std::vector<std::filesystem::path>& image_roots = {},
-                       const RefineGroundTruth* ground_truth = nullptr, const PhaseProgressFn& progress = {});
+                       const RefineGroundTruth* ground_truth = nullptr, const PhaseProgressFn& progress = {},
+                       std::optional<slam::SavedRunWheels> wheels = std::nullopt);
 
 // Applies the keyframes' corrections to every pose of `trajectory` (world_from_body):
 // each pose moves with the correction interpolated between its two neighbouring

@@ -38,7 +38,13 @@ std::optional<SavedRunWheels> LoadSavedRunWheels(const std::filesystem::path& ru
   w.options = SlamOptionsOfSystem(sys->second);
   try {
     if (std::filesystem::exists(run_dir / "config.yaml")) ReadOptionsFile(run_dir / "config.yaml", "slam", &w.options);
-    const std::unique_ptr<Dataset> ds = OpenDataset(ds_entry->second);
+    // A relative data set path was relative to where the run was tracked: tried as it
+    // is, then beside the run folder.
+    std::filesystem::path ds_path = ds_entry->second;
+    if (ds_path.is_relative() && !std::filesystem::exists(ds_path) &&
+        std::filesystem::exists(run_dir.parent_path() / ds_path))
+      ds_path = run_dir.parent_path() / ds_path;
+    const std::unique_ptr<Dataset> ds = OpenDataset(ds_path);
     if (!ds->rig().wheel || ds->wheel().size() < 2) return fail(ds_entry->second + ": no wheel stream or calibration");
     if (ds->rig().cameras.empty()) return fail(ds_entry->second + ": no camera calibration");
     w.nominal = *ds->rig().wheel;

@@ -10,9 +10,11 @@
 #include <algorithm>
 
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <random>
 
 #include "cli_runner.h"
+#include "sim/simulator.h"
 #include "synthetic_scene.h"
 #include "support/test_support.h"
 #include "util/error.h"
@@ -282,6 +284,40 @@ TEST(RefineCli, WritesTheRunFolderAndRejectsBadVocabularies) {
   EXPECT_FALSE(std::filesystem::exists(dir / "o4"));
   // vocab train on no images.
   EXPECT_EQ(test::RunCli("vocab train --images " + (dir / "nothing").string() + " --out " + (dir / "v.bin").string()).code, 2);
+}
+
+}  // namespace
+}  // namespace inspectmap
+
+namespace inspectmap {
+namespace {
+
+// A visual-wheel run's global BA holds its keyframes with the wheel factors, its data set
+// read again (slam/saved_run_wheels.h): a short simulated corridor drive tracked by
+// wheel-RGB-D and refined without loop search (the BA alone).
+TEST(RefineCli, AVisualWheelRunsBaHasItsWheelFactors) {
+  test::TempDir dir;
+  sim::ScenarioOptions o = sim::LoadScenario(std::filesystem::path(INSPECTMAP_SOURCE_DIR) / "configs/sim/corridor_robot.yaml");
+  o.trajectory.drive = {0, 0, 1, 0.5, 0, 6, 0, 45, 4, 0.5, 0, 3};
+  o.duration_s = 9.0;
+  o.camera.rate_hz = 10;
+  sim::Simulate(o, dir / "ds");
+  const std::string run = (dir / "run").string();
+  ASSERT_EQ(test::RunCli("track --dataset " + (dir / "ds").string() + " --out " + run + " --system wheel-rgbd --quiet").code, 0);
+  const test::CliResult r = test::RunCli("refine --run " + run + " --out " + (dir / "ref").string() +
+                                         " --set loops=false --set vocabulary_training.depth=3 --quiet");
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream in(dir / "ref" / "summary.json");
+  const nlohmann::json summary = nlohmann::json::parse(in);
+  const Map map = ReadMap(dir / "run" / "map.bin");
+  EXPECT_EQ(summary["refine"]["ba"]["wheel_factors"].get<int>(), static_cast<int>(map.keyframes.size()) - 1)
+      << summary.dump(1);
+  // Its data set gone: the BA runs without the wheels and says so.
+  std::filesystem::rename(dir / "ds", dir / "ds_moved");
+  const test::CliResult w = test::RunCli("refine --run " + run + " --out " + (dir / "ref2").string() +
+                                         " --set loops=false --set vocabulary_training.depth=3");
+  EXPECT_EQ(w.code, 0) << w.out;
+  EXPECT_NE(w.out.find("without its wheels"), std::string::npos) << w.out;
 }
 
 }  // namespace
