@@ -15,6 +15,7 @@
 #include "estimator/vio_run.h"
 #include "io/dataset.h"
 #include "localise/localise.h"
+#include "sensors/rectification.h"
 #include "slam/slam_run.h"
 #include "util/run_summary.h"
 #include "util/atomic_file.h"
@@ -204,10 +205,35 @@ int RunLocalise(int argc, char** argv) {
 
   // Localisation.
   LoadedMap loaded = LoadMapForMatching(map, {map_path.parent_path()}, &log);
-  const std::vector<LocaliseFrame> frames = ListLocaliseFrames(*dataset, with_depth, dataset_options.rgbd_max_gap_s);
   LocaliseInput input;
   input.camera = cam0.camera.get();
   input.body_from_camera = cam0.body_from_camera;
+  // A stereo new run in a stereo map: both images rectified as the map's were, and the
+  // row matches give the keypoints their measured depths.
+  std::optional<StereoRectification> rect;
+  const bool stereo_map = map_system.size() >= 6 && map_system.substr(map_system.size() - 6) == "stereo";
+  double stereo_gap_s = -1;
+  if (stereo_map && config.options.stereo_depth && dataset->rig().cameras.size() >= 2 &&
+      dataset->cameras().size() >= 2) {
+    rect = RectifyStereo(cam0, dataset->rig().cameras[1], 0.0);
+    if (rect->rectified && rect->baseline_m > 0 && std::isfinite(rect->rectified->fx())) {
+      const SlamOptions stereo_defaults = DefaultSlamOptions(DepthSource::kStereo, false);
+      input.stereo = &*rect;
+      input.camera = rect->rectified.get();
+      input.body_from_camera =
+          cam0.body_from_camera * SE3(Eigen::Quaterniond(rect->rect_left_from_left.transpose()), Eigen::Vector3d::Zero());
+      input.stereo_match = stereo_defaults.stereo.match;
+      input.stereo_max_depth_m = stereo_defaults.stereo.close_depth_baselines * rect->baseline_m;
+      stereo_gap_s = stereo_defaults.stereo.max_gap_s;
+      log.push_back(fmt::format("stereo: rectified {}x{}, fx {:.2f} px, baseline {:.4f} m; depths up to {:.2f} m",
+                                input.camera->width(), input.camera->height(), input.camera->fx(), rect->baseline_m,
+                                input.stereo_max_depth_m));
+    } else {
+      log.push_back("stereo: the calibration cannot be rectified; the left images alone are localised");
+    }
+  }
+  const std::vector<LocaliseFrame> frames =
+      ListLocaliseFrames(*dataset, with_depth, dataset_options.rgbd_max_gap_s, stereo_gap_s);
   if (dataset->rig().depth) input.depth_scale = dataset->rig().depth->depth_factor;
   input.odometry = have_odometry ? &odometry : nullptr;
   input.odometry_monocular = monocular;

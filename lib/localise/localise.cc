@@ -18,6 +18,7 @@
 #include "geometry/sim3.h"
 #include "io/image_io.h"
 #include "slam/loop_closure.h"
+#include "slam/slam_run.h"
 #include "util/error.h"
 #include "util/prefetch.h"
 
@@ -54,11 +55,19 @@ std::string ToString(LocaliseStatus s) {
   return "lost";
 }
 
-std::vector<LocaliseFrame> ListLocaliseFrames(const Dataset& dataset, bool with_depth, double max_gap_s) {
+std::vector<LocaliseFrame> ListLocaliseFrames(const Dataset& dataset, bool with_depth, double max_gap_s,
+                                              double stereo_max_gap_s) {
   if (dataset.cameras().empty()) throw InputError(dataset.root().string(), 0, "data set has no camera stream");
   const ImageStream& colour = dataset.cameras().front();
   std::vector<LocaliseFrame> out;
-  if (with_depth && dataset.depth()) {
+  if (stereo_max_gap_s >= 0 && dataset.cameras().size() >= 2) {
+    const ImageStream& right = dataset.cameras()[1];
+    for (const auto& [l, r] : PairStereo(colour, right, SecondsToNs(stereo_max_gap_s))) {
+      const ImageRecord& c = colour.records[l];
+      const ImageRecord& rr = right.records[r];
+      out.push_back({static_cast<int64_t>(out.size()), c.t_ns, c.path, {}, c.present && rr.present, rr.path});
+    }
+  } else if (with_depth && dataset.depth()) {
     for (const RgbdPair& p : dataset.AssociateRgbd(max_gap_s)) {
       const ImageRecord& c = colour.records[p.color_index];
       const ImageRecord& d = dataset.depth()->records[p.depth_index];
@@ -276,8 +285,9 @@ LocaliseResult Localise(LoadedMap* map, const std::vector<LocaliseFrame>& frames
   // loop (util/prefetch.h); nothing there depends on the loop's state, so the result is
   // the same with any prefetch depth.
   struct Loaded {
-    cv::Mat image, depth;
+    cv::Mat image, depth, right;
     FeatureSet features;
+    std::vector<float> stereo_depth;  // per keypoint [m], 0 if none (stereo frames)
     double ms_read = 0, ms_features = 0;
   };
   auto load = [&](int64_t k) {
@@ -291,9 +301,31 @@ LocaliseResult Localise(LoadedMap* map, const std::vector<LocaliseFrame>& frames
                        fmt::format("image is {}x{}, the camera {}x{}", l.image.cols, l.image.rows, cam.width(),
                                    cam.height()));
     if (!fr.depth.empty() && o.use_depth) l.depth = LoadDepthMetres(fr.depth, input.depth_scale);
+    const bool stereo = input.stereo && !fr.right.empty();
+    if (stereo) {
+      l.right = LoadImage(fr.right, ImageLoadMode::kGray);
+      if (l.right.size() != l.image.size())
+        throw InputError(fr.right.string(), 0,
+                         fmt::format("right image is {}x{}, the left {}x{}", l.right.cols, l.right.rows, l.image.cols,
+                                     l.image.rows));
+      l.image = input.stereo->RectifyLeft(l.image);
+      l.right = input.stereo->RectifyRight(l.right);
+    }
     l.ms_read = MsSince(t0);
     t0 = Clock::now();
     l.features = orb.Extract(l.image);
+    if (stereo) {
+      const FeatureSet right = orb.Extract(l.right);
+      const StereoMatches m = MatchStereo(l.features.keypoints, l.features.descriptors, right.keypoints,
+                                          right.descriptors, l.image, l.right, input.stereo_match);
+      const double fb = cam.fx() * input.stereo->baseline_m;
+      l.stereo_depth.assign(l.features.keypoints.size(), 0.f);
+      for (size_t i = 0; i < l.stereo_depth.size(); ++i)
+        if (m.u_right[i] >= 0 && m.disparity[i] > 0) {
+          const double z = fb / m.disparity[i];
+          if (z <= input.stereo_max_depth_m) l.stereo_depth[i] = static_cast<float>(z);
+        }
+    }
     l.ms_features = MsSince(t0);
     return l;
   };
@@ -337,6 +369,7 @@ LocaliseResult Localise(LoadedMap* map, const std::vector<LocaliseFrame>& frames
         const float d = depth.at<float>(v, u);
         if (std::isfinite(d) && d > 0) q.depth[i] = d;
       }
+    if (!loaded.stereo_depth.empty() && !input.map_monocular) q.depth = loaded.stereo_depth;
     PrepareQuery(cam, &q);
     f.features = static_cast<int>(q.keypoints.size());
     f.ms_features = loaded.ms_features + MsSince(t0);

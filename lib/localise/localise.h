@@ -34,11 +34,13 @@
 #include <vector>
 
 #include "features/orb_extractor.h"
+#include "features/stereo_matching.h"
 #include "geometry/se3.h"
 #include "io/dataset.h"
 #include "io/trajectory.h"
 #include "loop/map_matcher.h"
 #include "sensors/camera.h"
+#include "sensors/rectification.h"
 #include "util/options.h"
 #include "util/time.h"
 
@@ -66,6 +68,10 @@ struct LocaliseOptions {
   std::string odometry_scale = "auto";
   int scale_window = 30;           // localised frames the scale is fitted on [-]
   bool use_depth = true;           // RGB-D runs: measured depths check the poses
+  // Stereo runs in a stereo map: both images rectified and row-matched, the depths checking
+  // the poses as an RGB-D run's. Off: on the vicon replay it localised fewer frames (51.6
+  // against 56.4 %) at the same error (0.0202 against 0.0197 m) for twice the ORB time.
+  bool stereo_depth = false;
   // Odometry gate (metric odometry): a localisation further from the odometry's
   // prediction than gate_m + gate_drift x the path since the last localisation [m], or
   // gate_deg + 100 gate_drift x that path [deg], is refused; after gate_patience refusals
@@ -98,6 +104,8 @@ struct LocaliseOptions {
     v.Field("odometry_scale", &odometry_scale, "auto (fitted for monocular odometry) or fixed (1)");
     v.Field("scale_window", &scale_window, "localised frames the odometry scale is fitted on");
     v.Field("use_depth", &use_depth, "RGB-D runs: measured depths check the poses");
+    v.Field("stereo_depth", &stereo_depth,
+            "stereo runs in a stereo map: rectify and row-match both images, their depths checking the poses");
     v.Field("gate_m", &gate_m, "odometry gate: largest jump from the odometry's prediction [m] (0: no gate)");
     v.Field("gate_deg", &gate_deg, "odometry gate: largest rotation from the prediction [deg]");
     v.Field("gate_drift", &gate_drift, "odometry gate: allowance per metre travelled since the last localisation [m/m]");
@@ -122,11 +130,14 @@ struct LocaliseFrame {
   std::filesystem::path image;
   std::filesystem::path depth;  // empty: none
   bool present = true;
+  std::filesystem::path right;  // stereo: the right image (empty: none)
 };
 
-// The frames of `dataset` to localise: RGB-D pairs (with_depth, within max_gap_s) or
-// camera 0's images. Throws InputError if there are none.
-std::vector<LocaliseFrame> ListLocaliseFrames(const Dataset& dataset, bool with_depth, double max_gap_s);
+// The frames of `dataset` to localise: RGB-D pairs (with_depth, within max_gap_s), stereo
+// pairs of cameras 0 and 1 (stereo_max_gap_s >= 0: within it), or camera 0's images.
+// Throws InputError if there are none.
+std::vector<LocaliseFrame> ListLocaliseFrames(const Dataset& dataset, bool with_depth, double max_gap_s,
+                                              double stereo_max_gap_s = -1);
 
 struct LocalisedFrame {
   int64_t index = 0;
@@ -176,6 +187,13 @@ struct LocaliseResult {
 struct LocaliseInput {
   const CameraModel* camera = nullptr;  // the new run's camera 0 (its images' model)
   SE3 body_from_camera;                 // of that camera
+  // Stereo new runs (frames with a right image): both images rectified, ORB on each and
+  // row matching (features/stereo_matching.h) give the left keypoints measured depths up
+  // to stereo_max_depth_m [m]; `camera` is then the rectified camera and
+  // body_from_camera the rectified left camera's.
+  const StereoRectification* stereo = nullptr;
+  StereoMatchOptions stereo_match;
+  double stereo_max_depth_m = 0;
   double depth_scale = 5000;            // depth PNG units per metre
   // The new run's odometry (world_from_body in its own frame; nullptr: none) and
   // whether its scale is arbitrary (monocular).

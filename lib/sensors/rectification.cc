@@ -105,4 +105,17 @@ StereoRectification RectifyStereo(const CameraCalibration& left, const CameraCal
   return out;
 }
 
+namespace {
+cv::Mat Remap(const cv::Mat& image, const cv::Mat& map_x, const cv::Mat& map_y) {
+  cv::Mat out;
+  cv::remap(image, out, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+  return out;
+}
+}  // namespace
+
+cv::Mat StereoRectification::RectifyLeft(const cv::Mat& image) const { return Remap(image, left_map_x, left_map_y); }
+cv::Mat StereoRectification::RectifyRight(const cv::Mat& image) const {
+  return Remap(image, right_map_x, right_map_y);
+}
+
 }  // namespace inspectmap

@@ -41,6 +41,10 @@ struct StereoRectification {
   // has disparity u_left - u_right = rectified->fx() * baseline_m / Z [px].
   cv::Mat left_map_x, left_map_y;    // CV_32FC1, rectified size
   cv::Mat right_map_x, right_map_y;  // CV_32FC1, rectified size
+
+  // The left / right image rectified (bilinear, black outside the source).
+  cv::Mat RectifyLeft(const cv::Mat& image) const;
+  cv::Mat RectifyRight(const cv::Mat& image) const;
 };
 
 // Rectifies the stereo pair (left, right) given their body_from_camera extrinsics

@@ -81,6 +81,9 @@ struct FrameJob {
   const ImageRecord* depth = nullptr;  // rgbd
 };
 
+
+}  // namespace
+
 // Left/right pairs: each left image with the nearest right image within max_gap (each
 // right image used once, as the TUM association).
 std::vector<std::pair<size_t, size_t>> PairStereo(const ImageStream& left, const ImageStream& right,
@@ -98,14 +101,6 @@ std::vector<std::pair<size_t, size_t>> PairStereo(const ImageStream& left, const
   }
   return pairs;
 }
-
-cv::Mat Remap(const cv::Mat& image, const cv::Mat& map_x, const cv::Mat& map_y) {
-  cv::Mat out;
-  cv::remap(image, out, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
-  return out;
-}
-
-}  // namespace
 
 SlamRunResult RunSlam(const Dataset& dataset, const SlamRunOptions& options, double rgbd_max_gap_s,
                       const std::function<void(int64_t, int64_t)>& progress) {
@@ -234,8 +229,8 @@ SlamRunResult RunSlam(const Dataset& dataset, const SlamRunOptions& options, dou
         throw InputError(job.right->path.string(), 0,
                          fmt::format("right image is {}x{}, the left {}x{}", right.cols, right.rows,
                                      in.image.cols, in.image.rows));
-      in.image = Remap(in.image, rect->left_map_x, rect->left_map_y);
-      in.right_image = Remap(right, rect->right_map_x, rect->right_map_y);
+      in.image = rect->RectifyLeft(in.image);
+      in.right_image = rect->RectifyRight(right);
     }
     // A wrong-sized image is refused by Process, before any features are used. Without
     // prefetching Process extracts them itself (the right image's ORB on its own thread).

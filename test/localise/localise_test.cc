@@ -315,5 +315,57 @@ TEST_F(Revisit, CommandLineWritesTheRunAndFailsOnAnotherPlaceOrABadMap) {
   EXPECT_FALSE(fs::exists(t.path() / "loc2"));
 }
 
+// A stereo run in a stereo map: 4 s of the real V1_01 motion in the vicon room mapped by
+// stereo, the same seconds flown again at another exposure (seed 2) localised with
+// stereo odometry, once through the left images alone (the default) and once rectified
+// and row-matched (stereo_depth): both localise the frames, within 2 cm of the truth.
+TEST(Localise, StereoRunsInAStereoMap) {
+  IM_REQUIRE_SHARED_DATA("euroc/groundtruth/V1_01_easy.txt");
+  test::TempDir t;
+  sim::ScenarioOptions o = sim::LoadScenario(SourceDir() / "configs/sim/vicon_room_stereo.yaml");
+  o.trajectory.replay_file = (test::SharedDataDir() / "euroc/groundtruth/V1_01_easy.txt").string();
+  o.duration_s = 4.0;
+  o.trajectory.replay_start_s = 12.0;
+  sim::Simulate(o, t.path() / "map_ds");
+  o.seed = 2;
+  o.render.brightness = 0.85;
+  sim::Simulate(o, t.path() / "new_ds");
+  const fs::path map_run = t.path() / "map_run";
+  ASSERT_EQ(test::RunCli("track --quiet --system stereo --dataset " + (t.path() / "map_ds").string() + " --out " +
+                         map_run.string())
+                .code,
+            0);
+  const auto gt = [&](const char* ds) {
+    return ReadTrajectory(t.path() / ds / "mav0/state_groundtruth_estimate0/data.csv");
+  };
+  EvalOptions se3;
+  se3.align = "se3";
+  const Sim3 world_from_map = Evaluate(gt("map_ds"), ReadTrajectory(map_run / "trajectory.txt"), se3).ref_from_est;
+  EvalOptions fixed;
+  fixed.align = "fixed";
+  const Eigen::Quaterniond q = world_from_map.quaternion();
+  const Eigen::Vector3d tr = world_from_map.translation();
+  fixed.fixed_alignment = {tr.x(), tr.y(), tr.z(), q.x(), q.y(), q.z(), q.w()};
+  for (const bool depth : {false, true}) {
+    const fs::path out = t.path() / (depth ? "loc_depth" : "loc");
+    const test::CliResult r =
+        test::RunCli("localise --quiet --system stereo --map " + map_run.string() + " --dataset " +
+                     (t.path() / "new_ds").string() + " --out " + out.string() +
+                     (depth ? " --set stereo_depth=true" : ""));
+    ASSERT_EQ(r.code, 0) << r.out;
+    const std::string log = test::ReadText(out / "log.txt");
+    EXPECT_EQ(log.find("stereo: rectified") != std::string::npos, depth) << log;
+    const Trajectory est = ReadTrajectory(out / "trajectory.txt");
+    const double ate = Evaluate(gt("new_ds"), est, fixed).ate_trans_m.rmse;
+    const std::string frames = test::ReadText(out / "frames.csv");
+    size_t localised = 0;
+    for (size_t p = frames.find(",localised,"); p != std::string::npos; p = frames.find(",localised,", p + 1)) ++localised;
+    std::printf("stereo in a stereo map (stereo_depth %d): %zu of %zu frames localised, ATE %.4f m\n", depth,
+                localised, est.size(), ate);
+    EXPECT_GE(localised, est.size() * 8 / 10);
+    EXPECT_LT(ate, 0.02);
+  }
+}
+
 }  // namespace
 }  // namespace inspectmap
