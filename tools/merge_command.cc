@@ -82,9 +82,10 @@ int RunMerge(int argc, char** argv) {
   std::vector<std::optional<slam::SavedRunWheels>> wheels;
   for (size_t i = 0; i < maps.size(); ++i) {
     std::string why;
-    wheels.push_back(options.ba_iterations > 0 ? slam::LoadSavedRunWheels(roots[i].front(), maps[i], &why)
-                                               : std::nullopt);
-    if (options.ba_iterations > 0 && !wheels.back() && why != "not a visual-wheel run" && !quiet)
+    // (A held reference run's keyframes do not move: its data set is not read.)
+    const bool moves = options.ba_iterations > 0 && !(i == 0 && options.ba_hold_reference);
+    wheels.push_back(moves ? slam::LoadSavedRunWheels(roots[i].front(), maps[i], &why) : std::nullopt);
+    if (moves && !wheels.back() && why != "not a visual-wheel run" && !quiet)
       std::fprintf(stderr, "warning: %s: the BA holds it without its wheels: %s\n", names[i].c_str(), why.c_str());
   }
   const MergeResult result = MergeMaps(maps, names, roots, options, std::move(wheels));

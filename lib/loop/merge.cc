@@ -345,11 +345,12 @@ MergeResult MergeMaps(const std::vector<Map>& maps, const std::vector<std::strin
   if (o.ba_iterations > 0 && U.wm.keyframes.size() >= 2) {
     const SlamOptions so = SlamOptionsOfSystem(SystemOf(merged));
     const slam::ObservationModel model(*U.camera, so, 0.0);
-    // Each run's own terms: its wheel factors where it has wheels (the first such run's
-    // calibration serves all: one robot), else odometry priors.
+    // Each free run's own terms: its wheel factors where it has wheels (the first such
+    // run's calibration serves all: one robot), else odometry priors. A held reference
+    // needs none (its keyframes do not move).
     slam::WheelBaTerms wheel_terms;
     bool with_wheels = false;
-    for (size_t r = 0; r < out.runs.size(); ++r) {
+    for (size_t r = o.ba_hold_reference ? 1 : 0; r < out.runs.size(); ++r) {
       const MergeRunReport& run = out.runs[r];
       if (!run.merged) continue;
       std::vector<int64_t> ids;

@@ -111,7 +111,8 @@ struct MergeResult {
 // the runs; `image_roots[i]` resolve map i's relative image paths. Throws InputError for
 // bad options, an empty list, maps of other cameras; a run that cannot be aligned is left
 // out (its report says why); RuntimeError when the BA diverges. `wheels[i]` (empty, or
-// one per map): map i's wheels (slam/saved_run_wheels.h), whose factors join the BA.
+// one per map): map i's wheels (slam/saved_run_wheels.h), whose factors join the BA (the
+// first map's are not used while ba_hold_reference holds it).
 MergeResult MergeMaps(const std::vector<Map>& maps, const std::vector<std::string>& names,
                       const std::vector<std::vector<std::filesystem::path>>& image_roots, const MergeOptions& options,
                       std::vector<std::optional<slam::SavedRunWheels>> wheels = {});

@@ -1,8 +1,6 @@
 // The wheels of a saved visual-wheel run (see saved_run_wheels.h).
 #include "slam/saved_run_wheels.h"
 
-#include <fmt/format.h>
-
 #include <fstream>
 #include <nlohmann/json.hpp>
 

@@ -63,7 +63,7 @@ TEST_F(TwoRuns, MergesTheSecondRunIntoTheFirstsFrame) {
   // a's keyframes (the reference frame) and keeps run b's steps by odometry priors.
   EXPECT_LT(r.error_after_px, r.error_before_px);
   EXPECT_GT(r.ba_observations, 1000);
-  EXPECT_EQ(r.odometry_priors, static_cast<int>(a.keyframes.size() + b.keyframes.size()) - 2);
+  EXPECT_EQ(r.odometry_priors, static_cast<int>(b.keyframes.size()) - 1);  // run b's steps (a is held)
   for (size_t i = 0; i < a.keyframes.size(); ++i)
     EXPECT_EQ(r.map.keyframes[i].T_world_cam.translation(), a.keyframes[i].T_world_cam.translation());
   MergeOptions no_ba;

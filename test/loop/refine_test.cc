@@ -313,13 +313,14 @@ TEST(RefineCli, AVisualWheelRunsBaHasItsWheelFactors) {
   EXPECT_EQ(summary["refine"]["ba"]["wheel_factors"].get<int>(), static_cast<int>(map.keyframes.size()) - 1)
       << summary.dump(1);
   // inspectmap merge reads them too: the run merged with itself (in its own frame) holds
-  // both copies' keyframe steps by their wheel factors.
+  // the second copy's keyframe steps by their wheel factors (the first, the reference, is
+  // held fixed and needs none).
   const test::CliResult m = test::RunCli("merge " + run + " " + run + " --out " + (dir / "merged").string() +
                                          " --set alignment=none --set vocabulary_training.depth=3 --quiet");
   ASSERT_EQ(m.code, 0) << m.out;
   std::ifstream min(dir / "merged" / "summary.json");
   const nlohmann::json merged = nlohmann::json::parse(min);
-  EXPECT_EQ(merged["merge"]["ba"]["wheel_factors"].get<int>(), 2 * (static_cast<int>(map.keyframes.size()) - 1))
+  EXPECT_EQ(merged["merge"]["ba"]["wheel_factors"].get<int>(), static_cast<int>(map.keyframes.size()) - 1)
       << merged.dump(1);
   EXPECT_EQ(merged["merge"]["ba"]["odometry_priors"].get<int>(), 0);
   // Its data set gone: the BA runs without the wheels and says so.
