@@ -131,10 +131,11 @@ int RunLocalise(int argc, char** argv) {
   std::vector<std::string> log;
   log.push_back(fmt::format("map {} (id {}, sha256 {}): {} keyframes, {} points, system {}", map_path.string(), map_id,
                             map_sha, map.keyframes.size(), map.points.size(), map_system.empty() ? "?" : map_system));
+  // A stereo map (stereo, wheel-stereo) holds the rectified pinhole camera.
+  const bool stereo_map = map_system.size() >= 6 && map_system.substr(map_system.size() - 6) == "stereo";
   for (const MapKeyframe& k : map.keyframes)
     if (const MapCamera* mc = map.FindCamera(k.camera_id)) {
-      const bool rectified = map_system.size() >= 6 && map_system.substr(map_system.size() - 6) == "stereo";
-      for (const std::string& w : CompareCameras(*mc, *cam0.camera, rectified)) {
+      for (const std::string& w : CompareCameras(*mc, *cam0.camera, stereo_map)) {
         std::cerr << "warning: " << map_path.string() << ": " << w << "\n";
         log.push_back("warning: " + w);
       }
@@ -211,7 +212,6 @@ int RunLocalise(int argc, char** argv) {
   // A stereo new run in a stereo map: both images rectified as the map's were, and the
   // row matches give the keypoints their measured depths.
   std::optional<StereoRectification> rect;
-  const bool stereo_map = map_system.size() >= 6 && map_system.substr(map_system.size() - 6) == "stereo";
   double stereo_gap_s = -1;
   if (stereo_map && config.options.stereo_depth && dataset->rig().cameras.size() >= 2 &&
       dataset->cameras().size() >= 2) {
@@ -220,8 +220,7 @@ int RunLocalise(int argc, char** argv) {
       const SlamOptions stereo_defaults = DefaultSlamOptions(DepthSource::kStereo, false);
       input.stereo = &*rect;
       input.camera = rect->rectified.get();
-      input.body_from_camera =
-          cam0.body_from_camera * SE3(Eigen::Quaterniond(rect->rect_left_from_left.transpose()), Eigen::Vector3d::Zero());
+      input.body_from_camera = cam0.body_from_camera * rect->LeftFromRectifiedLeft();
       input.stereo_match = stereo_defaults.stereo.match;
       input.stereo_max_depth_m = stereo_defaults.stereo.close_depth_baselines * rect->baseline_m;
       stereo_gap_s = stereo_defaults.stereo.max_gap_s;

@@ -321,7 +321,7 @@ LocaliseResult Localise(LoadedMap* map, const std::vector<LocaliseFrame>& frames
       const double fb = cam.fx() * input.stereo->baseline_m;
       l.stereo_depth.assign(l.features.keypoints.size(), 0.f);
       for (size_t i = 0; i < l.stereo_depth.size(); ++i)
-        if (m.u_right[i] >= 0 && m.disparity[i] > 0) {
+        if (m.disparity[i] > 0) {  // -1: no match
           const double z = fb / m.disparity[i];
           if (z <= input.stereo_max_depth_m) l.stereo_depth[i] = static_cast<float>(z);
         }

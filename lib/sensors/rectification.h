@@ -45,6 +45,11 @@ struct StereoRectification {
   // The left / right image rectified (bilinear, black outside the source).
   cv::Mat RectifyLeft(const cv::Mat& image) const;
   cv::Mat RectifyRight(const cv::Mat& image) const;
+  // The rectified left camera in the original left camera's frame (a rotation): a rig's
+  // body_from_rectified_left = body_from_left * LeftFromRectifiedLeft().
+  SE3 LeftFromRectifiedLeft() const {
+    return SE3(Eigen::Quaterniond(rect_left_from_left.transpose()), Eigen::Vector3d::Zero());
+  }
 };
 
 // Rectifies the stereo pair (left, right) given their body_from_camera extrinsics

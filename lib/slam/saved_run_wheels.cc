@@ -52,7 +52,7 @@ std::optional<SavedRunWheels> LoadSavedRunWheels(const std::filesystem::path& ru
       if (ds->rig().cameras.size() < 2) return fail(ds_entry->second + ": no right camera");
       const StereoRectification rect = RectifyStereo(ds->rig().cameras[0], ds->rig().cameras[1], 0.0);
       if (!rect.rectified) return fail(ds_entry->second + ": the stereo calibration cannot be rectified");
-      T_bc = T_bc * SE3(Eigen::Quaterniond(rect.rect_left_from_left.transpose()), Eigen::Vector3d::Zero());
+      T_bc = T_bc * rect.LeftFromRectifiedLeft();
     }
     w.camera_from_wheel = T_bc.inverse() * w.nominal.body_from_wheel;
     // The run's calibration estimate (summary.json), held in the BA.

@@ -150,7 +150,7 @@ SlamRunResult RunSlam(const Dataset& dataset, const SlamRunOptions& options, dou
     setup.baseline_m = rect->baseline_m;
     out.baseline_m = rect->baseline_m;
     // body_from_rectified_left = body_from_left * left_from_rectified_left.
-    T_bc = T_bc * SE3(Eigen::Quaterniond(rect->rect_left_from_left.transpose()), Eigen::Vector3d::Zero());
+    T_bc = T_bc * rect->LeftFromRectifiedLeft();
     out.log.push_back(fmt::format("stereo: rectified {}x{}, fx {:.2f} px, baseline {:.4f} m, {} pairs",
                                   camera->width(), camera->height(), camera->fx(), rect->baseline_m,
                                   pairs.size()));
