@@ -10,7 +10,9 @@
 #   scripts/vio_bench.sh OUT_DIR [SCENARIO_NAME ...]   (default: all of configs/sim/euroc)
 # Writes OUT_DIR/results.md and OUT_DIR/results.csv; the runs stay in OUT_DIR/<name>/.
 # INSPECTMAP_BENCH_SET="key=value ..." passes --set options to the tracker (defaults
-# sweeps); INSPECTMAP_BENCH_SIM_DIR=DIR reuses the simulated runs of an earlier OUT_DIR.
+# sweeps); INSPECTMAP_BENCH_SIM_DIR=DIR reuses the simulated runs of an earlier OUT_DIR;
+# INSPECTMAP_BENCH_SIM_STEREO=1 renders cam1 too (EuRoC's 0.11 m baseline), for the
+# stereo + IMU rows (INSPECTMAP_BENCH_SET=stereo=true; without it the same images run mono).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bin="${INSPECTMAP_BIN:-$here/build/tools/inspectmap}"
@@ -47,7 +49,9 @@ for name in "${names[@]}"; do
   sim="$sim_root/$name/sim"
   if [ ! -f "$sim/.done" ]; then
     # The scenario's paths are relative to configs/sim/euroc; run a copy with absolute ones.
-    sed -e "s#world: ../worlds/#world: $here/configs/sim/worlds/#" \
+    stereo_sed="s#^  stereo: false#  stereo: false#"
+    [ "${INSPECTMAP_BENCH_SIM_STEREO:-0}" = 1 ] && stereo_sed="s#^  stereo: false#  stereo: true#"
+    sed -e "s#world: ../worlds/#world: $here/configs/sim/worlds/#" -e "$stereo_sed" \
         -e "s#: ../../../../shared/data#: $data#" \
         "$here/configs/sim/euroc/$name.yaml" > "$sim_root/$name/scenario.yaml"
     "$bin" simulate --scenario "$sim_root/$name/scenario.yaml" --out "$sim" --force > "$sim_root/$name/sim.log"

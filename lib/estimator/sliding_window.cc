@@ -28,6 +28,7 @@ struct SlidingWindowVio::Frame {
   bool has_pim = false;  // pim integrates from the previous window frame
   PreintegratedImu pim;
   std::map<int64_t, Eigen::Vector2d> obs;  // track id -> normalised coordinates
+  std::map<int64_t, Eigen::Vector2d> right_obs;  // stereo: the second camera's, normalised
   // Line track id -> the segment's endpoints, normalised (keyframes with lines only).
   std::map<int64_t, std::pair<Eigen::Vector2d, Eigen::Vector2d>> line_obs;
   bool keyframe = false;
@@ -109,7 +110,8 @@ std::string ToString(VioStatus status) {
 }
 
 SlidingWindowVio::SlidingWindowVio(const CameraCalibration& camera, const SE3& body_from_imu,
-                                   std::span<const ImuSample> imu, const VioOptions& options)
+                                   std::span<const ImuSample> imu, const VioOptions& options,
+                                   const CameraCalibration* right)
     : camera_(camera),
       imu_from_body_(body_from_imu.inverse()),
       imu_from_camera_(body_from_imu.inverse() * camera.body_from_camera),
@@ -130,6 +132,12 @@ SlidingWindowVio::SlidingWindowVio(const CameraCalibration& camera, const SE3& b
   sqrt_info_ = focal_px_ / options_.pixel_sigma_px;
   line_sqrt_info_ = focal_px_ / options_.lines.pixel_sigma_px;
   if (options_.lines.enabled) line_tracker_ = std::make_unique<LineTracker>(options_.lines.tracker);
+  if (options_.stereo) {
+    if (!right) throw InputError(camera.name, 0, "vio.stereo needs a second camera (cam1) in the data set");
+    stereo_ = std::make_unique<StereoMatcher>(camera, *right, options_.stereo_matching);
+    imu_from_right_ = body_from_imu.inverse() * right->body_from_camera;
+    right_from_camera_ = stereo_->right_from_left();
+  }
 }
 
 SlidingWindowVio::~SlidingWindowVio() = default;
@@ -211,6 +219,7 @@ bool SlidingWindowVio::TryStillInit(TimeNs t_ns, const FrameFeatures& features) 
   f->t_ns = t_ns;
   f->keyframe = true;
   for (const FeatureObservation& o : features.features) f->obs[o.id] = o.normalised;
+  f->right_obs = right_obs_;
   ImuBias b;
   b.gyro = still->gyro_bias;
   b.accel = so.AccelBiasPrior();
@@ -335,11 +344,16 @@ bool SlidingWindowVio::IsKeyframe(const Frame& f) const {
 void SlidingWindowVio::TriangulateNew() {
   // world_from_camera, its inverse and that as 3x4 of every window frame, once per pass.
   std::vector<SE3> T_wc, T_cw;
-  std::vector<Eigen::Matrix<double, 3, 4>> P_cw;
+  std::vector<Eigen::Matrix<double, 3, 4>> P_cw, P_rw;  // P_rw: the right cameras (stereo)
+  std::vector<Eigen::Vector3d> right_centre;
   for (const auto& f : window_) {
     T_wc.push_back(CameraPose(*f));
     T_cw.push_back(T_wc.back().inverse());
     P_cw.push_back(T_cw.back().matrix3x4());
+    if (stereo_) {
+      P_rw.push_back((right_from_camera_ * T_cw.back()).matrix3x4());
+      right_centre.push_back((f->Pose() * imu_from_right_).translation());
+    }
   }
   auto index_of = [&](const Frame* f) {
     for (size_t k = 0; k < window_.size(); ++k)
@@ -353,14 +367,19 @@ void SlidingWindowVio::TriangulateNew() {
     int views = 0;
     const size_t a = index_of(lm.anchor);
     if (a == window_.size()) continue;  // anchors are window frames (TransferAnchor)
+    auto add_ray = [&](const Eigen::Vector2d& x, const Eigen::Matrix<double, 3, 4>& P) {
+      A.conservativeResize(A.rows() + 2, 4);
+      A.row(A.rows() - 2) = x.x() * P.row(2) - P.row(0);
+      A.row(A.rows() - 1) = x.y() * P.row(2) - P.row(1);
+      ++views;
+    };
+    // A stereo match counts as a view: a point seen by both cameras of one frame enters.
     for (size_t k = 0; k < window_.size(); ++k) {
       auto it = window_[k]->obs.find(id);
       if (it == window_[k]->obs.end()) continue;
-      const Eigen::Matrix<double, 3, 4>& P = P_cw[k];
-      A.conservativeResize(A.rows() + 2, 4);
-      A.row(A.rows() - 2) = it->second.x() * P.row(2) - P.row(0);
-      A.row(A.rows() - 1) = it->second.y() * P.row(2) - P.row(1);
-      ++views;
+      add_ray(it->second, P_cw[k]);
+      if (auto r = window_[k]->right_obs.find(id); stereo_ && r != window_[k]->right_obs.end())
+        add_ray(r->second, P_rw[k]);
     }
     if (views < options_.min_track_frames) continue;
     Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
@@ -372,10 +391,14 @@ void SlidingWindowVio::TriangulateNew() {
     // Parallax: the widest angle between the rays of two views (cheap: against the anchor).
     const Eigen::Vector3d ray_a = (p_w - T_wc[a].translation()).normalized();
     double max_angle = 0;
-    for (size_t k = 0; k < window_.size(); ++k)
-      if (window_[k]->obs.count(id))
-        max_angle = std::max(max_angle, std::acos(std::clamp(
-                                            ray_a.dot((p_w - T_wc[k].translation()).normalized()), -1.0, 1.0)));
+    auto widen = [&](const Eigen::Vector3d& centre) {
+      max_angle = std::max(max_angle, std::acos(std::clamp(ray_a.dot((p_w - centre).normalized()), -1.0, 1.0)));
+    };
+    for (size_t k = 0; k < window_.size(); ++k) {
+      if (!window_[k]->obs.count(id)) continue;
+      widen(T_wc[k].translation());
+      if (stereo_ && window_[k]->right_obs.count(id)) widen(right_centre[k]);
+    }
     if (max_angle * 180 / M_PI < options_.min_triangulation_angle_deg) continue;
     lm.rho[0] = 1.0 / depth;
     lm.initialised = true;
@@ -433,7 +456,24 @@ int SlidingWindowVio::Solve(VioFrameResult* out, bool whole_window) {
     const Eigen::Vector2d& xi = lm.anchor->obs.at(id);
     int added = 0;
     for (const auto& f : window_) {
-      if (f.get() == lm.anchor || !(whole_window || f.get() == newest)) continue;
+      if (!(whole_window || f.get() == newest)) continue;
+      if (stereo_) {
+        if (auto r = f->right_obs.find(id); r != f->right_obs.end()) {
+          if (f.get() == lm.anchor) {
+            if (whole_window) {  // on the inverse depth alone (constant in a newest-frame solve)
+              problem.AddResidualBlock(new StereoInverseDepthResidual(xi, r->second, right_from_camera_, sqrt_info_),
+                                       &cauchy, lm.rho);
+              ++added;
+            }
+          } else {
+            problem.AddResidualBlock(
+                new InverseDepthResidual(xi, r->second, imu_from_camera_, imu_from_right_, sqrt_info_), &cauchy,
+                lm.anchor->pose, f->pose, lm.rho);
+            ++added;
+          }
+        }
+      }
+      if (f.get() == lm.anchor) continue;
       auto it = f->obs.find(id);
       if (it == f->obs.end()) continue;
       problem.AddResidualBlock(new InverseDepthResidual(xi, it->second, imu_from_camera_, sqrt_info_),
@@ -678,6 +718,16 @@ void SlidingWindowVio::MarginalizeOldest() {
     if (lm.anchor != old || !lm.initialised) continue;
     const Eigen::Vector2d& xi = old->obs.at(id);
     for (const auto& f : window_) {
+      if (auto r = f->right_obs.find(id); stereo_ && r != f->right_obs.end()) {
+        if (f.get() == old) {
+          costs.push_back(std::make_unique<StereoInverseDepthResidual>(xi, r->second, right_from_camera_, sqrt_info_));
+          terms.push_back({costs.back().get(), &cauchy, {lm.rho}, {0}});
+        } else {
+          costs.push_back(
+              std::make_unique<InverseDepthResidual>(xi, r->second, imu_from_camera_, imu_from_right_, sqrt_info_));
+          terms.push_back({costs.back().get(), &cauchy, {old->pose, f->pose, lm.rho}, {0, 2}});
+        }
+      }
       if (f.get() == old) continue;
       auto it = f->obs.find(id);
       if (it == f->obs.end()) continue;
@@ -732,6 +782,7 @@ bool SlidingWindowVio::AddPending(TimeNs t_ns, const FrameFeatures& feats) {
   f->index = frames_ - 1;
   f->t_ns = t_ns;
   for (const FeatureObservation& o : feats.features) f->obs[o.id] = o.normalised;
+  f->right_obs = right_obs_;
   if (!pending_.empty()) {
     const Frame& last = *pending_.back();
     if (LargestImuGap(last.t_ns, t_ns) > options_.max_imu_gap_s) {
@@ -755,7 +806,7 @@ bool SlidingWindowVio::AddPending(TimeNs t_ns, const FrameFeatures& feats) {
   return static_cast<int>(pending_.size()) >= std::min(options_.init.min_frames, options_.window_size + 1);
 }
 
-VioFrameResult SlidingWindowVio::Process(const cv::Mat& gray, TimeNs t_ns) {
+VioFrameResult SlidingWindowVio::Process(const cv::Mat& gray, TimeNs t_ns, const cv::Mat& right_gray) {
   const auto start = std::chrono::steady_clock::now();
   VioFrameResult out;
   out.index = frames_;
@@ -805,6 +856,31 @@ VioFrameResult SlidingWindowVio::Process(const cv::Mat& gray, TimeNs t_ns) {
   FrameFeatures feats = frontend_.Process(gray, t_ns, cam_rotation, motion ? &*motion : nullptr);
   prev_image_t_ns_ = t_ns;
   out.ms_frontend = feats.ms;
+  right_obs_.clear();
+  if (stereo_ && !right_gray.empty()) {
+    // Depths the window knows, in the predicted camera, start the search in the right image.
+    std::map<int64_t, double> depth;
+    if (initialised_) {
+      const SE3 cam_from_world = (predicted.world_from_imu * imu_from_camera_).inverse();
+      for (const FeatureObservation& o : feats.features) {
+        const auto it = landmarks_.find(o.id);
+        if (it == landmarks_.end() || !it->second.initialised || !it->second.anchor) continue;
+        const Landmark& lm = it->second;
+        const Eigen::Vector3d p =
+            cam_from_world * (CameraPose(*lm.anchor) * (lm.anchor->obs.at(o.id).homogeneous() / lm.rho[0]));
+        if (p.z() > 0) depth[o.id] = p.z();
+      }
+    }
+    for (const StereoMatch& m : stereo_->Match(gray, right_gray, feats.features, depth))
+      right_obs_[m.id] = m.normalised;
+    out.stereo_matches = static_cast<int>(right_obs_.size());
+    out.ms_stereo = stereo_->stats().ms;
+    const StereoMatchStats& st = stereo_->stats();
+    stereo_stats_.tried += st.tried, stereo_stats_.matched += st.matched, stereo_stats_.lost_klt += st.lost_klt;
+    stereo_stats_.lost_fb += st.lost_fb, stereo_stats_.lost_epipolar += st.lost_epipolar;
+    stereo_stats_.lost_depth += st.lost_depth, stereo_stats_.ms += st.ms;
+    out.ms_frontend += out.ms_stereo;
+  }
   out.features = static_cast<int>(feats.features.size());
   if (frontend_.semi_direct()) out.semi_direct = feats.semi_direct;
 
@@ -861,6 +937,7 @@ VioFrameResult SlidingWindowVio::Process(const cv::Mat& gray, TimeNs t_ns) {
   f->has_pim = true;
   f->pim = pim;
   for (const FeatureObservation& o : feats.features) f->obs[o.id] = o.normalised;
+  f->right_obs = right_obs_;
   // Still only with tracks that have a previous position (after a loss all are new).
   f->still = options_.zupt_flow_px > 0 && feats.stats.tracked - feats.ransac_outliers >= options_.min_features &&
              feats.median_unrotated_flow_px < options_.zupt_flow_px &&

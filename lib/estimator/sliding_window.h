@@ -38,6 +38,7 @@
 
 #include "estimator/vio_options.h"
 #include "frontend/feature_frontend.h"
+#include "frontend/stereo_matcher.h"
 #include "inertial/imu_preintegration.h"
 #include "io/dataset.h"
 #include "optim/marginalization.h"
@@ -60,6 +61,8 @@ struct VioFrameResult {
   bool still = false;     // the zero-velocity update was applied
   int features = 0;       // tracks in this frame
   int landmarks = 0;      // points in the window's problem
+  int stereo_matches = -1;  // tracks matched into the right image (stereo; -1: no right image)
+  double ms_stereo = 0;     // stereo matching (part of ms_frontend)
   int lines = 0;          // lines in the window's problem
   double ms_lines = 0;    // line detection and matching (keyframes only)
   int solver_iterations = 0;
@@ -110,13 +113,16 @@ struct VioLineStats {
 class SlidingWindowVio {
  public:
   // `imu` must outlive the estimator (sorted, as the readers deliver it). The IMU is the
-  // body frame if body_from_imu is identity (EuRoC). Throws InputError on bad options.
+  // body frame if body_from_imu is identity (EuRoC). `right`: the second camera, needed
+  // when options.stereo. Throws InputError on bad options or stereo without `right`.
   SlidingWindowVio(const CameraCalibration& camera, const SE3& body_from_imu,
-                   std::span<const ImuSample> imu, const VioOptions& options);
+                   std::span<const ImuSample> imu, const VioOptions& options,
+                   const CameraCalibration* right = nullptr);
   ~SlidingWindowVio();
 
-  // One image (8-bit grey) at t_ns; frames must come in increasing time.
-  VioFrameResult Process(const cv::Mat& gray, TimeNs t_ns);
+  // One image (8-bit grey) at t_ns; frames must come in increasing time. `right_gray`:
+  // the second camera's image of the same instant (stereo; empty: this frame is mono).
+  VioFrameResult Process(const cv::Mat& gray, TimeNs t_ns, const cv::Mat& right_gray = cv::Mat());
 
   // Moves the keyframes still in the window to keyframes() (end of the run).
   void Finish();
@@ -125,6 +131,8 @@ class SlidingWindowVio {
   const std::vector<std::string>& log() const { return log_; }
   const VioInitReport& init_report() const { return init_report_; }
   const VioLineStats& line_stats() const { return line_stats_; }
+  // Stereo matching summed over the run (vio.stereo).
+  const StereoMatchStats& stereo_stats() const { return stereo_stats_; }
   int resets() const { return resets_; }
   // Marginalisation wall times [ms], one per marginalised keyframe.
   const std::vector<double>& marginalization_ms() const { return marg_ms_; }
@@ -160,9 +168,11 @@ class SlidingWindowVio {
 
   const CameraCalibration camera_;
   SE3 imu_from_body_, imu_from_camera_;
+  SE3 imu_from_right_, right_from_camera_;  // stereo: the second camera
   std::span<const ImuSample> imu_;
   VioOptions options_;
   FeatureFrontend frontend_;
+  std::unique_ptr<StereoMatcher> stereo_;  // options.stereo
   ImuPreintegrator preintegrator_;
   Eigen::Vector3d gravity_;
   double focal_px_ = 1;        // mean focal length [px]
@@ -174,6 +184,7 @@ class SlidingWindowVio {
   std::unique_ptr<LineTracker> line_tracker_;  // vio.lines.enabled
   std::map<int64_t, LineLandmark> lines_;
   VioLineStats line_stats_;
+  StereoMatchStats stereo_stats_;
   std::shared_ptr<const MarginalizationPrior> prior_;
   bool initialised_ = false;
   TimeNs lost_since_ns_ = -1;
@@ -188,6 +199,7 @@ class SlidingWindowVio {
   TimeNs last_init_log_ns_ = -1;
   TimeNs prev_image_t_ns_ = -1;
   int camera_still_frames_ = 0;
+  std::map<int64_t, Eigen::Vector2d> right_obs_;  // stereo matches of the frame being processed
 };
 
 }  // namespace inspectmap

@@ -33,6 +33,8 @@ void VioInitOptions::Check() const {
 
 void VioOptions::Visit(OptionVisitor& v) {
   v.Section("frontend", &frontend);
+  v.Field("stereo", &stereo, "stereo + IMU: match the tracks into cam1 and use both cameras' reprojections");
+  v.Section("stereo_matching", &stereo_matching);
   v.Section("lines", &lines);
   v.Section("preintegration", &preintegration);
   v.Field("imu_noise_scale", &imu_noise_scale,
@@ -74,6 +76,7 @@ void VioOptions::Visit(OptionVisitor& v) {
 
 void VioOptions::Check() const {
   frontend.Check();
+  stereo_matching.Check();
   lines.Check();
   preintegration.Check();
   init.Check();

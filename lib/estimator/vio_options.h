@@ -6,6 +6,7 @@
 
 #include "features/line_matching.h"
 #include "frontend/feature_frontend.h"
+#include "frontend/stereo_matcher.h"
 #include "inertial/imu_preintegration.h"
 #include "inertial/static_init.h"
 #include "util/options.h"
@@ -102,6 +103,12 @@ struct VioLineOptions {
 
 struct VioOptions {
   FeatureFrontendOptions frontend;
+  // Stereo + IMU: each frame's tracks are matched into the second camera (cam1) of the
+  // same instant (frontend/stereo_matcher.h); a match adds the right camera's reprojection
+  // of the point (at its anchor frame: on the inverse depth alone), so the depth and the
+  // scale are observed from the first frame. Off: monocular + IMU, as the seed.
+  bool stereo = false;
+  StereoMatcherOptions stereo_matching;
   VioLineOptions lines;
   ImuPreintegratorOptions preintegration;  // noise: from the rig's sensor.yaml, times noise_scale
   double imu_noise_scale = 2.0;  // white-noise densities are multiplied by this (vibration) [-]

@@ -24,6 +24,7 @@ void VioRunOptions::Check() const {
   CheckOption(max_frames >= 0, "max_frames", "must be >= 0");
   CheckOption(accel_saturation_m_s2 > 0, "accel_saturation_m_s2", "must be > 0");
   CheckOption(imu_rate_tolerance > 0, "imu_rate_tolerance", "must be > 0");
+  CheckOption(stereo_max_gap_s > 0, "stereo_max_gap_s", "must be > 0");
 }
 
 VioRunResult RunVio(const Dataset& dataset, const VioRunOptions& options,
@@ -58,7 +59,19 @@ VioRunResult RunVio(const Dataset& dataset, const VioRunOptions& options,
 
   VioOptions vo = options.vio;
   vo.preintegration.noise = dataset.rig().imu->noise;
-  SlidingWindowVio vio(dataset.rig().cameras[0], dataset.rig().imu->body_from_imu, imu, vo);
+  // Stereo: the right image of each left one (by stamp); without a partner it is mono.
+  const ImageStream* right = nullptr;
+  std::vector<int64_t> right_of(stream.records.size(), -1);
+  if (vo.stereo) {
+    if (dataset.cameras().size() < 2 || dataset.rig().cameras.size() < 2)
+      throw InputError(dataset.root().string(), 0, "vio.stereo: the data set has no second camera (cam1)");
+    right = &dataset.cameras()[1];
+    for (const auto& [l, r] : PairStereo(stream, *right, SecondsToNs(options.stereo_max_gap_s)))
+      right_of[l] = static_cast<int64_t>(r);
+    out.stereo = true;
+  }
+  SlidingWindowVio vio(dataset.rig().cameras[0], dataset.rig().imu->body_from_imu, imu, vo,
+                       vo.stereo ? &dataset.rig().cameras[1] : nullptr);
   const int64_t total = options.max_frames > 0
                             ? std::min<int64_t>(options.max_frames, static_cast<int64_t>(stream.records.size()))
                             : static_cast<int64_t>(stream.records.size());
@@ -66,13 +79,25 @@ VioRunResult RunVio(const Dataset& dataset, const VioRunOptions& options,
   // Images are decoded on a second thread ahead of the estimator (util/prefetch.h; PNG
   // decoding is ~17 % of a run's instructions); the results do not depend on it.
   auto in_imu = [&](const ImageRecord& rec) { return rec.t_ns >= imu.front().t_ns && rec.t_ns <= imu.back().t_ns; };
+  struct Images {
+    cv::Mat left, right;
+  };
   auto load = [&](int64_t k) {
     const ImageRecord& rec = stream.records[static_cast<size_t>(k)];
-    if (!in_imu(rec)) return cv::Mat();
+    Images im;
+    if (!in_imu(rec)) return im;
     if (!rec.present) throw InputError(rec.path.string(), 0, "listed image is missing");
-    return LoadImage(rec.path, ImageLoadMode::kGray);
+    im.left = LoadImage(rec.path, ImageLoadMode::kGray);
+    if (const int64_t r = right_of[static_cast<size_t>(k)]; r >= 0) {
+      const ImageRecord& rr = right->records[static_cast<size_t>(r)];
+      if (!rr.present) throw InputError(rr.path.string(), 0, "listed image is missing");
+      im.right = LoadImage(rr.path, ImageLoadMode::kGray);
+      if (im.right.size() != im.left.size())
+        throw InputError(rr.path.string(), 0, "the right image's size differs from the left one's");
+    }
+    return im;
   };
-  OrderedPrefetch<cv::Mat> images(total, PrefetchDepth().load(), load);
+  OrderedPrefetch<Images> images(total, PrefetchDepth().load(), load);
   for (int64_t k = 0; k < total; ++k) {
     const ImageRecord& rec = stream.records[static_cast<size_t>(k)];
     VioFrameResult r;
@@ -85,8 +110,9 @@ VioRunResult RunVio(const Dataset& dataset, const VioRunOptions& options,
       (rec.t_ns < imu.front().t_ns ? before_imu : after_imu)++;
     } else {
       try {
-        const cv::Mat gray = images.Next();  // rethrows the loader's InputError
-        r = vio.Process(gray, rec.t_ns);
+        const Images im = images.Next();  // rethrows the loader's InputError
+        if (right && im.right.empty()) ++out.unpaired;
+        r = vio.Process(im.left, rec.t_ns, im.right);
         r.index = k;
       } catch (const InputError& e) {
         ++out.unreadable;
@@ -117,6 +143,9 @@ VioRunResult RunVio(const Dataset& dataset, const VioRunOptions& options,
     out.frames.push_back(r);
     if (progress) progress(k + 1, total);
   }
+  if (out.unpaired > 0)
+    out.log.push_back(fmt::format("stereo: {} left images without a right image within {} s tracked monocular",
+                                  out.unpaired, options.stereo_max_gap_s));
   if (before_imu + after_imu > 0)
     out.log.push_back(fmt::format("{} images before the first and {} after the last IMU sample skipped",
                                   before_imu, after_imu));
@@ -126,6 +155,7 @@ VioRunResult RunVio(const Dataset& dataset, const VioRunOptions& options,
   out.init = vio.init_report();
   out.marginalization_ms = vio.marginalization_ms();
   out.lines = vio.line_stats();
+  out.stereo_stats = vio.stereo_stats();
   out.lines_enabled = options.vio.lines.enabled;
   for (const std::string& l : vio.log()) out.log.push_back(l);
 
@@ -230,6 +260,22 @@ void WriteVioRun(const VioRunResult& r, const VioRunOptions& options, const std:
   j["map_points"] = r.map.points.size();
   j["imu_rate_hz"] = r.imu_rate_hz;
   j["saturated_accel_samples"] = r.saturated_samples;
+  if (r.stereo) {
+    std::vector<double> matches, ms;
+    for (const VioFrameResult& f : r.frames)
+      if (f.stereo_matches >= 0) matches.push_back(f.stereo_matches), ms.push_back(f.ms_stereo);
+    const StereoMatchStats& st = r.stereo_stats;
+    j["stereo"] = {{"frames_matched", matches.size()},
+                   {"unpaired", r.unpaired},
+                   {"tracks_tried", st.tried},
+                   {"matched", st.matched},
+                   {"lost_klt", st.lost_klt},
+                   {"lost_back_tracking", st.lost_fb},
+                   {"lost_epipolar", st.lost_epipolar},
+                   {"lost_depth", st.lost_depth},
+                   {"matches_per_frame_mean", Mean(matches)},
+                   {"ms_per_frame_mean", Mean(ms)}};
+  }
   j["init"] = {{"done", r.init.done},
                {"method", r.init.method},
                {"t_s", NsToSeconds(r.init.t_ns)},

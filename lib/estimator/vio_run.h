@@ -24,6 +24,9 @@ struct VioRunOptions {
   double accel_saturation_m_s2 = 176;
   // A measured IMU rate further than this fraction from sensor.yaml's is warned about.
   double imu_rate_tolerance = 0.1;
+  // vio.stereo: a left image is paired with the right image nearest in time within this;
+  // one without a partner is tracked monocular [s].
+  double stereo_max_gap_s = 0.003;
 
   void Visit(OptionVisitor& v) {
     v.Section("vio", &vio);
@@ -32,6 +35,8 @@ struct VioRunOptions {
             "accelerometer axis magnitude flagged as saturated [m/s^2]");
     v.Field("imu_rate_tolerance", &imu_rate_tolerance,
             "warn when the measured IMU rate differs from sensor.yaml's by more than this fraction");
+    v.Field("stereo_max_gap_s", &stereo_max_gap_s,
+            "vio.stereo: largest left/right image stamp difference of a pair [s]");
   }
   void Check() const;
 };
@@ -46,6 +51,9 @@ struct VioRunResult {
   int64_t images = 0, tracked = 0, imu_only = 0, initialising = 0, skipped = 0, unreadable = 0;
   int resets = 0;
   int64_t saturated_samples = 0;
+  bool stereo = false;
+  int64_t unpaired = 0;  // stereo: left images without a right partner (tracked monocular)
+  StereoMatchStats stereo_stats;  // stereo: matching summed over the run
   double imu_rate_hz = 0;  // measured (median sample interval)
   std::vector<double> marginalization_ms;
   VioLineStats lines;  // vio.lines.enabled
@@ -54,7 +62,8 @@ struct VioRunResult {
 };
 
 // Throws InputError if the data set has no camera, no IMU, no images, or IMU samples
-// that are unsorted or duplicate (the reader already rejects those with file:line).
+// that are unsorted or duplicate (the reader already rejects those with file:line), or
+// vio.stereo without a second camera.
 VioRunResult RunVio(const Dataset& dataset, const VioRunOptions& options,
                     const std::function<void(int64_t done, int64_t total)>& progress = {});
 

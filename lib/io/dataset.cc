@@ -1,6 +1,7 @@
 #include "io/dataset.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <limits>
 
 #include "io/dataset_readers.h"
@@ -48,6 +49,22 @@ void DatasetOptions::Check() const {
 size_t ImageStream::MissingCount() const {
   return static_cast<size_t>(
       std::count_if(records.begin(), records.end(), [](const ImageRecord& r) { return !r.present; }));
+}
+
+std::vector<std::pair<size_t, size_t>> PairStereo(const ImageStream& left, const ImageStream& right,
+                                                  TimeNs max_gap_ns) {
+  std::vector<std::pair<size_t, size_t>> pairs;
+  size_t j = 0;
+  for (size_t i = 0; i < left.records.size(); ++i) {
+    const TimeNs t = left.records[i].t_ns;
+    while (j + 1 < right.records.size() &&
+           std::abs(right.records[j + 1].t_ns - t) <= std::abs(right.records[j].t_ns - t))
+      ++j;
+    if (j < right.records.size() && std::abs(right.records[j].t_ns - t) <= max_gap_ns &&
+        (pairs.empty() || pairs.back().second != j))
+      pairs.emplace_back(i, j);
+  }
+  return pairs;
 }
 
 std::vector<RgbdPair> Dataset::AssociateRgbd(double max_gap_s) const {

@@ -17,6 +17,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "io/trajectory.h"
@@ -46,6 +47,11 @@ struct ImageStream {
   std::vector<ImageRecord> records;
   size_t MissingCount() const;    // records whose file is absent
 };
+
+// Left/right stereo pairs (indices into the two streams): each left image with the
+// nearest right image within max_gap_ns, each right image used once (as the TUM
+// association).
+std::vector<std::pair<size_t, size_t>> PairStereo(const ImageStream& left, const ImageStream& right, TimeNs max_gap_ns);
 
 // One IMU reading in the IMU frame.
 struct ImuSample {

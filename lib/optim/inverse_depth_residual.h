@@ -6,9 +6,10 @@
 //   pose_i  [7]  world_from_body of the anchor frame (SE3Manifold layout, pose_manifold.h)
 //   pose_j  [7]  world_from_body of the observing frame
 //   rho     [1]  inverse depth of the point along the anchor's ray [1/m] (z of camera i)
-// The camera extrinsic body_from_camera is constant. With m_i = (x_i, y_i, 1) the
-// anchor's normalised (undistorted) observation:
-//   p_ci = m_i / rho, p_w = T_wbi T_bc p_ci, p_cj = (T_wbj T_bc)^-1 p_w,
+// The camera extrinsics are constant: body_from_camera of the anchor's camera (T_bci) and
+// of the observing camera (T_bcj; a stereo rig's right camera observes with its own). With
+// m_i = (x_i, y_i, 1) the anchor's normalised (undistorted) observation:
+//   p_ci = m_i / rho, p_w = T_wbi T_bci p_ci, p_cj = (T_wbj T_bcj)^-1 p_w,
 //   r = sqrt_info * (p_cj.xy / p_cj.z - (x_j, y_j))            (2 rows)
 // Pose Jacobians are lifted (pose_manifold.h): right perturbations [rho; phi] in the
 // first 6 columns, the 7th zero. The projection is computed in homogeneous form,
@@ -32,6 +33,9 @@ class InverseDepthResidual final : public ceres::SizedCostFunction<2, 7, 7, 1> {
   // focal_px / pixel_sigma.
   InverseDepthResidual(const Eigen::Vector2d& obs_i, const Eigen::Vector2d& obs_j,
                        const SE3& body_from_camera, double sqrt_info);
+  // The observing frame sees the point through another camera of the rig.
+  InverseDepthResidual(const Eigen::Vector2d& obs_i, const Eigen::Vector2d& obs_j,
+                       const SE3& body_from_camera_i, const SE3& body_from_camera_j, double sqrt_info);
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
@@ -42,8 +46,26 @@ class InverseDepthResidual final : public ceres::SizedCostFunction<2, 7, 7, 1> {
  private:
   Eigen::Vector3d m_i_;
   Eigen::Vector2d obs_j_;
-  Eigen::Matrix3d R_bc_;
-  Eigen::Vector3d t_bc_;
+  Eigen::Matrix3d R_bci_, R_bcj_;
+  Eigen::Vector3d t_bci_, t_bcj_;
+  double sqrt_info_;
+};
+
+// The anchor frame's own second camera (stereo): the point's inverse depth alone, with
+// T_ji = camera_j_from_camera_i fixed by the rig:
+//   q = R_ji m_i + t_ji rho (= rho p_cj),  r = sqrt_info * (q.xy / q.z - (x_j, y_j)).
+// One parameter block, rho [1]. Evaluate returns false on the plane z = 0 of camera j.
+class StereoInverseDepthResidual final : public ceres::SizedCostFunction<2, 1> {
+ public:
+  StereoInverseDepthResidual(const Eigen::Vector2d& obs_i, const Eigen::Vector2d& obs_j,
+                             const SE3& camera_j_from_camera_i, double sqrt_info);
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override;
+
+ private:
+  Eigen::Vector3d Rm_;  // R_ji m_i
+  Eigen::Vector3d t_ji_;
+  Eigen::Vector2d obs_j_;
   double sqrt_info_;
 };
 

@@ -84,24 +84,6 @@ struct FrameJob {
 
 }  // namespace
 
-// Left/right pairs: each left image with the nearest right image within max_gap (each
-// right image used once, as the TUM association).
-std::vector<std::pair<size_t, size_t>> PairStereo(const ImageStream& left, const ImageStream& right,
-                                                  TimeNs max_gap_ns) {
-  std::vector<std::pair<size_t, size_t>> pairs;
-  size_t j = 0;
-  for (size_t i = 0; i < left.records.size(); ++i) {
-    const TimeNs t = left.records[i].t_ns;
-    while (j + 1 < right.records.size() &&
-           std::abs(right.records[j + 1].t_ns - t) <= std::abs(right.records[j].t_ns - t))
-      ++j;
-    if (j < right.records.size() && std::abs(right.records[j].t_ns - t) <= max_gap_ns &&
-        (pairs.empty() || pairs.back().second != j))
-      pairs.emplace_back(i, j);
-  }
-  return pairs;
-}
-
 SlamRunResult RunSlam(const Dataset& dataset, const SlamRunOptions& options, double rgbd_max_gap_s,
                       const std::function<void(int64_t, int64_t)>& progress) {
   options.Check();

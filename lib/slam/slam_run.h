@@ -100,10 +100,6 @@ Trajectory ToTrajectory(const std::vector<StampedPose>& poses);
 // is resolved here. Throws InputError if the data set has no camera, no depth stream
 // (rgbd), no second camera or a calibration that cannot be rectified (stereo), or no
 // frames; a monocular run that never initialises returns with tracked == 0.
-// Left/right stereo pairs (indices into the two streams): each left image with the
-// nearest right image within max_gap_ns, each right image used once (as the TUM
-// association).
-std::vector<std::pair<size_t, size_t>> PairStereo(const ImageStream& left, const ImageStream& right, TimeNs max_gap_ns);
 
 SlamRunResult RunSlam(const Dataset& dataset, const SlamRunOptions& options,
                       double rgbd_max_gap_s = DatasetOptions{}.rgbd_max_gap_s,

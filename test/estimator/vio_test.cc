@@ -74,7 +74,8 @@ void Expose(const fs::path& run, int first, int last, double gain) {
 }
 
 // 20 s of the real V1_01 motion from its start (the MAV stands still for ~4 s, then
-// flies), and 8 s from 15 s in (flying from the first image); rendered once.
+// flies), and 8 s from 15 s in (flying from the first image); rendered once, with EuRoC's
+// stereo baseline (cam1, 0.11 m).
 class SimulatedV101 : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -83,6 +84,7 @@ class SimulatedV101 : public ::testing::Test {
     sim::ScenarioOptions o = sim::LoadScenario(SourceDir() / "configs/sim/euroc/V1_01_easy.yaml");
     o.trajectory.replay_file = (test::SharedDataDir() / "euroc/groundtruth/V1_01_easy.txt").string();
     o.duration_s = 20.0;
+    o.camera.stereo = true;  // cam1 for the stereo + IMU tests (the others read cam0 only)
     sim::Simulate(o, dir_->path() / "still");
     o.duration_s = 8.0;
     o.trajectory.replay_start_s = 15.0;
@@ -388,25 +390,93 @@ TEST_F(SimulatedV101, UnsortedImuStampsNameTheFileAndLine) {
   }
 }
 
+// Stereo + IMU (vio.stereo): cam1's reprojections observe depth and scale.
+VioRunOptions Stereo() {
+  VioRunOptions o;
+  o.vio.stereo = true;
+  return o;
+}
+
+double MeanStereoMatches(const VioRunResult& r) {
+  std::vector<double> m;
+  for (const VioFrameResult& f : r.frames)
+    if (f.stereo_matches >= 0) m.push_back(f.stereo_matches);
+  return m.empty() ? 0.0 : Mean(m);
+}
+
+TEST_F(SimulatedV101, StereoImuTracksEveryFrame) {
+  const auto ds = OpenDataset(Run("still"));
+  const VioRunResult mono = RunVio(*ds, {}), r = RunVio(*ds, Stereo());
+  const Trajectory& gt = ds->ground_truth().value();
+  const double ate = AteRmse(gt, r.trajectory), ate_mono = AteRmse(gt, mono.trajectory);
+  std::printf("V1_01 replay 20 s (still start): stereo + IMU ATE %.4f m (mono + IMU %.4f), %.1f stereo matches "
+              "per frame, %zu map points (mono %zu)\n",
+              ate, ate_mono, MeanStereoMatches(r), r.map.points.size(), mono.map.points.size());
+  EXPECT_TRUE(r.stereo);
+  EXPECT_EQ(r.tracked, 401);
+  EXPECT_EQ(r.resets, 0);
+  EXPECT_EQ(r.unpaired, 0);
+  EXPECT_LT(ate, 0.010);
+  EXPECT_GT(MeanStereoMatches(r), 80);
+  for (const VioFrameResult& f : mono.frames) ASSERT_EQ(f.stereo_matches, -1);
+  // Points enter from one frame's stereo pair: more of them than monocular.
+  EXPECT_GT(r.map.points.size(), mono.map.points.size());
+  EXPECT_NO_THROW(r.map.Validate());
+}
+
+TEST_F(SimulatedV101, StereoImuInitialisesInMotionWithMetricScale) {
+  const auto ds = OpenDataset(Run("moving"));
+  const VioRunResult r = RunVio(*ds, Stereo());
+  const Trajectory& gt = ds->ground_truth().value();
+  ASSERT_TRUE(r.init.done);
+  EXPECT_EQ(r.init.method, "in_motion");
+  EvalOptions eo;
+  eo.align = "sim3";
+  eo.interpolate_ref = true;
+  const EvalResult sim3 = Evaluate(gt, r.trajectory, eo);
+  const double ate = AteRmse(gt, r.trajectory);
+  std::printf("V1_01 replay 8 s in motion, stereo + IMU: ATE %.4f m, Sim(3) scale %.4f, %lld of %lld with a pose\n",
+              ate, sim3.scale, static_cast<long long>(r.tracked), static_cast<long long>(r.images));
+  EXPECT_GE(r.tracked, 150);  // of 161
+  EXPECT_EQ(r.resets, 0);
+  EXPECT_LT(ate, 0.03);
+  EXPECT_NEAR(sim3.scale, 1.0, 0.02);
+}
+
+TEST_F(SimulatedV101, StereoWithoutASecondCameraIsOneClearError) {
+  const fs::path run = Copy("moving");
+  fs::remove_all(run / "mav0/cam1");
+  try {
+    RunVio(*OpenDataset(run), Stereo());
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no second camera (cam1)"), std::string::npos) << e.what();
+  }
+}
+
 TEST(VioRun, RealEurocV101StaticSliceHoldsStill) {
   IM_REQUIRE_SHARED_DATA("euroc/V1_01_easy_first95");
   const auto ds = OpenDataset(test::SharedDataDir() / "euroc/V1_01_easy_first95");
-  const VioRunResult r = RunVio(*ds, {});
-  ASSERT_TRUE(r.init.done);
-  EXPECT_EQ(r.init.method, "still");
-  EXPECT_EQ(r.resets, 0);
-  EXPECT_GE(r.tracked, 90);
-  const SE3& first = r.trajectory.poses.front().world_from_body;
-  double drift = 0, rot = 0;
-  for (const TrajectoryPose& p : r.trajectory.poses) {
-    const SE3 d = first.inverse() * p.world_from_body;
-    drift = std::max(drift, d.translation().norm());
-    rot = std::max(rot, d.rotation().angle() * 180 / M_PI);
+  for (bool stereo : {false, true}) {
+    const VioRunResult r = RunVio(*ds, stereo ? Stereo() : VioRunOptions{});
+    ASSERT_TRUE(r.init.done);
+    EXPECT_EQ(r.init.method, "still");
+    EXPECT_EQ(r.resets, 0);
+    EXPECT_GE(r.tracked, 90);
+    const SE3& first = r.trajectory.poses.front().world_from_body;
+    double drift = 0, rot = 0;
+    for (const TrajectoryPose& p : r.trajectory.poses) {
+      const SE3 d = first.inverse() * p.world_from_body;
+      drift = std::max(drift, d.translation().norm());
+      rot = std::max(rot, d.rotation().angle() * 180 / M_PI);
+    }
+    std::printf("real V1_01 slice (still, %s): %lld of %lld with a pose, largest drift %.4f m, %.3f deg\n",
+                stereo ? "stereo + IMU" : "mono + IMU", static_cast<long long>(r.tracked),
+                static_cast<long long>(r.images), drift, rot);
+    EXPECT_LT(drift, 0.02) << (stereo ? "stereo" : "mono");
+    EXPECT_LT(rot, 0.5) << (stereo ? "stereo" : "mono");
+    if (stereo) EXPECT_GT(MeanStereoMatches(r), 50);  // the real cam1
   }
-  std::printf("real V1_01 slice (still): %lld of %lld with a pose, largest drift %.4f m, %.3f deg\n",
-              static_cast<long long>(r.tracked), static_cast<long long>(r.images), drift, rot);
-  EXPECT_LT(drift, 0.02);
-  EXPECT_LT(rot, 0.5);
 }
 
 }  // namespace

@@ -10,3 +10,7 @@ if(TARGET bench_frontend_semi_direct)
   target_compile_definitions(bench_frontend_semi_direct PRIVATE
       INSPECTMAP_SHARED_DATA_DEFAULT="${INSPECTMAP_SHARED_DATA}")
 endif()
+# Stereo matching of the VIO's tracks (stereo + IMU) on a plane seen by a two-camera rig.
+inspectmap_test(frontend stereo_matcher SOURCES stereo_matcher_test.cc
+                DEPS inspectmap::frontend inspectmap::features inspectmap::io inspectmap_test_support
+                     opencv_core opencv_imgproc)
