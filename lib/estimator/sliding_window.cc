@@ -288,6 +288,7 @@ bool SlidingWindowVio::TryInMotionInit() {
   }
   ImuBias bias;
   bias.gyro = r.gyro_bias;
+  bias.accel = r.accel_bias;
   for (size_t k = 0; k < pending_.size(); ++k) {
     Frame& f = *pending_[k];
     f.SetState(r.states[k], bias);
@@ -315,6 +316,9 @@ bool SlidingWindowVio::TryInMotionInit() {
   init_report_.method = "in_motion";
   init_report_.t_ns = window_.back()->t_ns;
   init_report_.scale = r.scale;
+  init_report_.scale_linear = r.scale_linear;
+  init_report_.inertial_only_map = r.inertial_only_map;
+  init_report_.accel_bias = r.accel_bias;
   // Gravity in the IMU frame at the initialisation (the newest frame, after the window BA).
   init_report_.gravity_in_imu = window_.back()->Pose().rotation().inverse() * gravity_;
   init_report_.gyro_bias = r.gyro_bias;
@@ -522,6 +526,28 @@ int SlidingWindowVio::Solve(VioFrameResult* out, bool whole_window) {
   so.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
+  if (whole_window && options_.covariance) {
+    ceres::Covariance::Options co;
+    co.algorithm_type = ceres::SPARSE_QR;
+    co.num_threads = 1;
+    ceres::Covariance covariance(co);
+    Frame* f = window_.back().get();
+    const std::vector<std::pair<const double*, const double*>> blocks = {{f->pose, f->pose}, {f->vel, f->vel}};
+    if (covariance.Compute(blocks, &problem)) {
+      Eigen::Matrix<double, 6, 6, Eigen::RowMajor> tangent;
+      Eigen::Matrix<double, 3, 3, Eigen::RowMajor> vel;
+      covariance.GetCovarianceBlockInTangentSpace(f->pose, f->pose, tangent.data());
+      covariance.GetCovarianceBlock(f->vel, f->vel, vel.data());
+      // Right perturbations [rho; phi] turned into the world: position R rho, rotation R phi.
+      Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
+      const Eigen::Matrix3d R = f->Pose().rotation().matrix();
+      A.topLeftCorner<3, 3>() = R;
+      A.bottomRightCorner<3, 3>() = R;
+      out->covariance_world = A * tangent * A.transpose();
+      out->velocity_covariance = vel;
+      out->has_covariance = true;
+    }
+  }
   return static_cast<int>(summary.iterations.size());
 }
 

@@ -68,6 +68,12 @@ struct VioFrameResult {
   int solver_iterations = 0;
   double ms_frontend = 0, ms_solve = 0, ms_marginalization = 0, ms_total = 0;
   std::optional<SemiDirectStats> semi_direct;  // frontend.tracking = semi_direct
+  // vio.covariance, keyframes: the covariance of (position, rotation) of world_from_imu
+  // in the world frame (a rotation error theta is R_true = Exp(theta) R_est) [m^2, rad^2],
+  // and of the velocity [m^2/s^2].
+  bool has_covariance = false;
+  Eigen::Matrix<double, 6, 6> covariance_world = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix3d velocity_covariance = Eigen::Matrix3d::Zero();
   std::string note;
 };
 
@@ -77,6 +83,9 @@ struct VioInitReport {
   std::string method;  // "still" or "in_motion"
   TimeNs t_ns = 0;
   double scale = 1;  // in motion: metric / SfM scale
+  double scale_linear = 1;         // in motion: of the linear alignment, before the inertial-only MAP
+  bool inertial_only_map = false;  // in motion: the inertial-only MAP ran and was kept
+  Eigen::Vector3d accel_bias = Eigen::Vector3d::Zero();  // in motion: the MAP's [m/s^2]
   Eigen::Vector3d gravity_in_imu = Eigen::Vector3d::Zero();  // at the init frame t_ns [m/s^2]
   Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();
   double gravity_direction_std_deg = 0;  // still start: static_init's uncertainty

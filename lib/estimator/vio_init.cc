@@ -11,6 +11,8 @@
 #include <optional>
 
 #include "geometry/triangulation.h"
+#include "optim/imu_residual.h"
+#include "optim/pose_manifold.h"
 
 namespace inspectmap {
 namespace {
@@ -195,6 +197,43 @@ bool RunSfm(const std::vector<InitFrame>& frames, const VioInitOptions& o, doubl
   return true;
 }
 
+// One IMU term of the inertial-only MAP (ORB-SLAM3, Campos et al. 2021, sec. V-B): the
+// frames' rotations and up-to-scale positions from the SfM are held; the scale s, a
+// rotation of the world about its horizontal axes dg (the gravity direction; its z
+// component is held, heading is a gauge), the two velocities and one bias shared by the
+// whole window move. The states are world_from_imu = (G R_k, G (s c_k - o_k)) with
+// G = Exp(dg), c_k the camera centre and o_k = R_k t_bc the lever arm, both in the
+// gravity-aligned SfM frame.
+struct InertialOnlyCost {
+  InertialOnlyCost(const PreintegratedImu& pim, const Eigen::Vector3d& gravity, const Eigen::Matrix3d& Ri,
+                   const Eigen::Vector3d& ci, const Eigen::Vector3d& oi, const Eigen::Matrix3d& Rj,
+                   const Eigen::Vector3d& cj, const Eigen::Vector3d& oj)
+      : imu(pim, gravity), Ri(Ri), Rj(Rj), ci(ci), cj(cj), oi(oi), oj(oj) {}
+  bool operator()(const double* s, const double* dg, const double* vi, const double* vj, const double* bias,
+                  double* r) const {
+    const SO3 G = SO3::Exp(Eigen::Map<const Eigen::Vector3d>(dg));
+    double pi[7], pj[7];
+    PoseToParams(SE3(G * SO3(Ri), G * (s[0] * ci - oi)), pi);
+    PoseToParams(SE3(G * SO3(Rj), G * (s[0] * cj - oj)), pj);
+    const double* params[6] = {pi, vi, bias, pj, vj, bias};
+    return imu.Evaluate(params, r, nullptr);
+  }
+  ImuResidual imu;
+  Eigen::Matrix3d Ri, Rj;
+  Eigen::Vector3d ci, cj, oi, oj;
+};
+
+// A Gaussian prior on the shared bias: r = (b - b0) / sigma per component.
+struct BiasPrior {
+  BiasPrior(const Vector6d& b0, const Vector6d& sigma) : b0(b0), inv_sigma(sigma.cwiseInverse()) {}
+  template <typename T>
+  bool operator()(const T* b, T* r) const {
+    for (int i = 0; i < 6; ++i) r[i] = (b[i] - T(b0[i])) * T(inv_sigma[i]);
+    return true;
+  }
+  Vector6d b0, inv_sigma;
+};
+
 Eigen::Matrix<double, 3, 2> TangentBasis(const Eigen::Vector3d& g) {
   const Eigen::Vector3d a = g.normalized();
   Eigen::Vector3d tmp = std::abs(a.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitZ();
@@ -319,18 +358,80 @@ InMotionInitResult InitialiseInMotion(
   }
   // Rotate the SfM frame so that gravity is -z.
   const Eigen::Matrix3d R_wW = Eigen::Quaterniond::FromTwoVectors(g, Eigen::Vector3d(0, 0, -1)).toRotationMatrix();
-  const Eigen::Vector3d p0 = s * pc[0] - R[0] * t_bc;
+  std::vector<Eigen::Matrix3d> Rw(n + 1);
+  std::vector<Eigen::Vector3d> cw(n + 1), ow(n + 1), vel(n + 1);
+  for (size_t k = 0; k <= n; ++k) {
+    Rw[k] = R_wW * R[k];
+    cw[k] = R_wW * pc[k];
+    ow[k] = Rw[k] * t_bc;
+    vel[k] = R_wW * x.segment<3>(3 * static_cast<int>(k));
+  }
+  res.scale_linear = s;
+  Eigen::Vector3d dg = Eigen::Vector3d::Zero();
+  if (o.inertial_only_map) {
+    // The inertial-only MAP from the linear alignment: scale, gravity direction,
+    // velocities and the bias (accelerometer included) on the IMU terms alone.
+    ceres::Problem problem;
+    double scale[1] = {s};
+    Vector6d b = bias.vector();
+    const Eigen::Vector3d gravity(0, 0, -gravity_m_s2);
+    // The SfM's poses are held but not exact: their noise (both ends of each interval)
+    // is added to the IMU term's covariance, else the tight IMU position terms over the
+    // short intervals trade the scale against the visual noise (on the 8 s V1_01 replay
+    // of the tests the scale fell from 0.174, the true one, to 0.022).
+    const double sv = o.inertial_only_position_std_m, sr = o.inertial_only_rotation_std_rad;
+    for (size_t k = 1; k <= n; ++k) {
+      PreintegratedImu pim = frames[k].pim;
+      pim.covariance.block<3, 3>(0, 0) += Eigen::Matrix3d::Identity() * 2 * sr * sr;
+      pim.covariance.block<3, 3>(6, 6) += Eigen::Matrix3d::Identity() * 2 * sv * sv;
+      problem.AddResidualBlock(
+          new ceres::NumericDiffCostFunction<InertialOnlyCost, ceres::CENTRAL, 15, 1, 3, 3, 3, 6>(
+              new InertialOnlyCost(pim, gravity, Rw[k - 1], cw[k - 1], ow[k - 1], Rw[k], cw[k], ow[k])),
+          nullptr, scale, dg.data(), vel[k - 1].data(), vel[k].data(), b.data());
+    }
+    Vector6d b0 = b, sigma;
+    b0.tail<3>().setZero();
+    sigma << Eigen::Vector3d::Constant(o.gyro_bias_std_rad_s),
+        Eigen::Vector3d::Constant(o.inertial_only_accel_bias_std_m_s2);
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<BiasPrior, 6, 6>(new BiasPrior(b0, sigma)), nullptr,
+                             b.data());
+    problem.SetManifold(dg.data(), new ceres::SubsetManifold(3, {2}));
+    problem.SetParameterLowerBound(scale, 0, o.min_scale);
+    ceres::Solver::Options so;
+    so.linear_solver_type = ceres::DENSE_QR;
+    so.max_num_iterations = o.inertial_only_iterations;
+    so.num_threads = 1;
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, &problem, &summary);
+    if (summary.termination_type != ceres::FAILURE && std::isfinite(scale[0]) && scale[0] > o.min_scale &&
+        b.allFinite() && dg.allFinite()) {
+      s = scale[0];
+      bias = ImuBias::FromVector(b);
+      res.inertial_only_map = true;
+    } else {
+      dg.setZero();
+      for (size_t k = 0; k <= n; ++k) vel[k] = R_wW * x.segment<3>(3 * static_cast<int>(k));
+    }
+  }
+  const SO3 G = SO3::Exp(dg);
+  const Eigen::Vector3d p0 = s * cw[0] - ow[0];
   for (size_t k = 0; k <= n; ++k) {
     NavState st;
-    st.world_from_imu = SE3(SO3(Eigen::Matrix3d(R_wW * R[k])), R_wW * (s * pc[k] - R[k] * t_bc - p0));
-    st.velocity_in_world = R_wW * x.segment<3>(3 * static_cast<int>(k));
+    st.world_from_imu = SE3(G * SO3(Rw[k]), G * (s * cw[k] - ow[k] - p0));
+    st.velocity_in_world = vel[k];
     res.states.push_back(st);
   }
   res.scale = s;
-  res.gravity_in_first_imu = R[0].transpose() * g;
+  res.gyro_bias = bias.gyro;
+  res.accel_bias = bias.accel;
+  // Gravity in the first IMU frame: world gravity through the (corrected) first rotation.
+  res.gravity_in_first_imu = (G * SO3(Rw[0])).inverse() * Eigen::Vector3d(0, 0, -gravity_m_s2);
   res.ok = true;
-  res.why = fmt::format("SfM over {} frames, {} points; scale {:.4f}, gyro bias [{:.5f} {:.5f} {:.5f}] rad/s",
-                        n + 1, sfm.points.size(), s, bias.gyro.x(), bias.gyro.y(), bias.gyro.z());
+  res.why = fmt::format(
+      "SfM over {} frames, {} points; scale {:.4f} (linear alignment {:.4f}{}), gyro bias [{:.5f} {:.5f} {:.5f}] "
+      "rad/s, accelerometer bias [{:.3f} {:.3f} {:.3f}] m/s^2",
+      n + 1, sfm.points.size(), s, res.scale_linear, res.inertial_only_map ? ", inertial-only MAP" : "",
+      bias.gyro.x(), bias.gyro.y(), bias.gyro.z(), bias.accel.x(), bias.accel.y(), bias.accel.z());
   return res;
 }
 

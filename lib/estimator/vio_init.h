@@ -7,9 +7,12 @@
 //   2. the gyro bias from the SfM's relative rotations and the preintegrated ones;
 //   3. the visual-inertial alignment: velocities, gravity and metric scale by linear
 //      least squares, then gravity refined on the sphere of radius g (2-DoF tangent);
-//   4. the states rotated so that gravity is -z.
-// The accelerometer bias is left at zero here; the window estimates it once the full
-// visual-inertial BA runs (sliding_window.h).
+//   4. the states rotated so that gravity is -z;
+//   5. the inertial-only MAP of ORB-SLAM3 (Campos et al., T-RO 2021, sec. V-B; written
+//      from the paper): the SfM's rotations and up-to-scale positions held, the scale,
+//      the gravity direction, the velocities and one bias for the window (accelerometer
+//      included, under a prior around zero) refined on the IMU terms (Ceres).
+// The full visual-inertial BA of the window follows (sliding_window.h).
 #pragma once
 
 #include <Eigen/Core>
@@ -35,7 +38,10 @@ struct InMotionInitResult {
   std::string why;                   // the failure, or a summary
   std::vector<NavState> states;      // world_from_imu (z-up, first position 0), velocity
   Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();
-  double scale = 0;                  // metric / SfM units
+  double scale = 0;                  // metric / SfM units (after the inertial-only MAP)
+  double scale_linear = 0;           // of the linear alignment, before the MAP
+  bool inertial_only_map = false;    // the MAP ran and was kept
+  Eigen::Vector3d accel_bias = Eigen::Vector3d::Zero();  // [m/s^2] (zero without the MAP)
   Eigen::Vector3d gravity_in_first_imu = Eigen::Vector3d::Zero();  // [m/s^2]
 };
 

@@ -27,6 +27,10 @@ void VioInitOptions::Check() const {
   CheckOption(min_frames >= 4, "vio.init.min_frames", "must be >= 4");
   CheckOption(sfm_min_parallax_px > 0 && sfm_min_matches >= 8, "vio.init.sfm_min_parallax_px",
               "must be > 0 (sfm_min_matches >= 8)");
+  CheckOption(inertial_only_iterations >= 1 && inertial_only_accel_bias_std_m_s2 > 0 &&
+                  inertial_only_position_std_m >= 0 && inertial_only_rotation_std_rad >= 0,
+              "vio.init.inertial_only_iterations",
+              "must be >= 1 (inertial_only_accel_bias_std_m_s2 > 0, the pose noises >= 0)");
   CheckOption(min_accel_excitation_m_s2 >= 0 && max_gravity_error_m_s2 > 0 && min_scale > 0,
               "vio.init.min_accel_excitation_m_s2", "must be >= 0 (max_gravity_error, min_scale > 0)");
 }
@@ -57,6 +61,8 @@ void VioOptions::Visit(OptionVisitor& v) {
   v.Field("solver_iterations", &solver_iterations, "Ceres iterations per frame");
   v.Field("solver_max_time_s", &solver_max_time_s,
           "Ceres time per solve at most [s] (0 = no limit; a limit is not deterministic)");
+  v.Field("covariance", &covariance,
+          "after each keyframe solve, the newest state's covariance (covariance.csv; NEES with a ground truth)");
   v.Field("solve_window_every_frame", &solve_window_every_frame,
           "solve the whole window on every frame; off: at keyframes only, non-keyframes alone");
   v.Field("zupt_flow_px", &zupt_flow_px,

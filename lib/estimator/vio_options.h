@@ -43,6 +43,17 @@ struct VioInitOptions {
   double min_scale = 1e-3;          // SfM scale below this is a failure [-]
   double in_motion_roll_pitch_std_deg = 2.0;  // prior on the aligned gravity direction [deg]
   double in_motion_velocity_std_m_s = 0.2;    // prior on the aligned first velocity [m/s]
+  // The inertial-only MAP after the linear alignment (ORB-SLAM3): scale, gravity
+  // direction, velocities and the biases on the IMU terms, the SfM poses held.
+  bool inertial_only_map = true;
+  int inertial_only_iterations = 10;  // Ceres iterations [-]
+  // Its prior on the accelerometer bias around zero [m/s^2]: tight, as ORB-SLAM3's first
+  // monocular initialisation (information 1e10); a loose one lets the bias trade
+  // against the scale over the first second of motion. The window estimates the bias.
+  double inertial_only_accel_bias_std_m_s2 = 0.01;
+  // The noise of the SfM's poses, which that MAP holds, added to each IMU term [m, rad].
+  double inertial_only_position_std_m = 0.002;
+  double inertial_only_rotation_std_rad = 0.0005;
 
   void Visit(OptionVisitor& v) {
     v.Section("still", &still);
@@ -69,6 +80,15 @@ struct VioInitOptions {
             "in-motion init: prior on the aligned gravity direction [deg]");
     v.Field("in_motion_velocity_std_m_s", &in_motion_velocity_std_m_s,
             "in-motion init: prior on the aligned first velocity [m/s]");
+    v.Field("inertial_only_map", &inertial_only_map,
+            "in-motion init: the inertial-only MAP (scale, gravity, velocities, biases) after the alignment");
+    v.Field("inertial_only_iterations", &inertial_only_iterations, "in-motion init: iterations of that MAP");
+    v.Field("inertial_only_accel_bias_std_m_s2", &inertial_only_accel_bias_std_m_s2,
+            "in-motion init: that MAP's prior on the accelerometer bias around zero [m/s^2]");
+    v.Field("inertial_only_position_std_m", &inertial_only_position_std_m,
+            "in-motion init: noise of the SfM positions that MAP holds [m]");
+    v.Field("inertial_only_rotation_std_rad", &inertial_only_rotation_std_rad,
+            "in-motion init: noise of the SfM rotations that MAP holds [rad]");
   }
   void Check() const;
 };
@@ -129,6 +149,11 @@ struct VioOptions {
   // Ceres time per solve at most [s]; 0 = no limit. A limit makes results depend on the
   // machine's speed (not deterministic), so it is off by default.
   double solver_max_time_s = 0;
+  // After each keyframe solve, the marginal covariance of the newest state (pose in the
+  // world, velocity; ceres::Covariance, SPARSE_QR), for consistency checks: RunVio then
+  // writes covariance.csv and, with a ground truth, the NEES in summary.json. Off by
+  // default (it costs a covariance per keyframe).
+  bool covariance = false;
   // Solve the whole window on every frame (VINS); off: only at keyframes, and a
   // non-keyframe solves its own state against the IMU and the window's fixed points.
   bool solve_window_every_frame = false;

@@ -156,6 +156,8 @@ VioRunResult RunVio(const Dataset& dataset, const VioRunOptions& options,
   out.marginalization_ms = vio.marginalization_ms();
   out.lines = vio.line_stats();
   out.stereo_stats = vio.stereo_stats();
+  if (options.vio.covariance && dataset.ground_truth())
+    out.consistency = EvaluateConsistency(*dataset.ground_truth(), out.frames, dataset.rig().imu->body_from_imu);
   out.lines_enabled = options.vio.lines.enabled;
   for (const std::string& l : vio.log()) out.log.push_back(l);
 
@@ -242,6 +244,25 @@ void WriteVioRun(const VioRunResult& r, const VioRunOptions& options, const std:
                           f.bias.accel.y(), f.bias.accel.z());
   }
   WriteFileAtomic(dir / "states.csv", states.str());
+  if (options.vio.covariance) {
+    // Per keyframe: the covariance of (position, rotation) of the IMU pose in the world
+    // (upper triangle, row by row) and of the velocity.
+    std::ostringstream cov;
+    cov << "t_s";
+    for (int i = 0; i < 6; ++i)
+      for (int k = i; k < 6; ++k) cov << ",P" << i << k;
+    cov << ",Vxx,Vxy,Vxz,Vyy,Vyz,Vzz\n";
+    for (const VioFrameResult& f : r.frames) {
+      if (!f.has_covariance) continue;
+      cov << fmt::format("{:.9f}", NsToSeconds(f.t_ns));
+      for (int i = 0; i < 6; ++i)
+        for (int k = i; k < 6; ++k) cov << fmt::format(",{:.6e}", f.covariance_world(i, k));
+      for (int i = 0; i < 3; ++i)
+        for (int k = i; k < 3; ++k) cov << fmt::format(",{:.6e}", f.velocity_covariance(i, k));
+      cov << "\n";
+    }
+    WriteFileAtomic(dir / "covariance.csv", cov.str());
+  }
   WriteFileAtomic(dir / "timing.csv", timing.str());
   std::ostringstream log;
   for (const std::string& l : r.log) log << l << "\n";
@@ -260,6 +281,16 @@ void WriteVioRun(const VioRunResult& r, const VioRunOptions& options, const std:
   j["map_points"] = r.map.points.size();
   j["imu_rate_hz"] = r.imu_rate_hz;
   j["saturated_accel_samples"] = r.saturated_samples;
+  if (r.consistency) {
+    const VioConsistency& c = *r.consistency;
+    j["consistency"] = {{"keyframes", c.keyframes},
+                        {"nees_position_mean", c.nees_position_mean},
+                        {"nees_rotation_mean", c.nees_rotation_mean},
+                        {"nees_pose_mean", c.nees_pose_mean},
+                        {"within95_position", c.within95_position},
+                        {"within95_rotation", c.within95_rotation},
+                        {"within95_pose", c.within95_pose}};
+  }
   if (r.stereo) {
     std::vector<double> matches, ms;
     for (const VioFrameResult& f : r.frames)
@@ -280,6 +311,9 @@ void WriteVioRun(const VioRunResult& r, const VioRunOptions& options, const std:
                {"method", r.init.method},
                {"t_s", NsToSeconds(r.init.t_ns)},
                {"scale", r.init.scale},
+               {"scale_linear_alignment", r.init.scale_linear},
+               {"inertial_only_map", r.init.inertial_only_map},
+               {"accel_bias", {r.init.accel_bias.x(), r.init.accel_bias.y(), r.init.accel_bias.z()}},
                {"gravity_in_imu", {r.init.gravity_in_imu.x(), r.init.gravity_in_imu.y(), r.init.gravity_in_imu.z()}},
                {"gyro_bias", {r.init.gyro_bias.x(), r.init.gyro_bias.y(), r.init.gyro_bias.z()}},
                {"gravity_direction_std_deg", r.init.gravity_direction_std_deg}};
@@ -340,6 +374,7 @@ void WriteVioRun(const VioRunResult& r, const VioRunOptions& options, const std:
   m["deterministic"] = true;
   m["outputs"] = {"trajectory.txt", "keyframes.txt", "map.bin", "states.csv", "timing.csv",
                   "log.txt",        "summary.json",  "timing.json",    "config.yaml"};
+  if (options.vio.covariance) m["outputs"].push_back("covariance.csv");
   WriteFileAtomic(dir / "manifest.json", m.dump(2) + "\n");
 }
 

@@ -7,10 +7,12 @@
 
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "estimator/sliding_window.h"
+#include "estimator/vio_consistency.h"
 #include "io/dataset.h"
 #include "map/map.h"
 
@@ -54,6 +56,8 @@ struct VioRunResult {
   bool stereo = false;
   int64_t unpaired = 0;  // stereo: left images without a right partner (tracked monocular)
   StereoMatchStats stereo_stats;  // stereo: matching summed over the run
+  // vio.covariance with a ground truth in the data set: the NEES of the keyframes.
+  std::optional<VioConsistency> consistency;
   double imu_rate_hz = 0;  // measured (median sample interval)
   std::vector<double> marginalization_ms;
   VioLineStats lines;  // vio.lines.enabled

@@ -153,6 +153,11 @@ TEST_F(SimulatedV101, InMotionInitialisationEstimatesScaleAndGravity) {
   EXPECT_EQ(r.resets, 0);
   EXPECT_LT(ate, 0.03);
   EXPECT_LT(g_err_deg, 1.0);
+  // The inertial-only MAP ran after the linear alignment and kept the scale (measured
+  // 0.1733 vs 0.1738) and the accelerometer bias near zero (its tight prior).
+  EXPECT_TRUE(r.init.inertial_only_map);
+  EXPECT_NEAR(r.init.scale / r.init.scale_linear, 1.0, 0.05);
+  EXPECT_LT(r.init.accel_bias.norm(), 0.05);
 }
 
 // Issue 16: the two front ends and the line landmarks on the same 20 s replay.
@@ -441,6 +446,47 @@ TEST_F(SimulatedV101, StereoImuInitialisesInMotionWithMetricScale) {
   EXPECT_EQ(r.resets, 0);
   EXPECT_LT(ate, 0.03);
   EXPECT_NEAR(sim3.scale, 1.0, 0.02);
+}
+
+// Consistency (vio.covariance): the NEES of the keyframes' position and rotation against
+// the exact truth. A consistent estimator has a mean of 6 for the pose; the IMU noise is
+// inflated 2x by default (imu_noise_scale, chosen on the real IMU streams), so on the
+// synthetic IMU the window is under-confident (measured mono 0.9, stereo 3.3 on the
+// 30 s V1_01 replay). Over-confidence (a mean far above 6, what inconsistent
+// linearisation points in the marginalisation produce) is the failure this catches.
+TEST_F(SimulatedV101, CovarianceIsConsistentWithTheTruth) {
+  const auto ds = OpenDataset(Run("still"));
+  for (bool stereo : {false, true}) {
+    VioRunOptions o = stereo ? Stereo() : VioRunOptions{};
+    o.vio.covariance = true;
+    const VioRunResult r = RunVio(*ds, o);
+    ASSERT_TRUE(r.consistency.has_value());
+    const VioConsistency& c = *r.consistency;
+    std::printf("V1_01 replay 20 s, %s: NEES over %d keyframes: pose %.2f (position %.2f, rotation %.2f), "
+                "%.0f %% within the 95 %% bound\n",
+                stereo ? "stereo + IMU" : "mono + IMU", c.keyframes, c.nees_pose_mean, c.nees_position_mean,
+                c.nees_rotation_mean, 100 * c.within95_pose);
+    EXPECT_GT(c.keyframes, 40);
+    EXPECT_LT(c.nees_pose_mean, 12.0);
+    EXPECT_GT(c.nees_pose_mean, 0.2);
+    EXPECT_GT(c.within95_pose, 0.8);
+    // The same trajectory as without the covariance (it is computed after the solve).
+    VioRunOptions plain = stereo ? Stereo() : VioRunOptions{};
+    const VioRunResult p = RunVio(*ds, plain);
+    ASSERT_EQ(p.trajectory.poses.size(), r.trajectory.poses.size());
+    EXPECT_EQ(p.trajectory.poses.back().world_from_body.translation(),
+              r.trajectory.poses.back().world_from_body.translation());
+    // covariance.csv: one row per keyframe with a covariance, positive variances.
+    test::TempDir out;
+    WriteVioRun(r, o, out.path());
+    std::ifstream in(out.path() / "covariance.csv");
+    std::string header, row;
+    std::getline(in, header);
+    EXPECT_EQ(header.substr(0, 12), "t_s,P00,P01,");
+    int rows = 0;
+    while (std::getline(in, row)) ++rows;
+    EXPECT_GE(rows, c.keyframes);
+  }
 }
 
 TEST_F(SimulatedV101, StereoWithoutASecondCameraIsOneClearError) {
