@@ -73,7 +73,8 @@ def load(p):
         return None
 rows = []
 hdr = ("case,images,with_pose_pct,resets,init,init_s,gravity_err_deg,ate_se3_m,ate_posyaw_m,rpe1s_m,"
-       "scale_err_pct,ms_frontend,ms_solve,ms_marg,ms_total,ms_p95,ms_marg_per_kf,peak_rss_mb")
+       "scale_err_pct,ms_frontend,ms_solve,ms_marg,ms_total,ms_p95,ms_marg_per_kf,peak_rss_mb,nees_pose,nees_position,"
+       "nees_rotation,within95_pose")
 for name in names + ["real_V1_01_first95"]:
     run = os.path.join(out, name, "run")
     s = load(os.path.join(run, "summary.json"))
@@ -119,7 +120,10 @@ for name in names + ["real_V1_01_first95"]:
                  "%.2f" % (abs(e["sim3"]["alignment"]["scale"] - 1) * 100) if e["sim3"] else "",
                  "%.2f" % ms["frontend_mean"], "%.2f" % ms["solve_mean"], "%.2f" % ms["marginalization_mean"],
                  "%.2f" % ms["total_mean"], "%.2f" % ms["total_p95"], "%.2f" % ms["marginalization_per_keyframe_mean"],
-                 "%.0f" % (int(rss) / 1024)])
+                 "%.0f" % (int(rss) / 1024)] +
+                # vio.covariance=true (INSPECTMAP_BENCH_SET): the keyframes' NEES against the truth.
+                (["%.2f" % c["nees_pose_mean"], "%.2f" % c["nees_position_mean"], "%.2f" % c["nees_rotation_mean"],
+                  "%.2f" % c["within95_pose"]] if (c := s.get("consistency")) else ["", "", "", ""]))
 with open(os.path.join(out, "results.csv"), "w") as fh:
     fh.write(hdr + "\n" + "\n".join(",".join(r) for r in rows) + "\n")
 cols = hdr.split(",")

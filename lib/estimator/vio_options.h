@@ -165,7 +165,10 @@ struct VioOptions {
   double zupt_rotation_std_rad = 0.001;
   // Visual loss: IMU-only propagation for at most this long, then re-initialisation [s].
   double max_imu_only_s = 5.0;  // ORB-SLAM3 keeps an IMU-only "recently lost" state for 5 s
-  int min_features = 10;             // fewer tracks in a frame: visual loss [-]
+  // Fewer tracks in a frame: visual loss [-]. 5 (was 10): a textureless view keeps its
+  // few tracks in the window rather than the IMU alone (docs/vio.md, chosen on the 36
+  // rows of the mono and stereo suites).
+  int min_features = 5;
   // Divergence: any of these exceeded resets the estimator (logged).
   double max_velocity_m_s = 15;
   double max_gyro_bias_rad_s = 0.5;
