@@ -5,6 +5,7 @@
 #
 #   inspectmap run pipelines/euroc_vio.yaml --dataset MH_01_easy --out runs/mh01
 #   inspectmap run pipelines/euroc_vio.yaml --dataset SIM --set ground_truth=SIM/mav0/state_groundtruth_estimate0/data.csv
+#   inspectmap run pipelines/euroc_vio.yaml --dataset MH_01_easy --set vio_config=configs/vio/euroc_stereo.yaml   # stereo + IMU
 name: euroc_vio
 variables:
   ground_truth: "${dataset}/mav0/state_groundtruth_estimate0/data.csv"

@@ -99,6 +99,13 @@ TEST(TrackCli, VioOnTheRealV101SliceAndNoImuIsExit2) {
                            (tmp / "f").string());
   ASSERT_EQ(fast.code, 0) << fast.out;
   EXPECT_NE(test::ReadText(tmp / "f/config.yaml").find("levels_without_depth: 2"), std::string::npos);
+  // Stereo + IMU (the slice has cam1): the preset reads, summary.json has the matches.
+  const auto st = RunCli("track --quiet --system vio --dataset " + ds + " --config " +
+                         std::string(INSPECTMAP_SOURCE_DIR) + "/configs/vio/euroc_stereo.yaml --max-frames 30 --out " +
+                         (tmp / "s").string());
+  ASSERT_EQ(st.code, 0) << st.out;
+  EXPECT_NE(test::ReadText(tmp / "s/config.yaml").find("stereo: true"), std::string::npos);
+  EXPECT_NE(test::ReadText(tmp / "s/summary.json").find("\"matches_per_frame_mean\""), std::string::npos);
   // A KITTI sequence has no IMU.
   IM_REQUIRE_SHARED_DATA("kitti/07_first160");
   const auto no_imu = RunCli("track --system vio --dataset " + test::Shared("kitti/07_first160") + " --out " +
