@@ -7,6 +7,7 @@ track:
   system: vio
 vio:
   stereo: true
+  stereo_pixel_sigma_px: 2.1   # the right observations (1.5 px x sqrt(2), docs/vio.md)
   stereo_matching:
     window_px: 21
     max_epipolar_px: 1.5

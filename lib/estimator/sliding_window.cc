@@ -130,6 +130,8 @@ SlidingWindowVio::SlidingWindowVio(const CameraCalibration& camera, const SE3& b
       gravity_(0, 0, -options.init.still.gravity_m_s2) {
   focal_px_ = 0.5 * (camera.camera->fx() + camera.camera->fy());
   sqrt_info_ = focal_px_ / options_.pixel_sigma_px;
+  right_sqrt_info_ =
+      focal_px_ / (options_.stereo_pixel_sigma_px > 0 ? options_.stereo_pixel_sigma_px : options_.pixel_sigma_px);
   line_sqrt_info_ = focal_px_ / options_.lines.pixel_sigma_px;
   if (options_.lines.enabled) line_tracker_ = std::make_unique<LineTracker>(options_.lines.tracker);
   if (options_.stereo) {
@@ -465,13 +467,14 @@ int SlidingWindowVio::Solve(VioFrameResult* out, bool whole_window) {
         if (auto r = f->right_obs.find(id); r != f->right_obs.end()) {
           if (f.get() == lm.anchor) {
             if (whole_window) {  // on the inverse depth alone (constant in a newest-frame solve)
-              problem.AddResidualBlock(new StereoInverseDepthResidual(xi, r->second, right_from_camera_, sqrt_info_),
-                                       &cauchy, lm.rho);
+              problem.AddResidualBlock(
+                  new StereoInverseDepthResidual(xi, r->second, right_from_camera_, right_sqrt_info_), &cauchy,
+                  lm.rho);
               ++added;
             }
           } else {
             problem.AddResidualBlock(
-                new InverseDepthResidual(xi, r->second, imu_from_camera_, imu_from_right_, sqrt_info_), &cauchy,
+                new InverseDepthResidual(xi, r->second, imu_from_camera_, imu_from_right_, right_sqrt_info_), &cauchy,
                 lm.anchor->pose, f->pose, lm.rho);
             ++added;
           }
@@ -746,11 +749,13 @@ void SlidingWindowVio::MarginalizeOldest() {
     for (const auto& f : window_) {
       if (auto r = f->right_obs.find(id); stereo_ && r != f->right_obs.end()) {
         if (f.get() == old) {
-          costs.push_back(std::make_unique<StereoInverseDepthResidual>(xi, r->second, right_from_camera_, sqrt_info_));
+          costs.push_back(
+              std::make_unique<StereoInverseDepthResidual>(xi, r->second, right_from_camera_, right_sqrt_info_));
           terms.push_back({costs.back().get(), &cauchy, {lm.rho}, {0}});
         } else {
           costs.push_back(
-              std::make_unique<InverseDepthResidual>(xi, r->second, imu_from_camera_, imu_from_right_, sqrt_info_));
+              std::make_unique<InverseDepthResidual>(xi, r->second, imu_from_camera_, imu_from_right_,
+                                                     right_sqrt_info_));
           terms.push_back({costs.back().get(), &cauchy, {old->pose, f->pose, lm.rho}, {0, 2}});
         }
       }

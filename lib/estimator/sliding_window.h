@@ -186,6 +186,7 @@ class SlidingWindowVio {
   Eigen::Vector3d gravity_;
   double focal_px_ = 1;        // mean focal length [px]
   double sqrt_info_ = 1;       // point reprojection whitening [1/normalised unit]
+  double right_sqrt_info_ = 1; // the same for the right camera's observations (stereo)
   double line_sqrt_info_ = 1;  // line endpoint-to-line whitening
 
   std::deque<std::unique_ptr<Frame>> window_;

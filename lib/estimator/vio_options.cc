@@ -39,6 +39,8 @@ void VioOptions::Visit(OptionVisitor& v) {
   v.Section("frontend", &frontend);
   v.Field("stereo", &stereo, "stereo + IMU: match the tracks into cam1 and use both cameras' reprojections");
   v.Section("stereo_matching", &stereo_matching);
+  v.Field("stereo_pixel_sigma_px", &stereo_pixel_sigma_px,
+          "reprojection noise of the right camera's observations [px] (0 = pixel_sigma_px)");
   v.Section("lines", &lines);
   v.Section("preintegration", &preintegration);
   v.Field("imu_noise_scale", &imu_noise_scale,
@@ -92,6 +94,7 @@ void VioOptions::Check() const {
   CheckOption(keyframe_parallax_px > 0 && keyframe_min_tracked >= 0 && keyframe_max_interval_s > 0,
               "vio.keyframe_parallax_px", "must be > 0 (keyframe_max_interval_s > 0)");
   CheckOption(pixel_sigma_px > 0 && cauchy_px > 0, "vio.pixel_sigma_px", "must be > 0 (cauchy_px too)");
+  CheckOption(stereo_pixel_sigma_px >= 0, "vio.stereo_pixel_sigma_px", "must be >= 0");
   CheckOption(min_track_frames >= 2, "vio.min_track_frames", "must be >= 2");
   CheckOption(min_depth_m > 0 && max_depth_m > min_depth_m, "vio.min_depth_m",
               "must satisfy 0 < min_depth_m < max_depth_m");

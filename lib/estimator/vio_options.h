@@ -129,6 +129,12 @@ struct VioOptions {
   // scale are observed from the first frame. Off: monocular + IMU, as the seed.
   bool stereo = false;
   StereoMatcherOptions stereo_matching;
+  // Reprojection noise of the right camera's observations [px]; 0 = pixel_sigma_px. The
+  // right observation shares the corner noise of its left track (the same corner, the same
+  // instant), so it is weighted as less than an independent one: 1.5 px x sqrt(2), chosen
+  // on the 18 stereo replays (docs/vio.md: 1.5 px 0.0159 / 0.0449 m mean ATE synthetic /
+  // real IMU, 2.1 px 0.0131 / 0.0398, 3.0 px 0.0156 / 0.0446).
+  double stereo_pixel_sigma_px = 2.1;
   VioLineOptions lines;
   ImuPreintegratorOptions preintegration;  // noise: from the rig's sensor.yaml, times noise_scale
   double imu_noise_scale = 2.0;  // white-noise densities are multiplied by this (vibration) [-]

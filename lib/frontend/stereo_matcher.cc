@@ -58,8 +58,8 @@ std::vector<StereoMatch> StereoMatcher::Match(const cv::Mat& left_gray, const cv
     const auto it = depth_m.find(o.id);
     const double d = it != depth_m.end() ? it->second : fallback;
     Eigen::Vector2d uv;
-    if (!right_.camera->Project(R * (Eigen::Vector3d(o.normalised.homogeneous()) * d) + t, &uv) || !right_.camera->InImage(uv))
-      uv = o.pixel;
+    const Eigen::Vector3d p_right = R * (Eigen::Vector3d(o.normalised.homogeneous()) * d) + t;
+    if (!right_.camera->Project(p_right, &uv) || !right_.camera->InImage(uv)) uv = o.pixel;
     pl.emplace_back(static_cast<float>(o.pixel.x()), static_cast<float>(o.pixel.y()));
     pr.emplace_back(static_cast<float>(uv.x()), static_cast<float>(uv.y()));
     which.push_back(k);
