@@ -81,6 +81,7 @@ VioRunResult RunVio(const Dataset& dataset, const VioRunOptions& options,
   auto in_imu = [&](const ImageRecord& rec) { return rec.t_ns >= imu.front().t_ns && rec.t_ns <= imu.back().t_ns; };
   struct Images {
     cv::Mat left, right;
+    std::string right_error;  // a missing or unreadable right image: the frame is tracked mono
   };
   auto load = [&](int64_t k) {
     const ImageRecord& rec = stream.records[static_cast<size_t>(k)];
@@ -90,10 +91,15 @@ VioRunResult RunVio(const Dataset& dataset, const VioRunOptions& options,
     im.left = LoadImage(rec.path, ImageLoadMode::kGray);
     if (const int64_t r = right_of[static_cast<size_t>(k)]; r >= 0) {
       const ImageRecord& rr = right->records[static_cast<size_t>(r)];
-      if (!rr.present) throw InputError(rr.path.string(), 0, "listed image is missing");
-      im.right = LoadImage(rr.path, ImageLoadMode::kGray);
-      if (im.right.size() != im.left.size())
-        throw InputError(rr.path.string(), 0, "the right image's size differs from the left one's");
+      try {
+        if (!rr.present) throw InputError(rr.path.string(), 0, "listed image is missing");
+        im.right = LoadImage(rr.path, ImageLoadMode::kGray);
+        if (im.right.size() != im.left.size())
+          throw InputError(rr.path.string(), 0, "the right image's size differs from the left one's");
+      } catch (const InputError& e) {
+        im.right = cv::Mat();
+        im.right_error = e.what();
+      }
     }
     return im;
   };
@@ -112,6 +118,9 @@ VioRunResult RunVio(const Dataset& dataset, const VioRunOptions& options,
       try {
         const Images im = images.Next();  // rethrows the loader's InputError
         if (right && im.right.empty()) ++out.unpaired;
+        if (!im.right_error.empty())
+          out.log.push_back(fmt::format("frame {} ({:.3f} s) tracked monocular: {}", k, NsToSeconds(rec.t_ns),
+                                        im.right_error));
         r = vio.Process(im.left, rec.t_ns, im.right);
         r.index = k;
       } catch (const InputError& e) {
@@ -144,7 +153,8 @@ VioRunResult RunVio(const Dataset& dataset, const VioRunOptions& options,
     if (progress) progress(k + 1, total);
   }
   if (out.unpaired > 0)
-    out.log.push_back(fmt::format("stereo: {} left images without a right image within {} s tracked monocular",
+    out.log.push_back(fmt::format("stereo: {} left images without a usable right image (none within {} s, "
+                                  "missing or unreadable) tracked monocular",
                                   out.unpaired, options.stereo_max_gap_s));
   if (before_imu + after_imu > 0)
     out.log.push_back(fmt::format("{} images before the first and {} after the last IMU sample skipped",

@@ -54,7 +54,9 @@ struct VioRunResult {
   int resets = 0;
   int64_t saturated_samples = 0;
   bool stereo = false;
-  int64_t unpaired = 0;  // stereo: left images without a right partner (tracked monocular)
+  // stereo: left images without a right partner, or whose right image is missing or
+  // unreadable (logged), tracked monocular
+  int64_t unpaired = 0;
   StereoMatchStats stereo_stats;  // stereo: matching summed over the run
   // vio.covariance with a ground truth in the data set: the NEES of the keyframes.
   std::optional<VioConsistency> consistency;

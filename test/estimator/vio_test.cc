@@ -489,6 +489,28 @@ TEST_F(SimulatedV101, CovarianceIsConsistentWithTheTruth) {
   }
 }
 
+// A right image that is missing or damaged: that frame is tracked monocular (logged,
+// counted), the run goes on with every frame.
+TEST_F(SimulatedV101, MissingAndDamagedRightImagesAreTrackedMonocular) {
+  const fs::path run = Copy("still");
+  std::vector<fs::path> images;
+  for (const auto& e : fs::directory_iterator(run / "mav0/cam1/data")) images.push_back(e.path());
+  std::sort(images.begin(), images.end());
+  fs::remove(images[100]);
+  test::WriteText(images[200], "not a png");
+  const VioRunResult r = RunVio(*OpenDataset(run), Stereo());
+  EXPECT_EQ(r.tracked, 401);
+  EXPECT_EQ(r.resets, 0);
+  EXPECT_EQ(r.unpaired, 2);
+  EXPECT_EQ(r.frames[100].stereo_matches, -1);
+  EXPECT_GT(r.frames[101].stereo_matches, 50);
+  std::string log;
+  for (const std::string& l : r.log) log += l + "\n";
+  EXPECT_NE(log.find("frame 100 "), std::string::npos) << log;
+  EXPECT_NE(log.find("frame 200 "), std::string::npos) << log;
+  EXPECT_NE(log.find("2 left images without a usable right image"), std::string::npos) << log;
+}
+
 TEST_F(SimulatedV101, StereoWithoutASecondCameraIsOneClearError) {
   const fs::path run = Copy("moving");
   fs::remove_all(run / "mav0/cam1");
