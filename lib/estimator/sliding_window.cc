@@ -10,6 +10,7 @@
 
 #include "estimator/vio_init.h"
 #include "inertial/static_init.h"
+#include "optim/diagonal_prior.h"
 #include "optim/imu_residual.h"
 #include "optim/inverse_depth_residual.h"
 #include "optim/line_residual.h"
@@ -84,17 +85,6 @@ std::pair<int, double> SharedParallax(const std::map<int64_t, Eigen::Vector2d>& 
 double Ms(std::chrono::steady_clock::time_point a) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count();
 }
-
-// Zero velocity: r = v / sigma.
-struct ZeroVelocityCost {
-  explicit ZeroVelocityCost(double sigma) : inv_sigma(1.0 / sigma) {}
-  template <typename T>
-  bool operator()(const T* v, T* r) const {
-    for (int i = 0; i < 3; ++i) r[i] = v[i] * inv_sigma;
-    return true;
-  }
-  double inv_sigma;
-};
 
 }  // namespace
 
@@ -172,6 +162,10 @@ PreintegratedImu SlidingWindowVio::Integrate(TimeNs t0, TimeNs t1, const ImuBias
 }
 
 SE3 SlidingWindowVio::CameraPose(const Frame& f) const { return f.Pose() * imu_from_camera_; }
+
+Eigen::Vector3d SlidingWindowVio::PointInWorld(int64_t id, const Landmark& lm) const {
+  return CameraPose(*lm.anchor) * (lm.anchor->obs.at(id).homogeneous() / lm.rho[0]);
+}
 
 void SlidingWindowVio::Reset(const std::string& why, TimeNs t_ns) {
   log_.push_back(fmt::format("{:.3f} s: reset: {}", NsToSeconds(t_ns), why));
@@ -445,9 +439,9 @@ int SlidingWindowVio::Solve(VioFrameResult* out, bool whole_window) {
   for (size_t k = 0; k < window_.size(); ++k) {
     Frame& f = *window_[k];
     if (!f.still || !involved(&f)) continue;
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ZeroVelocityCost, 3, 3>(
-                                 new ZeroVelocityCost(options_.zupt_velocity_std_m_s)),
-                             nullptr, f.vel);
+    // Zero velocity: r = v / sigma.
+    problem.AddResidualBlock(new DiagonalPrior(Eigen::Vector3d::Constant(options_.zupt_velocity_std_m_s)), nullptr,
+                             f.vel);
     // Zero rotation between two still frames (the camera saw no motion in between).
     if (k > 0 && window_[k - 1]->still && involved(window_[k - 1].get())) {
       Eigen::Matrix<double, 6, 6> info = Eigen::Matrix<double, 6, 6>::Identity() * 1e-12;
@@ -579,7 +573,7 @@ void SlidingWindowVio::TransferAnchor(int64_t id, Landmark& lm, const Frame* rem
     return;
   }
   if (lm.initialised) {
-    const Eigen::Vector3d p_w = CameraPose(*removed) * (removed->obs.at(id).homogeneous() / lm.rho[0]);
+    const Eigen::Vector3d p_w = PointInWorld(id, lm);  // lm.anchor is `removed` until below
     const double z = (CameraPose(*next).inverse() * p_w).z();
     if (z > options_.min_depth_m && z < options_.max_depth_m)
       lm.rho[0] = 1.0 / z;
@@ -612,7 +606,7 @@ void SlidingWindowVio::EmitKeyframe(const Frame& f) {
   k.world_from_camera = CameraPose(f);
   for (const auto& [id, lm] : landmarks_)
     if (lm.anchor == &f && lm.initialised)
-      k.points.emplace_back(id, k.world_from_camera * (f.obs.at(id).homogeneous() / lm.rho[0]));
+      k.points.emplace_back(id, PointInWorld(id, lm));
   for (const auto& [id, x] : f.obs) {
     const auto it = landmarks_.find(id);
     if (it != landmarks_.end() && it->second.initialised) k.observations.emplace_back(id, x);
@@ -879,8 +873,7 @@ VioFrameResult SlidingWindowVio::Process(const cv::Mat& gray, TimeNs t_ns, const
     motion->cur_from_prev = world_from_cam_now.inverse() * CameraPose(*last);
     for (const auto& [id, lm] : landmarks_) {
       if (!lm.initialised || !lm.anchor || !last->obs.count(id)) continue;
-      const Eigen::Vector3d p =
-          last_from_world * (CameraPose(*lm.anchor) * (lm.anchor->obs.at(id).homogeneous() / lm.rho[0]));
+      const Eigen::Vector3d p = last_from_world * PointInWorld(id, lm);
       if (p.z() > 0) motion->depth[id] = p.z();
     }
   }
@@ -896,9 +889,7 @@ VioFrameResult SlidingWindowVio::Process(const cv::Mat& gray, TimeNs t_ns, const
       for (const FeatureObservation& o : feats.features) {
         const auto it = landmarks_.find(o.id);
         if (it == landmarks_.end() || !it->second.initialised || !it->second.anchor) continue;
-        const Landmark& lm = it->second;
-        const Eigen::Vector3d p =
-            cam_from_world * (CameraPose(*lm.anchor) * (lm.anchor->obs.at(o.id).homogeneous() / lm.rho[0]));
+        const Eigen::Vector3d p = cam_from_world * PointInWorld(o.id, it->second);
         if (p.z() > 0) depth[o.id] = p.z();
       }
     }
@@ -906,10 +897,7 @@ VioFrameResult SlidingWindowVio::Process(const cv::Mat& gray, TimeNs t_ns, const
       right_obs_[m.id] = m.normalised;
     out.stereo_matches = static_cast<int>(right_obs_.size());
     out.ms_stereo = stereo_->stats().ms;
-    const StereoMatchStats& st = stereo_->stats();
-    stereo_stats_.tried += st.tried, stereo_stats_.matched += st.matched, stereo_stats_.lost_klt += st.lost_klt;
-    stereo_stats_.lost_fb += st.lost_fb, stereo_stats_.lost_epipolar += st.lost_epipolar;
-    stereo_stats_.lost_depth += st.lost_depth, stereo_stats_.ms += st.ms;
+    stereo_stats_ += stereo_->stats();
     out.ms_frontend += out.ms_stereo;
   }
   out.features = static_cast<int>(feats.features.size());

@@ -174,6 +174,8 @@ class SlidingWindowVio {
   void EmitKeyframe(const Frame& f);
   void TransferAnchor(int64_t id, Landmark& lm, const Frame* removed);
   SE3 CameraPose(const Frame& f) const;  // world_from_camera
+  // An initialised landmark's world position, from its anchor's ray and inverse depth.
+  Eigen::Vector3d PointInWorld(int64_t id, const Landmark& lm) const;
 
   const CameraCalibration camera_;
   SE3 imu_from_body_, imu_from_camera_;

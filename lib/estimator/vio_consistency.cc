@@ -1,23 +1,10 @@
 #include "estimator/vio_consistency.h"
 
-#include <algorithm>
 #include <cmath>
 #include <optional>
 
-#include "geometry/interpolation.h"
-
 namespace inspectmap {
 namespace {
-
-std::optional<SE3> TruthAt(const Trajectory& truth, TimeNs t) {
-  const auto& p = truth.poses;
-  auto it = std::lower_bound(p.begin(), p.end(), t, [](const TrajectoryPose& a, TimeNs x) { return a.t_ns < x; });
-  if (it == p.end()) return std::nullopt;
-  if (it->t_ns == t) return it->world_from_body;
-  if (it == p.begin()) return std::nullopt;
-  const auto prev = std::prev(it);
-  return InterpolatePose(prev->t_ns, prev->world_from_body, it->t_ns, it->world_from_body, t);
-}
 
 // The angle about the world z axis of a rotation that is close to one about z: of its
 // nearest rotation about z (robust for any body orientation, unlike a difference of
@@ -33,7 +20,7 @@ VioConsistency EvaluateConsistency(const Trajectory& truth, const std::vector<Vi
   int in_p = 0, in_r = 0, in_pose = 0;
   for (const VioFrameResult& f : frames) {
     if (!f.has_pose) continue;
-    const std::optional<SE3> t_body = TruthAt(truth, f.t_ns);
+    const std::optional<SE3> t_body = truth.PoseAt(f.t_ns);
     if (!t_body) continue;
     const SE3 est_imu = f.world_from_body * body_from_imu;
     const SE3 true_imu = *t_body * body_from_imu;

@@ -11,6 +11,7 @@
 #include <optional>
 
 #include "geometry/triangulation.h"
+#include "optim/diagonal_prior.h"
 #include "optim/imu_residual.h"
 #include "optim/pose_manifold.h"
 
@@ -223,17 +224,6 @@ struct InertialOnlyCost {
   Eigen::Vector3d ci, cj, oi, oj;
 };
 
-// A Gaussian prior on the shared bias: r = (b - b0) / sigma per component.
-struct BiasPrior {
-  BiasPrior(const Vector6d& b0, const Vector6d& sigma) : b0(b0), inv_sigma(sigma.cwiseInverse()) {}
-  template <typename T>
-  bool operator()(const T* b, T* r) const {
-    for (int i = 0; i < 6; ++i) r[i] = (b[i] - T(b0[i])) * T(inv_sigma[i]);
-    return true;
-  }
-  Vector6d b0, inv_sigma;
-};
-
 Eigen::Matrix<double, 3, 2> TangentBasis(const Eigen::Vector3d& g) {
   const Eigen::Vector3d a = g.normalized();
   Eigen::Vector3d tmp = std::abs(a.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitZ();
@@ -372,6 +362,7 @@ InMotionInitResult InitialiseInMotion(
     // The inertial-only MAP from the linear alignment: scale, gravity direction,
     // velocities and the bias (accelerometer included) on the IMU terms alone.
     ceres::Problem problem;
+    const std::vector<Eigen::Vector3d> vel_linear = vel;  // restored if the MAP is not kept
     double scale[1] = {s};
     Vector6d b = bias.vector();
     const Eigen::Vector3d gravity(0, 0, -gravity_m_s2);
@@ -393,8 +384,7 @@ InMotionInitResult InitialiseInMotion(
     b0.tail<3>().setZero();
     sigma << Eigen::Vector3d::Constant(o.gyro_bias_std_rad_s),
         Eigen::Vector3d::Constant(o.inertial_only_accel_bias_std_m_s2);
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<BiasPrior, 6, 6>(new BiasPrior(b0, sigma)), nullptr,
-                             b.data());
+    problem.AddResidualBlock(new DiagonalPrior(b0, sigma), nullptr, b.data());
     problem.SetManifold(dg.data(), new ceres::SubsetManifold(3, {2}));
     problem.SetParameterLowerBound(scale, 0, o.min_scale);
     ceres::Solver::Options so;
@@ -410,7 +400,7 @@ InMotionInitResult InitialiseInMotion(
       res.inertial_only_map = true;
     } else {
       dg.setZero();
-      for (size_t k = 0; k <= n; ++k) vel[k] = R_wW * x.segment<3>(3 * static_cast<int>(k));
+      vel = vel_linear;
     }
   }
   const SO3 G = SO3::Exp(dg);

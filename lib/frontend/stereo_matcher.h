@@ -62,6 +62,12 @@ struct StereoMatchStats {
   int tried = 0, matched = 0;
   int lost_klt = 0, lost_fb = 0, lost_epipolar = 0, lost_depth = 0;
   double ms = 0;
+  // Sums (a run's totals).
+  StereoMatchStats& operator+=(const StereoMatchStats& o) {
+    tried += o.tried, matched += o.matched, lost_klt += o.lost_klt, lost_fb += o.lost_fb;
+    lost_epipolar += o.lost_epipolar, lost_depth += o.lost_depth, ms += o.ms;
+    return *this;
+  }
 };
 
 class StereoMatcher {

@@ -11,6 +11,7 @@
 #include <limits>
 #include <set>
 
+#include "optim/diagonal_prior.h"
 #include "optim/pose_manifold.h"
 #include "optim/relative_pose_residual.h"
 #include "optim/wheel_residual.h"
@@ -21,23 +22,6 @@ namespace {
 struct Obs {
   int64_t lm, kf;
   int kp;
-};
-
-// Prior on the wheel calibration correction: c / sigma.
-class CalibrationPrior final : public ceres::SizedCostFunction<3, 3> {
- public:
-  explicit CalibrationPrior(const Eigen::Vector3d& sigma) : inv_sigma_(sigma.cwiseInverse()) {}
-  bool Evaluate(double const* const* p, double* r, double** j) const override {
-    for (int i = 0; i < 3; ++i) r[i] = p[0][i] * inv_sigma_[i];
-    if (j && j[0]) {
-      for (int i = 0; i < 9; ++i) j[0][i] = 0;
-      for (int i = 0; i < 3; ++i) j[0][i * 3 + i] = inv_sigma_[i];
-    }
-    return true;
-  }
-
- private:
-  Eigen::Vector3d inv_sigma_;
 };
 
 // Holds the mean relative radius correction (c_l / r_l + c_r / r_r) / 2 at zero.
@@ -290,7 +274,8 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
       }
       if (any && wheel->estimate_calibration) {
         const WheelCalibration& c = wheel->nominal;
-        wheel_costs.emplace_back(new CalibrationPrior(
+        // Prior on the wheel calibration correction: c / sigma.
+        wheel_costs.emplace_back(new DiagonalPrior(
             wo.calibration_prior_rel * Eigen::Vector3d(c.radius_left_m, c.radius_right_m, c.baseline_m)));
         problem.AddResidualBlock(wheel_costs.back().get(), nullptr, calib.data());
         if (wheel->hold_mean_radius) {
