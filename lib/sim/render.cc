@@ -12,6 +12,10 @@
 #include <tbb/parallel_for.h>
 #endif
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "sim/random.h"
 #include "sim/texture.h"
 #include "util/error.h"
@@ -50,8 +54,9 @@ class GammaLut {
   float Map(float x, float* sigma) const { return Map(entries_.data(), x, sigma); }
   const Entry* data() const { return entries_.data(); }
 
- private:
   static constexpr int kSize = 4096;
+
+ private:
   std::vector<Entry> entries_;
 };
 
@@ -321,6 +326,37 @@ void RenderFrame(const World& world, const CameraRays& rays,
                        noise_base](size_t pix, const Eigen::Vector3f& sum, float weight) {
     const float scale = gain_f * vignette[pix] * weight;
     const uint64_t h = Mix64(noise_base + 0x9E3779B97F4A7C15ull * pix);
+    uint8_t* p = image_rgb + 3 * pix;
+#if defined(__SSE2__)
+    // The three channels side by side (lane 3 unused), the same single-precision
+    // operations in the same order as the plain code below: the same bytes.
+    const __m128 x = _mm_mul_ps(_mm_setr_ps(sum[0], sum[1], sum[2], 0.0f), _mm_set1_ps(scale));
+    const __m128 s = _mm_mul_ps(_mm_max_ps(_mm_min_ps(x, _mm_set1_ps(2.0f)), _mm_setzero_ps()),
+                                _mm_set1_ps(GammaLut::kSize / 2.0f));
+    const __m128i i = _mm_cvttps_epi32(s);  // <= kSize: no clamp needed
+    const __m128 f = _mm_sub_ps(s, _mm_cvtepi32_ps(i));
+    alignas(16) int32_t idx[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(idx), i);
+    // Rows: the entries (dn, ddn, sigma, dsigma) of the three channels; transposed to
+    // columns of dn, ddn, sigma, dsigma.
+    __m128 e0 = _mm_loadu_ps(&gamma_entries[idx[0]].dn), e1 = _mm_loadu_ps(&gamma_entries[idx[1]].dn),
+           e2 = _mm_loadu_ps(&gamma_entries[idx[2]].dn), e3 = _mm_setzero_ps();
+    _MM_TRANSPOSE4_PS(e0, e1, e2, e3);
+    __m128 dn = _mm_add_ps(e0, _mm_mul_ps(f, e1));
+    if (noise) {
+      const __m128 sigma = _mm_add_ps(e2, _mm_mul_ps(f, e3));
+      const NormalQuantiles& z = *normals_ptr;
+      const __m128 n = _mm_setr_ps(z(h), z(h >> NormalQuantiles::kBits), z(h >> (2 * NormalQuantiles::kBits)), 0.0f);
+      dn = _mm_add_ps(dn, _mm_mul_ps(sigma, n));
+    }
+    // Round half away from zero (as lround) after clamping to [0, 255].
+    dn = _mm_add_ps(_mm_max_ps(_mm_min_ps(dn, _mm_set1_ps(255.0f)), _mm_setzero_ps()), _mm_set1_ps(0.5f));
+    alignas(16) int32_t dn32[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(dn32), _mm_cvttps_epi32(dn));
+    p[0] = static_cast<uint8_t>(dn32[0]);
+    p[1] = static_cast<uint8_t>(dn32[1]);
+    p[2] = static_cast<uint8_t>(dn32[2]);
+#else
     uint8_t dn8[3];
     for (int c = 0; c < 3; ++c) {
       float sigma;
@@ -329,10 +365,10 @@ void RenderFrame(const World& world, const CameraRays& rays,
       // Round half away from zero (as lround) after clamping to [0, 255].
       dn8[c] = static_cast<uint8_t>(std::clamp(dn, 0.0f, 255.0f) + 0.5f);
     }
-    uint8_t* p = image_rgb + 3 * pix;
     p[0] = dn8[0];
     p[1] = dn8[1];
     p[2] = dn8[2];
+#endif
   };
 
   // Quincunx: the pixel corners, shared by four pixels, traced once per pose (each
