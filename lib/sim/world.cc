@@ -336,10 +336,20 @@ void SurfaceAt(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vector
       const Eigen::Vector3d lo(c * r.x() + s * r.y(), -s * r.x() + c * r.y(), r.z());
       const Eigen::Vector3d ld(c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z());
       const Eigen::Vector3d lp = lo + t * ld;
+      // The face: the largest |lp| / half, the first of equals (as maxCoeff). (The
+      // normal is built from its components: an indexed store into a zero vector
+      // stalled the load of the whole vector.)
+      const double q0 = std::abs(lp.x()) / p.half.x(), q1 = std::abs(lp.y()) / p.half.y(),
+                   q2 = std::abs(lp.z()) / p.half.z();
       int axis = 0;
-      lp.cwiseAbs().cwiseQuotient(p.half).maxCoeff(&axis);
-      Eigen::Vector3d ln = Eigen::Vector3d::Zero();
-      ln[axis] = lp[axis] > 0 ? 1.0 : -1.0;
+      double q = q0;
+      if (q1 > q) {
+        axis = 1;
+        q = q1;
+      }
+      if (q2 > q) axis = 2;
+      const double sign = lp[axis] > 0 ? 1.0 : -1.0;
+      Eigen::Vector3d ln(axis == 0 ? sign : 0.0, axis == 1 ? sign : 0.0, axis == 2 ? sign : 0.0);
       if (ln.dot(ld) > 0) ln = -ln;
       hit->normal = Eigen::Vector3d(c * ln.x() - s * ln.y(), s * ln.x() + c * ln.y(), ln.z());
       const int i1 = axis == 0 ? 1 : 0, i2 = axis == 2 ? 1 : 2;
