@@ -2,7 +2,7 @@
 inspectmap_module(sim
   SOURCES texture.cc mesh.cc world.cc render.cc motion.cc simulator.cc
   PUBLIC_DEPS inspectmap::io
-  PRIVATE_DEPS opencv_core opencv_imgcodecs yaml-cpp)
+  PRIVATE_DEPS opencv_core opencv_imgcodecs opencv_imgproc yaml-cpp)
 # Parallel rendering (rows); output is identical for any thread count.
 if(TARGET TBB::tbb)
   target_link_libraries(inspectmap_sim PRIVATE TBB::tbb)

@@ -214,10 +214,10 @@ CameraRays MakeCameraRays(const CameraModel& camera, const RenderOptions& option
   return r;
 }
 
-uint8_t Frame::Gray(int x, int y) const {
-  const uint8_t* p = &rgb[3 * (static_cast<size_t>(y) * width + x)];
-  // round(0.299 r + 0.587 g + 0.114 b) in integers.
-  return static_cast<uint8_t>((299 * p[0] + 587 * p[1] + 114 * p[2] + 500) / 1000);
+void Frame::GrayImage(uint8_t* out) const {
+  const uint8_t* p = rgb.data();
+  const size_t n = static_cast<size_t>(width) * height;
+  for (size_t i = 0; i < n; ++i) out[i] = GrayOf(p + 3 * i);
 }
 
 void RenderFrame(const World& world, const CameraRays& rays, const SE3& world_from_camera,

@@ -77,7 +77,13 @@ struct Frame {
   std::vector<uint8_t> rgb;    // 3 * width * height
   std::vector<float> depth_m;  // width * height (empty unless requested)
   // BT.601 grey of pixel (x, y).
-  uint8_t Gray(int x, int y) const;
+  uint8_t Gray(int x, int y) const { return GrayOf(&rgb[3 * (static_cast<size_t>(y) * width + x)]); }
+  // The grey of width * height pixels into out[0..width * height).
+  void GrayImage(uint8_t* out) const;
+  // round(0.299 r + 0.587 g + 0.114 b) in integers, of the RGB triple at p.
+  static uint8_t GrayOf(const uint8_t* p) {
+    return static_cast<uint8_t>((299u * p[0] + 587u * p[1] + 114u * p[2] + 500u) / 1000u);
+  }
 };
 
 // Renders `world` seen from `world_from_camera` at exposure `gain`. `noise` off gives

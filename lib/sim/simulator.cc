@@ -10,6 +10,7 @@
 #include <memory>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #ifdef INSPECTMAP_SIM_TBB
@@ -43,20 +44,14 @@ void WritePng(const fs::path& path, const cv::Mat& image) {
   w.Commit();
 }
 cv::Mat GrayMat(const Frame& f) {
-  cv::Mat m(f.height, f.width, CV_8UC1);
-  for (int y = 0; y < f.height; ++y) {
-    uint8_t* row = m.ptr<uint8_t>(y);
-    for (int x = 0; x < f.width; ++x) row[x] = f.Gray(x, y);
-  }
+  cv::Mat m(f.height, f.width, CV_8UC1);  // (continuous)
+  f.GrayImage(m.ptr<uint8_t>(0));
   return m;
 }
 cv::Mat BgrMat(const Frame& f) {
-  cv::Mat m(f.height, f.width, CV_8UC3);
-  for (int y = 0; y < f.height; ++y)
-    for (int x = 0; x < f.width; ++x) {
-      const uint8_t* p = &f.rgb[3 * (static_cast<size_t>(y) * f.width + x)];
-      m.at<cv::Vec3b>(y, x) = cv::Vec3b(p[2], p[1], p[0]);
-    }
+  const cv::Mat rgb(f.height, f.width, CV_8UC3, const_cast<uint8_t*>(f.rgb.data()));
+  cv::Mat m;
+  cv::cvtColor(rgb, m, cv::COLOR_RGB2BGR);
   return m;
 }
 // Kinect-like depth: noise ~ z^2, holes at depth edges, out of range and at random,
