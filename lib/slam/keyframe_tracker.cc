@@ -28,6 +28,7 @@
 #include "slam/loop_closure.h"
 #include "slam/observation.h"
 #include "slam/working_map.h"
+#include "util/dense_id_set.h"
 #include "util/error.h"
 
 namespace inspectmap {
@@ -606,12 +607,12 @@ struct KeyframeTracker::Impl {
     const std::vector<int64_t> local = LocalKeyframes(f, &reference);
     if (reference >= 0) reference_kf = reference;
     std::vector<int64_t> ids;
-    std::set<int64_t> seen;
+    DenseIdSet seen(map.next_landmark_id);
     for (int64_t kf_id : local) {
       auto kf = map.keyframes.find(kf_id);
       if (kf == map.keyframes.end()) continue;
       for (int64_t lm : kf->second.point_ids)
-        if (lm >= 0 && seen.insert(lm).second) ids.push_back(lm);
+        if (lm >= 0 && seen.insert(lm)) ids.push_back(lm);
     }
     // Drop the outliers of the first solve, then search the whole local map.
     for (size_t i = 0; i < f.point_ids.size(); ++i)
@@ -675,13 +676,13 @@ struct KeyframeTracker::Impl {
   // Pose from landmarks of the recent keyframes: descriptor matching + PnP-RANSAC.
   bool Relocalise(Frame& f) {
     std::vector<int64_t> ids;
-    std::set<int64_t> seen;
+    DenseIdSet seen(map.next_landmark_id);
     int taken = 0;
     for (auto it = map.keyframes.rbegin();
          it != map.keyframes.rend() && taken < options.tracking.relocalisation_keyframes;
          ++it, ++taken)
       for (int64_t lm : it->second.point_ids)
-        if (lm >= 0 && map.landmarks.count(lm) && seen.insert(lm).second) ids.push_back(lm);
+        if (lm >= 0 && map.landmarks.count(lm) && seen.insert(lm)) ids.push_back(lm);
     if (ids.size() < 10 || f.kps.size() < 10) return false;
     if (!MatchAndSolvePnp(f, ids, 15, 15)) return false;
     const int n = OptimizePose(f);
@@ -708,10 +709,10 @@ struct KeyframeTracker::Impl {
     std::vector<int64_t> kfs = map.BestCovisible(kf_id, n);
     kfs.insert(kfs.begin(), kf_id);
     std::vector<int64_t> ids;
-    std::set<int64_t> seen;
+    DenseIdSet seen(map.next_landmark_id);
     for (int64_t k : kfs)
       for (int64_t lm : map.keyframes.at(k).point_ids)
-        if (lm >= 0 && map.landmarks.count(lm) && seen.insert(lm).second) ids.push_back(lm);
+        if (lm >= 0 && map.landmarks.count(lm) && seen.insert(lm)) ids.push_back(lm);
     return ids;
   }
 
@@ -1221,10 +1222,10 @@ struct KeyframeTracker::Impl {
     };
     for (int64_t t : targets) FuseInto(t, landmarks_of(kf_id));
     std::vector<int64_t> theirs;
-    std::set<int64_t> s;
+    DenseIdSet s(map.next_landmark_id);
     for (int64_t t : targets)
       for (int64_t id : landmarks_of(t))
-        if (s.insert(id).second) theirs.push_back(id);
+        if (s.insert(id)) theirs.push_back(id);
     FuseInto(kf_id, theirs);
     for (int64_t id : landmarks_of(kf_id)) map.UpdateDescriptor(id);
     map.UpdateCovisibility(kf_id);
