@@ -15,6 +15,7 @@
 #include <limits>
 #include <optional>
 #include <set>
+#include <unordered_set>
 
 #include "features/matching.h"
 #include "features/stereo_matching.h"
@@ -72,7 +73,7 @@ struct Frame {
   std::vector<std::array<uint8_t, 3>> rgb;
   std::vector<int64_t> point_ids;  // matched landmark per keypoint, -1 if none
   std::vector<char> outlier;
-  std::set<int64_t> matched;       // landmarks matched in this frame
+  std::unordered_set<int64_t> matched;  // landmarks matched in this frame (count and size only)
   slam::KeypointCells grid;
   SE3 T_wc;
   std::string image_path, depth_path;
