@@ -22,6 +22,10 @@ namespace {
 struct Obs {
   int64_t lm, kf;
   int kp;
+  // (Adjust: the parameter blocks and whether the keypoint has a depth, looked up once.)
+  double* pose = nullptr;
+  double* point = nullptr;
+  bool depth = false;
 };
 
 // Holds the mean relative radius correction (c_l / r_l + c_r / r_r) / 2 at zero.
@@ -116,10 +120,15 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
   const MappingOptions& mo = options.mapping;
   const std::set<int64_t> local_set(local.begin(), local.end());
 
-  std::set<int64_t> landmark_set;
+  std::vector<int64_t> landmark_set;  // (sorted, unique)
   for (int64_t id : local)
     for (int64_t lm : map->keyframes.at(id).point_ids)
-      if (lm >= 0 && map->landmarks.count(lm)) landmark_set.insert(lm);
+      if (lm >= 0) landmark_set.push_back(lm);
+  std::sort(landmark_set.begin(), landmark_set.end());
+  landmark_set.erase(std::unique(landmark_set.begin(), landmark_set.end()), landmark_set.end());
+  landmark_set.erase(std::remove_if(landmark_set.begin(), landmark_set.end(),
+                                    [&](int64_t lm) { return !map->landmarks.count(lm); }),
+                     landmark_set.end());
 
   std::map<int64_t, int> fixed_counts;
   for (int64_t lm : landmark_set)
@@ -155,9 +164,17 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
     points[lm] = {p.x(), p.y(), p.z()};
   }
   std::vector<Obs> obs;
-  for (int64_t lm : landmark_set)
-    for (const auto& [kf, kp] : map->landmarks.at(lm).observations)
-      if (poses.count(kf)) obs.push_back({lm, kf, kp});
+  for (int64_t lm : landmark_set) {
+    double* point = points[lm].data();
+    for (const auto& [kf, kp] : map->landmarks.at(lm).observations) {
+      auto pose = poses.find(kf);
+      if (pose == poses.end()) continue;
+      Obs& o = obs.emplace_back(Obs{lm, kf, kp});
+      o.pose = pose->second.data();
+      o.point = point;
+      o.depth = map->keyframes.at(kf).depth[static_cast<size_t>(kp)] > 0;
+    }
+  }
 
   SE3Manifold manifold;
   auto make_residual = [&](const Obs& o) {
@@ -174,11 +191,11 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
   // Without any depth or right-image row (monocular), 2-row residuals.
   bool monocular = true;
   for (const Obs& o : obs)
-    if (map->keyframes.at(o.kf).depth[static_cast<size_t>(o.kp)] > 0) monocular = false;
+    if (o.depth) monocular = false;
   std::vector<std::unique_ptr<ReprojectionRows>> two_rows(monocular ? obs.size() : 0);
   auto chi2_of = [&](size_t k, bool* ok) {
     const Obs& o = obs[k];
-    const double* params[] = {poses[o.kf].data(), points[o.lm].data()};
+    const double* params[] = {o.pose, o.point};
     double r[3];
     *ok = residuals[k]->Evaluate(params, r, nullptr);
     return r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
@@ -203,10 +220,9 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
   int n = 0;  // observations and wheel factors in the problem
   auto add_observation = [&](size_t k) {
     const Obs& o = obs[k];
-    const bool depth = map->keyframes.at(o.kf).depth[static_cast<size_t>(o.kp)] > 0;
     obs_block[k] = problem_ptr->AddResidualBlock(
         monocular ? static_cast<ceres::CostFunction*>(two_rows[k].get()) : residuals[k].get(),
-        depth ? &huber_depth : &huber_mono, poses[o.kf].data(), points[o.lm].data());
+        o.depth ? &huber_depth : &huber_mono, o.pose, o.point);
     ++n;
   };
   auto build = [&](const std::vector<char>& use) {
@@ -372,8 +388,7 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
   // Classify observations with the solved values.
   std::vector<char> bad(obs.size(), 0);
   for (size_t k = 0; k < obs.size(); ++k) {
-    const Obs& o = obs[k];
-    const bool depth = map->keyframes.at(o.kf).depth[static_cast<size_t>(o.kp)] > 0;
+    const bool depth = obs[k].depth;
     bool ok = false;
     const double chi2 = chi2_of(k, &ok);
     bad[k] = !ok || chi2 > (depth ? kChi2Depth : kChi2Mono);
