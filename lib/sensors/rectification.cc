@@ -85,6 +85,8 @@ StereoRectification RectifyStereo(const CameraCalibration& left, const CameraCal
     cv::initUndistortRectifyMap(ToCvK(r), ToCvD(r), R2, P2, size, CV_32FC1, out.right_map_x,
                                 out.right_map_y);
   }
+  cv::convertMaps(out.left_map_x, out.left_map_y, out.left_fixed_xy, out.left_fixed_a, CV_16SC2);
+  cv::convertMaps(out.right_map_x, out.right_map_y, out.right_fixed_xy, out.right_fixed_a, CV_16SC2);
   P1.convertTo(P1, CV_64F);
   P2.convertTo(P2, CV_64F);
   if (std::abs(P2.at<double>(1, 3)) > std::abs(P2.at<double>(0, 3)))
@@ -113,9 +115,11 @@ cv::Mat Remap(const cv::Mat& image, const cv::Mat& map_x, const cv::Mat& map_y) 
 }
 }  // namespace
 
-cv::Mat StereoRectification::RectifyLeft(const cv::Mat& image) const { return Remap(image, left_map_x, left_map_y); }
+cv::Mat StereoRectification::RectifyLeft(const cv::Mat& image) const {
+  return left_fixed_xy.empty() ? Remap(image, left_map_x, left_map_y) : Remap(image, left_fixed_xy, left_fixed_a);
+}
 cv::Mat StereoRectification::RectifyRight(const cv::Mat& image) const {
-  return Remap(image, right_map_x, right_map_y);
+  return right_fixed_xy.empty() ? Remap(image, right_map_x, right_map_y) : Remap(image, right_fixed_xy, right_fixed_a);
 }
 
 }  // namespace inspectmap

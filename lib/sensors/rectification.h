@@ -41,6 +41,10 @@ struct StereoRectification {
   // has disparity u_left - u_right = rectified->fx() * baseline_m / Z [px].
   cv::Mat left_map_x, left_map_y;    // CV_32FC1, rectified size
   cv::Mat right_map_x, right_map_y;  // CV_32FC1, rectified size
+  // The same maps in cv::convertMaps' fixed-point form (CV_16SC2 + CV_16UC1), which
+  // cv::remap otherwise computes from the float maps on every call (the same values, so
+  // the same images); RectifyLeft / RectifyRight use them where present.
+  cv::Mat left_fixed_xy, left_fixed_a, right_fixed_xy, right_fixed_a;
 
   // The left / right image rectified (bilinear, black outside the source).
   cv::Mat RectifyLeft(const cv::Mat& image) const;
