@@ -21,6 +21,7 @@
 #include "inertial/wheel_preintegration.h"
 #include "map/map.h"
 #include "util/bit_count.h"
+#include "util/id_map.h"
 #include "util/time.h"
 
 namespace inspectmap::slam {
@@ -105,7 +106,7 @@ struct Landmark {
 
 struct WorkingMap {
   std::map<int64_t, Keyframe> keyframes;
-  std::map<int64_t, Landmark> landmarks;
+  IdMap<Landmark> landmarks;  // (ids from next_landmark_id: dense, look-ups by index)
   int64_t next_keyframe_id = 0;
   int64_t next_landmark_id = 0;
 
