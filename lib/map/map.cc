@@ -37,7 +37,11 @@ void Map::Validate() const {
     if (!camera_ids.insert(c.id).second)
       throw RuntimeError("map: camera id " + std::to_string(c.id) + " repeats");
   std::unordered_map<int64_t, const MapKeyframe*> kf_by_id;
+  // (The keyframe core indexes its working map by id: util/id_map.h.)
+  constexpr int64_t kMaxId = int64_t{1} << 27;
   for (const MapKeyframe& k : keyframes) {
+    if (k.id < 0 || k.id >= kMaxId)
+      throw RuntimeError("map: keyframe id " + std::to_string(k.id) + " outside [0, 2^27)");
     if (!kf_by_id.emplace(k.id, &k).second)
       throw RuntimeError("map: keyframe id " + std::to_string(k.id) + " repeats");
     if (!k.descriptors.empty() && k.descriptors.size() != k.keypoints.size())
@@ -58,6 +62,8 @@ void Map::Validate() const {
   std::unordered_map<int64_t, std::vector<int64_t>> observed_by;
   for (const MapKeyframe& k : keyframes) observed_by[k.id].assign(k.keypoints.size(), kNone);
   for (const MapPoint& p : points) {
+    if (p.id < 0 || p.id >= kMaxId)
+      throw RuntimeError("map: point id " + std::to_string(p.id) + " outside [0, 2^27)");
     if (!point_ids.insert(p.id).second)
       throw RuntimeError("map: point id " + std::to_string(p.id) + " repeats");
     for (const MapObservation& o : p.observations) {

@@ -1,8 +1,8 @@
 // The working map of the keyframe SLAM core: keyframes, landmarks, their observations and
 // the covisibility graph (keyframes sharing landmarks, weighted by the count).
 // Internal to lib/slam; converted to the exchange Map (map/map.h) at the end of a run.
-// Containers are id-ordered std::maps so every iteration order, and so every result,
-// is deterministic.
+// Containers are ordered by id (std::map, and util/id_map.h for the keyframes and
+// landmarks) so every iteration order, and so every result, is deterministic.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -105,7 +105,7 @@ struct Landmark {
 };
 
 struct WorkingMap {
-  std::map<int64_t, Keyframe> keyframes;
+  IdMap<Keyframe> keyframes;  // (ids from next_keyframe_id)
   IdMap<Landmark> landmarks;  // (ids from next_landmark_id: dense, look-ups by index)
   int64_t next_keyframe_id = 0;
   int64_t next_landmark_id = 0;

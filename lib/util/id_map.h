@@ -3,7 +3,7 @@
 // look-up is one index instead of a tree walk, and iteration visits the ids in
 // increasing order, as std::map's does (so code written for std::map gives the same
 // results). Erased ids leave an empty slot (8 bytes). The std::map subset the keyframe
-// core uses: find, count, at, emplace, erase, size, empty, clear, begin/end (forward and
+// core uses: find, count, at, operator[], emplace, erase, size, empty, clear, begin/end (forward and
 // backward). Ids must be in [0, kMaxId): emplace throws std::out_of_range otherwise
 // (a file with a wild id cannot make it allocate without bound).
 #pragma once
@@ -131,6 +131,8 @@ class IdMap {
     return slots_[static_cast<size_t>(id)]->second;
   }
 
+  // As std::map::operator[]: the value of `id`, default-constructed if absent.
+  T& operator[](int64_t id) { return emplace(id).first->second; }
   // As std::map::emplace(id, value): inserts unless `id` is present.
   template <typename... Args>
   std::pair<iterator, bool> emplace(int64_t id, Args&&... args) {

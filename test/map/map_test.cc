@@ -356,6 +356,13 @@ TEST(MapValidate, RejectsInconsistentMaps) {
   m = SampleMap();
   m.lines.push_back(m.lines[0]);
   expect_error(m, "line id 5 repeats");
+  // Ids the keyframe core's id-indexed working map cannot hold.
+  m = SampleMap();
+  m.points[0].id = int64_t{1} << 40;
+  expect_error(m, "point id 1099511627776 outside [0, 2^27)");
+  m = SampleMap();
+  m.keyframes[0].id = -3;
+  expect_error(m, "keyframe id -3 outside [0, 2^27)");
   EXPECT_EQ(SampleMap().FindKeyframe(11)->camera_id, 7);
   EXPECT_EQ(SampleMap().FindKeyframe(99), nullptr);
   EXPECT_EQ(SampleMap().FindCamera(8)->width, 0);

@@ -5,3 +5,4 @@ inspectmap_test(util atomic_file SOURCES atomic_file_test.cc DEPS inspectmap::ut
 inspectmap_test(util sha256 SOURCES sha256_test.cc DEPS inspectmap::util)
 inspectmap_test(util run_summary SOURCES run_summary_test.cc DEPS inspectmap::util)
 inspectmap_test(util prefetch SOURCES prefetch_test.cc DEPS inspectmap::util)
+inspectmap_test(util id_containers SOURCES id_containers_test.cc DEPS inspectmap::util)
