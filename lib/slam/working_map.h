@@ -21,6 +21,7 @@
 #include "inertial/wheel_preintegration.h"
 #include "map/map.h"
 #include "util/bit_count.h"
+#include "util/flat_map.h"
 #include "util/id_map.h"
 #include "util/time.h"
 
@@ -94,7 +95,7 @@ struct Landmark {
   Eigen::Vector3d p_w = Eigen::Vector3d::Zero();
   std::array<uint8_t, 32> descriptor{};
   std::array<uint8_t, 3> rgb{};
-  std::map<int64_t, int> observations;  // keyframe id -> keypoint index
+  FlatMap<int64_t, int> observations;  // keyframe id -> keypoint index
   int64_t first_keyframe = 0;
   int64_t reference_keyframe = 0;  // keyframe that created it
   float reference_distance = 1.f;  // distance to the creating camera [m]
