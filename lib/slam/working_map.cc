@@ -153,11 +153,18 @@ void WorkingMap::UpdateDescriptor(int64_t lm_id) {
     if (!ds.empty()) std::memcpy(lm.descriptor.data(), ds.back(), 32);
     return;
   }
+  // The median distance of each descriptor to the others (each pair's distance computed
+  // once, one buffer): the one with the least median stays, the first of equals.
+  const size_t n = ds.size();
+  std::vector<int> table(n * n, 0), d;
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = i + 1; j < n; ++j) table[i * n + j] = table[j * n + i] = Hamming(ds[i], ds[j]);
+  d.reserve(n);
   int best = -1, best_median = 1 << 30;
-  for (size_t i = 0; i < ds.size(); ++i) {
-    std::vector<int> d;
-    for (size_t j = 0; j < ds.size(); ++j)
-      if (j != i) d.push_back(Hamming(ds[i], ds[j]));
+  for (size_t i = 0; i < n; ++i) {
+    d.clear();
+    for (size_t j = 0; j < n; ++j)
+      if (j != i) d.push_back(table[i * n + j]);
     std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
     if (d[d.size() / 2] < best_median) {
       best_median = d[d.size() / 2];
