@@ -1105,7 +1105,8 @@ struct KeyframeTracker::Impl {
       std::vector<int> near;
       // Best match in k2 for each free keypoint of k1; each k2 keypoint keeps its best.
       std::vector<int> match1(k1.keypoints.size(), -1);
-      std::map<int, std::pair<int, int>> taken2;  // k2 keypoint -> (distance, k1 keypoint)
+      // k2 keypoint -> (distance, k1 keypoint) of its best match so far; k1 keypoint -1: none.
+      std::vector<std::pair<int, int>> taken2(k2.keypoints.size(), {0, -1});
       for (size_t i = 0; i < k1.keypoints.size(); ++i) {
         if (k1.point_ids[i] >= 0 && map.landmarks.count(k1.point_ids[i])) continue;
         const Eigen::Vector3d l = E * k1.normalised[i].homogeneous();
@@ -1129,12 +1130,12 @@ struct KeyframeTracker::Impl {
         }
         if (best_j < 0 || best > mo.triangulation_max_hamming) continue;
         if (second < (1 << 30) && best > mo.triangulation_ratio * second) continue;
-        auto t = taken2.find(best_j);
-        if (t != taken2.end()) {
-          if (t->second.first <= best) continue;
-          match1[static_cast<size_t>(t->second.second)] = -1;
+        std::pair<int, int>& t = taken2[static_cast<size_t>(best_j)];
+        if (t.second >= 0) {
+          if (t.first <= best) continue;
+          match1[static_cast<size_t>(t.second)] = -1;
         }
-        taken2[best_j] = {best, static_cast<int>(i)};
+        t = {best, static_cast<int>(i)};
         match1[i] = best_j;
       }
       for (size_t i = 0; i < match1.size(); ++i) {
