@@ -1,5 +1,7 @@
 #include "map/map.h"
 
+#include "util/id_map.h"
+
 #include <array>
 #include <cmath>
 #include <cstring>
@@ -38,7 +40,7 @@ void Map::Validate() const {
       throw RuntimeError("map: camera id " + std::to_string(c.id) + " repeats");
   std::unordered_map<int64_t, const MapKeyframe*> kf_by_id;
   // (The keyframe core indexes its working map by id: util/id_map.h.)
-  constexpr int64_t kMaxId = int64_t{1} << 27;
+  constexpr int64_t kMaxId = kIdMapMaxId;
   for (const MapKeyframe& k : keyframes) {
     if (k.id < 0 || k.id >= kMaxId)
       throw RuntimeError("map: keyframe id " + std::to_string(k.id) + " outside [0, 2^27)");

@@ -574,26 +574,17 @@ struct KeyframeTracker::Impl {
 
   // Keyframes observing f's inlier landmarks, by count, plus the reference's neighbours.
   std::vector<int64_t> LocalKeyframes(const Frame& f, int64_t* reference) const {
-    // Counted in a table indexed by keyframe id (ids are dense; the sort below is a total
-    // order, so the result does not depend on the order they are gathered in).
-    std::vector<int> counts(static_cast<size_t>(std::max<int64_t>(map.next_keyframe_id, 0)), 0);
-    std::map<int64_t, int> other_counts;  // (ids beyond the table, if any)
-    std::vector<int64_t> seen_kfs;
+    // Counted by keyframe id (the sort below is a total order: the result does not
+    // depend on the order they are listed in).
+    DenseIdCounts counts(map.next_keyframe_id);
     for (size_t i = 0; i < f.point_ids.size(); ++i) {
       if (f.point_ids[i] < 0 || f.outlier[i]) continue;
       auto lm = map.landmarks.find(f.point_ids[i]);
       if (lm == map.landmarks.end()) continue;
-      for (const auto& [kf, kp] : lm->second.observations) {
-        if (kf >= 0 && kf < static_cast<int64_t>(counts.size())) {
-          if (counts[static_cast<size_t>(kf)]++ == 0) seen_kfs.push_back(kf);
-        } else {
-          ++other_counts[kf];
-        }
-      }
+      for (const auto& [kf, kp] : lm->second.observations) counts.Add(kf);
     }
     std::vector<std::pair<int, int64_t>> order;
-    for (int64_t kf : seen_kfs) order.emplace_back(counts[static_cast<size_t>(kf)], kf);
-    for (const auto& [kf, n] : other_counts) order.emplace_back(n, kf);
+    for (const auto& [kf, n] : counts.ById()) order.emplace_back(n, kf);
     std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) {
       return a.first != b.first ? a.first > b.first : a.second > b.second;
     });

@@ -2,6 +2,7 @@
 #include "slam/working_map.h"
 
 #include "features/orb_extractor.h"
+#include "util/dense_id_set.h"
 
 #include <algorithm>
 #include <cstring>
@@ -62,53 +63,18 @@ void WorkingMap::UpdateCovisibility(int64_t kf_id) {
   auto it = keyframes.find(kf_id);
   if (it == keyframes.end()) return;
   Keyframe& kf = it->second;
-  // The other keyframes of every landmark, counted in a table indexed by keyframe id
-  // (ids are small and dense; a std::map of counts, or sorting the list of ids, cost
-  // more than the landmark look-ups), then visited in increasing id order.
-  constexpr int64_t kMaxDenseId = int64_t{1} << 24;
-  static thread_local std::vector<int> count;
-  std::vector<int64_t> touched;
-  touched.reserve(64);
-  bool dense = true;
+  // The other keyframes of every landmark, counted by keyframe id (ids are small and
+  // dense; a std::map of counts, or sorting the list of ids, cost more than the landmark
+  // look-ups), then visited in increasing id order.
+  DenseIdCounts counts(next_keyframe_id);
   for (int64_t lm_id : kf.point_ids) {
     if (lm_id < 0) continue;
     auto lm = landmarks.find(lm_id);
     if (lm == landmarks.end()) continue;
-    for (const auto& [other, kp] : lm->second.observations) {
-      if (other == kf_id) continue;
-      if (other < 0 || other >= kMaxDenseId) {
-        dense = false;
-        continue;
-      }
-      if (other >= static_cast<int64_t>(count.size())) count.resize(static_cast<size_t>(other) + 1, 0);
-      if (count[static_cast<size_t>(other)]++ == 0) touched.push_back(other);
-    }
+    for (const auto& [other, kp] : lm->second.observations)
+      if (other != kf_id) counts.Add(other);
   }
-  std::vector<std::pair<int64_t, int>> counted;  // (keyframe id, shared landmarks), by id
-  counted.reserve(touched.size());
-  std::sort(touched.begin(), touched.end());
-  for (int64_t other : touched) {
-    counted.emplace_back(other, count[static_cast<size_t>(other)]);
-    count[static_cast<size_t>(other)] = 0;
-  }
-  if (!dense) {  // (ids beyond the table: count all by sorting)
-    std::vector<int64_t> others;
-    for (int64_t lm_id : kf.point_ids) {
-      if (lm_id < 0) continue;
-      auto lm = landmarks.find(lm_id);
-      if (lm == landmarks.end()) continue;
-      for (const auto& [other, kp] : lm->second.observations)
-        if (other != kf_id) others.push_back(other);
-    }
-    std::sort(others.begin(), others.end());
-    counted.clear();
-    for (size_t i = 0; i < others.size();) {
-      size_t j = i;
-      while (j < others.size() && others[j] == others[i]) ++j;
-      counted.emplace_back(others[i], static_cast<int>(j - i));
-      i = j;
-    }
-  }
+  const std::vector<std::pair<int64_t, int>> counted = counts.ById();
   for (auto& [other, n] : kf.covisible) {
     auto o = keyframes.find(other);
     if (o != keyframes.end()) o->second.covisible.erase(kf_id);

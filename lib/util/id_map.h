@@ -21,13 +21,16 @@
 
 namespace inspectmap {
 
+// The ids an IdMap holds: [0, kIdMapMaxId).
+inline constexpr int64_t kIdMapMaxId = int64_t{1} << 27;
+
 template <typename T>
 class IdMap {
  public:
   using key_type = int64_t;
   using mapped_type = T;
   using value_type = std::pair<const int64_t, T>;
-  static constexpr int64_t kMaxId = int64_t{1} << 27;
+  static constexpr int64_t kMaxId = kIdMapMaxId;
 
  private:
   using Slots = std::vector<std::unique_ptr<value_type>>;

@@ -1,4 +1,4 @@
-// IdMap and DenseIdSet against std::map and std::set on the same operations.
+// IdMap, DenseIdSet and DenseIdCounts against std::map and std::set on the same operations.
 #include <gtest/gtest.h>
 
 #include <map>
@@ -97,6 +97,26 @@ TEST(DenseIdSet, BehavesAsStdSetForEveryId) {
     const int64_t probe = static_cast<int64_t>(rng() % 300) - 50;
     EXPECT_EQ(s.contains(probe), ref.count(probe) > 0) << probe;
   }
+}
+
+TEST(DenseIdCounts, CountsAsStdMapInIdOrder) {
+  std::mt19937 rng(5);
+  DenseIdCounts counts(100);
+  std::map<int64_t, int> ref;
+  for (int step = 0; step < 5000; ++step) {
+    const int64_t id = static_cast<int64_t>(rng() % 300) - 50;  // inside and outside the table
+    counts.Add(id);
+    ++ref[id];
+  }
+  const std::vector<std::pair<int64_t, int>> got = counts.ById();
+  ASSERT_EQ(got.size(), ref.size());
+  auto r = ref.begin();
+  for (const auto& [id, n] : got) {
+    EXPECT_EQ(id, r->first);
+    EXPECT_EQ(n, r->second);
+    ++r;
+  }
+  EXPECT_TRUE(DenseIdCounts(10).ById().empty());
 }
 
 }  // namespace
