@@ -71,11 +71,11 @@ std::vector<LocaliseFrame> ListLocaliseFrames(const Dataset& dataset, bool with_
     for (const RgbdPair& p : dataset.AssociateRgbd(max_gap_s)) {
       const ImageRecord& c = colour.records[p.color_index];
       const ImageRecord& d = dataset.depth()->records[p.depth_index];
-      out.push_back({static_cast<int64_t>(out.size()), c.t_ns, c.path, d.path, c.present && d.present});
+      out.push_back({static_cast<int64_t>(out.size()), c.t_ns, c.path, d.path, c.present && d.present, {}});
     }
   } else {
     for (const ImageRecord& c : colour.records)
-      out.push_back({static_cast<int64_t>(out.size()), c.t_ns, c.path, {}, c.present});
+      out.push_back({static_cast<int64_t>(out.size()), c.t_ns, c.path, {}, c.present, {}});
   }
   if (out.empty())
     throw InputError(colour.index.string(), 0, with_depth ? "no colour/depth pairs to localise" : "no images to localise");

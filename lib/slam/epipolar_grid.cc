@@ -8,7 +8,8 @@
 namespace inspectmap::slam {
 namespace {
 
-constexpr int kPointsPerBand = 256;  // about this many points a band (at most 64 bands; 64-512 were tried on the benchmark)
+constexpr double kBandDivisor = 40;  // sqrt(n / this) bands (at most 64)
+constexpr int kPointsPerBin = 4;  // about this many points a bin along a band (at most 256 bins)
 
 }  // namespace
 
@@ -24,7 +25,7 @@ EpipolarGrid::EpipolarGrid(const std::vector<double>& x, const std::vector<doubl
 void EpipolarGrid::Fill(const std::vector<double>& w, const std::vector<double>& s, const std::vector<double>& x,
                         const std::vector<double>& y, const std::vector<double>& bound2, Bands* b) const {
   const auto [w_min, w_max] = std::minmax_element(w.begin(), w.end());
-  b->count = std::clamp(static_cast<int>(n_) / kPointsPerBand, 1, 64);
+  b->count = std::clamp(static_cast<int>(std::lround(std::sqrt(n_ / kBandDivisor))), 1, 64);
   b->w0 = *w_min;
   b->height = std::max((*w_max - *w_min) / b->count * (1 + 1e-12), 1e-12);
   std::vector<int> band_of(n_);
@@ -54,6 +55,23 @@ void EpipolarGrid::Fill(const std::vector<double>& w, const std::vector<double>&
     b->y[k] = y[q];
     b->bound2[k] = bound2[q];
     b->index[k] = static_cast<int>(q);
+  }
+  const auto [s_min, s_max] = std::minmax_element(s.begin(), s.end());
+  b->bins = std::clamp(static_cast<int>(n_) / (b->count * kPointsPerBin), 1, 256);
+  b->s0 = *s_min;
+  b->bin_len = std::max((*s_max - *s_min) / b->bins * (1 + 1e-12), 1e-12);
+  const size_t stride = static_cast<size_t>(b->bins) + 1;
+  b->bin_start.assign(static_cast<size_t>(b->count) * stride, 0);
+  for (int k = 0; k < b->count; ++k) {
+    int* starts = b->bin_start.data() + static_cast<size_t>(k) * stride;
+    int i = b->start[static_cast<size_t>(k)];
+    const int end = b->start[static_cast<size_t>(k) + 1];
+    for (int bin = 0; bin < b->bins; ++bin) {
+      const double edge = b->s0 + bin * b->bin_len;  // first point with s >= edge
+      while (i < end && b->s[static_cast<size_t>(i)] < edge) ++i;
+      starts[bin] = bin == 0 ? b->start[static_cast<size_t>(k)] : i;
+    }
+    starts[b->bins] = end;
   }
 }
 
@@ -86,11 +104,13 @@ void EpipolarGrid::Near(double a, double b, double c, std::vector<int>* out) con
     const double wa = B.w0 + k * B.height, wb = wa + B.height;
     const double s1 = (-c - v * wa) / u, s2 = (-c - v * wb) / u;
     const double lo = std::min(s1, s2) - ds, hi = std::max(s1, s2) + ds;
-    const auto first = B.s.begin() + static_cast<std::ptrdiff_t>(begin);
-    const auto last = B.s.begin() + static_cast<std::ptrdiff_t>(end);
-    const auto from = std::lower_bound(first, last, lo);
-    const auto to = std::upper_bound(from, last, hi);
-    test(static_cast<size_t>(from - B.s.begin()), static_cast<size_t>(to - B.s.begin()));
+    // The bins that overlap [lo, hi] (all points of a bin are tested; the test is exact).
+    const double f_lo = (lo - B.s0) / B.bin_len, f_hi = (hi - B.s0) / B.bin_len;
+    if (!(f_hi >= 0) || !(f_lo < B.bins)) continue;
+    const int b_lo = f_lo > 0 ? static_cast<int>(f_lo) : 0;
+    const int b_hi = f_hi < B.bins - 1 ? static_cast<int>(f_hi) : B.bins - 1;
+    const int* starts = B.bin_start.data() + static_cast<size_t>(k) * (static_cast<size_t>(B.bins) + 1);
+    test(static_cast<size_t>(starts[b_lo]), static_cast<size_t>(starts[b_hi + 1]));
   }
 }
 

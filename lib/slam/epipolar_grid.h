@@ -25,12 +25,18 @@ class EpipolarGrid {
 
  private:
   // The points in bands across one axis (w), each band sorted along the other (s).
+  // Each band is cut into `bins` equal stretches of s (s0 + b bin_len, the same for all
+  // bands) so that a stretch of s is found by arithmetic, not a binary search.
   struct Bands {
     double w0 = 0, height = 1;
     int count = 0;
+    double s0 = 0, bin_len = 1;
+    int bins = 1;
     std::vector<double> s, x, y, bound2;
     std::vector<int> index;  // each point's index in the input
     std::vector<int> start;  // band k holds points start[k] .. start[k + 1] - 1
+    // Band k's bin b holds points bin_start[k (bins + 1) + b] .. bin_start[k (bins + 1) + b + 1] - 1.
+    std::vector<int> bin_start;
   };
   void Fill(const std::vector<double>& w, const std::vector<double>& s, const std::vector<double>& x,
             const std::vector<double>& y, const std::vector<double>& bound2, Bands* bands) const;

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <future>
 #include <limits>
 #include <optional>
@@ -1352,6 +1353,24 @@ struct KeyframeTracker::Impl {
       init_predicted[static_cast<size_t>(m.queryIdx)] = f.kps[static_cast<size_t>(m.trainIdx)].pt;
       p1.emplace_back(ref.kps[static_cast<size_t>(m.queryIdx)].pt.x, ref.kps[static_cast<size_t>(m.queryIdx)].pt.y);
       p2.emplace_back(f.kps[static_cast<size_t>(m.trainIdx)].pt.x, f.kps[static_cast<size_t>(m.trainIdx)].pt.y);
+    }
+    // A camera that has hardly moved cannot give parallax_rank points of min_parallax_deg
+    // (a point's parallax is at most its displacement plus the rotation, and a rotation
+    // moves every point): skip the two model fits (~5 ms) while still, as a MAV on the
+    // ground before take-off.
+    if (mo.init_min_motion_deg > 0 && mo.init.parallax_rank > 0 &&
+        static_cast<int>(p1.size()) >= mo.init.parallax_rank) {
+      std::vector<double> moved(p1.size());
+      for (size_t k = 0; k < p1.size(); ++k) moved[k] = (p2[k] - p1[k]).norm();
+      const auto rank = moved.begin() + (mo.init.parallax_rank - 1);
+      std::nth_element(moved.begin(), rank, moved.end(), std::greater<double>());
+      const double moved_deg = std::atan(*rank / camera.fx()) * 180.0 / M_PI;
+      if (moved_deg < mo.init_min_motion_deg) {
+        res->note = "not initialised: too little motion (" + std::to_string(mo.init.parallax_rank) +
+                    "th largest displacement " + std::to_string(moved_deg).substr(0, 5) + " deg)";
+        init_pending.push_back(f);
+        return false;
+      }
     }
     const TwoViewInitResult tv = InitializeTwoView(camera, p1, p2, mo.init);
     if (!tv.ok) {

@@ -67,6 +67,8 @@ void MonoOptions::Check() const {
   CheckOption(init_max_octave >= 0, "mono.init_max_octave", "must be >= 0");
   CheckOption(min_tracked_after_ba >= 8, "mono.min_tracked_after_ba", "must be >= 8");
   CheckOption(max_reference_age >= 1, "mono.max_reference_age", "must be >= 1");
+  CheckOption(init_min_motion_deg >= 0 && init_min_motion_deg < 90, "mono.init_min_motion_deg",
+              "must be in [0, 90)");
 }
 
 std::string ToString(DepthSource source) {

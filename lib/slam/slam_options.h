@@ -186,6 +186,9 @@ struct MonoOptions {
   int init_max_octave = 7;
   int min_tracked_after_ba = 50;   // Points left after the initial BA, else start again [-].
   int max_reference_age = 30;      // Frames a reference frame is kept without success [-].
+  // No two-view fit while fewer than init.parallax_rank matches have moved by this
+  // (angle of the image displacement; 0 = always fit) [deg].
+  double init_min_motion_deg = 0.5;
   void Visit(OptionVisitor& v) {
     v.Section("init", &init);
     v.Field("init_window_px", &init_window_px, "search radius of the initial matching [px]");
@@ -199,6 +202,8 @@ struct MonoOptions {
             "points left after the initial bundle adjustment, else start again");
     v.Field("max_reference_age", &max_reference_age,
             "frames a reference frame is kept without a successful initialisation");
+    v.Field("init_min_motion_deg", &init_min_motion_deg,
+            "no two-view fit while fewer than init.parallax_rank matches moved this far [deg] (0 = always)");
   }
   void Check() const;
 };

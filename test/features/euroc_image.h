@@ -1,6 +1,7 @@
 // The 752x480 EuRoC frame the feature benchmarks run on (V1_01_easy_first95, cam0),
 // from the shared data ($INSPECTMAP_SHARED_DATA, else the configured default); empty
-// if the slice is not there.
+// if the slice is not there. $INSPECTMAP_BENCH_IMAGE names another image instead (a
+// simulated frame, say).
 #pragma once
 
 #include <benchmark/benchmark.h>
@@ -14,6 +15,8 @@
 namespace inspectmap {
 
 inline cv::Mat EurocImage() {
+  if (const char* image = std::getenv("INSPECTMAP_BENCH_IMAGE"); image && *image)
+    return std::filesystem::exists(image) ? LoadImage(image, ImageLoadMode::kGray) : cv::Mat();
   const char* env = std::getenv("INSPECTMAP_SHARED_DATA");
   const std::filesystem::path root = env && *env ? env : INSPECTMAP_SHARED_DATA_DEFAULT;
   const auto p = root / "euroc/V1_01_easy_first95/mav0/cam0/data/1403715273262142976.png";

@@ -18,12 +18,13 @@ struct Scene {
   std::vector<std::array<double, 3>> lines;
 };
 
-Scene MakeScene() {
+// KITTI-like by default; EuRoC-like (752x480, fx 458, 600 free keypoints) with `euroc`.
+Scene MakeScene(bool euroc = false) {
   Scene s;
   std::mt19937 rng(3);
-  const double fx = 718;
-  std::uniform_real_distribution<double> ux(-620 / fx, 620 / fx), uy(-188 / fx, 188 / fx);
-  for (int q = 0; q < 1500; ++q) {
+  const double fx = euroc ? 458 : 718, half_w = euroc ? 376 : 620, half_h = euroc ? 240 : 188;
+  std::uniform_real_distribution<double> ux(-half_w / fx, half_w / fx), uy(-half_h / fx, half_h / fx);
+  for (int q = 0; q < (euroc ? 600 : 1500); ++q) {
     s.x.push_back(ux(rng));
     s.y.push_back(uy(rng));
     const double sigma = std::pow(1.2, q % 8) / fx;
@@ -39,7 +40,7 @@ Scene MakeScene() {
 }
 
 void BM_EpipolarGridNear(benchmark::State& state) {
-  const Scene s = MakeScene();
+  const Scene s = MakeScene(state.range(0) == 1);
   const EpipolarGrid grid(s.x, s.y, s.bound2);
   std::vector<int> near;
   size_t found = 0;
@@ -53,10 +54,10 @@ void BM_EpipolarGridNear(benchmark::State& state) {
   }
   state.counters["candidates_per_line"] = static_cast<double>(found) / s.lines.size();
 }
-BENCHMARK(BM_EpipolarGridNear)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_EpipolarGridNear)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 void BM_EpipolarBruteForce(benchmark::State& state) {
-  const Scene s = MakeScene();
+  const Scene s = MakeScene(state.range(0) == 1);
   std::vector<int> near;
   size_t found = 0;
   for (auto _ : state) {
@@ -74,7 +75,7 @@ void BM_EpipolarBruteForce(benchmark::State& state) {
   }
   state.counters["candidates_per_line"] = static_cast<double>(found) / s.lines.size();
 }
-BENCHMARK(BM_EpipolarBruteForce)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_EpipolarBruteForce)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace inspectmap::slam

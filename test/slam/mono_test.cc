@@ -163,5 +163,28 @@ TEST(MonoRun, NoParallaxIsNotInitialised) {
   EXPECT_NE(r.lost_spans[0].reason.find("not initialised"), std::string::npos) << r.lost_spans[0].reason;
 }
 
+// The MAV standing on the floor (real V1_01 slice): the two-view fits are skipped while
+// too few matches move (mono.init_min_motion_deg), and always fitting changes nothing.
+TEST(MonoRun, StandingStartSkipsTheTwoViewFits) {
+  IM_REQUIRE_SHARED_DATA("euroc/V1_01_easy_first95");
+  const auto ds = OpenDataset(test::SharedDataDir() / "euroc/V1_01_easy_first95");
+  auto run = [&](double min_motion_deg, int* skipped) {
+    SlamRunOptions o = SlamRunOptions::ForSystem(DepthSource::kMono);
+    o.max_frames = 40;
+    o.slam.mono.init_min_motion_deg = min_motion_deg;
+    const SlamRunResult r = RunSlam(*ds, o);
+    *skipped = 0;
+    for (const FrameResult& f : r.frames) *skipped += f.note.find("too little motion") != std::string::npos;
+    return r;
+  };
+  int skipped = 0, skipped_never = 0;
+  const SlamRunResult r = run(0.5, &skipped);
+  const SlamRunResult always = run(0.0, &skipped_never);
+  EXPECT_GT(skipped, 30) << "of 40 still frames";
+  EXPECT_EQ(skipped_never, 0);
+  EXPECT_EQ(r.tracked, 0);
+  EXPECT_EQ(always.tracked, 0);
+}
+
 }  // namespace
 }  // namespace inspectmap
