@@ -18,11 +18,12 @@ using RowMajor3x7 = Eigen::Matrix<double, 3, 7, Eigen::RowMajor>;
 }  // namespace
 
 WheelResidual::WheelResidual(const PreintegratedWheel& pim, const SE3& body_from_wheel, double nominal_baseline_m,
-                             double baseline_min_turn_rad)
+                             double baseline_min_turn_rad, bool baseline_in_rotation_only)
     : pim_(pim),
       body_from_wheel_(body_from_wheel),
       nominal_baseline_m_(nominal_baseline_m),
       freeze_baseline_(baseline_min_turn_rad > 0 && std::abs(pim.delta_R.Log().z()) < baseline_min_turn_rad),
+      baseline_in_rotation_only_(baseline_in_rotation_only),
       wheel_from_body_adjoint_(body_from_wheel.inverse().Adjoint()) {
   const Eigen::LLT<Matrix6d> llt(pim.covariance);
   if (!pim.covariance.allFinite() || llt.info() != Eigen::Success)
@@ -38,9 +39,12 @@ Eigen::Matrix<double, 6, 1> WheelResidual::RawResidual(double const* const* para
   Eigen::Vector3d c = Eigen::Map<const Eigen::Vector3d>(parameters[2]);
   if (freeze_baseline_) c.z() = pim_.calibration_correction.z();
   const Eigen::Vector3d dc = c - pim_.calibration_correction;
+  // The position rows without the baseline correction (baseline_in_rotation_only_).
+  Eigen::Vector3d dc_p = dc;
+  if (baseline_in_rotation_only_) dc_p.z() = 0;
   const Eigen::Matrix3d dR_dc = pim_.dR_dc();
   const SO3 dR_c = pim_.delta_R * SO3::Exp(dR_dc * dc);
-  const Eigen::Vector3d dp_c = pim_.delta_p + pim_.dp_dc() * dc;
+  const Eigen::Vector3d dp_c = pim_.delta_p + pim_.dp_dc() * dc_p;
   const Eigen::Matrix3d Ri_t = T_i.rotation().matrix().transpose();
   const Eigen::Vector3d d = Ri_t * (T_j.translation() - T_i.translation());
 
@@ -66,6 +70,7 @@ Eigen::Matrix<double, 6, 1> WheelResidual::RawResidual(double const* const* para
   jac->calib.topRows<3>() = -Jl_inv * SO3::RightJacobian(dR_dc * dc) * dR_dc;
   jac->calib.bottomRows<3>() = -pim_.dp_dc();
   if (freeze_baseline_) jac->calib.col(2).setZero();
+  if (baseline_in_rotation_only_) jac->calib.block<3, 1>(3, 2).setZero();
   if (nominal_baseline_m_ > 0) {
     // Yaw error in rim-distance units (see the constructor): r_z' = (b / b_lin) r_z.
     const double b_lin = nominal_baseline_m_ + pim_.calibration_correction.z();

@@ -47,8 +47,12 @@ class WheelResidual final : public ceres::SizedCostFunction<6, 7, 7, 3> {
   // correction out (its Jacobian is zero): such an interval observes the baseline only
   // through its noise, which pulls the estimate the same way through the lateral
   // position as through the yaw.
+  //
+  // baseline_in_rotation_only: the baseline correction enters the rotation rows alone;
+  // the position rows keep the baseline the delta was integrated with (the heading
+  // noise that reaches the position then cannot pull the baseline).
   WheelResidual(const PreintegratedWheel& pim, const SE3& body_from_wheel, double nominal_baseline_m = 0.0,
-                double baseline_min_turn_rad = 0.0);
+                double baseline_min_turn_rad = 0.0, bool baseline_in_rotation_only = false);
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
@@ -61,6 +65,7 @@ class WheelResidual final : public ceres::SizedCostFunction<6, 7, 7, 3> {
   SE3 body_from_wheel_;
   double nominal_baseline_m_ = 0.0;
   bool freeze_baseline_ = false;
+  bool baseline_in_rotation_only_ = false;
   SE3::Matrix6d wheel_from_body_adjoint_;
   Matrix6d sqrt_information_;
 };

@@ -267,7 +267,8 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
         if (kf.wheel_slip) pim.covariance *= wo.slip_inflation;
         wheel_costs.emplace_back(new WheelResidual(pim, wheel->camera_from_wheel,
                                                    wheel->estimate_calibration ? wheel->nominal.baseline_m : 0.0,
-                                                   wheel->estimate_calibration ? wo.baseline_min_turn_rad : 0.0));
+                                                   wheel->estimate_calibration ? wo.baseline_min_turn_rad : 0.0,
+                                                   wheel->estimate_calibration && wo.baseline_from_rotation));
         problem.AddResidualBlock(wheel_costs.back().get(), nullptr, poses[kf.wheel_previous].data(), p.data(),
                                  calib.data());
         if (wo.planar_sigma_z_m > 0 && wo.planar_sigma_tilt_rad > 0 && (free_pose || free_prev)) {

@@ -231,9 +231,13 @@ struct WheelFusionOptions {
   bool online_calibration = true;
   // Prior on the calibration corrections: sigma as a share of the nominal value [-].
   double calibration_prior_rel = 0.05;
-  // Wheel factors turning less than this leave the baseline out of the estimate: they
-  // observe it only through their noise (optim/wheel_residual.h) [rad].
-  double baseline_min_turn_rad = 0.2;
+  // The baseline estimated from the wheel factors' rotation alone, not their position:
+  // the heading noise that reaches the position pulls a baseline estimated from both
+  // (optim/wheel_residual.h; docs/wvslam.md, "The baseline's errors-in-variables bias").
+  bool baseline_from_rotation = true;
+  // Wheel factors turning less than this leave the baseline out of the estimate (the
+  // cure before baseline_from_rotation, 0.2 rad; 0 = every factor) [rad].
+  double baseline_min_turn_rad = 0.0;
   // Keyframes the wheel-system local BA optimises along time (besides the covisible ones) [-].
   int temporal_keyframes = 10;
   // Monocular: previous keyframes in time a new keyframe triangulates against besides
@@ -270,6 +274,8 @@ struct WheelFusionOptions {
             "prior sigma of the calibration corrections, share of the nominal value");
     v.Field("baseline_min_turn_rad", &baseline_min_turn_rad,
             "wheel factors turning less leave the baseline out of the estimate [rad] (0 = none)");
+    v.Field("baseline_from_rotation", &baseline_from_rotation,
+            "estimate the baseline from the wheel factors' rotation alone, not their position");
     v.Field("temporal_keyframes", &temporal_keyframes,
             "keyframes the local BA optimises along time besides the covisible ones");
     v.Field("mono_temporal_triangulation", &mono_temporal_triangulation,

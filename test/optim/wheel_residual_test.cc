@@ -89,6 +89,20 @@ TEST_F(WheelResidualTest, AnalyticJacobiansMatchNumericThroughManifold) {
   c2[2] += 0.05;
   const double* p2[3] = {pi.data(), pj.data(), c2.data()};
   EXPECT_EQ(frozen.RawResidual(p), frozen.RawResidual(p2));
+  // The baseline in the rotation rows alone: exact Jacobians, position rows independent
+  // of it, rotation rows as with it everywhere.
+  const WheelResidual rotation_only(pim_, Calib().body_from_wheel, Calib().baseline_m, 0.0, true);
+  const double worst_rotation_only =
+      test::CheckCostFunctionJacobians(rotation_only, {pi, pj, c}, {&se3, &se3, nullptr}, 1e-5);
+  EXPECT_LT(worst_rotation_only, 1e-5);
+  const Eigen::Matrix<double, 6, 1> q1 = rotation_only.RawResidual(p), q2 = rotation_only.RawResidual(p2);
+  EXPECT_EQ(q1.tail<3>(), q2.tail<3>());
+  EXPECT_EQ(q1.head<3>(), r1.head<3>());
+  EXPECT_NE(q1.head<3>(), q2.head<3>());
+  std::vector<double> c_b0 = c;
+  c_b0[2] = 0;  // at the integration's baseline, the same residual as the full one
+  const double* p3[3] = {pi.data(), pj.data(), c_b0.data()};
+  EXPECT_EQ(rotation_only.RawResidual(p3), scaled.RawResidual(p3));
   std::printf("wheel residual: worst relative Jacobian error %.2e (yaw scaled %.2e), planar prior %.2e\n", worst,
               worst_scaled, worst_planar);
 }
