@@ -5,6 +5,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -123,6 +124,32 @@ TEST_F(SimulatedViconStereo, UnpairedImagesAreCountedAndLogged) {
   for (const std::string& l : r.log) logged |= l.find("3 of 121 left and 118 right images have no partner") != std::string::npos;
   EXPECT_TRUE(logged);
   EXPECT_EQ(r.tracked, 30);
+}
+
+// One right image of another size (a truncated or swapped file): that frame is skipped
+// and logged with the file and both sizes, the run goes on.
+TEST_F(SimulatedViconStereo, RightImageOfAnotherSizeSkipsItsFrame) {
+  const fs::path run = Copy("right_size");
+  std::vector<fs::path> right;
+  for (const auto& e : fs::directory_iterator(run / "mav0/cam1/data")) right.push_back(e.path());
+  std::sort(right.begin(), right.end());
+  ASSERT_GT(right.size(), 12u);
+  const cv::Mat img = cv::imread(right[10].string(), cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(img.empty());
+  cv::imwrite(right[10].string(), img(cv::Rect(0, 0, img.cols / 2, img.rows)).clone());
+  const auto ds = OpenDataset(run);
+  SlamRunOptions o = SlamRunOptions::ForSystem(DepthSource::kStereo);
+  o.max_frames = 30;
+  const SlamRunResult r = RunSlam(*ds, o);
+  EXPECT_EQ(r.unreadable, 1);
+  EXPECT_EQ(r.tracked, 29);
+  bool logged = false;
+  for (const std::string& l : r.log)
+    logged |= l.find("frame 10 ") != std::string::npos && l.find("skipped") != std::string::npos &&
+              l.find(right[10].filename().string()) != std::string::npos &&
+              l.find("right image is " + std::to_string(img.cols / 2) + "x" + std::to_string(img.rows)) !=
+                  std::string::npos;
+  EXPECT_TRUE(logged);
 }
 
 TEST_F(SimulatedViconStereo, MissingSecondCameraIsOneClearError) {
