@@ -139,8 +139,8 @@ MotionState SplineMotion::At(double t) const {
 }
 
 UnicycleMotion::UnicycleMotion(UniformBSpline controls, const Eigen::Vector3d& start_xyz,
-                               double start_yaw)
-    : controls_(std::move(controls)), start_(start_xyz), yaw0_(start_yaw) {
+                               double start_yaw, std::vector<FloorBump> bumps)
+    : bumps_(std::move(bumps)), controls_(std::move(controls)), start_(start_xyz), yaw0_(start_yaw) {
   const double knot = controls_.dt();
   grid_dt_ = knot / std::ceil(knot / 0.01);
   const int n = static_cast<int>(std::ceil(duration() / grid_dt_)) + 1;
@@ -182,9 +182,33 @@ void UnicycleMotion::Unicycle(double t, double* v, double* w) const {
   controls_.Evaluate(t, &c);
   *v = c[0];
   *w = c[1];
+  if (bumps_.empty()) return;
+  double z;
+  Eigen::Vector2d g;
+  Eigen::Matrix2d H;
+  Floor(Position(t), &z, &g, &H);
+  const double yaw = Yaw(t);
+  const double slope = g.dot(Eigen::Vector2d(std::cos(yaw), std::sin(yaw)));
+  *v *= std::sqrt(1 + slope * slope);
 }
 
-MotionState UnicycleMotion::At(double t) const {
+void UnicycleMotion::Floor(const Eigen::Vector2d& xy, double* z, Eigen::Vector2d* g, Eigen::Matrix2d* H) const {
+  *z = 0;
+  g->setZero();
+  H->setZero();
+  for (const FloorBump& b : bumps_) {
+    const double u = b.normal.dot(xy - b.centre) / b.width_m;
+    if (std::abs(u) >= 0.5) continue;
+    const double c = std::cos(M_PI * u), s = std::sin(M_PI * u);
+    const double f = c * c * c * c, f1 = -4 * M_PI * c * c * c * s,
+                 f2 = 4 * M_PI * M_PI * c * c * (3 * s * s - c * c);
+    *z += b.height_m * f;
+    *g += b.height_m * f1 / b.width_m * b.normal;
+    *H += b.height_m * f2 / (b.width_m * b.width_m) * b.normal * b.normal.transpose();
+  }
+}
+
+Eigen::Vector2d UnicycleMotion::Position(double t) const {
   t = std::clamp(t, 0.0, duration());
   const int k =
       std::min(static_cast<int>(std::floor(t / grid_dt_)), static_cast<int>(grid_xy_.size()) - 1);
@@ -201,16 +225,47 @@ MotionState UnicycleMotion::At(double t) const {
     }
     xy += h * sum;
   }
+  return xy;
+}
+
+MotionState UnicycleMotion::At(double t) const {
+  t = std::clamp(t, 0.0, duration());
+  const Eigen::Vector2d xy = Position(t);
   Eigen::VectorXd c, dc;
   controls_.Evaluate(t, &c, &dc);
   const double yaw = Yaw(t), v = c[0], w = c[1];
   const Eigen::Vector3d heading(std::cos(yaw), std::sin(yaw), 0),
       left(-std::sin(yaw), std::cos(yaw), 0);
   MotionState s;
-  s.world_from_body = SE3(SO3(EulerZyx(yaw, 0, 0)), start_ + Eigen::Vector3d(xy.x(), xy.y(), 0));
-  s.velocity_world = v * heading;
-  s.accel_world = dc[0] * heading + v * w * left;
-  s.omega_body = Eigen::Vector3d(0, 0, w);
+  if (bumps_.empty()) {
+    s.world_from_body = SE3(SO3(EulerZyx(yaw, 0, 0)), start_ + Eigen::Vector3d(xy.x(), xy.y(), 0));
+    s.velocity_world = v * heading;
+    s.accel_world = dc[0] * heading + v * w * left;
+    s.omega_body = Eigen::Vector3d(0, 0, w);
+    return s;
+  }
+  // On the floor's surface: z = floor(x, y); the body's z axis along the surface normal
+  // (-s_f, -s_l, 1) / D in (forward, left, up), s_f and s_l the forward and lateral
+  // slopes: R = Rz(yaw) Ry(pitch) Rx(roll) with tan(pitch) = -s_f, sin(roll) = s_l / D.
+  double z;
+  Eigen::Vector2d g;
+  Eigen::Matrix2d H;
+  Floor(xy, &z, &g, &H);
+  const Eigen::Vector2d h2 = heading.head<2>(), l2 = left.head<2>();
+  const double sf = g.dot(h2), sl = g.dot(l2);
+  // d/dt of the slopes: the gradient changes along the path (H v) and the heading turns.
+  const double sf_dot = v * h2.dot(H * h2) + w * sl, sl_dot = v * h2.dot(H * l2) - w * sf;
+  const double D = std::sqrt(1 + sf * sf + sl * sl), D_dot = (sf * sf_dot + sl * sl_dot) / D;
+  const double pitch = -std::atan(sf), roll = std::asin(sl / D);
+  const double pitch_dot = -sf_dot / (1 + sf * sf);
+  const double q = sl / D, q_dot = (sl_dot * D - sl * D_dot) / (D * D);
+  const double roll_dot = q_dot / std::sqrt(1 - q * q);
+  s.world_from_body = SE3(SO3(EulerZyx(yaw, pitch, roll)), start_ + Eigen::Vector3d(xy.x(), xy.y(), z));
+  s.velocity_world = v * heading + Eigen::Vector3d(0, 0, v * sf);
+  s.accel_world = dc[0] * heading + v * w * left + Eigen::Vector3d(0, 0, dc[0] * sf + v * sf_dot);
+  // ZYX Euler rates to the body's angular rate.
+  const double sp = std::sin(pitch), cp = std::cos(pitch), sr = std::sin(roll), cr = std::cos(roll);
+  s.omega_body = Eigen::Vector3d(roll_dot - w * sp, pitch_dot * cr + w * sr * cp, -pitch_dot * sr + w * cr * cp);
   return s;
 }
 
@@ -233,6 +288,8 @@ void TrajectoryOptions::Visit(OptionVisitor& v) {
   v.Field("replay_offset", &replay_offset, "replay: added to the positions [m]");
   v.Field("replay_forward_axis", &replay_forward_axis,
           "ground_replay: the replayed frame's axis the robot drives along (x or z)");
+  v.Field("bumps", &bumps,
+          "ground_robot/ground_replay floor bumps: x y [m] direction [deg] width [m] height [m], repeated");
 }
 
 void TrajectoryOptions::Check() const {
@@ -251,6 +308,17 @@ void TrajectoryOptions::Check() const {
     CheckOption(drive[i] > 0, "trajectory.drive", "durations must be > 0");
   CheckOption(start.size() == 4, "trajectory.start", "must be x y z yaw_deg");
   CheckOption(drive_knot_s > 0, "trajectory.drive_knot_s", "must be > 0");
+  CheckOption(bumps.size() % 5 == 0, "trajectory.bumps", "must hold x y direction_deg width height quintuples");
+  for (size_t i = 0; i + 4 < bumps.size(); i += 5) {
+    CheckOption(std::isfinite(bumps[i]) && std::isfinite(bumps[i + 1]) && std::isfinite(bumps[i + 2]),
+                "trajectory.bumps", "positions and directions must be finite");
+    CheckOption(bumps[i + 3] > 0 && std::isfinite(bumps[i + 3]), "trajectory.bumps", "widths must be > 0");
+    // Steeper than ~45 deg is not a floor a wheel drives over (steepest slope 4.08 h / width).
+    CheckOption(std::isfinite(bumps[i + 4]) && std::abs(bumps[i + 4]) <= 0.25 * bumps[i + 3], "trajectory.bumps",
+                "heights must be within 0.25 x the width");
+  }
+  CheckOption(bumps.empty() || profile == "ground_robot" || profile == "ground_replay", "trajectory.bumps",
+              "only the ground_robot and ground_replay profiles drive on a floor");
   CheckOption(!replayed || !replay_file.empty(), "trajectory.replay_file",
               "is required for replay and ground_replay");
   CheckOption(replay_forward_axis == "x" || replay_forward_axis == "z", "trajectory.replay_forward_axis",
@@ -259,6 +327,23 @@ void TrajectoryOptions::Check() const {
               "must be > 0 (smoothing >= 0)");
   CheckOption(replay_offset.size() == 3, "trajectory.replay_offset", "must be 3 numbers");
 }
+
+namespace {
+
+std::vector<FloorBump> Bumps(const TrajectoryOptions& o) {
+  std::vector<FloorBump> out;
+  for (size_t i = 0; i + 4 < o.bumps.size(); i += 5) {
+    FloorBump b;
+    b.centre = Eigen::Vector2d(o.bumps[i], o.bumps[i + 1]);
+    b.normal = Eigen::Vector2d(std::cos(o.bumps[i + 2] * kDeg), std::sin(o.bumps[i + 2] * kDeg));
+    b.width_m = o.bumps[i + 3];
+    b.height_m = o.bumps[i + 4];
+    out.push_back(b);
+  }
+  return out;
+}
+
+}  // namespace
 
 std::unique_ptr<Motion> MakeMotion(const TrajectoryOptions& o, double duration_s, uint64_t seed) {
   o.Check();
@@ -272,7 +357,7 @@ std::unique_ptr<Motion> MakeMotion(const TrajectoryOptions& o, double duration_s
     while (ctrl.size() < 4) ctrl.push_back(ctrl.back());
     return std::make_unique<UnicycleMotion>(UniformBSpline(ctrl, o.drive_knot_s),
                                             Eigen::Vector3d(o.start[0], o.start[1], o.start[2]),
-                                            o.start[3] * kDeg);
+                                            o.start[3] * kDeg, Bumps(o));
   }
   if (o.profile == "ground_replay") {
     // A real robot's forward speed and yaw rate, driven through a differential drive:
@@ -324,7 +409,7 @@ std::unique_ptr<Motion> MakeMotion(const TrajectoryOptions& o, double duration_s
     Eigen::VectorXd first;
     path.Evaluate(0, &first);
     return std::make_unique<UnicycleMotion>(UniformBSpline(ctrl, o.drive_knot_s),
-                                            Eigen::Vector3d(first[0], first[1], o.start[2]), first[2]);
+                                            Eigen::Vector3d(first[0], first[1], o.start[2]), first[2], Bumps(o));
   }
   if (o.profile == "replay") {
     // Repeated stamps (TUM's fr2/desk ground truth has some) are kept, sorted, as in

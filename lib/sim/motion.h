@@ -79,16 +79,35 @@ class SplineMotion : public Motion {
   SO3 offset_;
 };
 
-// Planar differential drive: spline of (v [m/s], w [rad/s]), start pose, height.
+// A floor bump: a raised strip across the floor, height h cos^4(pi u) over
+// u = n . (p - c) / width in [-1/2, 1/2] (C2: the IMU stays exact), n the unit normal of
+// the strip's centre line in the floor plane.
+struct FloorBump {
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();  // a point of the centre line [m]
+  Eigen::Vector2d normal = Eigen::Vector2d::UnitX();
+  double width_m = 0.1;
+  double height_m = 0.01;
+};
+
+// Planar differential drive: spline of (v [m/s], w [rad/s]), start pose, height. With
+// floor bumps the body rides on the floor's surface (height, pitch and roll from its
+// gradient at the body origin) while (v, w) still drive the horizontal motion; the
+// wheels' forward speed is then the speed along the surface, v sqrt(1 + slope^2), for
+// both wheels (the slope at the body origin).
 class UnicycleMotion : public Motion {
  public:
-  UnicycleMotion(UniformBSpline controls, const Eigen::Vector3d& start_xyz, double start_yaw);
+  UnicycleMotion(UniformBSpline controls, const Eigen::Vector3d& start_xyz, double start_yaw,
+                 std::vector<FloorBump> bumps = {});
   MotionState At(double t) const override;
   double duration() const override { return controls_.duration(); }
   void Unicycle(double t, double* v, double* w) const override;
 
  private:
+  // The floor's height above the plane [m], gradient and Hessian at (x, y).
+  void Floor(const Eigen::Vector2d& xy, double* z, Eigen::Vector2d* g, Eigen::Matrix2d* H) const;
+  Eigen::Vector2d Position(double t) const;  // horizontal position [m]
   double Yaw(double t) const;
+  std::vector<FloorBump> bumps_;
   UniformBSpline controls_;
   Eigen::Vector3d start_;
   double yaw0_;
@@ -119,6 +138,10 @@ struct TrajectoryOptions {
   // ground_replay: the replayed frame's axis along which the robot drives ("x": a body
   // frame, FLU; "z": a camera's optical axis, as TUM's ground truth).
   std::string replay_forward_axis = "x";
+  // ground_robot / ground_replay: floor bumps, quintuples x, y [m] (a point of the
+  // strip's centre line), direction [deg] (of its normal: the way across it), width [m],
+  // height [m], repeated; empty = a flat floor.
+  std::vector<double> bumps;
 
   void Visit(OptionVisitor& v);
   void Check() const;

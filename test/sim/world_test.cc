@@ -372,6 +372,55 @@ TEST(Motion, UnicycleIsPlanarAndConsistent) {
   EXPECT_LT(end.world_from_body.translation().head<2>().norm(), 0.1);
 }
 
+// Floor bumps: the body rides on the surface with exact derivatives (the IMU stays
+// exact), its z axis along the surface normal, its velocity along body x, and the wheels
+// read the speed along the surface. An oblique strip exercises pitch and roll together.
+TEST(Motion, FloorBumpsAreRiddenWithExactDerivatives) {
+  TrajectoryOptions o;
+  o.profile = "ground_robot";
+  o.bumps = {1.5, 0, 0, 0.3, 0.02,    // across the default drive's path at x = 1.5 m
+             3.0, 0.0, 30, 0.4, 0.03};  // an oblique one at x = 3 m
+  const auto m = MakeMotion(o, 0, 1);
+  TrajectoryOptions flat_floor;
+  flat_floor.profile = o.profile;
+  const auto flat = MakeMotion(flat_floor, 0, 1);
+  const double h = 1e-5;
+  double max_z = 0, max_roll = 0;
+  for (double t = 0.5; t < 8.0; t += 0.0173) {
+    const MotionState s = m->At(t), a = m->At(t - h), b = m->At(t + h);
+    EXPECT_MATRIX_NEAR(
+        s.velocity_world,
+        (b.world_from_body.translation() - a.world_from_body.translation()) / (2 * h), 1e-7);
+    EXPECT_MATRIX_NEAR(s.accel_world, (b.velocity_world - a.velocity_world) / (2 * h), 2e-6);
+    const Eigen::Vector3d omega =
+        (a.world_from_body.rotation().inverse() * b.world_from_body.rotation()).Log() / (2 * h);
+    EXPECT_MATRIX_NEAR(s.omega_body, omega, 1e-7);
+    const Eigen::Vector3d vb = s.world_from_body.rotation().inverse() * s.velocity_world;
+    EXPECT_NEAR(vb.y(), 0, 1e-12);
+    EXPECT_NEAR(vb.z(), 0, 1e-12);
+    double v, w, v_flat, w_flat;
+    m->Unicycle(t, &v, &w);
+    flat->Unicycle(t, &v_flat, &w_flat);
+    EXPECT_NEAR(v, s.velocity_world.norm(), 1e-12);
+    EXPECT_EQ(w, w_flat);
+    // The horizontal motion is the flat floor's.
+    EXPECT_MATRIX_NEAR(s.world_from_body.translation().head<2>(), flat->At(t).world_from_body.translation().head<2>(),
+                       1e-12);
+    max_z = std::max(max_z, s.world_from_body.translation().z() - 0.3);
+    max_roll = std::max(max_roll, std::abs(s.world_from_body.rotation().matrix()(1, 2)));
+  }
+  EXPECT_NEAR(max_z, 0.03, 1e-3);
+  EXPECT_GT(max_roll, 0.01);
+  // Bad bump lists: one line naming the key.
+  o.bumps = {1, 0, 0, 0.3};
+  EXPECT_THROW(MakeMotion(o, 0, 1), InputError);
+  o.bumps = {1, 0, 0, 0.1, 0.2};  // a wall, not a bump
+  EXPECT_THROW(MakeMotion(o, 0, 1), InputError);
+  o.profile = "mav";
+  o.bumps = {1, 0, 0, 0.3, 0.01};
+  EXPECT_THROW(MakeMotion(o, 0, 1), InputError);
+}
+
 TEST(Motion, ReplayFitsRealTrajectory) {
   IM_REQUIRE_SHARED_DATA("euroc/groundtruth/V1_01_easy.txt");
   TrajectoryOptions o;
