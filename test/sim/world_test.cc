@@ -331,37 +331,33 @@ TEST(Texture, ImageFileTiledOnAQuad) {
                InputError);
 }
 
+// The motion's velocity, acceleration and body rate at t against central differences
+// of its poses and velocities.
+void ExpectExactDerivatives(const Motion& m, double t, double accel_tol = 1e-6) {
+  const double h = 1e-5;
+  const MotionState s = m.At(t), a = m.At(t - h), b = m.At(t + h);
+  EXPECT_MATRIX_NEAR(s.velocity_world,
+                     (b.world_from_body.translation() - a.world_from_body.translation()) / (2 * h), 1e-7);
+  EXPECT_MATRIX_NEAR(s.accel_world, (b.velocity_world - a.velocity_world) / (2 * h), accel_tol);
+  const Eigen::Vector3d omega =
+      (a.world_from_body.rotation().inverse() * b.world_from_body.rotation()).Log() / (2 * h);
+  EXPECT_MATRIX_NEAR(s.omega_body, omega, 1e-7);
+}
+
 TEST(Motion, SplineDerivativesAreExact) {
   TrajectoryOptions o;
   o.profile = "handheld";
   const auto m = MakeMotion(o, 0, 3);
-  const double h = 1e-5;
-  for (double t : {1.0, 2.3, 4.7, 7.9}) {
-    const MotionState s = m->At(t), a = m->At(t - h), b = m->At(t + h);
-    EXPECT_MATRIX_NEAR(
-        s.velocity_world,
-        (b.world_from_body.translation() - a.world_from_body.translation()) / (2 * h), 1e-7);
-    EXPECT_MATRIX_NEAR(s.accel_world, (b.velocity_world - a.velocity_world) / (2 * h), 1e-6);
-    const Eigen::Vector3d omega =
-        (a.world_from_body.rotation().inverse() * b.world_from_body.rotation()).Log() / (2 * h);
-    EXPECT_MATRIX_NEAR(s.omega_body, omega, 1e-7);
-  }
+  for (double t : {1.0, 2.3, 4.7, 7.9}) ExpectExactDerivatives(*m, t);
 }
 
 TEST(Motion, UnicycleIsPlanarAndConsistent) {
   TrajectoryOptions o;
   o.profile = "ground_robot";
   const auto m = MakeMotion(o, 0, 1);
-  const double h = 1e-5;
   for (double t : {0.5, 3.0, 9.2, 11.0, 14.5, 20.0}) {
-    const MotionState s = m->At(t), a = m->At(t - h), b = m->At(t + h);
-    EXPECT_MATRIX_NEAR(
-        s.velocity_world,
-        (b.world_from_body.translation() - a.world_from_body.translation()) / (2 * h), 1e-7);
-    EXPECT_MATRIX_NEAR(s.accel_world, (b.velocity_world - a.velocity_world) / (2 * h), 1e-6);
-    const Eigen::Vector3d omega =
-        (a.world_from_body.rotation().inverse() * b.world_from_body.rotation()).Log() / (2 * h);
-    EXPECT_MATRIX_NEAR(s.omega_body, omega, 1e-7);
+    ExpectExactDerivatives(*m, t);
+    const MotionState s = m->At(t);
     EXPECT_DOUBLE_EQ(s.world_from_body.translation().z(), 0.3);
     // Non-holonomic: the velocity is along body x.
     const Eigen::Vector3d vb = s.world_from_body.rotation().inverse() * s.velocity_world;
@@ -384,17 +380,10 @@ TEST(Motion, FloorBumpsAreRiddenWithExactDerivatives) {
   TrajectoryOptions flat_floor;
   flat_floor.profile = o.profile;
   const auto flat = MakeMotion(flat_floor, 0, 1);
-  const double h = 1e-5;
   double max_z = 0, max_roll = 0;
   for (double t = 0.5; t < 8.0; t += 0.0173) {
-    const MotionState s = m->At(t), a = m->At(t - h), b = m->At(t + h);
-    EXPECT_MATRIX_NEAR(
-        s.velocity_world,
-        (b.world_from_body.translation() - a.world_from_body.translation()) / (2 * h), 1e-7);
-    EXPECT_MATRIX_NEAR(s.accel_world, (b.velocity_world - a.velocity_world) / (2 * h), 2e-6);
-    const Eigen::Vector3d omega =
-        (a.world_from_body.rotation().inverse() * b.world_from_body.rotation()).Log() / (2 * h);
-    EXPECT_MATRIX_NEAR(s.omega_body, omega, 1e-7);
+    ExpectExactDerivatives(*m, t, 2e-6);
+    const MotionState s = m->At(t);
     const Eigen::Vector3d vb = s.world_from_body.rotation().inverse() * s.velocity_world;
     EXPECT_NEAR(vb.y(), 0, 1e-12);
     EXPECT_NEAR(vb.z(), 0, 1e-12);
