@@ -67,9 +67,9 @@ void EpipolarGrid::Fill(const std::vector<double>& w, const std::vector<double>&
     int i = b->start[static_cast<size_t>(k)];
     const int end = b->start[static_cast<size_t>(k) + 1];
     for (int bin = 0; bin < b->bins; ++bin) {
-      const double edge = b->s0 + bin * b->bin_len;  // first point with s >= edge
+      const double edge = b->s0 + bin * b->bin_len;  // first point with s >= edge (s0 is the least s)
       while (i < end && b->s[static_cast<size_t>(i)] < edge) ++i;
-      starts[bin] = bin == 0 ? b->start[static_cast<size_t>(k)] : i;
+      starts[bin] = i;
     }
     starts[b->bins] = end;
   }
