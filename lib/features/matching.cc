@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <map>
 #include <opencv2/calib3d.hpp>
@@ -9,6 +10,7 @@
 #include <opencv2/features2d.hpp>
 #include <opencv2/flann.hpp>
 
+#include "util/bit_count.h"
 #include "util/error.h"
 
 namespace inspectmap {
@@ -50,6 +52,103 @@ cv::Ptr<cv::DescriptorMatcher> MakeMatcher(const MatchOptions& o, int depth) {
                                             cv::makePtr<cv::flann::SearchParams>(o.flann_checks));
 }
 
+
+// Brute-force Hamming matching in one pass over the query x train distances, the same
+// result as cv::BFMatcher (NORM_HAMMING) knnMatch with k = 2 and, for the mutual check,
+// match the other way, which compute every distance twice through a call per pair
+// (~10x slower on 1000 x 2500 ORB descriptors). Ties go as in cv::batchDistance: a
+// query's nearest train row is the first at the least distance, its second the least
+// distance over the rest, a train row's nearest query row the first at its least.
+struct HammingScan {
+  const uint8_t* query;
+  const uint8_t* train;
+  int rows_q, rows_t, words;  // rows, 8-byte words per row
+  int* best;                  // [rows_q] least distance
+  int* second;                // [rows_q] second least distance (INT_MAX: one train row)
+  int* best_index;            // [rows_q] train row at `best`
+  int* back_best;             // [rows_t] least distance to a query row (null: not wanted)
+  int* back_index;            // [rows_t] query row at `back_best`
+};
+
+template <int (*Count)(uint64_t)>
+inline __attribute__((always_inline)) void ScanHammingWith(const HammingScan& s) {
+  if (s.back_best) std::fill(s.back_best, s.back_best + s.rows_t, std::numeric_limits<int>::max());
+  const size_t row_bytes = static_cast<size_t>(s.words) * 8;
+  std::vector<uint64_t> q(static_cast<size_t>(s.words));
+  for (int i = 0; i < s.rows_q; ++i) {
+    std::memcpy(q.data(), s.query + static_cast<size_t>(i) * row_bytes, row_bytes);
+    int d0 = std::numeric_limits<int>::max(), d1 = d0, i0 = -1;
+    for (int j = 0; j < s.rows_t; ++j) {
+      const uint8_t* t = s.train + static_cast<size_t>(j) * row_bytes;
+      int d = 0;
+      for (int w = 0; w < s.words; ++w) {
+        uint64_t x;
+        std::memcpy(&x, t + w * 8, 8);
+        d += Count(q[static_cast<size_t>(w)] ^ x);
+      }
+      if (d < d1) {
+        if (d < d0) {
+          d1 = d0;
+          d0 = d;
+          i0 = j;
+        } else {
+          d1 = d;
+        }
+      }
+      if (s.back_best && d < s.back_best[j]) {
+        s.back_best[j] = d;
+        s.back_index[j] = i;
+      }
+    }
+    s.best[i] = d0;
+    s.second[i] = d1;
+    s.best_index[i] = i0;
+  }
+}
+
+inline int PortableCount(uint64_t x) { return BitCount64(x); }
+void ScanHammingPortable(const HammingScan& s) { ScanHammingWith<PortableCount>(s); }
+#if defined(__x86_64__) && defined(__GNUC__)
+// The same with the popcnt instruction (not in baseline x86-64), chosen at run time.
+__attribute__((target("popcnt"))) inline int HardwareCount(uint64_t x) { return __builtin_popcountll(x); }
+__attribute__((target("popcnt"))) void ScanHammingPopcnt(const HammingScan& s) {
+  ScanHammingWith<HardwareCount>(s);
+}
+#endif
+
+void ScanHamming(const HammingScan& s) {
+#if defined(__x86_64__) && defined(__GNUC__)
+  static const bool popcnt = __builtin_cpu_supports("popcnt");
+  if (popcnt) return ScanHammingPopcnt(s);
+#endif
+  ScanHammingPortable(s);
+}
+
+std::vector<cv::DMatch> MatchHammingBruteForce(const cv::Mat& query, const cv::Mat& train,
+                                               const MatchOptions& options) {
+  const cv::Mat q = query.isContinuous() ? query : query.clone();
+  const cv::Mat t = train.isContinuous() ? train : train.clone();
+  const size_t nq = static_cast<size_t>(q.rows), nt = static_cast<size_t>(t.rows);
+  std::vector<int> best(nq), second(nq), best_index(nq), back_best, back_index;
+  if (options.mutual) {
+    back_best.resize(nt);
+    back_index.assign(nt, -1);
+  }
+  ScanHamming({q.ptr<uint8_t>(), t.ptr<uint8_t>(), q.rows, t.rows, q.cols / 8, best.data(), second.data(),
+               best_index.data(), options.mutual ? back_best.data() : nullptr, back_index.data()});
+  std::vector<cv::DMatch> out;
+  for (size_t i = 0; i < nq; ++i) {
+    const float d0 = static_cast<float>(best[i]);
+    if (second[i] != std::numeric_limits<int>::max() && options.ratio < 1.0 &&
+        !(d0 < options.ratio * static_cast<float>(second[i])))
+      continue;
+    const int j = best_index[i];
+    if (options.mutual && back_index[static_cast<size_t>(j)] != static_cast<int>(i)) continue;
+    out.emplace_back(static_cast<int>(i), j, 0, d0);
+  }
+  return out;
+}
+
 }  // namespace
 
 void HomographyRansacOptions::Check() const {
@@ -64,6 +163,9 @@ std::vector<cv::DMatch> MatchDescriptors(const cv::Mat& query, const cv::Mat& tr
   options.Check();
   std::vector<cv::DMatch> out;
   if (query.empty() || train.empty()) return out;
+  if (options.matcher == "brute_force" && query.type() == CV_8U && train.type() == CV_8U &&
+      query.cols == train.cols && query.cols % 8 == 0)
+    return MatchHammingBruteForce(query, train, options);
   const cv::Ptr<cv::DescriptorMatcher> matcher = MakeMatcher(options, query.depth());
   std::vector<std::vector<cv::DMatch>> knn;
   matcher->knnMatch(query, train, knn, 2);

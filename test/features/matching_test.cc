@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
 
@@ -119,6 +120,73 @@ TEST(MatchingTest, DegenerateInputs) {
   EXPECT_TRUE(h.empty());
   EXPECT_EQ(HomographyAccuracy(kps, kps, {}, cv::Matx33d::eye()), 0.0);
   EXPECT_DOUBLE_EQ(HomographyAccuracy(kps, kps, three, cv::Matx33d::eye()), 1.0);
+}
+
+// cv::BFMatcher's knnMatch (k = 2) with the ratio test and, for the mutual check, its
+// match the other way: what MatchDescriptors' own brute-force Hamming scan must equal.
+std::vector<cv::DMatch> OpenCvBruteForce(const cv::Mat& query, const cv::Mat& train, const MatchOptions& o) {
+  std::vector<std::vector<cv::DMatch>> knn;
+  cv::BFMatcher(cv::NORM_HAMMING, false).knnMatch(query, train, knn, 2);
+  std::vector<int> back(static_cast<size_t>(train.rows), -1);
+  if (o.mutual) {
+    std::vector<cv::DMatch> reverse;
+    cv::BFMatcher(cv::NORM_HAMMING, false).match(train, query, reverse);
+    for (const cv::DMatch& m : reverse) back[static_cast<size_t>(m.queryIdx)] = m.trainIdx;
+  }
+  std::vector<cv::DMatch> out;
+  for (const auto& c : knn) {
+    if (c.empty()) continue;
+    if (c.size() > 1 && o.ratio < 1.0 && !(c[0].distance < o.ratio * c[1].distance)) continue;
+    if (o.mutual && back[static_cast<size_t>(c[0].trainIdx)] != c[0].queryIdx) continue;
+    out.push_back(c[0]);
+  }
+  return out;
+}
+
+TEST(MatchingTest, HammingBruteForceEqualsOpenCvIncludingTies) {
+  std::mt19937 rng(7);
+  // Few varying bits: many equal distances, so the tie rules are exercised.
+  auto descriptors = [&](int rows, int bytes, int varying_bytes) {
+    cv::Mat d(rows, bytes, CV_8U, cv::Scalar(0x5a));
+    for (int r = 0; r < rows; ++r)
+      for (int c = 0; c < varying_bytes; ++c) d.at<uint8_t>(r, c) = static_cast<uint8_t>(rng() & 0x13);
+    return d;
+  };
+  int compared = 0, matched = 0;
+  for (int bytes : {32, 8, 61}) {  // ORB, one word, and a width the scan leaves to OpenCV
+    for (int train_rows : {1, 2, 37, 600}) {
+      for (int varying : {2, bytes}) {
+        const cv::Mat query = descriptors(300, bytes, varying), train = descriptors(train_rows, bytes, varying);
+        for (bool mutual : {false, true}) {
+          for (double ratio : {0.8, 1.0}) {
+            MatchOptions o;
+            o.mutual = mutual;
+            o.ratio = ratio;
+            const std::vector<cv::DMatch> ours = MatchDescriptors(query, train, o);
+            const std::vector<cv::DMatch> ref = OpenCvBruteForce(query, train, o);
+            ASSERT_EQ(ours.size(), ref.size()) << bytes << " " << train_rows << " " << varying << " " << mutual;
+            for (size_t k = 0; k < ref.size(); ++k) {
+              EXPECT_EQ(ours[k].queryIdx, ref[k].queryIdx);
+              EXPECT_EQ(ours[k].trainIdx, ref[k].trainIdx);
+              EXPECT_EQ(ours[k].distance, ref[k].distance);
+            }
+            ++compared;
+            matched += static_cast<int>(ref.size());
+          }
+        }
+      }
+    }
+  }
+  EXPECT_EQ(compared, 3 * 4 * 2 * 4);
+  EXPECT_GT(matched, 1000);
+  // A non-continuous query (a column range) reads the same rows.
+  const cv::Mat wide = descriptors(50, 64, 64), train = descriptors(80, 32, 32);
+  const cv::Mat view = wide.colRange(0, 32);
+  ASSERT_FALSE(view.isContinuous());
+  const std::vector<cv::DMatch> a = MatchDescriptors(view, train, MatchOptions{});
+  const std::vector<cv::DMatch> b = OpenCvBruteForce(view.clone(), train, MatchOptions{});
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t k = 0; k < a.size(); ++k) EXPECT_EQ(a[k].trainIdx, b[k].trainIdx);
 }
 
 TEST(OxfordTest, BadHomographyFileIsAnInputError) {
