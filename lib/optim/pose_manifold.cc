@@ -50,4 +50,43 @@ bool SE3Manifold::MinusJacobian(const double* /*x*/, double* jacobian) const {
   return true;
 }
 
+namespace {
+Eigen::Quaterniond QuaternionFromParams(const double* x) { return Eigen::Quaterniond(x[3], x[0], x[1], x[2]); }
+}  // namespace
+
+bool RotationManifold::Plus(const double* x, const double* delta, double* x_plus_delta) const {
+  const SO3 r = SO3(QuaternionFromParams(x)) * SO3::Exp(Eigen::Map<const Eigen::Vector3d>(delta));
+  Eigen::Map<Eigen::Vector4d> out(x_plus_delta);
+  out = r.quaternion().coeffs();
+  return true;
+}
+
+bool RotationManifold::PlusJacobian(const double* /*x*/, double* jacobian) const {
+  Eigen::Map<Eigen::Matrix<double, 4, 3, Eigen::RowMajor>> J(jacobian);
+  J.setZero();
+  J.topRows<3>().setIdentity();
+  return true;
+}
+
+bool RotationManifold::RightMultiplyByPlusJacobian(const double* /*x*/, int num_rows,
+                                                   const double* ambient_matrix,
+                                                   double* tangent_matrix) const {
+  for (int r = 0; r < num_rows; ++r)
+    for (int c = 0; c < 3; ++c) tangent_matrix[r * 3 + c] = ambient_matrix[r * 4 + c];
+  return true;
+}
+
+bool RotationManifold::Minus(const double* y, const double* x, double* y_minus_x) const {
+  Eigen::Map<Eigen::Vector3d> out(y_minus_x);
+  out = (SO3(QuaternionFromParams(x)).inverse() * SO3(QuaternionFromParams(y))).Log();
+  return true;
+}
+
+bool RotationManifold::MinusJacobian(const double* /*x*/, double* jacobian) const {
+  Eigen::Map<Eigen::Matrix<double, 3, 4, Eigen::RowMajor>> J(jacobian);
+  J.setZero();
+  J.leftCols<3>().setIdentity();
+  return true;
+}
+
 }  // namespace inspectmap

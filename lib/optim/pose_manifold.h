@@ -74,4 +74,24 @@ class SE3Manifold final : public ceres::Manifold {
   bool MinusJacobian(const double* x, double* jacobian) const override;
 };
 
+// The rotation half of a pose block on its own: the 4 quaternion doubles [qx, qy, qz,
+// qw] (x + 3 of a pose block), perturbed on the right, Plus(q, phi) = q * Exp(phi), with
+// lifted Jacobians ([I_3; 0], the pose convention above). With the translation x[0..3]
+// as a Euclidean block beside it, a residual written for SE3Manifold keeps its rotation
+// columns (x * Exp([0; phi]) = (R Exp(phi), t)), and its translation columns become
+// d r / d t = (d r / d rho) R^T.
+class RotationManifold final : public ceres::Manifold {
+ public:
+  int AmbientSize() const override { return 4; }
+  int TangentSize() const override { return 3; }
+  bool Plus(const double* x, const double* delta, double* x_plus_delta) const override;
+  // Lifted: [I_3; 0] (4x3, row-major).
+  bool PlusJacobian(const double* x, double* jacobian) const override;
+  bool RightMultiplyByPlusJacobian(const double* x, int num_rows, const double* ambient_matrix,
+                                   double* tangent_matrix) const override;
+  bool Minus(const double* y, const double* x, double* y_minus_x) const override;
+  // Lifted: [I_3, 0] (3x4, row-major).
+  bool MinusJacobian(const double* x, double* jacobian) const override;
+};
+
 }  // namespace inspectmap

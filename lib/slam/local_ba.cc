@@ -14,10 +14,17 @@
 #include "optim/diagonal_prior.h"
 #include "optim/pose_manifold.h"
 #include "optim/relative_pose_residual.h"
+#include "optim/split_pose_residual.h"
 #include "optim/wheel_residual.h"
 
 namespace inspectmap::slam {
 namespace {
+
+// A pose's 7 doubles in Adjust's contiguous storage.
+struct PoseSlot {
+  double* x;
+  double* data() const { return x; }
+};
 
 struct Obs {
   int64_t lm, kf;
@@ -147,25 +154,30 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
   const int64_t first_kf = map->keyframes.begin()->first;
   if (fixed.empty()) fixed.insert(local_set.count(first_kf) ? first_kf : *local_set.begin());
 
-  // Parameter storage.
-  std::map<int64_t, std::array<double, 7>> poses;
-  for (int64_t id : local) PoseToParams(map->keyframes.at(id).T_wc, poses[id].data());
-  for (int64_t id : fixed) PoseToParams(map->keyframes.at(id).T_wc, poses[id].data());
+  // Parameter storage, contiguous and in id order (poses, then landmarks): Ceres orders
+  // an elimination group's blocks by address, so an explicit ordering is deterministic.
   // The floor plane's anchor: the first keyframe (fixed) for the global planar prior.
   const bool planar_global = wheel && wheel->calibration && wheel->options->planar_global_sigma_z_m > 0 &&
                              wheel->options->planar_global_sigma_tilt_rad > 0;
-  if (planar_global && !poses.count(first_kf)) {
-    PoseToParams(map->keyframes.at(first_kf).T_wc, poses[first_kf].data());
-    fixed.insert(first_kf);
+  std::set<int64_t> pose_ids(local.begin(), local.end());
+  pose_ids.insert(fixed.begin(), fixed.end());
+  if (planar_global && pose_ids.insert(first_kf).second) fixed.insert(first_kf);
+  std::vector<std::array<double, 7>> pose_values(pose_ids.size());
+  std::map<int64_t, PoseSlot> poses;
+  for (int64_t id : pose_ids) {
+    double* x = pose_values[poses.size()].data();
+    PoseToParams(map->keyframes.at(id).T_wc, x);
+    poses.emplace(id, PoseSlot{x});
   }
-  std::map<int64_t, std::array<double, 3>> points;
-  for (int64_t lm : landmark_set) {
-    const Eigen::Vector3d& p = map->landmarks.at(lm).p_w;
-    points[lm] = {p.x(), p.y(), p.z()};
+  std::vector<std::array<double, 3>> points(landmark_set.size());
+  for (size_t k = 0; k < landmark_set.size(); ++k) {
+    const Eigen::Vector3d& p = map->landmarks.at(landmark_set[k]).p_w;
+    points[k] = {p.x(), p.y(), p.z()};
   }
   std::vector<Obs> obs;
-  for (int64_t lm : landmark_set) {
-    double* point = points[lm].data();
+  for (size_t k = 0; k < landmark_set.size(); ++k) {
+    const int64_t lm = landmark_set[k];
+    double* point = points[k].data();
     for (const auto& [kf, kp] : map->landmarks.at(lm).observations) {
       auto pose = poses.find(kf);
       if (pose == poses.end()) continue;
@@ -177,6 +189,7 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
   }
 
   SE3Manifold manifold;
+  RotationManifold rotation_manifold;
   auto make_residual = [&](const Obs& o) {
     const Keyframe& kf = map->keyframes.at(o.kf);
     const cv::KeyPoint& kp = kf.keypoints[static_cast<size_t>(o.kp)];
@@ -193,6 +206,17 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
   for (const Obs& o : obs)
     if (o.depth) monocular = false;
   std::vector<std::unique_ptr<ReprojectionRows>> two_rows(monocular ? obs.size() : 0);
+  // With 3-row observations alone (no dense or wheel factors on the 7-double poses),
+  // the poses are split in two for the <3, 3, 3> eliminator (optim/split_pose_residual.h;
+  // the dynamic one for <3, 3, 6> was ~11 % of a stereo run).
+  bool split = !monocular && !(wheel && wheel->calibration);
+  for (const auto& [id, p] : poses) {
+    const Keyframe& kf = map->keyframes.at(id);
+    if (kf.dense_reference >= 0 && poses.count(kf.dense_reference) &&
+        (local_set.count(id) || local_set.count(kf.dense_reference)))
+      split = false;
+  }
+  std::vector<std::unique_ptr<SplitPoseResidual<3>>> split_rows(split ? obs.size() : 0);
   auto chi2_of = [&](size_t k, bool* ok) {
     const Obs& o = obs[k];
     const double* params[] = {o.pose, o.point};
@@ -203,6 +227,7 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
   for (size_t k = 0; k < obs.size(); ++k) {
     residuals[k].reset(make_residual(obs[k]));
     if (monocular) two_rows[k] = std::make_unique<ReprojectionRows>(residuals[k].get());
+    if (split) split_rows[k] = std::make_unique<SplitPoseResidual<3>>(residuals[k].get());
     bool ok = false;
     chi2_of(k, &ok);
     use[k] = ok;
@@ -220,9 +245,13 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
   int n = 0;  // observations and wheel factors in the problem
   auto add_observation = [&](size_t k) {
     const Obs& o = obs[k];
-    obs_block[k] = problem_ptr->AddResidualBlock(
-        monocular ? static_cast<ceres::CostFunction*>(two_rows[k].get()) : residuals[k].get(),
-        o.depth ? &huber_depth : &huber_mono, o.pose, o.point);
+    ceres::LossFunction* loss = o.depth ? &huber_depth : &huber_mono;
+    if (split)
+      obs_block[k] = problem_ptr->AddResidualBlock(split_rows[k].get(), loss, o.pose, o.pose + 3, o.point);
+    else
+      obs_block[k] = problem_ptr->AddResidualBlock(
+          monocular ? static_cast<ceres::CostFunction*>(two_rows[k].get()) : residuals[k].get(), loss, o.pose,
+          o.point);
     ++n;
   };
   auto build = [&](const std::vector<char>& use) {
@@ -237,8 +266,15 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
     problem_ptr = std::make_unique<ceres::Problem>(po);
     ceres::Problem& problem = *problem_ptr;
     for (auto& [id, p] : poses) {
-      problem.AddParameterBlock(p.data(), 7, &manifold);
-      if (!local_set.count(id) || fixed.count(id)) problem.SetParameterBlockConstant(p.data());
+      const bool constant = !local_set.count(id) || fixed.count(id);
+      if (split) {
+        problem.AddParameterBlock(p.data(), 3);
+        problem.AddParameterBlock(p.data() + 3, 4, &rotation_manifold);
+        if (constant) problem.SetParameterBlockConstant(p.data() + 3);
+      } else {
+        problem.AddParameterBlock(p.data(), 7, &manifold);
+      }
+      if (constant) problem.SetParameterBlockConstant(p.data());
     }
     n = 0;
     std::fill(obs_block.begin(), obs_block.end(), nullptr);
@@ -336,6 +372,18 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
     } else {
       so.linear_solver_type = chosen == BaLinearSolver::kSparseSchur ? ceres::SPARSE_SCHUR : ceres::DENSE_SCHUR;
     }
+    if (split) {
+      // The landmarks first, then the poses: the Schur ordering Ceres would find, without
+      // its graph search (~1 % of a stereo run); blocks in address (= id) order.
+      auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+      for (auto& p : points)
+        if (problem.HasParameterBlock(p.data())) ordering->AddElementToGroup(p.data(), 0);
+      for (auto& [id, p] : poses) {
+        ordering->AddElementToGroup(p.data(), 1);
+        ordering->AddElementToGroup(p.data() + 3, 1);
+      }
+      so.linear_solver_ordering = ordering;
+    }
     so.max_num_iterations = iterations;
     so.num_threads = threads;
     so.logging_type = ceres::SILENT;
@@ -421,9 +469,9 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
   // Write back.
   for (int64_t id : local)
     if (!fixed.count(id)) map->keyframes.at(id).T_wc = PoseFromParams(poses[id].data());
-  for (auto& [lm, p] : points) {
-    auto it = map->landmarks.find(lm);
-    if (it != map->landmarks.end()) it->second.p_w = Eigen::Vector3d(p[0], p[1], p[2]);
+  for (size_t k = 0; k < landmark_set.size(); ++k) {
+    auto it = map->landmarks.find(landmark_set[k]);
+    if (it != map->landmarks.end()) it->second.p_w = Eigen::Vector3d(points[k][0], points[k][1], points[k][2]);
   }
   for (size_t k = 0; k < obs.size(); ++k)
     if (bad[k]) map->RemoveObservation(obs[k].lm, obs[k].kf);
