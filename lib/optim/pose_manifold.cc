@@ -22,31 +22,9 @@ bool SE3Manifold::Plus(const double* x, const double* delta, double* x_plus_delt
   return true;
 }
 
-bool SE3Manifold::PlusJacobian(const double* /*x*/, double* jacobian) const {
-  Eigen::Map<Eigen::Matrix<double, 7, 6, Eigen::RowMajor>> J(jacobian);
-  J.setZero();
-  J.topRows<6>().setIdentity();
-  return true;
-}
-
-bool SE3Manifold::RightMultiplyByPlusJacobian(const double* /*x*/, int num_rows,
-                                              const double* ambient_matrix,
-                                              double* tangent_matrix) const {
-  for (int r = 0; r < num_rows; ++r)
-    for (int c = 0; c < 6; ++c) tangent_matrix[r * 6 + c] = ambient_matrix[r * 7 + c];
-  return true;
-}
-
 bool SE3Manifold::Minus(const double* y, const double* x, double* y_minus_x) const {
   Eigen::Map<SE3::Tangent> out(y_minus_x);
   out = (PoseFromParams(x).inverse() * PoseFromParams(y)).Log();
-  return true;
-}
-
-bool SE3Manifold::MinusJacobian(const double* /*x*/, double* jacobian) const {
-  Eigen::Map<Eigen::Matrix<double, 6, 7, Eigen::RowMajor>> J(jacobian);
-  J.setZero();
-  J.leftCols<6>().setIdentity();
   return true;
 }
 
@@ -61,31 +39,9 @@ bool RotationManifold::Plus(const double* x, const double* delta, double* x_plus
   return true;
 }
 
-bool RotationManifold::PlusJacobian(const double* /*x*/, double* jacobian) const {
-  Eigen::Map<Eigen::Matrix<double, 4, 3, Eigen::RowMajor>> J(jacobian);
-  J.setZero();
-  J.topRows<3>().setIdentity();
-  return true;
-}
-
-bool RotationManifold::RightMultiplyByPlusJacobian(const double* /*x*/, int num_rows,
-                                                   const double* ambient_matrix,
-                                                   double* tangent_matrix) const {
-  for (int r = 0; r < num_rows; ++r)
-    for (int c = 0; c < 3; ++c) tangent_matrix[r * 3 + c] = ambient_matrix[r * 4 + c];
-  return true;
-}
-
 bool RotationManifold::Minus(const double* y, const double* x, double* y_minus_x) const {
   Eigen::Map<Eigen::Vector3d> out(y_minus_x);
   out = (SO3(QuaternionFromParams(x)).inverse() * SO3(QuaternionFromParams(y))).Log();
-  return true;
-}
-
-bool RotationManifold::MinusJacobian(const double* /*x*/, double* jacobian) const {
-  Eigen::Map<Eigen::Matrix<double, 3, 4, Eigen::RowMajor>> J(jacobian);
-  J.setZero();
-  J.leftCols<3>().setIdentity();
   return true;
 }
 

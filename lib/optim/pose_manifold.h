@@ -60,18 +60,36 @@ inline void WritePosePointJacobians(const Eigen::Matrix3d& J_c, const Eigen::Vec
   }
 }
 
-class SE3Manifold final : public ceres::Manifold {
+// The lifted Jacobians shared by the manifolds below: an ambient vector of kAmbient
+// doubles whose first kTangent entries take the tangent's first-order change, so
+// PlusJacobian is [I; 0] and MinusJacobian [I, 0]; Plus and Minus are the subclass's.
+template <int kAmbient, int kTangent>
+class LiftedManifold : public ceres::Manifold {
  public:
-  int AmbientSize() const override { return kPoseSize; }
-  int TangentSize() const override { return kPoseTangentSize; }
+  int AmbientSize() const final { return kAmbient; }
+  int TangentSize() const final { return kTangent; }
+  bool PlusJacobian(const double* /*x*/, double* jacobian) const final {
+    for (int r = 0; r < kAmbient; ++r)
+      for (int c = 0; c < kTangent; ++c) jacobian[r * kTangent + c] = r == c ? 1.0 : 0.0;
+    return true;
+  }
+  bool RightMultiplyByPlusJacobian(const double* /*x*/, int num_rows, const double* ambient_matrix,
+                                   double* tangent_matrix) const final {
+    for (int r = 0; r < num_rows; ++r)
+      for (int c = 0; c < kTangent; ++c) tangent_matrix[r * kTangent + c] = ambient_matrix[r * kAmbient + c];
+    return true;
+  }
+  bool MinusJacobian(const double* /*x*/, double* jacobian) const final {
+    for (int r = 0; r < kTangent; ++r)
+      for (int c = 0; c < kAmbient; ++c) jacobian[r * kAmbient + c] = r == c ? 1.0 : 0.0;
+    return true;
+  }
+};
+
+class SE3Manifold final : public LiftedManifold<kPoseSize, kPoseTangentSize> {
+ public:
   bool Plus(const double* x, const double* delta, double* x_plus_delta) const override;
-  // Lifted: [I_6; 0] (7x6, row-major).
-  bool PlusJacobian(const double* x, double* jacobian) const override;
-  bool RightMultiplyByPlusJacobian(const double* x, int num_rows, const double* ambient_matrix,
-                                   double* tangent_matrix) const override;
   bool Minus(const double* y, const double* x, double* y_minus_x) const override;
-  // Lifted: [I_6, 0] (6x7, row-major).
-  bool MinusJacobian(const double* x, double* jacobian) const override;
 };
 
 // The rotation half of a pose block on its own: the 4 quaternion doubles [qx, qy, qz,
@@ -80,18 +98,10 @@ class SE3Manifold final : public ceres::Manifold {
 // as a Euclidean block beside it, a residual written for SE3Manifold keeps its rotation
 // columns (x * Exp([0; phi]) = (R Exp(phi), t)), and its translation columns become
 // d r / d t = (d r / d rho) R^T.
-class RotationManifold final : public ceres::Manifold {
+class RotationManifold final : public LiftedManifold<4, 3> {
  public:
-  int AmbientSize() const override { return 4; }
-  int TangentSize() const override { return 3; }
   bool Plus(const double* x, const double* delta, double* x_plus_delta) const override;
-  // Lifted: [I_3; 0] (4x3, row-major).
-  bool PlusJacobian(const double* x, double* jacobian) const override;
-  bool RightMultiplyByPlusJacobian(const double* x, int num_rows, const double* ambient_matrix,
-                                   double* tangent_matrix) const override;
   bool Minus(const double* y, const double* x, double* y_minus_x) const override;
-  // Lifted: [I_3, 0] (3x4, row-major).
-  bool MinusJacobian(const double* x, double* jacobian) const override;
 };
 
 }  // namespace inspectmap
