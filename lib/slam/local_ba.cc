@@ -162,7 +162,8 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
   std::set<int64_t> pose_ids(local.begin(), local.end());
   pose_ids.insert(fixed.begin(), fixed.end());
   if (planar_global && pose_ids.insert(first_kf).second) fixed.insert(first_kf);
-  std::vector<std::array<double, 7>> pose_values(pose_ids.size());
+  // (and one slot more: the wheel calibration's 3 doubles, after the poses)
+  std::vector<std::array<double, 7>> pose_values(pose_ids.size() + 1);
   std::map<int64_t, PoseSlot> poses;
   for (int64_t id : pose_ids) {
     double* x = pose_values[poses.size()].data();
@@ -209,7 +210,8 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
   // With 3-row observations alone (no dense or wheel factors on the 7-double poses),
   // the poses are split in two for the <3, 3, 3> eliminator (optim/split_pose_residual.h;
   // the dynamic one for <3, 3, 6> was ~11 % of a stereo run).
-  bool split = !monocular && !(wheel && wheel->calibration);
+  const bool wheel_calibration = wheel && wheel->calibration;
+  bool split = !monocular && !wheel_calibration;
   for (const auto& [id, p] : poses) {
     const Keyframe& kf = map->keyframes.at(id);
     if (kf.dense_reference >= 0 && poses.count(kf.dense_reference) &&
@@ -232,8 +234,10 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
     chi2_of(k, &ok);
     use[k] = ok;
   }
-  std::array<double, 3> calib{0, 0, 0};
-  if (wheel && wheel->calibration) calib = {(*wheel->calibration)[0], (*wheel->calibration)[1], (*wheel->calibration)[2]};
+  double* const calib = pose_values.back().data();
+  calib[0] = calib[1] = calib[2] = 0.0;
+  if (wheel && wheel->calibration)
+    for (int k = 0; k < 3; ++k) calib[k] = (*wheel->calibration)[k];
   // The problem is built once and, after the outlier removal, solved again without the
   // removed observations (rebuilt only when wheel factors change: new slips). The cost
   // functions and losses outlive it.
@@ -291,7 +295,7 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
     // Wheel factors between temporally consecutive keyframes of the problem.
     if (wheel && wheel->calibration) {
       const WheelFusionOptions& wo = *wheel->options;
-      problem.AddParameterBlock(calib.data(), 3);
+      problem.AddParameterBlock(calib, 3);
       bool any = false;
       for (auto& [id, p] : poses) {
         const Keyframe& kf = map->keyframes.at(id);
@@ -306,7 +310,7 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
                                                    wheel->estimate_calibration ? wo.baseline_min_turn_rad : 0.0,
                                                    wheel->estimate_calibration && wo.baseline_from_rotation));
         problem.AddResidualBlock(wheel_costs.back().get(), nullptr, poses[kf.wheel_previous].data(), p.data(),
-                                 calib.data());
+                                 calib);
         if (wo.planar_sigma_z_m > 0 && wo.planar_sigma_tilt_rad > 0 && (free_pose || free_prev)) {
           wheel_costs.emplace_back(
               new PlanarMotionResidual(wheel->camera_from_wheel, wo.planar_sigma_z_m, wo.planar_sigma_tilt_rad));
@@ -330,13 +334,13 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
         // Prior on the wheel calibration correction: c / sigma.
         wheel_costs.emplace_back(new DiagonalPrior(
             wo.calibration_prior_rel * Eigen::Vector3d(c.radius_left_m, c.radius_right_m, c.baseline_m)));
-        problem.AddResidualBlock(wheel_costs.back().get(), nullptr, calib.data());
+        problem.AddResidualBlock(wheel_costs.back().get(), nullptr, calib);
         if (wheel->hold_mean_radius) {
           wheel_costs.emplace_back(new MeanRadiusPrior(c.radius_left_m, c.radius_right_m, 1e-5));
-          problem.AddResidualBlock(wheel_costs.back().get(), nullptr, calib.data());
+          problem.AddResidualBlock(wheel_costs.back().get(), nullptr, calib);
         }
       } else {
-        problem.SetParameterBlockConstant(calib.data());
+        problem.SetParameterBlockConstant(calib);
       }
     }
   };
@@ -372,16 +376,20 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
     } else {
       so.linear_solver_type = chosen == BaLinearSolver::kSparseSchur ? ceres::SPARSE_SCHUR : ceres::DENSE_SCHUR;
     }
-    if (split) {
-      // The landmarks first, then the poses: the Schur ordering Ceres would find, without
-      // its graph search (~1 % of a stereo run); blocks in address (= id) order.
+    if (split || wheel_calibration) {
+      // The landmarks first, then the poses and the wheel calibration: the Schur ordering
+      // Ceres would find for a split problem, without its graph search (~1 % of a stereo
+      // run); with wheel factors Ceres's own search may eliminate the calibration block,
+      // and its 6-row factors then force the dynamic eliminator. Blocks in address (= id)
+      // order within a group, deterministic with the contiguous storage above.
       auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
       for (auto& p : points)
         if (problem.HasParameterBlock(p.data())) ordering->AddElementToGroup(p.data(), 0);
       for (auto& [id, p] : poses) {
         ordering->AddElementToGroup(p.data(), 1);
-        ordering->AddElementToGroup(p.data() + 3, 1);
+        if (split) ordering->AddElementToGroup(p.data() + 3, 1);
       }
+      if (problem.HasParameterBlock(calib)) ordering->AddElementToGroup(calib, 1);
       so.linear_solver_ordering = ordering;
     }
     so.max_num_iterations = iterations;
@@ -394,16 +402,16 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
     stats.wheel_factors = 0;
     for (const auto& c : wheel_costs) stats.wheel_factors += dynamic_cast<WheelResidual*>(c.get()) != nullptr;
     if (last && wheel && wheel->calibration_covariance && wheel->estimate_calibration &&
-        problem.HasParameterBlock(calib.data()) && !problem.IsParameterBlockConstant(calib.data())) {
+        problem.HasParameterBlock(calib) && !problem.IsParameterBlockConstant(calib)) {
       wheel->calibration_covariance->setConstant(std::numeric_limits<double>::quiet_NaN());
       ceres::Covariance::Options co;
       co.algorithm_type = ceres::SPARSE_QR;
       co.num_threads = 1;
       ceres::Covariance covariance(co);
-      const std::vector<std::pair<const double*, const double*>> blocks = {{calib.data(), calib.data()}};
+      const std::vector<std::pair<const double*, const double*>> blocks = {{calib, calib}};
       if (covariance.Compute(blocks, &problem)) {
         double cov[9];
-        covariance.GetCovarianceBlock(calib.data(), calib.data(), cov);
+        covariance.GetCovarianceBlock(calib, calib, cov);
         // Rounded to 9 significant digits: SuiteSparseQR's result varies in its last bits
         // between identical runs (1 of 4 on the corridor; likely BLAS kernels chosen by
         // heap alignment), and only reports read it.
@@ -426,7 +434,7 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
       Keyframe& kf = map->keyframes.at(id);
       if (!kf.wheel || kf.wheel_slip || !poses.count(kf.wheel_previous)) continue;
       if (!local_set.count(id) || fixed.count(id)) continue;
-      if (WheelChi2(kf, wheel->camera_from_wheel, poses[kf.wheel_previous].data(), p.data(), calib.data()) >
+      if (WheelChi2(kf, wheel->camera_from_wheel, poses[kf.wheel_previous].data(), p.data(), calib) >
           wheel->options->slip_chi2) {
         kf.wheel_slip = true;
         stats.new_slips.push_back(id);
