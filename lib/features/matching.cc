@@ -52,7 +52,6 @@ cv::Ptr<cv::DescriptorMatcher> MakeMatcher(const MatchOptions& o, int depth) {
                                             cv::makePtr<cv::flann::SearchParams>(o.flann_checks));
 }
 
-
 // Brute-force Hamming matching in one pass over the query x train distances, the same
 // result as cv::BFMatcher (NORM_HAMMING) knnMatch with k = 2 and, for the mutual check,
 // match the other way, which compute every distance twice through a call per pair
