@@ -381,7 +381,9 @@ LocalBaStats Adjust(const ObservationModel& model, const SlamOptions& options,
       // Ceres would find for a split problem, without its graph search (~1 % of a stereo
       // run); with wheel factors Ceres's own search may eliminate the calibration block,
       // and its 6-row factors then force the dynamic eliminator. Blocks in address (= id)
-      // order within a group, deterministic with the contiguous storage above.
+      // order within a group, deterministic with the contiguous storage above. Monocular
+      // and dense problems keep Ceres's own order (the same up to rounding, ~1 % of a
+      // run, and mono results are chaotic: kept byte-identical).
       auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
       for (auto& p : points)
         if (problem.HasParameterBlock(p.data())) ordering->AddElementToGroup(p.data(), 0);
